@@ -1,0 +1,71 @@
+"""The kit's one exception family.
+
+Every error the kit raises is a :class:`JerimunError`.  Bad requests (a wrong
+shape, a NaN, an unreachable point, a pose the validator refuses, a malformed
+calibration file or frame) are also :class:`ValueError`; trouble on the link to
+the arm is also :class:`OSError`, as with pyserial's ``SerialException``.
+
+>>> issubclass(Unreachable, ValueError) and issubclass(LinkLost, OSError)
+True
+"""
+
+from __future__ import annotations
+
+
+class JerimunError(Exception):
+    """Base of every error the kit raises."""
+
+
+# ---- bad requests (ValueError) -------------------------------------------------------------
+class InvalidInput(JerimunError, ValueError):
+    """An argument has the wrong type, shape or a non-finite value."""
+
+
+class Unreachable(InvalidInput):
+    """The point lies outside the arm's reach; the message says by how many mm."""
+
+
+class Rejected(JerimunError, ValueError):
+    """The validator refused a pose or a motion; ``.reasons`` says why."""
+
+    def __init__(self, message: str, reasons: tuple[str, ...] = ()) -> None:
+        super().__init__(message)
+        self.reasons = tuple(reasons)
+
+
+class NoSafeSolution(Rejected):
+    """The point is reachable, but only by poses the validator refuses."""
+
+
+class CalibrationError(JerimunError, ValueError):
+    """A calibration or geometry file is malformed: names the file, the key and what is allowed."""
+
+
+class FrameError(JerimunError, ValueError):
+    """A protocol frame is malformed: names the field that is wrong."""
+
+
+# ---- the link (OSError) --------------------------------------------------------------------
+class LinkError(JerimunError, OSError):
+    """Trouble on the link to the arm."""
+
+
+class ArmNotFound(LinkError):
+    """No port answered, or the named port cannot be opened."""
+
+
+class ArmNotResponding(LinkError):
+    """The arm did not acknowledge in time, even after retries."""
+
+
+class LinkLost(LinkError):
+    """The port went away (cable pulled, Bluetooth out of range, arm powered off)."""
+
+
+class ArmFault(LinkError):
+    """The arm answered with an error; ``.code`` and ``.reason`` carry its words."""
+
+    def __init__(self, message: str, code: str = "", reason: str = "") -> None:
+        super().__init__(message)
+        self.code = code
+        self.reason = reason
