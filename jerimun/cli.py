@@ -21,6 +21,7 @@ from .errors import JerimunError
 COMMANDS: dict[str, tuple[str, str]] = {
     "fk": ("jerimun.cli_kinematics", "forward kinematics: tool pose for five joint angles (deg)"),
     "ik": ("jerimun.cli_kinematics", "inverse kinematics: joint angles (deg) for a point (mm)"),
+    "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
 }
 
 
