@@ -310,22 +310,22 @@ def frames_per_second(frame_bytes: int, baud: int, bits_per_byte: int = 10) -> f
 def golden_frames() -> list[tuple[str, bytes]]:
     """The example exchange of ``docs/protocol.md`` (what each line is, the exact bytes)."""
     c = encode_command
-    lim = " ".join(["-900:900:90"] * N_JOINTS)
+    lim = "-900:900:180 -900:900:120 -900:600:120 -900:900:180 -900:900:180"  # default calibration
     return [
         ("HELLO", c(1, "HELLO")),
         ("HELLO reply", encode_reply(1, True, "JERIMUN", PROTOCOL_VERSION, N_JOINTS, "OFF", lim)),
         ("ENABLE", c(2, "ENABLE")),
-        ("ENABLE reply", encode_reply(2, True, 1000)),
+        ("ENABLE reply", encode_reply(2, True, 1000, 0, 0, 0, 0, 0)),
         ("ENABLE done", encode_event("DONE", 2)),
         ("PING", c(3, "PING")),
         ("PING reply", encode_reply(3, True, "IDLE", 2, 0, 0, 0, 0, 0)),
         ("MOVE", c(4, "M", 300, -150, 200, -50, 0, 1500)),
-        ("MOVE reply", encode_reply(4, True, 1500)),
+        ("MOVE reply", encode_reply(4, True, 1500, 300, -150, 200, -50, 0)),
         ("MOVE done", encode_event("DONE", 4)),
         ("MOVE, widest", c(99, "M", -900, -900, -900, -900, -900, 60000)),
         ("S", c(5, "S", 310, -150, 200, -50, 0)),
         ("HOME", c(6, "HOME")),
-        ("HOME reply", encode_reply(6, True, 1033)),
+        ("HOME reply", encode_reply(6, True, 1033, 0, 0, 0, 0, 0)),
         ("STOP", c(7, "STOP")),
         ("STOP reply", encode_reply(7, True)),
         ("RELAX", c(8, "RELAX")),
