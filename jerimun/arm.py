@@ -1,0 +1,155 @@
+"""``Arm``: one physical Jeri-Mun (its geometry and calibration) over the pure kinematics.
+
+A thin class, as in spatialmath: every method hands its arrays to the functions in
+:mod:`jerimun.kinematics` (the paper's equations) or :mod:`jerimun.safety` (the validator).
+
+>>> arm = Arm()
+>>> arm.fk([0, 0, 0, 0, 0])[:3, 3].tolist()
+[280.0, 0.0, 208.0]
+>>> arm.ik([280, 0, 208]).round(9).tolist()
+[0.0, 0.0, 0.0, 0.0, 0.0]
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from . import kinematics as kin
+from .errors import InvalidInput
+
+JOINT_NAMES = ("base", "shoulder", "elbow", "wrist", "gripper")
+
+
+class Arm:
+    """A Jeri-Mun arm: link lengths a1..a4 in mm (the paper's by default) and a calibration.
+
+    ``Arm(a1=..., a2=..., a3=..., a4=...)`` describes another build; ``calibration`` is a
+    path to a calibration file (or a loaded calibration); None means the kit's default.
+
+    >>> Arm(a4=90).fk([0, 0, 0, 0, 0])[:3, 3].tolist()
+    [260.0, 0.0, 208.0]
+    """
+
+    joint_names = JOINT_NAMES
+
+    def __init__(
+        self,
+        a1: float | None = None,
+        a2: float | None = None,
+        a3: float | None = None,
+        a4: float | None = None,
+        *,
+        calibration: Any = None,
+    ) -> None:
+        given = {"a1": a1, "a2": a2, "a3": a3, "a4": a4}
+        values = []
+        for name, value in given.items():
+            if value is None:
+                value = getattr(kin.PAPER_LENGTHS, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.number)):
+                raise InvalidInput(f"{name} must be a length in mm (a number); got {value!r}")
+            if not math.isfinite(value) or value <= 0:
+                raise InvalidInput(f"{name} must be a positive, finite length in mm; got {value!r}")
+            values.append(float(value))
+        self.lengths = kin.Lengths(*values)
+        self.calibration_source = calibration
+        self._calibration: Any = None
+
+    # geometry ----------------------------------------------------------------------------------
+    @property
+    def a1(self) -> float:
+        return self.lengths.a1
+
+    @property
+    def a2(self) -> float:
+        return self.lengths.a2
+
+    @property
+    def a3(self) -> float:
+        return self.lengths.a3
+
+    @property
+    def a4(self) -> float:
+        return self.lengths.a4
+
+    @property
+    def calibration(self) -> Any:
+        """The arm's calibration (joint limits, servo offsets), loaded on first use."""
+        if self._calibration is None:
+            from .calibration import load
+
+            self._calibration = load(self.calibration_source)
+        return self._calibration
+
+    def __repr__(self) -> str:
+        a = self.lengths
+        text = f"Arm(a1={a.a1:g}, a2={a.a2:g}, a3={a.a3:g}, a4={a.a4:g}"
+        if self.calibration_source is not None:
+            text += f", calibration={self.calibration_source!r}"
+        return text + ")"
+
+    # kinematics --------------------------------------------------------------------------------
+    def fk(self, q: Any) -> np.ndarray:
+        """Tool frame (4, 4) for 5 joint angles in degrees; (N, 5) gives (N, 4, 4). Eq. 5."""
+        return kin.fk(q, self.lengths)
+
+    def joint_positions(self, q: Any) -> np.ndarray:
+        """Base, shoulder, elbow, wrist and tool origins in mm: (5, 3) or (N, 5, 3)."""
+        return kin.joint_positions(q, self.lengths)
+
+    def ik(
+        self,
+        p: Any,
+        elbow: str | None = None,
+        reach: str | None = None,
+        *,
+        theta5: float = 0.0,
+        valid_only: bool = False,
+        near: Any = None,
+    ) -> np.ndarray:
+        """Joint angles (degrees) that put the tool at ``p`` (mm), a4 parallel to the bench.
+
+        ``elbow`` is ``"up"`` (the paper's, the default) or ``"down"``; ``reach`` is
+        ``"front"`` (default) or ``"back"`` (over the base).  See :func:`jerimun.kinematics.ik`.
+
+        With ``valid_only=True`` (or ``near=`` given) the validator chooses: among every
+        branch allowed by ``elbow``/``reach`` (None = any), the valid solution nearest
+        ``near`` (the current pose; default the rest pose).  A point reachable only by
+        poses the validator refuses raises :class:`~jerimun.errors.NoSafeSolution`,
+        distinct from :class:`~jerimun.errors.Unreachable`.
+
+        >>> Arm().ik([200, 0, 150], elbow="down").round(3).tolist()
+        [0.0, 123.573, 135.985, 100.442, 0.0]
+        """
+        if valid_only or near is not None:
+            from .safety import choose_ik
+
+            return choose_ik(self, p, elbow=elbow, reach=reach, near=near, theta5=theta5)
+        return kin.ik(p, self.lengths, elbow=elbow or "up", reach=reach or "front", theta5=theta5)
+
+    def ik_all(self, p: Any, *, theta5: float = 0.0) -> list[np.ndarray]:
+        """Every IK solution for one point (up to four): a list of (5,) arrays."""
+        return kin.ik_all(p, self.lengths, theta5=theta5)
+
+    def round_trip(self, q: Any) -> kin.RoundTrip:
+        """The paper's §2.1.3 validation for one pose; ``.max_error_mm`` is the position error."""
+        return kin.round_trip(q, self.lengths)
+
+    # safety (jerimun.safety) -------------------------------------------------------------------
+    def check(self, q: Any, *, payload: float = 0.0, reasons: bool = False) -> Any:
+        """Is the pose valid (joint limits, bench, self-collision, holding torque)?
+
+        Returns a result that is truthy only when valid, with ``.ok`` and ``.reasons``.
+        """
+        from .safety import check
+
+        return check(self, q, payload=payload, reasons=reasons)
+
+    def check_path(self, q0: Any, q1: Any, *, payload: float = 0.0) -> Any:
+        """Is the joint-space motion from ``q0`` to ``q1`` valid all the way?"""
+        from .safety import check_path
+
+        return check_path(self, q0, q1, payload=payload)

@@ -1,0 +1,635 @@
+"""The paper's kinematics (section 2.1), each equation once.
+
+Pure functions on numbers and numpy arrays: angles in degrees, lengths in mm.
+Nothing here imports matplotlib, pyserial or ipywidgets.
+
+The joint vector is ``q = (θ1, θ2, θ3, θ4, θ5)``: base, shoulder, elbow, wrist and
+the gripper (θ5 turns about the tool axis, so it never moves the tool point).
+All zeros is the paper's rest pose: a2 vertical, a3 and a4 horizontal.
+
+>>> fk([0, 0, 0, 0, 0])[:3, 3].tolist()
+[280.0, 0.0, 208.0]
+
+What the paper gets wrong, and what is done here instead:
+
+* eq. 1.2 and 1.6 use ``atan(y/x)``: it loses the quadrant and divides by zero
+  at x = 0.  Here ``atan2`` is used for θ1 and α.
+* eq. 1.9 is printed garbled; it means θ4 = −θ2 − θ3.
+* only elbow-up is given; elbow-down (θ2 = 90 − α + γ, θ3 = 90 + β) and the
+  two branches that reach over the base (θ1 + 180°) are solved too.
+* ``acos`` outside [−1, 1] means out of reach: :class:`~jerimun.errors.Unreachable`
+  names the limit and the distance by which it is missed, never a NaN.
+
+Triangle angles γ and β are computed as ``atan2(4·area, …)`` with Heron's
+area grouped for stability rather than ``acos``: the same angles as eqs. 1.7 and 1.8,
+but accurate to the last bits even when the arm is nearly straight or folded,
+so FK(IK(p)) returns p within 1e-9 mm on every branch.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Sequence
+from importlib import resources
+from typing import Any, NamedTuple
+
+import numpy as np
+
+from .errors import InvalidInput, Unreachable
+
+__all__ = [
+    "Lengths",
+    "PAPER_LENGTHS",
+    "ELBOWS",
+    "REACHES",
+    "rot_x",
+    "rot_y",
+    "rot_z",
+    "trans",
+    "link_matrices",
+    "fk",
+    "fk_product",
+    "joint_positions",
+    "ik",
+    "ik_all",
+    "RoundTrip",
+    "round_trip",
+    "round_trip_error",
+    "dh_table",
+    "fk_dh",
+    "wrap180",
+]
+
+
+class Lengths(NamedTuple):
+    """Link lengths in mm: base to shoulder, shoulder to elbow, elbow to wrist, wrist to tool."""
+
+    a1: float
+    a2: float
+    a3: float
+    a4: float
+
+
+def _paper_lengths() -> Lengths:
+    data = json.loads(resources.files("jerimun").joinpath("data/arm.json").read_text())
+    links = data["links_mm"]
+    return Lengths(*(float(links[k]) for k in ("a1", "a2", "a3", "a4")))
+
+
+#: The paper's Jeri-Mun (section 2.1.1), read from ``jerimun/data/arm.json``.
+PAPER_LENGTHS: Lengths = _paper_lengths()
+
+ELBOWS = ("up", "down")
+REACHES = ("front", "back")
+
+# Reach tolerance: a point computed by FK at full stretch may land 1e-13 mm outside
+# a2 + a3; anything within this many mm of a reach limit is taken as on it.
+_REACH_TOL_MM = 1e-9
+
+_DEG = math.pi / 180.0
+_RAD = 180.0 / math.pi
+
+
+# ---- degree trigonometry, exact at multiples of 90° -----------------------------------------
+# sin(pi) is 1.2e-16 in floating point, not 0; a value this small can only come from an angle
+# within ~1e-13° of a multiple of 90°, so it is set to the exact 0 (rest pose: z = 208, not
+# 208.00000000000001).  Both paths below apply the same rule.
+_TINY = 1e-15
+
+
+def _sincosd(deg: float) -> tuple[float, float]:
+    """sin and cos of an angle in degrees; exact at multiples of 90°."""
+    t = deg * _DEG
+    s, c = math.sin(t), math.cos(t)
+    if -_TINY < s < _TINY:
+        s = 0.0
+    if -_TINY < c < _TINY:
+        c = 0.0
+    return s, c
+
+
+def _sincosd_array(deg: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    t = deg * _DEG
+    s, c = np.sin(t), np.cos(t)
+    s[np.abs(s) < _TINY] = 0.0
+    c[np.abs(c) < _TINY] = 0.0
+    return s, c
+
+
+def wrap180(deg: Any) -> Any:
+    """Wrap angles in degrees to the interval (−180, 180].
+
+    >>> wrap180(270.0), wrap180(-180.0), wrap180(180.0)
+    (-90.0, 180.0, 180.0)
+    """
+    if isinstance(deg, np.ndarray):
+        w = 180.0 - np.remainder(180.0 - deg, 360.0)
+        return np.where(w == -180.0, 180.0, w)
+    w = 180.0 - (180.0 - deg) % 360.0
+    return 180.0 if w == -180.0 else w
+
+
+# ---- input checking -----------------------------------------------------------------------------
+def _describe(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
+
+
+def _as_array(value: Any, name: str, width: int, what: str) -> np.ndarray:
+    """Return ``value`` as a float array of shape (width,) or (N, width), or raise InvalidInput."""
+    if isinstance(value, (str, bytes)):
+        raise InvalidInput(f"{name} must be {what}; got the text {_describe(value)}")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{name} must be {what} (numbers); got {_describe(value)}") from None
+    if arr.ndim not in (1, 2) or arr.shape[-1] != width:
+        raise InvalidInput(
+            f"{name} must have shape ({width},) or (N, {width}) ({what}); got shape {arr.shape}"
+        )
+    if not np.isfinite(arr).all():
+        bad = np.argwhere(~np.isfinite(arr))[0]
+        where = f"{name}[{bad[0]}]" if arr.ndim == 1 else f"{name}[{bad[0]}, {bad[1]}]"
+        raise InvalidInput(f"{where} is {arr[tuple(bad)]}; {what} must be finite numbers")
+    return arr
+
+
+def _scalar_args(value: Any, width: int) -> list[float] | None:
+    """Fast path for one pose or point: ``width`` finite numbers as floats, else None.
+
+    None sends the value down the general path, which accepts arrays and explains errors.
+    """
+    if type(value) is np.ndarray:
+        if value.shape != (width,) or value.dtype.kind not in "fiu":
+            return None
+        value = value.tolist()
+    elif (type(value) is not list and type(value) is not tuple) or len(value) != width:
+        return None
+    try:
+        total = sum(value)  # a text, a list or a complex number fails here or below
+        if total - total != 0.0:  # inf - inf and nan - nan are nan
+            return None
+        return [float(v) for v in value]
+    except TypeError:
+        return None
+
+
+def _check_choice(value: Any, name: str, allowed: tuple[str, ...]) -> str:
+    if value not in allowed:
+        options = " or ".join(repr(a) for a in allowed)
+        raise InvalidInput(f"{name} must be {options}; got {_describe(value)}")
+    return value
+
+
+def _lengths(lengths: Sequence[float] | None) -> Lengths:
+    return PAPER_LENGTHS if lengths is None else Lengths(*lengths)
+
+
+# ---- the elementary homogeneous transforms (section 2.1.1) --------------------------------------
+def _batch(angle: Any) -> tuple[np.ndarray, np.ndarray, tuple[int, ...]]:
+    a = np.asarray(angle, dtype=float)
+    s, c = _sincosd_array(np.atleast_1d(a).ravel())
+    return s.reshape(a.shape), c.reshape(a.shape), a.shape
+
+
+def _homogeneous(shape: tuple[int, ...]) -> np.ndarray:
+    m = np.zeros(shape + (4, 4))
+    m[..., 0, 0] = m[..., 1, 1] = m[..., 2, 2] = m[..., 3, 3] = 1.0
+    return m
+
+
+def rot_x(theta: Any) -> np.ndarray:
+    """Homogeneous rotation by ``theta`` degrees about x (section 2.1.1); arrays give (..., 4, 4).
+
+    >>> rot_x(90).round(12)[:3, :3].tolist()
+    [[1.0, 0.0, 0.0], [0.0, 0.0, -1.0], [0.0, 1.0, 0.0]]
+    """
+    s, c, shape = _batch(theta)
+    m = _homogeneous(shape)
+    m[..., 1, 1], m[..., 1, 2], m[..., 2, 1], m[..., 2, 2] = c, -s, s, c
+    return m
+
+
+def rot_y(theta: Any) -> np.ndarray:
+    """Homogeneous rotation by ``theta`` degrees about y (section 2.1.1).
+
+    Note the sign: +θ turns z towards +x, so a positive shoulder angle leans the arm forward.
+
+    >>> (rot_y(90) @ [0, 0, 1, 1]).tolist()
+    [1.0, 0.0, 0.0, 1.0]
+    """
+    s, c, shape = _batch(theta)
+    m = _homogeneous(shape)
+    m[..., 0, 0], m[..., 0, 2], m[..., 2, 0], m[..., 2, 2] = c, s, -s, c
+    return m
+
+
+def rot_z(theta: Any) -> np.ndarray:
+    """Homogeneous rotation by ``theta`` degrees about z (section 2.1.1).
+
+    >>> (rot_z(90) @ [1, 0, 0, 1]).tolist()
+    [0.0, 1.0, 0.0, 1.0]
+    """
+    s, c, shape = _batch(theta)
+    m = _homogeneous(shape)
+    m[..., 0, 0], m[..., 0, 1], m[..., 1, 0], m[..., 1, 1] = c, -s, s, c
+    return m
+
+
+def trans(dx: float = 0.0, dy: float = 0.0, dz: float = 0.0) -> np.ndarray:
+    """Homogeneous translation by (dx, dy, dz) mm (Foley et al., section 2.1.1).
+
+    >>> trans(1, 2, 3)[:3, 3].tolist()
+    [1.0, 2.0, 3.0]
+    """
+    d = np.broadcast_arrays(*(np.asarray(v, dtype=float) for v in (dx, dy, dz)))
+    m = _homogeneous(d[0].shape)
+    m[..., 0, 3], m[..., 1, 3], m[..., 2, 3] = d
+    return m
+
+
+# ---- forward kinematics (section 2.1.1) --------------------------------------------------------
+def link_matrices(
+    q: Any, lengths: Sequence[float] | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The paper's four link matrices M1_0, M2_1, M3_2, M4_3, exactly as printed.
+
+    ``q`` is (5,) or (N, 5) degrees; each matrix is (4, 4) or (N, 4, 4).
+
+    >>> M10, M21, M32, M43 = link_matrices([0, 0, 0, 0, 0])
+    >>> (M10 @ M21 @ M32 @ M43)[:3, 3].tolist()
+    [280.0, 0.0, 208.0]
+    """
+    q = _as_array(q, "q", 5, "joint angles in degrees")
+    a1, a2, a3, a4 = _lengths(lengths)
+    t1, t2, t3, t4, t5 = np.moveaxis(q, -1, 0)
+    m10 = trans(0, 0, a1) @ rot_z(t1) @ rot_y(t2)  # M1_0 = T(0,0,a1)·Rz(θ1)·Ry(θ2)
+    m21 = trans(0, 0, a2) @ rot_y(90.0 + t3)  # M2_1 = T(0,0,a2)·Ry(90 + θ3)
+    m32 = trans(0, 0, a3) @ rot_y(t4)  # M3_2 = T(0,0,a3)·Ry(θ4)
+    m43 = trans(0, 0, a4) @ rot_z(t5)  # M4_3 = T(0,0,a4)·Rz(θ5)
+    return m10, m21, m32, m43
+
+
+def fk_product(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
+    """FK as the paper writes it: M4_0 = M1_0 · M2_1 · M3_2 · M4_3 (eq. 5), by matrix products.
+
+    :func:`fk` computes the same matrix in closed form, faster; a test holds them equal.
+
+    >>> fk_product([0, 0, 0, 0, 0])[:3, 3].tolist()
+    [280.0, 0.0, 208.0]
+    """
+    m10, m21, m32, m43 = link_matrices(q, lengths)
+    return m10 @ m21 @ m32 @ m43  # eq. (5)
+
+
+# The product of eq. 5 multiplied out.  Every joint but θ1 and θ5 turns about the local y
+# axis, so the chain folds into the plane of the arm: with φ2 = θ2, φ3 = θ2 + 90 + θ3 and
+# φ4 = φ3 + θ4 (the absolute angles of a2, a3 and a4 from the vertical),
+#   M4_0 = Rz(θ1) · [planar part: x' = Σ a_i sin φ_i, z = a1 + Σ a_i cos φ_i] · Ry(φ4) · Rz(θ5).
+def _fk_one(q: list[float], a: Lengths) -> np.ndarray:
+    t1, t2, t3, t4, t5 = q
+    s1, c1 = _sincosd(t1)
+    s2, c2 = _sincosd(t2)
+    p3 = t2 + 90.0 + t3
+    s3, c3 = _sincosd(p3)
+    s4, c4 = _sincosd(p3 + t4)
+    s5, c5 = _sincosd(t5)
+    r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4  # reach in the arm's plane
+    z = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
+    c4c5, c4s5 = c4 * c5, c4 * s5
+    return np.array(
+        (
+            c1 * c4c5 - s1 * s5, -c1 * c4s5 - s1 * c5, c1 * s4, c1 * r,
+            s1 * c4c5 + c1 * s5, -s1 * c4s5 + c1 * c5, s1 * s4, s1 * r,
+            -s4 * c5, s4 * s5, c4, z,
+            0.0, 0.0, 0.0, 1.0,
+        )
+    ).reshape((4, 4))  # fmt: skip
+
+
+def _plane_angles(q: np.ndarray) -> tuple[np.ndarray, ...]:
+    t1, t2, t3, t4, t5 = q.T
+    p3 = t2 + 90.0 + t3
+    return t1, t2, p3, p3 + t4, t5
+
+
+def _fk_many(q: np.ndarray, a: Lengths) -> np.ndarray:
+    angles = np.empty_like(q)
+    angles[:, 0], angles[:, 1], angles[:, 4] = q[:, 0], q[:, 1], q[:, 4]
+    np.add(q[:, 1] + 90.0, q[:, 2], out=angles[:, 2])  # φ3
+    np.add(angles[:, 2], q[:, 3], out=angles[:, 3])  # φ4
+    s, c = _sincosd_array(angles)
+    s1, s2, s3, s4, s5 = s.T
+    c1, c2, c3, c4, c5 = c.T
+    r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4
+    out = np.empty((q.shape[0], 4, 4))
+    c4c5, c4s5 = c4 * c5, c4 * s5
+    out[:, 0, 0] = c1 * c4c5 - s1 * s5
+    out[:, 0, 1] = -c1 * c4s5 - s1 * c5
+    out[:, 0, 2] = c1 * s4
+    out[:, 0, 3] = c1 * r
+    out[:, 1, 0] = s1 * c4c5 + c1 * s5
+    out[:, 1, 1] = -s1 * c4s5 + c1 * c5
+    out[:, 1, 2] = s1 * s4
+    out[:, 1, 3] = s1 * r
+    out[:, 2, 0] = -s4 * c5
+    out[:, 2, 1] = s4 * s5
+    out[:, 2, 2] = c4
+    out[:, 2, 3] = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
+    out[:, 3, :3] = 0.0
+    out[:, 3, 3] = 1.0
+    return out
+
+
+def fk(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
+    """Forward kinematics: the tool frame M4_0 (eq. 5) for joint angles ``q`` in degrees.
+
+    ``q`` is (5,) or (N, 5); the result is (4, 4) or (N, 4, 4) with the tool position in mm
+    in the first three rows of the last column.
+
+    >>> fk([0, 0, 0, 0, 0])[:3, 3].tolist()      # the rest pose
+    [280.0, 0.0, 208.0]
+    >>> fk([90, 0, 0, 0, 0])[:3, 3].tolist()     # base turned a quarter: the tool swings to +y
+    [0.0, 280.0, 208.0]
+    """
+    a = _lengths(lengths)
+    one = _scalar_args(q, 5)
+    if one is not None:
+        return _fk_one(one, a)
+    q = _as_array(q, "q", 5, "joint angles in degrees")
+    return _fk_one(q.tolist(), a) if q.ndim == 1 else _fk_many(q, a)
+
+
+def joint_positions(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
+    """Origins of the base, shoulder, elbow, wrist and tool frames in mm: (5, 3) or (N, 5, 3).
+
+    >>> joint_positions([0, 0, 0, 0, 0]).tolist()
+    [[0.0, 0.0, 0.0], [0.0, 0.0, 63.0], [0.0, 0.0, 208.0], [170.0, 0.0, 208.0], [280.0, 0.0, 208.0]]
+    """
+    a1, a2, a3, a4 = _lengths(lengths)
+    q = _as_array(q, "q", 5, "joint angles in degrees")
+    one = q.ndim == 1
+    t1, p2, p3, p4, _ = _plane_angles(np.atleast_2d(q))
+    s1, c1 = _sincosd_array(t1)
+    # planar coordinates (reach r, height z) of each origin along the chain
+    r = np.zeros((len(t1), 5))
+    z = np.zeros((len(t1), 5))
+    z[:, 1] = a1
+    for i, (length, phi) in enumerate(((a2, p2), (a3, p3), (a4, p4)), start=2):
+        s, c = _sincosd_array(phi)
+        r[:, i] = r[:, i - 1] + length * s
+        z[:, i] = z[:, i - 1] + length * c
+    out = np.stack((c1[:, None] * r, s1[:, None] * r, z), axis=-1)
+    return out[0] if one else out
+
+
+# ---- inverse kinematics (section 2.1.2) --------------------------------------------------------
+def _triangle(k: Any, a2: float, a3: float) -> tuple[Any, Any, Any]:
+    """For the side-view triangle (a2, a3, k): 16·area², and the numerators of eqs. 1.7 and 1.8.
+
+    Heron's product is grouped so that the factors that vanish at full stretch (a2 + a3 − k)
+    and fully folded (k − |a3 − a2|) are differences of k and an exact constant: no
+    cancellation, so the angles stay accurate right up to the reach limits.  Works on floats
+    and on arrays alike.
+    """
+    span, diff = a2 + a3, a3 - a2
+    area16 = (span + k) * (span - k) * (k + diff) * (k - diff)
+    return area16, a2 * a2 + k * k - a3 * a3, a2 * a2 + a3 * a3 - k * k
+
+
+def _reach_error(p: Sequence[float], k: float, a2: float, a3: float) -> Unreachable:
+    x, y, z = p
+    where = f"({x:g}, {y:g}, {z:g}) mm"
+    if k > a2 + a3:
+        return Unreachable(
+            f"point {where} is out of reach: the wrist would be {k:.3f} mm from the shoulder, "
+            f"{k - (a2 + a3):.3f} mm beyond the arm's longest reach a2 + a3 = {a2 + a3:g} mm"
+        )
+    return Unreachable(
+        f"point {where} is out of reach: the wrist would be {k:.3f} mm from the shoulder, "
+        f"{abs(a2 - a3) - k:.3f} mm inside the arm's shortest reach |a2 - a3| = {abs(a2 - a3):g} mm"
+    )
+
+
+def _ik_one(p: list[float], a: Lengths, elbow: str, reach: str, theta5: float) -> np.ndarray:
+    x, y, z = p
+    a1, a2, a3, a4 = a
+    r = math.hypot(x, y)
+    phi = math.atan2(y, x) * _RAD  # eq. 1.2 with atan2: every quadrant, x = 0 included
+    if reach == "front":
+        t1, w = phi, r - a4  # eq. 1.1
+    else:  # over the base: turn the base half a turn and lean back
+        t1, w = wrap180(phi + 180.0), -r - a4
+    h = z - a1
+    k = math.hypot(w, h)  # eq. 1.3
+    if k > a2 + a3 + _REACH_TOL_MM or k < abs(a2 - a3) - _REACH_TOL_MM:
+        raise _reach_error(p, k, a2, a3)
+    alpha = math.atan2(h, w) * _RAD  # eq. 1.6 with atan2
+    area16, num_g, num_b = _triangle(k, a2, a3)
+    area4 = math.sqrt(area16) if area16 > 0.0 else 0.0
+    gamma = math.atan2(area4, num_g) * _RAD  # eq. 1.7, as atan2(sin, cos)
+    beta = math.atan2(area4, num_b) * _RAD  # eq. 1.8, as atan2(sin, cos)
+    if elbow == "up":
+        t2, t3 = 90.0 - alpha - gamma, 90.0 - beta  # eqs. 1.4, 1.5
+    else:
+        t2, t3 = 90.0 - alpha + gamma, 90.0 + beta  # the mirror triangle
+    t2, t3 = wrap180(t2), wrap180(t3)
+    t4 = wrap180(-t2 - t3)  # eq. 1.9: θ4 = −θ2 − θ3 keeps a4 parallel to the bench
+    return np.array([t1, t2, t3, t4, theta5])
+
+
+def _ik_many(p: np.ndarray, a: Lengths, elbow: str, reach: str, theta5: float) -> np.ndarray:
+    a1, a2, a3, a4 = a
+    x, y, z = p.T
+    r = np.hypot(x, y)
+    phi = np.degrees(np.arctan2(y, x))  # eq. 1.2 with atan2
+    if reach == "front":
+        t1, w = phi, r - a4  # eq. 1.1
+    else:
+        t1, w = wrap180(phi + 180.0), -r - a4
+    h = z - a1
+    k = np.hypot(w, h)  # eq. 1.3
+    ok = (k <= a2 + a3 + _REACH_TOL_MM) & (k >= abs(a2 - a3) - _REACH_TOL_MM)
+    alpha = np.degrees(np.arctan2(h, w))  # eq. 1.6 with atan2
+    area16, num_g, num_b = _triangle(k, a2, a3)
+    area4 = np.sqrt(np.maximum(area16, 0.0))
+    gamma = np.degrees(np.arctan2(area4, num_g))  # eq. 1.7
+    beta = np.degrees(np.arctan2(area4, num_b))  # eq. 1.8
+    if elbow == "up":
+        t2, t3 = 90.0 - alpha - gamma, 90.0 - beta  # eqs. 1.4, 1.5
+    else:
+        t2, t3 = 90.0 - alpha + gamma, 90.0 + beta
+    t2, t3 = wrap180(t2), wrap180(t3)
+    t4 = wrap180(-t2 - t3)  # eq. 1.9
+    out = np.stack((t1, t2, t3, t4, np.full_like(k, theta5)), axis=-1)
+    out[~ok] = np.nan
+    return out
+
+
+def ik(
+    p: Any,
+    lengths: Sequence[float] | None = None,
+    *,
+    elbow: str = "up",
+    reach: str = "front",
+    theta5: float = 0.0,
+) -> np.ndarray:
+    """Inverse kinematics from the paper's triangles (eqs. 1.1–1.9), with a4 parallel to the bench.
+
+    ``p`` is (3,) or (N, 3) mm; returns (5,) or (N, 5) degrees.  ``elbow`` is ``"up"``
+    (the paper's solution) or ``"down"``; ``reach`` is ``"front"`` or ``"back"`` (the base
+    turned half a turn, leaning back over it).  θ5, the gripper, is passed through.
+
+    One unreachable point raises :class:`~jerimun.errors.Unreachable`; for N points the
+    unreachable rows are NaN.
+
+    >>> ik([280, 0, 208]).round(9).tolist()           # the rest pose comes back
+    [0.0, 0.0, 0.0, 0.0, 0.0]
+    >>> ik([0, 200, 150]).round(3).tolist()           # x = 0: atan(y/x) would divide by zero
+    [90.0, -31.631, 44.015, -12.384, 0.0]
+    >>> ik([500, 0, 100])
+    Traceback (most recent call last):
+    ...
+    jerimun.errors.Unreachable: point (500, 0, 100) mm is out of reach: the wrist would be \
+391.751 mm from the shoulder, 76.751 mm beyond the arm's longest reach a2 + a3 = 315 mm
+    """
+    a = _lengths(lengths)
+    _check_choice(elbow, "elbow", ELBOWS)
+    _check_choice(reach, "reach", REACHES)
+    if type(theta5) not in (int, float) or not math.isfinite(theta5):
+        raise InvalidInput(f"theta5 must be a finite angle in degrees; got {_describe(theta5)}")
+    one = _scalar_args(p, 3)
+    if one is not None:
+        return _ik_one(one, a, elbow, reach, float(theta5))
+    p = _as_array(p, "p", 3, "tool coordinates in mm")
+    if p.ndim == 1:
+        return _ik_one(p.tolist(), a, elbow, reach, float(theta5))
+    return _ik_many(p, a, elbow, reach, float(theta5))
+
+
+def _same_pose(q1: np.ndarray, q2: np.ndarray) -> bool:
+    return bool(np.all(np.abs(wrap180(q1 - q2)) < 1e-9))
+
+
+def ik_all(
+    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0
+) -> list[np.ndarray]:
+    """Every IK solution for one point, a4 parallel to the bench: up to four (5,) arrays.
+
+    Order: front/up, front/down, back/up, back/down; branches that cannot reach the point
+    are left out, and coincident ones (a straight elbow) are listed once.  Raises
+    :class:`~jerimun.errors.Unreachable` when no branch reaches the point.
+
+    >>> [q.round(3).tolist() for q in ik_all([200, 0, 150])]
+    [[0.0, -31.631, 44.015, -12.384, 0.0], [0.0, 123.573, 135.985, 100.442, 0.0]]
+    """
+    one = _scalar_args(p, 3)
+    if one is None:
+        arr = _as_array(p, "p", 3, "tool coordinates in mm")
+        if arr.ndim != 1:
+            raise InvalidInput(f"p must be one point of shape (3,) for ik_all; got {arr.shape}")
+        one = arr.tolist()
+    a = _lengths(lengths)
+    solutions: list[np.ndarray] = []
+    first_error: Unreachable | None = None
+    for reach in REACHES:
+        for elbow in ELBOWS:
+            try:
+                q = ik(one, a, elbow=elbow, reach=reach, theta5=theta5)
+            except Unreachable as exc:
+                first_error = first_error or exc
+                continue
+            if not any(_same_pose(q, s) for s in solutions):
+                solutions.append(q)
+    if not solutions:
+        assert first_error is not None
+        raise first_error
+    return solutions
+
+
+# ---- validation of the calculations (section 2.1.3) ---------------------------------------------
+class RoundTrip(NamedTuple):
+    """The §2.1.3 check for one pose: FK -> IK (every branch) -> FK again."""
+
+    point: np.ndarray  # FK(q), mm
+    solutions: list[np.ndarray]  # every IK solution for that point, degrees
+    errors_mm: list[float]  # |FK(solution) - point| for each solution
+    max_error_mm: float
+
+
+def round_trip(q: Any, lengths: Sequence[float] | None = None) -> RoundTrip:
+    """Section 2.1.3: feed FK's point to IK and IK's angles back to FK; the point must come back.
+
+    The angles need not come back: several sets of angles reach the same point.
+
+    >>> rt = round_trip([30, 10, 20, -30, 0])
+    >>> len(rt.solutions), rt.max_error_mm < 1e-9
+    (2, True)
+    """
+    point = fk(q, lengths)[:3, 3]
+    solutions = ik_all(point, lengths)
+    errors = [float(np.linalg.norm(fk(s, lengths)[:3, 3] - point)) for s in solutions]
+    return RoundTrip(point, solutions, errors, max(errors))
+
+
+def round_trip_error(
+    q: Any,
+    lengths: Sequence[float] | None = None,
+    *,
+    elbow: str = "up",
+    reach: str = "front",
+) -> Any:
+    """Position error in mm of FK(IK(FK(q))) against FK(q) on one branch; vectorized over (N, 5).
+
+    A branch that cannot reach the point gives NaN for that row (one pose: raises Unreachable).
+
+    >>> float(round_trip_error([0, 20, -10, -10, 0])) < 1e-9
+    True
+    """
+    point = fk(q, lengths)[..., :3, 3]
+    back = ik(point, lengths, elbow=elbow, reach=reach)
+    if back.ndim == 1:
+        return float(np.linalg.norm(fk(back, lengths)[:3, 3] - point))
+    err = np.full(len(point), np.nan)
+    ok = ~np.isnan(back[:, 0])
+    err[ok] = np.linalg.norm(fk(back[ok], lengths)[:, :3, 3] - point[ok], axis=-1)
+    return err
+
+
+# ---- the same chain as a standard Denavit–Hartenberg table ---------------------------------------
+def dh_table(lengths: Sequence[float] | None = None) -> list[dict[str, float]]:
+    """Standard DH parameters equivalent to the paper's chain: one row per joint.
+
+    Each row gives ``offset`` (added to the paper's θi), ``d``, ``a`` and ``alpha`` (degrees);
+    link i is Rz(θi + offset) · Tz(d) · Tx(a) · Rx(alpha).  A test holds :func:`fk_dh`
+    equal to :func:`fk` for any pose.
+
+    >>> [(r["offset"], r["d"], r["a"], r["alpha"]) for r in dh_table()]
+    [(0.0, 63.0, 0.0, -90.0), (-90.0, 0.0, 145.0, 0.0), (90.0, 0.0, 170.0, 0.0), \
+(90.0, 0.0, 0.0, 90.0), (0.0, 110.0, 0.0, 0.0)]
+    """
+    a1, a2, a3, a4 = _lengths(lengths)
+    rows = [
+        (0.0, a1, 0.0, -90.0),  # base: up a1, then turn z onto the shoulder axis (local y)
+        (-90.0, 0.0, a2, 0.0),  # shoulder: θ2 = 0 points a2 straight up
+        (90.0, 0.0, a3, 0.0),  # elbow: the paper's Ry(90 + θ3)
+        (90.0, 0.0, 0.0, 90.0),  # wrist: turn z onto the tool axis (along a4)
+        (0.0, a4, 0.0, 0.0),  # gripper: out a4 along the tool axis, turn θ5 about it
+    ]
+    return [dict(offset=o, d=d, a=a, alpha=al) for o, d, a, al in rows]
+
+
+def fk_dh(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
+    """FK through the standard DH table: the product of Rz(θ+offset)·Tz(d)·Tx(a)·Rx(alpha).
+
+    >>> fk_dh([0, 0, 0, 0, 0])[:3, 3].round(9).tolist()
+    [280.0, 0.0, 208.0]
+    """
+    q = _as_array(q, "q", 5, "joint angles in degrees")
+    t = np.moveaxis(q, -1, 0)
+    m = _homogeneous(q.shape[:-1])
+    for theta, row in zip(t, dh_table(lengths), strict=True):
+        m = m @ rot_z(theta + row["offset"]) @ trans(0, 0, row["d"]) @ trans(row["a"], 0, 0)
+        m = m @ rot_x(np.full_like(theta, row["alpha"]))
+    return m
