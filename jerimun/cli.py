@@ -22,11 +22,19 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "fk": ("jerimun.cli_kinematics", "forward kinematics: tool pose for five joint angles (deg)"),
     "ik": ("jerimun.cli_kinematics", "inverse kinematics: joint angles (deg) for a point (mm)"),
     "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
+    "lab": ("jerimun.cli_lab", "open JupyterLab on the start-here notebook (the arm panel demo)"),
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """argparse, but a usage error is one clear line (and exit 2), not usage plus error."""
+
+    def error(self, message: str):  # type: ignore[override]
+        self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="jerimun",
         description="Jeri-Mun Lab Kit: the arm's kinematics, safety check and link from the shell. "
         "Angles in degrees, lengths in millimetres.",
