@@ -207,17 +207,18 @@ class ParseError(FrameError):
     """A line the protocol refuses; ``.code`` is the ERR code the arm answers with, ``.seq`` the
     sequence number when it could be read (None otherwise)."""
 
-    def __init__(self, code: str, text: str, seq: int | None = None) -> None:
+    def __init__(self, code: str, text: str, seq: int | None = None, crc_ok: bool = False) -> None:
         super().__init__(f"{code}: {text}")
         self.code = code
         self.text = text
         self.seq = seq
+        self.crc_ok = crc_ok  # the line passed its CRC (so it counts for the watchdog)
 
 
 def _parse_int(tok: bytes, what: str, seq: int | None) -> int:
     digits = tok[1:] if tok[:1] == b"-" else tok
     if not 1 <= len(digits) <= 5 or not digits.isdigit():
-        raise ParseError("SYNTAX", f"bad {what}", seq)
+        raise ParseError("SYNTAX", f"bad {what}", seq, True)
     return int(tok)
 
 
@@ -260,13 +261,13 @@ def parse_line(line: bytes, *, max_len: int | None = None) -> Frame:
     if crc != want:
         raise ParseError("CRC", f"want {want:02X}")
     if kind not in ("#", "$", "@"):
-        raise ParseError("SYNTAX", "no #")
+        raise ParseError("SYNTAX", "no #", crc_ok=True)
     if not all(c in _BODY_CHARS for c in body[1:]):
-        raise ParseError("SYNTAX", "bad char")
+        raise ParseError("SYNTAX", "bad char", crc_ok=True)
     toks = body[1:].split(b" ")
     if kind == "@":
         if not toks[0] or any(not t for t in toks):
-            raise ParseError("SYNTAX", "bad spacing")
+            raise ParseError("SYNTAX", "bad spacing", crc_ok=True)
         words = tuple(t.decode("ascii") for t in toks)
         return Frame("@", None, words=words, crc=crc)
     seq_tok = toks[0]
@@ -276,20 +277,20 @@ def parse_line(line: bytes, *, max_len: int | None = None) -> Frame:
     elif 1 <= len(seq_tok) <= 2 and seq_tok.isdigit():
         seq = int(seq_tok)
     else:
-        raise ParseError("SYNTAX", "bad seq")
+        raise ParseError("SYNTAX", "bad seq", crc_ok=True)
     if len(toks) < 2 or any(not t for t in toks):
-        raise ParseError("SYNTAX", "bad spacing", seq)
+        raise ParseError("SYNTAX", "bad spacing", seq, True)
     if kind == "$":
         words = tuple(t.decode("ascii") for t in toks[1:])
         if words[0] not in ("OK", "ERR") or (words[0] == "ERR" and len(words) < 2):
-            raise ParseError("SYNTAX", "reply is neither OK nor ERR", seq)
+            raise ParseError("SYNTAX", "neither OK nor ERR", seq, True)
         return Frame("$", seq, words=words, crc=crc)
     verb = toks[1].decode("ascii")
     if verb not in VERBS:
-        raise ParseError("VERB", verb[:12], seq)
+        raise ParseError("VERB", verb[:12], seq, True)
     argt = toks[2:]
     if len(argt) != VERBS[verb]:
-        raise ParseError("SYNTAX", f"{verb} wants {VERBS[verb]} args", seq)
+        raise ParseError("SYNTAX", f"{verb} wants {VERBS[verb]} args", seq, True)
     args = tuple(_parse_int(t, f"arg {i + 1}", seq) for i, t in enumerate(argt))
     return Frame("#", seq, verb=verb, args=args, crc=crc)
 

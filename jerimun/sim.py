@@ -1,0 +1,567 @@
+"""The simulated arm: a Python twin of the firmware, speaking protocol 1 (``docs/protocol.md``).
+
+:class:`SimArm` is the arm's logic as a pure state machine driven by an explicit clock: the same
+line parser, the same checks in the same order (length, CRC, syntax, repeat, verb, arguments,
+ranges, state, the validator), the same eased, synchronized, speed-limited motion, the same
+watchdog, soft start and emergency stop. It refuses invalid targets itself, with the library's
+validator (defence in depth: the driver checks first, the arm checks again).
+
+:class:`Wire` is one direction of a serial line: it paces bytes at a baud rate and can drop,
+corrupt or delay them. :class:`Endpoint` joins a :class:`SimArm` to two wires; the ``sim://``
+pyserial handler (:mod:`jerimun.transports.protocol_sim`) and :func:`serve_pty` (``jerimun sim``)
+are thin shells around it.
+
+>>> from jerimun.protocol import encode_command, parse_line
+>>> sim = SimArm(validate=False)
+>>> sim.receive(encode_command(1, "HELLO"), now=0.0)[:22]
+b'$1 OK JERIMUN 1 5 OFF '
+>>> out = sim.receive(encode_command(2, "ENABLE"), now=0.0)
+>>> out.splitlines()[0]
+b'$2 OK 1000 0 0 0 0 0*FC'
+>>> sim.tick(now=0.6)        # 500 ms without a frame: the watchdog stops the soft start
+b'@WDT*0D\\n'
+>>> parse_line(sim.receive(encode_command(3, "M", 300, 0, 0, 0, 0, 0), now=1.0)).words
+('OK', '250', '300', '0', '0', '0', '0')
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import random
+import re
+import select
+import time
+from collections import deque
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import protocol as P
+
+HOME_POSE = (0, 0, 0, 0, 0)
+SOFT_START_MS_PER_JOINT = 200
+REASON_CHARS = 24
+
+
+@dataclass(frozen=True)
+class JointLimit:
+    """One joint's limits in tenths of a degree and its speed limit in degrees per second."""
+
+    lo: int
+    hi: int
+    vmax: float
+
+    def wire(self) -> str:
+        return f"{self.lo}:{self.hi}:{int(round(self.vmax))}"
+
+
+def limits_from_calibration(arm: Any = None) -> tuple[JointLimit, ...]:
+    """The five joints' limits from the arm's calibration (the kit's default if ``arm`` is None):
+    the servo range mapped to joint angles, and each joint's ``max_speed_dps``.
+
+    >>> [lim.wire() for lim in limits_from_calibration()]
+    ['-900:900:180', '-900:900:120', '-900:600:120', '-900:900:180', '-900:900:180']
+    """
+    from . import calibration
+
+    cal = arm.calibration if arm is not None else calibration.load(None)
+    names = cal.names[: P.N_JOINTS]
+    return tuple(
+        JointLimit(P.to_tenths(lo), P.to_tenths(hi), float(cal[n].max_speed_dps))
+        for lo, hi, n in zip(cal.joint_min_deg, cal.joint_max_deg, names, strict=True)
+    )
+
+
+def _short(reason: str) -> str:
+    """A validator's reason squeezed into the protocol's short text (24 chars, allowed bytes)."""
+    text = re.sub(r"[^A-Za-z0-9 \-_.:<>=,/]", "", reason.replace("(", " ").replace(")", " "))
+    text = re.sub(r" +", " ", text).strip()
+    return text[:REASON_CHARS].rstrip() or "refused"
+
+
+def library_validator(arm: Any = None) -> Callable[[tuple[float, ...], tuple[float, ...]], Any]:
+    """``check(q0_deg, q1_deg) -> (ok, reasons)`` from the safety module's ``arm.check_path``."""
+    if arm is None:
+        from .arm import Arm
+
+        arm = Arm()
+
+    def check(q0: tuple[float, ...], q1: tuple[float, ...]) -> tuple[bool, tuple[str, ...]]:
+        res = arm.check_path(list(q0), list(q1))
+        return bool(res), tuple(getattr(res, "reasons", ()) or ())
+
+    return check
+
+
+@dataclass
+class Executed:
+    """One command the arm executed (a motion it started or a stream target it took)."""
+
+    seq: int
+    verb: str
+    start: tuple[int, ...]
+    target: tuple[int, ...]
+    duration_ms: int
+    t: float
+
+
+@dataclass
+class _Motion:
+    seq: int
+    t0: float
+    duration: float  # seconds of wall-clock time (already divided by the time scale)
+    q0: tuple[float, ...]
+    q1: tuple[float, ...]
+
+    def at(self, t: float) -> tuple[float, ...]:
+        if self.duration <= 0:
+            return self.q1
+        u = min(max((t - self.t0) / self.duration, 0.0), 1.0)
+        s = u * u * (3 - 2 * u)
+        return tuple(a + (b - a) * s for a, b in zip(self.q0, self.q1, strict=True))
+
+
+@dataclass
+class SimArm:
+    """The arm's firmware logic. Feed it bytes with :meth:`receive` and let time pass with
+    :meth:`tick`; both return the bytes the arm sends back.
+
+    ``time_scale`` > 1 makes motions run faster than real time (tests); the watchdog always
+    runs in real time. ``validate=False`` checks joint limits only (no collision model).
+    ``validator(q0_deg, q1_deg) -> (ok, reasons)`` replaces the library's validator.
+    """
+
+    arm: Any = None
+    time_scale: float = 1.0
+    validate: bool = True
+    validator: Callable[..., Any] | None = None
+    limits: tuple[JointLimit, ...] = ()
+    state: str = "OFF"
+    setpoint: tuple[float, ...] = HOME_POSE
+    executed: list[Executed] = field(default_factory=list)
+    errors: list[tuple[str, str]] = field(default_factory=list)
+    refused_reasons: list[tuple[str, ...]] = field(default_factory=list)
+    frames_ok: int = 0
+
+    def __post_init__(self) -> None:
+        if not self.limits:
+            self.limits = limits_from_calibration(self.arm)
+        if self.validate and self.validator is None:
+            try:
+                from . import safety  # noqa: F401
+            except ImportError:  # the safety module is not installed: limits only
+                self.validator = None
+            else:
+                self.validator = library_validator(self.arm)
+        self._buf = bytearray()
+        self._overflow = False
+        self._last: tuple[int, int] | None = None  # (seq, crc) of the last frame
+        self._last_reply = b""
+        self._mseq: int | None = None
+        self._motion: _Motion | None = None
+        self._target: tuple[float, ...] | None = None  # stream target
+        self._stream_t = 0.0
+        self._last_valid = 0.0
+        self._now = 0.0
+
+    # ---- time ---------------------------------------------------------------------------------
+    def _pose_at(self, t: float) -> tuple[float, ...]:
+        if self.state == "MOVING" and self._motion is not None:
+            return self._motion.at(t)
+        if self.state == "STREAM" and self._target is not None:
+            dt = max(t - self._stream_t, 0.0) * self.time_scale
+            out = []
+            for cur, tgt, lim in zip(self.setpoint, self._target, self.limits, strict=True):
+                step = lim.vmax * 10 * dt
+                d = tgt - cur
+                out.append(tgt if abs(d) <= step else cur + math.copysign(step, d))
+            return tuple(out)
+        return self.setpoint
+
+    def _stream_reach_time(self) -> float:
+        assert self._target is not None
+        triples = zip(self.setpoint, self._target, self.limits, strict=True)
+        need = max(abs(b - a) / (lim.vmax * 10) for a, b, lim in triples)
+        return self._stream_t + need / self.time_scale
+
+    def tick(self, now: float | None = None) -> bytes:
+        """Let time run to ``now``: finish motions (``@DONE``), fire the watchdog (``@WDT``)."""
+        now = max(time.monotonic() if now is None else now, self._now)
+        out = bytearray()
+        while True:
+            if self.state == "MOVING" and self._motion is not None:
+                t_end = self._motion.t0 + self._motion.duration
+            elif self.state == "STREAM" and self._target is not None:
+                t_end = self._stream_reach_time()
+            else:
+                break
+            t_wdt = self._last_valid + P.WATCHDOG_S
+            if t_end <= t_wdt and t_end <= now:
+                if self.state == "MOVING":
+                    assert self._motion is not None
+                    self.setpoint = self._motion.q1
+                    out += P.encode_event("DONE", self._motion.seq)
+                    self._motion = None
+                else:
+                    assert self._target is not None
+                    self.setpoint = self._target
+                self.state = "IDLE"
+            elif t_wdt < t_end and t_wdt <= now:
+                self._freeze(t_wdt)
+                self.state = "IDLE"
+                out += P.encode_event("WDT")
+            else:
+                break
+        if self.state == "STREAM":  # keep the stream's setpoint current so speed limits hold
+            self.setpoint = self._pose_at(now)
+            self._stream_t = now
+        self._now = max(self._now, now)
+        return bytes(out)
+
+    def _freeze(self, t: float) -> None:
+        self.setpoint = self._pose_at(t)
+        self._motion = None
+        self._target = None
+        self._stream_t = t
+
+    def pose(self, now: float | None = None) -> tuple[float, ...]:
+        """The setpoint now, in tenths of a degree."""
+        now = time.monotonic() if now is None else now
+        self.tick(now)
+        return self._pose_at(now)
+
+    # ---- bytes in -----------------------------------------------------------------------------
+    def receive(self, data: bytes, now: float | None = None) -> bytes:
+        """Bytes arriving at ``now``; returns the replies and events they cause."""
+        now = max(time.monotonic() if now is None else now, self._now)
+        out = bytearray(self.tick(now))
+        for b in data:
+            if b == 0x21:  # '!': emergency stop, as the byte arrives
+                self._buf.clear()
+                self._overflow = False
+                if self.state != "OFF":
+                    self._freeze(now)
+                    self.state = "ESTOP"
+                out += P.encode_event("ESTOP")
+                continue
+            if b == 0x0A:
+                line = bytes(self._buf)
+                self._buf.clear()
+                if self._overflow:
+                    self._overflow = False
+                    out += self._error(None, "LONG", "")
+                elif line.rstrip(b"\r"):
+                    out += self._line(line, now)
+                out += self.tick(now)
+                continue
+            if self._overflow:
+                continue
+            self._buf.append(b)
+            if len(self._buf) > P.MAX_FRAME:  # 40 bytes and still no '\n' (one spare for '\r')
+                self._buf.clear()
+                self._overflow = True
+        return bytes(out)
+
+    def _error(self, seq: int | None, code: str, text: str) -> bytes:
+        self.errors.append((code, text))
+        return P.encode_reply(seq, False, code, *([text] if text else []))
+
+    def _line(self, line: bytes, now: float) -> bytes:
+        try:
+            f = P.parse_line(line, max_len=P.MAX_FRAME)
+        except P.ParseError as e:
+            if e.crc_ok:
+                self._last_valid = now
+            if e.seq is not None and e.crc_ok:
+                key = (e.seq, P.crc8(line.rstrip(b"\r")[:-3]))
+                if self._last == key:
+                    return self._last_reply
+                reply = self._error(e.seq, e.code, e.text)
+                self._last, self._last_reply = key, reply
+                return reply
+            return self._error(None, e.code, e.text)
+        self._last_valid = now
+        if f.kind != "#":
+            return self._error(None, "SYNTAX", "no #")
+        assert f.seq is not None
+        if f.verb == "HELLO":
+            self._last, self._last_reply, self._mseq = None, b"", None
+            return self._hello(f.seq)
+        if self._last == (f.seq, f.crc):
+            return self._last_reply
+        reply = self._execute(f, now)
+        self._last, self._last_reply = (f.seq, f.crc), reply
+        self.frames_ok += 1
+        return reply
+
+    # ---- verbs --------------------------------------------------------------------------------
+    def _wire_pose(self, now: float) -> tuple[int, ...]:
+        return tuple(P.to_tenths(v / 10) for v in self._pose_at(now))
+
+    def _hello(self, seq: int) -> bytes:
+        lims = " ".join(lim.wire() for lim in self.limits)
+        return P.encode_reply(
+            seq, True, "JERIMUN", P.PROTOCOL_VERSION, P.N_JOINTS, self.state, lims
+        )
+
+    def _check_target(self, seq: int, target: Sequence[int], now: float) -> bytes | None:
+        """RANGE, state and validator checks; None if the target may be executed."""
+        for i, (v, lim) in enumerate(zip(target, self.limits, strict=True), start=1):
+            if v > lim.hi:
+                return self._error(seq, "RANGE", f"j{i} {v}>{lim.hi}")
+            if v < lim.lo:
+                return self._error(seq, "RANGE", f"j{i} {v}<{lim.lo}")
+        return None
+
+    def _check_state(self, seq: int) -> bytes | None:
+        if self.state in ("OFF", "ESTOP"):
+            return self._error(seq, "DISABLED", self.state)
+        if self.state == "MOVING":
+            return self._error(seq, "BUSY", "MOVING")
+        return None
+
+    def _check_path(self, seq: int, target: Sequence[int], now: float) -> bytes | None:
+        if self.validator is None:
+            return None
+        q0 = tuple(v / 10 for v in self._pose_at(now))
+        q1 = tuple(v / 10 for v in target)
+        ok, reasons = self.validator(q0, q1)
+        if ok:
+            return None
+        self.refused_reasons.append(tuple(reasons))
+        return self._error(seq, "COLLISION", _short(reasons[0] if reasons else "refused"))
+
+    def _min_ms(self, start: Sequence[float], target: Sequence[float], speed: float = 1.0) -> int:
+        need = max(
+            1.5 * abs(b - a) / 10 / (lim.vmax * speed)
+            for a, b, lim in zip(start, target, self.limits, strict=True)
+        )
+        return int(math.ceil(need * 1000 - 1e-9))
+
+    def _start_motion(
+        self, seq: int, verb: str, target: tuple[int, ...], ms: int, now: float
+    ) -> bytes:
+        start = self._pose_at(now)
+        self.setpoint = start
+        self._target = None
+        self.state = "MOVING"
+        q1 = tuple(map(float, target))
+        self._motion = _Motion(seq, now, ms / 1000 / self.time_scale, start, q1)
+        self._mseq = seq
+        self.executed.append(
+            Executed(seq, verb, tuple(P.to_tenths(v / 10) for v in start), target, ms, now)
+        )
+        return P.encode_reply(seq, True, ms, *target)
+
+    def _execute(self, f: P.Frame, now: float) -> bytes:
+        seq, verb = f.seq, f.verb
+        assert seq is not None
+        if verb == "PING":
+            mseq = "-" if self._mseq is None else self._mseq
+            return P.encode_reply(seq, True, self.state, mseq, *self._wire_pose(now))
+        if verb == "STOP":
+            if self.state in ("MOVING", "STREAM"):
+                self._freeze(now)
+                self.state = "IDLE"
+            return P.encode_reply(seq, True)
+        if verb == "RELAX":
+            self._freeze(now)
+            self.state = "OFF"
+            return P.encode_reply(seq, True)
+        if verb == "ENABLE":
+            if self.state in ("MOVING", "STREAM"):
+                return self._error(seq, "BUSY", self.state)
+            if self.state == "OFF":
+                self.setpoint = tuple(map(float, HOME_POSE))
+                return self._start_motion(
+                    seq, "ENABLE", HOME_POSE, SOFT_START_MS_PER_JOINT * P.N_JOINTS, now
+                )
+            self.state = "IDLE"
+            return self._start_motion(seq, "ENABLE", self._wire_pose(now), 0, now)
+        if verb in ("M", "HOME"):
+            if verb == "M":
+                target, ms = tuple(f.args[:-1]), f.args[-1]
+                if ms > P.MAX_DURATION_MS:
+                    return self._error(seq, "RANGE", f"ms {ms}>{P.MAX_DURATION_MS}")
+                if ms < 0:
+                    return self._error(seq, "RANGE", f"ms {ms}<0")
+                speed = 1.0
+            else:
+                target, ms, speed = HOME_POSE, 0, 0.5
+            bad = self._check_target(seq, target, now) or self._check_state(seq)
+            bad = bad or self._check_path(seq, target, now)
+            if bad:
+                return bad
+            ms = max(ms, self._min_ms(self._pose_at(now), target, speed))
+            return self._start_motion(seq, verb, target, ms, now)
+        if verb == "S":
+            target = tuple(f.args)
+            bad = self._check_target(seq, target, now) or self._check_state(seq)
+            bad = bad or self._check_path(seq, target, now)
+            if bad:
+                return bad
+            self.setpoint = self._pose_at(now)
+            self._stream_t = now
+            self._target = tuple(map(float, target))
+            self.state = "STREAM"
+            self.executed.append(Executed(seq, "S", self._wire_pose(now), target, 0, now))
+            return b""
+        raise AssertionError(verb)  # pragma: no cover - parse_line knows only these verbs
+
+
+class Wire:
+    """One direction of a serial line: paced at ``baud`` (8N1, 10 bits a byte; 0 = instant),
+    with each byte dropped with probability ``drop`` or corrupted with probability ``corrupt``
+    (xor with a random non-zero byte), and ``delay`` seconds of latency."""
+
+    def __init__(
+        self,
+        baud: int = 0,
+        drop: float = 0.0,
+        corrupt: float = 0.0,
+        delay: float = 0.0,
+        rng: random.Random | None = None,
+    ) -> None:
+        self.baud, self.drop, self.corrupt, self.delay = baud, drop, corrupt, delay
+        self.rng = rng or random.Random()
+        self._free_at = 0.0
+        self._q: deque[tuple[float, int]] = deque()
+        self.sent = 0
+        self.dropped = 0
+        self.corrupted = 0
+
+    def send(self, data: bytes, now: float) -> None:
+        byte_time = 10.0 / self.baud if self.baud else 0.0
+        t = max(now, self._free_at)
+        faulty = self.drop > 0 or self.corrupt > 0
+        for b in data:
+            t += byte_time
+            self.sent += 1
+            if faulty:
+                r = self.rng.random()
+                if r < self.drop:
+                    self.dropped += 1
+                    continue
+                if r < self.drop + self.corrupt:
+                    self.corrupted += 1
+                    b ^= self.rng.randrange(1, 256)
+            self._q.append((t + self.delay, b))
+        self._free_at = t
+
+    def recv(self, now: float) -> list[tuple[float, int]]:
+        out = []
+        q = self._q
+        while q and q[0][0] <= now:
+            out.append(q.popleft())
+        return out
+
+    def next_time(self) -> float | None:
+        return self._q[0][0] if self._q else None
+
+    def busy_until(self) -> float:
+        """When the last byte written so far will have left the sender."""
+        return self._free_at
+
+    def pending(self) -> int:
+        return len(self._q)
+
+    def clear(self) -> None:
+        self._q.clear()
+
+
+class Endpoint:
+    """A :class:`SimArm` behind two :class:`Wire` s: what a serial port to the arm looks like.
+
+    ``write(data, now)`` sends toward the arm; ``read(now)`` returns what has arrived back by
+    ``now``. Everything is computed from timestamps, so pacing is exact however rarely it is polled.
+    """
+
+    def __init__(
+        self,
+        sim: SimArm | None = None,
+        *,
+        baud: int = 0,
+        drop: float = 0.0,
+        corrupt: float = 0.0,
+        delay: float = 0.0,
+        seed: int | None = None,
+    ) -> None:
+        rng = random.Random(seed)
+        self.sim = sim or SimArm()
+        self.to_arm = Wire(baud, drop, corrupt, delay, rng)
+        self.to_pc = Wire(baud, drop, corrupt, delay, rng)
+
+    def pump(self, now: float) -> None:
+        for t, b in self.to_arm.recv(now):
+            out = self.sim.receive(bytes((b,)), t)
+            if out:
+                self.to_pc.send(out, t)
+        out = self.sim.tick(now)
+        if out:
+            self.to_pc.send(out, now)
+
+    def write(self, data: bytes, now: float) -> None:
+        self.pump(now)
+        self.to_arm.send(data, now)
+
+    def read(self, now: float) -> bytes:
+        self.pump(now)
+        return bytes(b for _, b in self.to_pc.recv(now))
+
+    def next_time(self, now: float) -> float:
+        """When something may next happen (a byte arrives, a motion ends, the watchdog fires)."""
+        cands = [t for t in (self.to_arm.next_time(), self.to_pc.next_time()) if t is not None]
+        if self.sim.state in ("MOVING", "STREAM"):
+            cands.append(now + 0.005)
+        return min(cands) if cands else now + 0.05
+
+
+def open_pty() -> tuple[int, int, str]:
+    """A raw pseudo-terminal: (master fd, slave fd, slave path). No echo, no line discipline."""
+    import tty
+
+    master, slave = os.openpty()
+    tty.setraw(slave)
+    tty.setraw(master)
+    return master, slave, os.ttyname(slave)
+
+
+def serve_pty(
+    endpoint: Endpoint,
+    master: int,
+    *,
+    stop: Callable[[], bool] = lambda: False,
+    on_traffic: Callable[[str, bytes], None] | None = None,
+) -> None:
+    """Serve the simulated arm on a pty's master side until ``stop()`` is true (or the fd closes).
+
+    Bytes read from the pty enter ``endpoint`` at the moment they are read (then paced by its
+    wire); replies are written when they have "arrived".
+    """
+    while not stop():
+        now = time.monotonic()
+        wait = max(0.0, min(endpoint.next_time(now) - now, 0.05))
+        try:
+            ready, _, _ = select.select([master], [], [], wait)
+        except (OSError, ValueError):
+            return
+        now = time.monotonic()
+        if ready:
+            try:
+                data = os.read(master, 4096)
+            except OSError:  # the slave side was closed for good
+                return
+            if not data:
+                return
+            if on_traffic:
+                on_traffic("in", data)
+            endpoint.write(data, now)
+        out = endpoint.read(time.monotonic())
+        if out:
+            if on_traffic:
+                on_traffic("out", out)
+            try:
+                os.write(master, out)
+            except OSError:
+                return
