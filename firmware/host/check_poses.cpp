@@ -1,0 +1,28 @@
+// check_poses: the firmware's validator on poses from stdin, for the comparison with the
+// Python validator (tests/test_firmware_host.py).
+//   stdin:  "P q1 q2 q3 q4 q5"            one pose, degrees   -> "1" or "0 <reason>"
+//           "M a1..a5 b1..b5"             a straight motion   -> "1" or "0 <reason>"
+// Angles are converted to tenths of a degree as on the wire (the slave only ever sees tenths).
+#include <cstdio>
+#include <cstring>
+
+#include "jm_validate.h"
+
+int main() {
+  char kind[4];
+  while (std::scanf("%3s", kind) == 1) {
+    double a[10];
+    int n = kind[0] == 'M' ? 10 : 5;
+    for (int i = 0; i < n; i++)
+      if (std::scanf("%lf", &a[i]) != 1) return 2;
+    float q0[5], q1[5];
+    for (int i = 0; i < 5; i++) q0[i] = (float)(a[i] * 10.0);
+    for (int i = 0; i < 5; i++) q1[i] = n == 10 ? (float)(a[5 + i] * 10.0) : q0[i];
+    char why[24] = "";
+    bool ok = n == 10 ? jm::path_ok(q0, q1, why, sizeof why) : jm::pose_ok(q0, why, sizeof why);
+    if (std::strlen(why) >= sizeof why) return 3;
+    if (ok) std::puts("1");
+    else std::printf("0 %s\n", why);
+  }
+  return 0;
+}

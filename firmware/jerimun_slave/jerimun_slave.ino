@@ -1,0 +1,50 @@
+// Jeri-Mun slave: the Arduino Uno on the arm. Speaks docs/protocol.md over the HC-05 on the
+// hardware UART (D0/D1), checks every target with its own FK check (jm_validate, numbers
+// generated from jerimun/data/*.json), and drives the five servos from Timer1:
+//   joint 1 base D3, 2 shoulder D5, 3 elbow D6, 4 wrist D9, 5 gripper D10.
+// Build: make -C firmware (or the Arduino IDE with its sketchbook set to firmware/, after
+// `make -C firmware config`). Wiring, pairing, calibration: docs/hardware.md.
+#include <Arduino.h>
+
+#include "jm_config.h"
+#include "jm_motion.h"
+#include "jm_slave.h"
+#include "servo_driver.h"
+#include "slave_link.h"
+
+#ifndef JM_BAUD
+#define JM_BAUD 115200UL  // set the HC-05 to it once, in AT mode: AT+UART=115200,0,0
+#endif
+
+class UnoPlatform : public jm::Platform {
+ public:
+  uint32_t millis() override { return ::millis(); }
+  void write(const char *s, size_t n) override { link_write(s, n); }
+  bool servo_set(uint8_t joint, uint16_t us) override {
+    return servo_write_us(jm::cfg::kChannel[joint], us);
+  }
+  void servo_power(uint8_t joint, bool on) override {
+    if (on) servo_attach(jm::cfg::kChannel[joint]);
+    else servo_detach(jm::cfg::kChannel[joint]);
+  }
+  void servo_freeze(bool on) override { ::servo_freeze(on); }
+  bool load_pose(int16_t q[jm::kJoints]) override { return pose_load(q); }
+  void save_pose(const int16_t q[jm::kJoints]) override { pose_save(q); }
+};
+
+static UnoPlatform platform;
+static jm::Slave arm(platform);
+
+void setup() {
+  servo_begin();  // pins low, every channel detached: no pulse until ENABLE
+  link_begin(JM_BAUD);
+  arm.begin();    // @BOOT 1, state OFF
+}
+
+void loop() {
+  int b;
+  while ((b = link_read()) >= 0) arm.on_byte((uint8_t)b);
+  if (link_take_lost_estop()) arm.estop();
+  arm.tick();
+  pose_poll();
+}

@@ -1,0 +1,118 @@
+// slave_link.cpp: see slave_link.h.
+#include "slave_link.h"
+
+#include <avr/eeprom.h>
+#include <avr/interrupt.h>
+#include <avr/io.h>
+#include <string.h>
+#include <util/atomic.h>
+
+#include "jm_protocol.h"
+#include "servo_driver.h"
+
+namespace {
+const uint8_t kRxSize = 64;   // a power of two
+const uint8_t kTxSize = 128;  // holds the longest reply (120 bytes)
+volatile uint8_t rx_buf[kRxSize];
+volatile uint8_t rx_head = 0, rx_tail = 0;
+volatile uint8_t tx_buf[kTxSize];
+volatile uint8_t tx_head = 0, tx_tail = 0;
+volatile bool lost_estop = false;
+
+const uint8_t kMagic0 = 'J', kMagic1 = 'M';
+const uint8_t kPoseBytes = 2 + 10 + 1;
+uint8_t pending[kPoseBytes];
+uint8_t pending_at = kPoseBytes;  // == kPoseBytes: nothing to write
+}  // namespace
+
+ISR(USART_RX_vect) {
+  uint8_t status = UCSR0A;
+  uint8_t b = UDR0;
+  if (status & _BV(FE0)) return;  // a framing error is noise, not a byte
+  if (b == '!') servo_freeze(true);  // the emergency stop, at once
+  uint8_t next = (rx_head + 1) & (kRxSize - 1);
+  if (next == rx_tail) {
+    if (b == '!') lost_estop = true;
+    return;  // full: the byte is lost (the sender's CRC/timeout logic copes)
+  }
+  rx_buf[rx_head] = b;
+  rx_head = next;
+}
+
+ISR(USART_UDRE_vect) {
+  if (tx_head == tx_tail) {
+    UCSR0B &= ~_BV(UDRIE0);
+    return;
+  }
+  UDR0 = tx_buf[tx_tail];
+  tx_tail = (tx_tail + 1) & (kTxSize - 1);
+}
+
+void link_begin(uint32_t baud) {
+  uint16_t ubrr = (uint16_t)((F_CPU / 4 / baud - 1) / 2);  // U2X, rounded as the core does
+  UCSR0A = _BV(U2X0);
+  UBRR0H = ubrr >> 8;
+  UBRR0L = ubrr & 0xFF;
+  UCSR0C = _BV(UCSZ01) | _BV(UCSZ00);  // 8N1
+  UCSR0B = _BV(RXEN0) | _BV(TXEN0) | _BV(RXCIE0);
+}
+
+int link_read() {
+  if (rx_head == rx_tail) return -1;
+  uint8_t b = rx_buf[rx_tail];
+  rx_tail = (rx_tail + 1) & (kRxSize - 1);
+  return b;
+}
+
+void link_write(const char *s, size_t n) {
+  for (size_t i = 0; i < n; i++) {
+    uint8_t next = (tx_head + 1) & (kTxSize - 1);
+    while (next == tx_tail) {
+      // full: wait for the UDRE interrupt to make room (interrupts are on in loop())
+    }
+    tx_buf[tx_head] = (uint8_t)s[i];
+    tx_head = next;
+    UCSR0B |= _BV(UDRIE0);
+  }
+}
+
+bool link_take_lost_estop() {
+  bool v;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    v = lost_estop;
+    lost_estop = false;
+  }
+  return v;
+}
+
+static bool decode(const uint8_t *b, int16_t q[5]) {
+  if (b[0] != kMagic0 || b[1] != kMagic1) return false;
+  if (jm::crc8((const char *)b, kPoseBytes - 1) != b[kPoseBytes - 1]) return false;
+  for (uint8_t j = 0; j < 5; j++) q[j] = (int16_t)(b[2 + 2 * j] | (b[3 + 2 * j] << 8));
+  return true;
+}
+
+bool pose_load(int16_t q[5]) {
+  if (pending_at < kPoseBytes) return decode(pending, q);  // a save is under way
+  uint8_t b[kPoseBytes];
+  eeprom_read_block(b, (const void *)0, kPoseBytes);
+  return decode(b, q);
+}
+
+void pose_save(const int16_t q[5]) {
+  pending[0] = kMagic0;
+  pending[1] = kMagic1;
+  for (uint8_t j = 0; j < 5; j++) {
+    pending[2 + 2 * j] = (uint8_t)(q[j] & 0xFF);
+    pending[3 + 2 * j] = (uint8_t)((uint16_t)q[j] >> 8);
+  }
+  pending[kPoseBytes - 1] = jm::crc8((const char *)pending, kPoseBytes - 1);
+  pending_at = 0;
+}
+
+void pose_poll() {
+  // the CRC byte goes last, so a reset mid-save leaves a pose that fails its check
+  if (pending_at >= kPoseBytes || !eeprom_is_ready()) return;
+  eeprom_update_byte((uint8_t *)(uintptr_t)pending_at, pending[pending_at]);
+  pending_at++;
+}

@@ -1,0 +1,77 @@
+// jm_protocol: frames of docs/protocol.md (protocol 1), without any I/O.
+//
+//   #<seq> <VERB> <args>*<crc>\n   commands, <= 40 bytes from '#' to '\n'
+//   $<seq> OK ... / $<seq> ERR <code> <text>   replies;   @<NAME> ...   events
+// CRC-8, polynomial 0x07, init 0x00, over the bytes before '*', as two upper-case hex digits.
+//
+//   jm::LineAssembler la;  for each byte b: if (la.feed(b)) handle(la.line(), la.length(), la.overflowed());
+//   jm::Command c;  jm::ParseError e;  if (jm::parse_command(line, n, &c, &e)) ... else reply with e
+// The same rules, in the same order, as parse_line() in jerimun/protocol.py.
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+namespace jm {
+
+const uint8_t kMaxFrame = 40;   // bytes of a command frame, '#' to '\n' inclusive
+const uint8_t kMaxReply = 120;  // bytes of a reply or event line
+const uint8_t kMaxSeq = 99;
+const uint8_t kJoints = 5;
+const uint8_t kMaxArgs = 6;
+
+enum Verb : uint8_t { V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_COUNT };
+
+struct Command {
+  uint8_t seq;
+  uint8_t crc;
+  Verb verb;
+  uint8_t nargs;
+  int32_t args[kMaxArgs];
+};
+
+// An error reply: "$<seq> ERR <code> <text>" ($- when seq < 0).
+struct ParseError {
+  int8_t seq;        // -1 when the sequence number could not be read
+  bool crc_ok;       // the CRC was right (the watchdog counts such a line as a valid frame)
+  uint8_t crc;
+  const char *code;  // "CRC", "LONG", "SYNTAX", "VERB", ...
+  char text[24];
+};
+
+uint8_t crc8(const char *data, size_t n);
+// Append "*<crc>\n" and a NUL after the body already in buf[0..n); returns the new length.
+size_t seal(char *buf, size_t n, size_t cap);
+
+const char *verb_name(Verb v);
+uint8_t verb_args(Verb v);
+
+// Parse one command line (without its '\n'; a trailing '\r' is ignored). line need not be
+// NUL-terminated. Returns true with *out filled, or false with *err filled; err->seq >= 0
+// then means CRC and sequence number were good and the fault is in the rest (verb, args).
+bool parse_command(const char *line, size_t n, Command *out, ParseError *err);
+
+// Collects bytes into lines. feed() returns true when a line is complete ('\n'); the line is
+// line()[0..length()), without the '\n'. A line longer than the frame limit is not kept:
+// overflowed() is then true for it (answer LONG). Bytes are taken as they come: the
+// emergency stop '!' is handled before this, in the receive interrupt.
+class LineAssembler {
+ public:
+  LineAssembler() : n_(0), over_(false), ready_(false) {}
+  bool feed(uint8_t b);
+  const char *line() const { return buf_; }
+  uint8_t length() const { return n_; }
+  bool overflowed() const { return over_; }
+  void reset() { n_ = 0; over_ = false; ready_ = false; }
+
+ private:
+  char buf_[kMaxFrame + 1];
+  uint8_t n_;
+  bool over_;
+  bool ready_;
+};
+
+// Small formatting helpers that avoid printf (saves flash on the AVR).
+size_t put_str(char *buf, size_t at, size_t cap, const char *s);
+size_t put_int(char *buf, size_t at, size_t cap, int32_t v);
+
+}  // namespace jm

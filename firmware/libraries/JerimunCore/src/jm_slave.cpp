@@ -1,0 +1,378 @@
+// jm_slave.cpp: see jm_slave.h and docs/protocol.md (the rules quoted below come from it).
+#include "jm_slave.h"
+
+#include <string.h>
+
+#include "jm_config.h"
+#include "jm_validate.h"
+
+namespace jm {
+
+namespace {
+const char *const kStateNames[] = {"OFF", "IDLE", "MOVING", "STREAM", "ESTOP"};
+const int16_t kHome[kJoints] = {0, 0, 0, 0, 0};
+}  // namespace
+
+const char *state_name(State s) { return s <= S_ESTOP ? kStateNames[s] : "?"; }
+
+void Slave::begin() {
+  state_ = S_OFF;
+  for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
+  int16_t q[kJoints];
+  saved_valid_ = p_.load_pose(q);
+  if (saved_valid_) memcpy(saved_, q, sizeof saved_);
+  motion_.reset(saved_valid_ ? q : kHome);
+  last_valid_ms_ = p_.millis();
+  event("BOOT", 1);
+}
+
+void Slave::estop() {
+  p_.servo_freeze(true);  // the UART ISR already did this on the AVR; idempotent
+  la_.reset();            // "a frame whose bytes so far are discarded"
+  if (state_ == S_OFF) return;  // nothing is driven: nothing to stop (and no event)
+  if (state_ != S_ESTOP) {
+    // frozen at the setpoint the servos were last given
+    for (uint8_t j = 0; j < kJoints; j++) motion_.set_q(j, sent_[j]);
+    motion_.hold();
+    soft_starting_ = false;  // paused: ENABLE attaches the joints still limp
+    motion_seq_ = -1;
+    state_ = S_ESTOP;
+    event("ESTOP", -1);
+    save_if_changed();
+  }
+}
+
+void Slave::on_byte(uint8_t b) {
+  if (b == '!') {
+    estop();
+    return;
+  }
+  if (la_.feed(b)) handle_line(la_.line(), la_.length(), la_.overflowed());
+}
+
+void Slave::handle_line(const char *line, size_t n, bool overflowed) {
+  if (!overflowed && (n == 0 || (n == 1 && line[0] == '\r'))) return;  // empty lines are ignored
+  handled_++;
+  Command c;
+  ParseError e;
+  bool ok;
+  if (overflowed) {
+    e.seq = -1;
+    e.crc_ok = false;
+    e.code = "LONG";
+    e.text[0] = 0;
+    ok = false;
+  } else {
+    ok = parse_command(line, n, &c, &e);
+  }
+  if (ok || e.crc_ok) last_valid_ms_ = p_.millis();  // any CRC-correct frame feeds the watchdog
+  int8_t seq = ok ? (int8_t)c.seq : e.seq;
+  if (seq < 0) {  // CRC, LONG or an unreadable head: not remembered
+    reply_err(-1, e.code, e.text);
+    return;
+  }
+  uint8_t crc = ok ? c.crc : e.crc;
+  if (seq == last_seq_ && crc == last_crc_) {  // a repeat: the same reply, not run twice
+    if (reply_len_) p_.write(reply_, reply_len_);
+    return;
+  }
+  last_seq_ = seq;
+  last_crc_ = crc;
+  reply_len_ = 0;
+  if (!ok) {
+    reply_err(seq, e.code, e.text);
+    return;
+  }
+  execute(c);
+}
+
+// RANGE, then DISABLED, then BUSY, then COLLISION; true (and replied) when refused.
+bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
+  char why[24];
+  for (uint8_t j = 0; j < kJoints; j++) {
+    int32_t v = raw[j];
+    if (v < cfg::kLoTenths[j] || v > cfg::kHiTenths[j]) {
+      size_t at = put_str(why, 0, sizeof why, "j");
+      at = put_int(why, at, sizeof why, j + 1);
+      at = put_str(why, at, sizeof why, " ");
+      at = put_int(why, at, sizeof why, v);
+      at = put_str(why, at, sizeof why, v > cfg::kHiTenths[j] ? ">" : "<");
+      put_int(why, at, sizeof why, v > cfg::kHiTenths[j] ? cfg::kHiTenths[j] : cfg::kLoTenths[j]);
+      reply_err(c.seq, "RANGE", why);
+      return true;
+    }
+  }
+  if (ms < 0 || ms > 60000) {
+    size_t at = put_str(why, 0, sizeof why, "ms ");
+    at = put_int(why, at, sizeof why, ms);
+    put_str(why, at, sizeof why, ms < 0 ? "<0" : ">60000");
+    reply_err(c.seq, "RANGE", why);
+    return true;
+  }
+  if (state_ == S_OFF || state_ == S_ESTOP) {
+    reply_err(c.seq, "DISABLED", state_name(state_));
+    return true;
+  }
+  if (state_ == S_MOVING || soft_starting_) {
+    reply_err(c.seq, "BUSY", "MOVING");
+    return true;
+  }
+  float q0[kJoints], q1[kJoints];
+  for (uint8_t j = 0; j < kJoints; j++) {
+    q0[j] = motion_.q(j);
+    q1[j] = (float)raw[j];
+  }
+  if (!pose_ok(q1, why, sizeof why) || !path_ok(q0, q1, why, sizeof why)) {
+    reply_err(c.seq, "COLLISION", why);
+    return true;
+  }
+  return false;
+}
+
+void Slave::execute(const Command &c) {
+  uint32_t now = p_.millis();
+  char words[80];
+  size_t at = 0;
+  switch (c.verb) {
+    case V_HELLO: {
+      at = put_str(words, 0, sizeof words, "JERIMUN 1 5 ");
+      at = put_str(words, at, sizeof words, state_name(state_));
+      for (uint8_t j = 0; j < kJoints; j++) {
+        at = put_str(words, at, sizeof words, " ");
+        at = put_int(words, at, sizeof words, cfg::kLoTenths[j]);
+        at = put_str(words, at, sizeof words, ":");
+        at = put_int(words, at, sizeof words, cfg::kHiTenths[j]);
+        at = put_str(words, at, sizeof words, ":");
+        at = put_int(words, at, sizeof words, cfg::kVmaxWholeDps[j]);
+      }
+      reply_ok_words(c.seq, words);
+      last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
+      last_motion_seq_ = -1;
+      return;
+    }
+    case V_PING: {
+      at = put_str(words, 0, sizeof words, state_name(state_));
+      at = put_str(words, at, sizeof words, " ");
+      if (last_motion_seq_ < 0) at = put_str(words, at, sizeof words, "-");
+      else at = put_int(words, at, sizeof words, last_motion_seq_);
+      int16_t q[kJoints];
+      motion_.tenths(q);
+      for (uint8_t j = 0; j < kJoints; j++) {
+        at = put_str(words, at, sizeof words, " ");
+        at = put_int(words, at, sizeof words, q[j]);
+      }
+      reply_ok_words(c.seq, words);
+      return;
+    }
+    case V_M:
+    case V_HOME: {
+      static const int32_t kHome32[kJoints] = {0, 0, 0, 0, 0};
+      const int32_t *raw = c.verb == V_M ? c.args : kHome32;
+      int32_t ms = c.verb == V_M ? c.args[kJoints] : 0;
+      if (refuse_motion(c, raw, ms)) return;
+      int16_t target[kJoints];  // within the joint limits now, so they fit
+      for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)raw[j];
+      uint32_t T = motion_.ease_duration(target, (uint32_t)ms, c.verb == V_HOME ? 0.5f : 1.0f);
+      motion_.start_ease(target, T, now);
+      state_ = S_MOVING;
+      motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
+      at = put_int(words, 0, sizeof words, (int32_t)T);
+      for (uint8_t j = 0; j < kJoints; j++) {
+        at = put_str(words, at, sizeof words, " ");
+        at = put_int(words, at, sizeof words, target[j]);
+      }
+      reply_ok_words(c.seq, words);
+      if (T == 0) tick();  // arrives at once: @DONE right after the reply
+      return;
+    }
+    case V_S: {
+      if (refuse_motion(c, c.args, 0)) return;
+      int16_t target[kJoints];
+      for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)c.args[j];
+      motion_.follow(target, now);
+      state_ = S_STREAM;
+      motion_seq_ = -1;
+      reply_len_ = 0;  // no reply on success, and none to repeat
+      return;
+    }
+    case V_STOP:
+      if (state_ == S_MOVING || state_ == S_STREAM) {
+        motion_.hold();
+        motion_seq_ = -1;  // "the stopped motion gets no @DONE"
+        // a soft start is not a motion of the setpoint: the joints still limp get attached
+        // on schedule, and the state stays MOVING until they are
+        if (!soft_starting_) state_ = S_IDLE;
+        save_if_changed();
+      }
+      reply_ok_words(c.seq, "");
+      return;
+    case V_RELAX:
+      for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
+      attached_ = 0;
+      p_.servo_freeze(false);
+      motion_.hold();
+      soft_starting_ = false;
+      motion_seq_ = -1;
+      state_ = S_OFF;
+      save_if_changed();
+      reply_ok_words(c.seq, "");
+      return;
+    case V_ENABLE: {
+      if (state_ == S_MOVING || state_ == S_STREAM) {
+        reply_err(c.seq, "BUSY", state_name(state_));
+        return;
+      }
+      uint32_t T = 0;
+      if (state_ == S_OFF) {
+        // Soft start: the pose kept in EEPROM (the home pose on a new board), the servos
+        // attached one at a time, base first, 200 ms apart.
+        int16_t start[kJoints];
+        int16_t q[kJoints];
+        bool have = p_.load_pose(q);
+        float qf[kJoints];
+        for (uint8_t j = 0; j < kJoints; j++) qf[j] = q[j];
+        char why[24];
+        bool usable = have;
+        for (uint8_t j = 0; usable && j < kJoints; j++)
+          usable = q[j] >= cfg::kLoTenths[j] && q[j] <= cfg::kHiTenths[j];
+        if (usable) usable = pose_ok(qf, why, sizeof why);
+        memcpy(start, usable ? q : kHome, sizeof start);
+        motion_.reset(start);
+        for (uint8_t j = 0; j < kJoints; j++) {
+          p_.servo_set(j, joint_pulse_us(j, start[j]));
+          sent_[j] = start[j];
+        }
+        soft_starting_ = true;
+        soft_start_ms_ = now;
+        attached_ = 0;
+        T = (uint32_t)kSoftStartStepMs * kJoints;
+        state_ = S_MOVING;
+      } else if (state_ == S_ESTOP) {
+        p_.servo_freeze(false);
+        state_ = S_IDLE;
+        if (attached_ < kJoints) {  // the stop came during a soft start: finish it
+          soft_starting_ = true;
+          soft_start_ms_ = now - (uint32_t)attached_ * kSoftStartStepMs;
+          T = (uint32_t)(kJoints - attached_) * kSoftStartStepMs;
+          state_ = S_MOVING;
+        }
+      }
+      motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
+      at = put_int(words, 0, sizeof words, (int32_t)T);
+      int16_t q[kJoints];
+      motion_.tenths(q);
+      for (uint8_t j = 0; j < kJoints; j++) {
+        at = put_str(words, at, sizeof words, " ");
+        at = put_int(words, at, sizeof words, q[j]);
+      }
+      reply_ok_words(c.seq, words);
+      if (T == 0) {
+        motion_seq_ = -1;
+        event("DONE", c.seq);
+      } else {
+        tick();  // attaches the base now
+      }
+      return;
+    }
+    default:
+      reply_err(c.seq, "VERB", "?");
+      return;
+  }
+}
+
+void Slave::tick() {
+  uint32_t now = p_.millis();
+  if (soft_starting_) {
+    uint32_t el = now - soft_start_ms_;
+    while (attached_ < kJoints && el >= (uint32_t)attached_ * kSoftStartStepMs) {
+      p_.servo_power(attached_, true);
+      attached_++;
+    }
+    if (el >= (uint32_t)kSoftStartStepMs * kJoints) {
+      soft_starting_ = false;
+      if (state_ == S_MOVING && motion_.mode() == Motion::HOLD) {
+        state_ = S_IDLE;
+        if (motion_seq_ >= 0) event("DONE", motion_seq_);
+        motion_seq_ = -1;
+      }
+    }
+    return;  // nothing moves during a soft start
+  }
+  if (state_ == S_MOVING || state_ == S_STREAM) {
+    if (now - last_valid_ms_ > kWatchdogMs) {
+      // "no valid frame for 500 ms": slow to a hold, report @WDT
+      motion_.brake(now);
+      motion_seq_ = -1;
+      state_ = S_IDLE;
+      event("WDT", -1);
+    }
+  }
+  if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {
+    bool arrived = motion_.update(now);
+    write_servos();
+    if (arrived) {
+      if (state_ == S_MOVING || state_ == S_STREAM) state_ = S_IDLE;
+      if (motion_seq_ >= 0) event("DONE", motion_seq_);
+      motion_seq_ = -1;
+      save_if_changed();
+    }
+  }
+}
+
+void Slave::write_servos() {
+  for (uint8_t j = 0; j < kJoints; j++) {
+    float q = motion_.q(j);
+    if (!p_.servo_set(j, joint_pulse_us(j, q))) return;  // frozen by '!' meanwhile
+    sent_[j] = q;
+  }
+}
+
+void Slave::save_if_changed() {
+  int16_t q[kJoints];
+  motion_.tenths(q);
+  if (saved_valid_ && memcmp(q, saved_, sizeof q) == 0) return;
+  memcpy(saved_, q, sizeof q);
+  saved_valid_ = true;
+  p_.save_pose(q);
+}
+
+void Slave::reply_ok_words(uint8_t seq, const char *words) {
+  size_t at = put_str(reply_, 0, sizeof reply_, "$");
+  at = put_int(reply_, at, sizeof reply_, seq);
+  at = put_str(reply_, at, sizeof reply_, " OK");
+  if (words[0]) {
+    at = put_str(reply_, at, sizeof reply_, " ");
+    at = put_str(reply_, at, sizeof reply_, words);
+  }
+  reply_len_ = (uint8_t)seal(reply_, at, sizeof reply_);
+  p_.write(reply_, reply_len_);
+}
+
+void Slave::reply_err(int8_t seq, const char *code, const char *text) {
+  size_t at = put_str(reply_, 0, sizeof reply_, "$");
+  if (seq < 0) at = put_str(reply_, at, sizeof reply_, "-");
+  else at = put_int(reply_, at, sizeof reply_, seq);
+  at = put_str(reply_, at, sizeof reply_, " ERR ");
+  at = put_str(reply_, at, sizeof reply_, code);
+  if (text && text[0]) {
+    at = put_str(reply_, at, sizeof reply_, " ");
+    at = put_str(reply_, at, sizeof reply_, text);
+  }
+  reply_len_ = (uint8_t)seal(reply_, at, sizeof reply_);
+  p_.write(reply_, reply_len_);
+  if (seq < 0) reply_len_ = 0;
+}
+
+void Slave::event(const char *name, int32_t num) {
+  char buf[24];
+  size_t at = put_str(buf, 0, sizeof buf, "@");
+  at = put_str(buf, at, sizeof buf, name);
+  if (num >= 0) {
+    at = put_str(buf, at, sizeof buf, " ");
+    at = put_int(buf, at, sizeof buf, num);
+  }
+  size_t n = seal(buf, at, sizeof buf);
+  p_.write(buf, n);
+}
+
+}  // namespace jm

@@ -1,0 +1,84 @@
+// jm_slave: the arm's side of docs/protocol.md, as plain C++ over a small Platform interface.
+//
+// The sketch (firmware/jerimun_slave) supplies the Platform: millis(), the UART, the Timer1
+// servo driver and the EEPROM. The host tests supply a fake one, so the very same code is run
+// under AddressSanitizer/UBSan and fuzzed on the PC.
+//
+//   jm::Slave arm(platform);
+//   arm.begin();                        // @BOOT 1, state OFF, no pulses
+//   for each received byte: arm.on_byte(b);   ('!' included: the UART ISR has already frozen
+//                                              the servos, this sets state ESTOP)
+//   arm.tick();                         // often: motion, soft start, watchdog, EEPROM
+#pragma once
+#include <stddef.h>
+#include <stdint.h>
+
+#include "jm_motion.h"
+#include "jm_protocol.h"
+
+namespace jm {
+
+enum State : uint8_t { S_OFF, S_IDLE, S_MOVING, S_STREAM, S_ESTOP };
+const char *state_name(State s);
+
+class Platform {
+ public:
+  virtual uint32_t millis() = 0;
+  virtual void write(const char *s, size_t n) = 0;
+  // Set joint j's pulse width; false when the e-stop has frozen the driver.
+  virtual bool servo_set(uint8_t joint, uint16_t us) = 0;
+  virtual void servo_power(uint8_t joint, bool on) = 0;
+  virtual void servo_freeze(bool on) = 0;
+  // The last pose kept in EEPROM (tenths of a degree); false when there is none.
+  virtual bool load_pose(int16_t q[kJoints]) = 0;
+  virtual void save_pose(const int16_t q[kJoints]) = 0;
+};
+
+class Slave {
+ public:
+  explicit Slave(Platform &p) : p_(p) {}
+  void begin();
+  void on_byte(uint8_t b);
+  void tick();
+  void estop();  // the same as receiving '!'
+
+  State state() const { return state_; }
+  const Motion &motion() const { return motion_; }
+  uint32_t frames_handled() const { return handled_; }
+
+  static const uint16_t kWatchdogMs = 500;
+  static const uint16_t kSoftStartStepMs = 200;
+
+ private:
+  void handle_line(const char *line, size_t n, bool overflowed);
+  void execute(const Command &c);
+  bool refuse_motion(const Command &c, const int32_t *raw, int32_t ms);
+  void reply_ok_words(uint8_t seq, const char *words);
+  void reply_err(int8_t seq, const char *code, const char *text);
+  void finish_reply();
+  void event(const char *name, int32_t num);
+  void write_servos();
+  void save_if_changed();
+
+  Platform &p_;
+  LineAssembler la_;
+  Motion motion_;
+  State state_ = S_OFF;
+  // sequence memory (docs/protocol.md section 4)
+  int8_t last_seq_ = -1;
+  uint8_t last_crc_ = 0;
+  uint8_t reply_len_ = 0;  // 0: the remembered frame had no reply (a successful S)
+  char reply_[kMaxReply + 1];
+  int8_t motion_seq_ = -1;   // the running motion's seq, for @DONE; -1 none
+  int8_t last_motion_seq_ = -1;  // PING's <mseq>
+  uint32_t last_valid_ms_ = 0;
+  uint32_t soft_start_ms_ = 0;
+  uint8_t attached_ = 0;     // joints attached so far during a soft start
+  bool soft_starting_ = false;
+  float sent_[kJoints] = {0, 0, 0, 0, 0};  // the setpoint the servos were last given
+  int16_t saved_[kJoints];
+  bool saved_valid_ = false;
+  uint32_t handled_ = 0;
+};
+
+}  // namespace jm

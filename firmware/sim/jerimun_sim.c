@@ -1,0 +1,204 @@
+/*
+ * jerimun_sim: run the slave firmware's ELF in simavr as an ATmega328P at 16 MHz,
+ * bridge UART0 to a pseudo-terminal and record the servo pulses.
+ *
+ *   jerimun_sim [-p PULSES] [-e EEPROM] [-r] [-t SECONDS] firmware.elf
+ *
+ * stdout, first line:  PTY /dev/pts/N      (the name uart_pty reports; never the
+ *                                           /tmp/simavr-uart0 symlink, which parallel
+ *                                           runs clobber)
+ * PULSES (a file, or stdout when "-"), one line per finished pulse:
+ *     <channel 1..5> <rising-edge cycle> <width in cycles>
+ *   channel 1..5 = D3 (PD3), D5 (PD5), D6 (PD6), D9 (PB1), D10 (PB2); 16 cycles = 1 us.
+ * -e EEPROM  load the 1 KiB EEPROM image from this file if it exists, save it back on exit
+ *            (so a test can power-cycle the "board" and see what it remembered).
+ * -r         pace the simulation to the wall clock (1 simulated second = 1 s); unthrottled
+ *            simavr runs about 2x real time here.
+ * -t SECONDS stop after this much simulated time (a safety net against orphans).
+ *
+ * SIGTERM/SIGINT (or the parent dying) stop it: the pulse file is flushed, the EEPROM
+ * saved, and the process leaves with _exit() WITHOUT uart_pty_stop(), which can hang in
+ * pthread_join.
+ */
+#define _GNU_SOURCE
+#include <errno.h>
+#include <fcntl.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/prctl.h>
+#include <time.h>
+#include <unistd.h>
+
+#include <simavr/avr_eeprom.h>
+#include <simavr/avr_ioport.h>
+#include <simavr/sim_avr.h>
+#include <simavr/sim_elf.h>
+#include <simavr/parts/uart_pty.h>
+
+#define F_CPU_HZ 16000000UL
+#define EEPROM_BYTES 1024
+
+static volatile sig_atomic_t stop_requested = 0;
+static FILE *pulses = NULL;
+static uart_pty_t pty;
+
+typedef struct {
+	int channel;              /* 1..5 */
+	avr_cycle_count_t rise;   /* cycle of the rising edge, 0 = none seen yet */
+	int high;
+} pin_state_t;
+
+static pin_state_t pins[5];
+static avr_t *avr = NULL;
+
+static void on_signal(int sig) {
+	(void)sig;
+	stop_requested = 1;
+}
+
+static void on_pin(struct avr_irq_t *irq, uint32_t value, void *param) {
+	(void)irq;
+	pin_state_t *p = (pin_state_t *)param;
+	int level = value ? 1 : 0;
+	if (level == p->high)
+		return;
+	p->high = level;
+	if (level) {
+		p->rise = avr->cycle;
+	} else if (p->rise) {
+		fprintf(pulses, "%d %llu %llu\n", p->channel, (unsigned long long)p->rise,
+			(unsigned long long)(avr->cycle - p->rise));
+	}
+}
+
+static void eeprom_io(const char *path, int save) {
+	static uint8_t image[EEPROM_BYTES];
+	avr_eeprom_desc_t d = {.ee = image, .offset = 0, .size = EEPROM_BYTES};
+	if (save) {
+		if (avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d) != 0 || d.ee == NULL)
+			return;
+		FILE *f = fopen(path, "wb");
+		if (!f)
+			return;
+		fwrite(d.ee, 1, EEPROM_BYTES, f);
+		fclose(f);
+		return;
+	}
+	FILE *f = fopen(path, "rb");
+	if (!f)
+		return; /* a blank (erased) EEPROM, as on a new board */
+	size_t n = fread(image, 1, EEPROM_BYTES, f);
+	fclose(f);
+	if (n == EEPROM_BYTES)
+		avr_ioctl(avr, AVR_IOCTL_EEPROM_SET, &d);
+}
+
+static double wall_seconds(void) {
+	struct timespec ts;
+	clock_gettime(CLOCK_MONOTONIC, &ts);
+	return ts.tv_sec + ts.tv_nsec * 1e-9;
+}
+
+static void usage(void) {
+	fprintf(stderr, "usage: jerimun_sim [-p PULSES] [-e EEPROM] [-r] [-t SECONDS] firmware.elf\n");
+	exit(2);
+}
+
+int main(int argc, char **argv) {
+	const char *pulse_path = "-", *eeprom_path = NULL;
+	int realtime = 0;
+	double limit_s = 0;
+	int opt;
+	while ((opt = getopt(argc, argv, "p:e:rt:")) != -1) {
+		switch (opt) {
+		case 'p': pulse_path = optarg; break;
+		case 'e': eeprom_path = optarg; break;
+		case 'r': realtime = 1; break;
+		case 't': limit_s = atof(optarg); break;
+		default: usage();
+		}
+	}
+	if (optind != argc - 1)
+		usage();
+
+	prctl(PR_SET_PDEATHSIG, SIGTERM);
+	signal(SIGTERM, on_signal);
+	signal(SIGINT, on_signal);
+	signal(SIGPIPE, SIG_IGN);
+
+	elf_firmware_t fw;
+	memset(&fw, 0, sizeof fw);
+	if (elf_read_firmware(argv[optind], &fw) != 0) {
+		fprintf(stderr, "jerimun_sim: cannot read ELF %s\n", argv[optind]);
+		return 1;
+	}
+	/* An ELF carries no MCU name: say it. */
+	strcpy(fw.mmcu, "atmega328p");
+	fw.frequency = F_CPU_HZ;
+	avr = avr_make_mcu_by_name(fw.mmcu);
+	if (!avr) {
+		fprintf(stderr, "jerimun_sim: simavr knows no atmega328p\n");
+		return 1;
+	}
+	avr_init(avr);
+	avr_load_firmware(avr, &fw);
+	avr->frequency = F_CPU_HZ;
+	if (eeprom_path)
+		eeprom_io(eeprom_path, 0);
+
+	if (strcmp(pulse_path, "-") == 0)
+		pulses = stdout;
+	else if (!(pulses = fopen(pulse_path, "w"))) {
+		fprintf(stderr, "jerimun_sim: cannot write %s: %s\n", pulse_path, strerror(errno));
+		return 1;
+	}
+
+	/* uart_pty prints its own chatter on stdout: send it to stderr so our PTY line is first. */
+	fflush(stdout);
+	int saved = dup(1);
+	dup2(2, 1);
+	uart_pty_init(avr, &pty);
+	uart_pty_connect(&pty, '0');
+	fflush(stdout);
+	dup2(saved, 1);
+	close(saved);
+	printf("PTY %s\n", pty.pty.slavename);
+	fflush(stdout);
+
+	static const struct { char port; int bit; } map[5] = {
+		{'D', 3}, {'D', 5}, {'D', 6}, {'B', 1}, {'B', 2}};
+	for (int i = 0; i < 5; i++) {
+		pins[i].channel = i + 1;
+		avr_irq_t *irq = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(map[i].port), map[i].bit);
+		avr_irq_register_notify(irq, on_pin, &pins[i]);
+	}
+
+	const avr_cycle_count_t limit = limit_s > 0 ? (avr_cycle_count_t)(limit_s * F_CPU_HZ) : 0;
+	const double t0 = wall_seconds();
+	avr_cycle_count_t next_check = 0;
+	int state = cpu_Running;
+	while (!stop_requested && state != cpu_Done && state != cpu_Crashed) {
+		state = avr_run(avr);
+		if (avr->cycle >= next_check) {
+			next_check = avr->cycle + F_CPU_HZ / 500; /* every 2 ms of simulated time */
+			fflush(pulses);
+			if (limit && avr->cycle >= limit)
+				break;
+			if (realtime) {
+				double ahead = (double)avr->cycle / F_CPU_HZ - (wall_seconds() - t0);
+				if (ahead > 0.0005)
+					usleep((useconds_t)(ahead * 1e6));
+			}
+		}
+	}
+	fflush(pulses);
+	if (eeprom_path)
+		eeprom_io(eeprom_path, 1);
+	if (state == cpu_Crashed)
+		fprintf(stderr, "jerimun_sim: the firmware crashed at cycle %llu\n",
+			(unsigned long long)avr->cycle);
+	fflush(stderr);
+	_exit(state == cpu_Crashed ? 3 : 0);
+}
