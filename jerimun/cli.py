@@ -23,6 +23,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ik": ("jerimun.cli_kinematics", "inverse kinematics: joint angles (deg) for a point (mm)"),
     "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
     "lab": ("jerimun.cli_lab", "open JupyterLab on the start-here notebook (the arm panel demo)"),
+    "grade": ("jerimun.cli_grade", "autograde submissions against the solution notebooks (nbval)"),
 }
 
 

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import json
 import math
+import struct
 from collections.abc import Sequence
 from importlib import resources
 from typing import Any, NamedTuple
@@ -53,6 +54,7 @@ __all__ = [
     "joint_positions",
     "ik",
     "ik_all",
+    "ik_branches",
     "RoundTrip",
     "round_trip",
     "round_trip_error",
@@ -170,7 +172,7 @@ def _scalar_args(value: Any, width: int) -> list[float] | None:
         total = sum(value)  # a text, a list or a complex number fails here or below
         if total - total != 0.0:  # inf - inf and nan - nan are nan
             return None
-        return [float(v) for v in value]
+        return list(map(float, value))
     except TypeError:
         return None
 
@@ -183,7 +185,9 @@ def _check_choice(value: Any, name: str, allowed: tuple[str, ...]) -> str:
 
 
 def _lengths(lengths: Sequence[float] | None) -> Lengths:
-    return PAPER_LENGTHS if lengths is None else Lengths(*lengths)
+    if lengths is None:
+        return PAPER_LENGTHS
+    return lengths if type(lengths) is Lengths else Lengths(*lengths)
 
 
 # ---- the elementary homogeneous transforms (section 2.1.1) --------------------------------------
@@ -287,25 +291,42 @@ def fk_product(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
 # axis, so the chain folds into the plane of the arm: with φ2 = θ2, φ3 = θ2 + 90 + θ3 and
 # φ4 = φ3 + θ4 (the absolute angles of a2, a3 and a4 from the vertical),
 #   M4_0 = Rz(θ1) · [planar part: x' = Σ a_i sin φ_i, z = a1 + Σ a_i cos φ_i] · Ry(φ4) · Rz(θ5).
-def _fk_one(q: list[float], a: Lengths) -> np.ndarray:
+_pack16 = struct.Struct("16d").pack
+
+
+def _fk_one(q: Sequence[float], a: Lengths) -> np.ndarray:
+    # one pose in plain floats: the hot path of a slider or a serial loop, so the sines and
+    # cosines are written out (snapped as in _sincosd) and the matrix is built in one copy
     t1, t2, t3, t4, t5 = q
-    s1, c1 = _sincosd(t1)
-    s2, c2 = _sincosd(t2)
     p3 = t2 + 90.0 + t3
-    s3, c3 = _sincosd(p3)
-    s4, c4 = _sincosd(p3 + t4)
-    s5, c5 = _sincosd(t5)
+    p4 = p3 + t4
+    r1, r2, r3, r4, r5 = t1 * _DEG, t2 * _DEG, p3 * _DEG, p4 * _DEG, t5 * _DEG
+    s1, c1, s2, c2 = math.sin(r1), math.cos(r1), math.sin(r2), math.cos(r2)
+    s3, c3, s4, c4 = math.sin(r3), math.cos(r3), math.sin(r4), math.cos(r4)
+    s5, c5 = math.sin(r5), math.cos(r5)
+    if -_TINY < s1 < _TINY:
+        s1 = 0.0
+    if -_TINY < c1 < _TINY:
+        c1 = 0.0
+    if -_TINY < s4 < _TINY:
+        s4 = 0.0
+    if -_TINY < c4 < _TINY:
+        c4 = 0.0
+    if -_TINY < s5 < _TINY:
+        s5 = 0.0
+    if -_TINY < c5 < _TINY:
+        c5 = 0.0
+    # s2, c2, s3, c3 only enter sums with s4/c4 terms, where a 1e-16 cannot change a digit
     r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4  # reach in the arm's plane
     z = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
     c4c5, c4s5 = c4 * c5, c4 * s5
-    return np.array(
-        (
-            c1 * c4c5 - s1 * s5, -c1 * c4s5 - s1 * c5, c1 * s4, c1 * r,
-            s1 * c4c5 + c1 * s5, -s1 * c4s5 + c1 * c5, s1 * s4, s1 * r,
-            -s4 * c5, s4 * s5, c4, z,
-            0.0, 0.0, 0.0, 1.0,
-        )
-    ).reshape((4, 4))  # fmt: skip
+    # a writable array straight from the packed doubles (faster than np.array of a tuple)
+    return np.frombuffer(bytearray(_pack16(
+        c1 * c4c5 - s1 * s5, -c1 * c4s5 - s1 * c5, c1 * s4, c1 * r,
+        s1 * c4c5 + c1 * s5, -s1 * c4s5 + c1 * c5, s1 * s4, s1 * r,
+        -s4 * c5, s4 * s5, c4, z,
+        0.0, 0.0, 0.0, 1.0,
+    ))).reshape((4, 4))  # fmt: skip
 
 
 def _plane_angles(q: np.ndarray) -> tuple[np.ndarray, ...]:
@@ -315,31 +336,41 @@ def _plane_angles(q: np.ndarray) -> tuple[np.ndarray, ...]:
 
 
 def _fk_many(q: np.ndarray, a: Lengths) -> np.ndarray:
-    angles = np.empty_like(q)
-    angles[:, 0], angles[:, 1], angles[:, 4] = q[:, 0], q[:, 1], q[:, 4]
-    np.add(q[:, 1] + 90.0, q[:, 2], out=angles[:, 2])  # φ3
-    np.add(angles[:, 2], q[:, 3], out=angles[:, 3])  # φ4
-    s, c = _sincosd_array(angles)
-    s1, s2, s3, s4, s5 = s.T
-    c1, c2, c3, c4, c5 = c.T
-    r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4
-    out = np.empty((q.shape[0], 4, 4))
+    # the same closed form on columns: the angles go into a (5, N) block so that one sin and
+    # one cos call serve all five, each entry of M4_0 is written into a contiguous row of a
+    # (16, N) buffer, and one transposing copy gives the (N, 4, 4) result
+    n = q.shape[0]
+    qt = q.T
+    angles = np.empty((5, n))
+    angles[0], angles[1], angles[4] = qt[0], qt[1], qt[4]
+    np.add(qt[1], qt[2], out=angles[2])
+    angles[2] += 90.0  # φ3 = θ2 + 90 + θ3
+    np.add(angles[2], qt[3], out=angles[3])  # φ4 = φ3 + θ4
+    (s1, s2, s3, s4, s5), (c1, c2, c3, c4, c5) = _sincosd_array(angles)
+    r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4  # reach in the arm's plane
     c4c5, c4s5 = c4 * c5, c4 * s5
-    out[:, 0, 0] = c1 * c4c5 - s1 * s5
-    out[:, 0, 1] = -c1 * c4s5 - s1 * c5
-    out[:, 0, 2] = c1 * s4
-    out[:, 0, 3] = c1 * r
-    out[:, 1, 0] = s1 * c4c5 + c1 * s5
-    out[:, 1, 1] = -s1 * c4s5 + c1 * c5
-    out[:, 1, 2] = s1 * s4
-    out[:, 1, 3] = s1 * r
-    out[:, 2, 0] = -s4 * c5
-    out[:, 2, 1] = s4 * s5
-    out[:, 2, 2] = c4
-    out[:, 2, 3] = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
-    out[:, 3, :3] = 0.0
-    out[:, 3, 3] = 1.0
-    return out
+    m = np.empty((16, n))
+    np.multiply(c1, c4c5, out=m[0])
+    m[0] -= s1 * s5
+    np.multiply(c1, c4s5, out=m[1])
+    m[1] += s1 * c5
+    np.negative(m[1], out=m[1])
+    np.multiply(c1, s4, out=m[2])
+    np.multiply(c1, r, out=m[3])
+    np.multiply(s1, c4c5, out=m[4])
+    m[4] += c1 * s5
+    np.multiply(c1, c5, out=m[5])
+    m[5] -= s1 * c4s5
+    np.multiply(s1, s4, out=m[6])
+    np.multiply(s1, r, out=m[7])
+    np.multiply(s4, c5, out=m[8])
+    np.negative(m[8], out=m[8])
+    np.multiply(s4, s5, out=m[9])
+    m[10] = c4
+    m[11] = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
+    m[12:15] = 0.0
+    m[15] = 1.0
+    return np.ascontiguousarray(m.T).reshape(n, 4, 4)
 
 
 def fk(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
@@ -512,26 +543,28 @@ def _same_pose(q1: np.ndarray, q2: np.ndarray) -> bool:
     return bool(np.all(np.abs(wrap180(q1 - q2)) < 1e-9))
 
 
-def ik_all(
+def ik_branches(
     p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0
-) -> list[np.ndarray]:
-    """Every IK solution for one point, a4 parallel to the bench: up to four (5,) arrays.
+) -> dict[str, np.ndarray]:
+    """Every IK solution for one point, by branch name: ``"front/up"``, ``"front/down"``,
+    ``"back/up"``, ``"back/down"``.
 
-    Order: front/up, front/down, back/up, back/down; branches that cannot reach the point
-    are left out, and coincident ones (a straight elbow) are listed once.  Raises
+    Branches that cannot reach the point are left out, and one that coincides with an
+    earlier one (a straight elbow makes up and down the same) is listed once.  Raises
     :class:`~jerimun.errors.Unreachable` when no branch reaches the point.
 
-    >>> [q.round(3).tolist() for q in ik_all([200, 0, 150])]
-    [[0.0, -31.631, 44.015, -12.384, 0.0], [0.0, 123.573, 135.985, 100.442, 0.0]]
+    >>> {name: q.round(3).tolist() for name, q in ik_branches([200, 0, 150]).items()}
+    {'front/up': [0.0, -31.631, 44.015, -12.384, 0.0], 'front/down': [0.0, 123.573, 135.985, \
+100.442, 0.0]}
     """
     one = _scalar_args(p, 3)
     if one is None:
         arr = _as_array(p, "p", 3, "tool coordinates in mm")
         if arr.ndim != 1:
-            raise InvalidInput(f"p must be one point of shape (3,) for ik_all; got {arr.shape}")
+            raise InvalidInput(f"p must be one point of shape (3,) here; got shape {arr.shape}")
         one = arr.tolist()
     a = _lengths(lengths)
-    solutions: list[np.ndarray] = []
+    solutions: dict[str, np.ndarray] = {}
     first_error: Unreachable | None = None
     for reach in REACHES:
         for elbow in ELBOWS:
@@ -540,12 +573,25 @@ def ik_all(
             except Unreachable as exc:
                 first_error = first_error or exc
                 continue
-            if not any(_same_pose(q, s) for s in solutions):
-                solutions.append(q)
+            if not any(_same_pose(q, s) for s in solutions.values()):
+                solutions[f"{reach}/{elbow}"] = q
     if not solutions:
         assert first_error is not None
         raise first_error
     return solutions
+
+
+def ik_all(
+    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0
+) -> list[np.ndarray]:
+    """Every IK solution for one point, a4 parallel to the bench: up to four (5,) arrays.
+
+    The values of :func:`ik_branches`, in its order (front/up, front/down, back/up, back/down).
+
+    >>> len(ik_all([0, 0, 300])), len(ik_all([200, 0, 150]))
+    (4, 2)
+    """
+    return list(ik_branches(p, lengths, theta5=theta5).values())
 
 
 # ---- validation of the calculations (section 2.1.3) ---------------------------------------------
