@@ -21,6 +21,7 @@ from .errors import JerimunError
 COMMANDS: dict[str, tuple[str, str]] = {
     "fk": ("jerimun.cli_kinematics", "forward kinematics: tool pose for five joint angles (deg)"),
     "ik": ("jerimun.cli_kinematics", "inverse kinematics: joint angles (deg) for a point (mm)"),
+    "check": ("jerimun.cli_safety", "is a pose valid? OK, or the reasons it is refused (exit 1)"),
     "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
     "lab": ("jerimun.cli_lab", "open JupyterLab on the start-here notebook (the arm panel demo)"),
     "grade": ("jerimun.cli_grade", "autograde submissions against the solution notebooks (nbval)"),
