@@ -1,0 +1,546 @@
+"""The validator (the paper's premise 5): refuse any pose or motion that would hurt the arm.
+
+A pose is valid when
+
+* every joint's servo angle is within its limits (from the arm's calibration),
+* every capsule of the arm (links and gripper; :mod:`jerimun.collision`) stays above the bench
+  with its whole radius plus the clearance,
+* no two capsules that share no joint come closer than the clearance (self-collision), and
+* no servo must hold more gravity torque than its rating (:mod:`jerimun.statics`).
+
+>>> from jerimun import Arm
+>>> arm = Arm()
+>>> bool(arm.check([0, 0, 0, 0, 0]))
+True
+>>> arm.check([0, -20, 62, -20, 0]).reasons
+('elbow 2.0° past its servo limit (max 150°; the elbow may turn -90° to 60°)',)
+>>> arm.check([0, 60, 30, 0, 0]).reasons
+('wrist 34.5 mm below the bench', 'tool 144.5 mm below the bench')
+>>> arm.check([[0, 0, 0, 0, 0], [0, 0, 70, 0, 0]]).ok.tolist()
+[True, False]
+
+Each rule is written once, as arithmetic over a namespace that is either pure ``math`` (one
+pose: a few microseconds, what a live slider or the link needs) or numpy (N poses, no Python
+loop over poses); a test holds the two equal on random poses.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .calibration import JOINTS
+from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
+from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
+from .kinematics import _sincosd, _sincosd_array
+from .statics import TORQUE_JOINTS, torques
+
+__all__ = [
+    "Check",
+    "Checks",
+    "SafetyModel",
+    "model",
+    "check",
+    "check_path",
+    "path_samples",
+    "choose_ik",
+    "validate_q",
+    "validate_payload",
+]
+
+
+# ---- the data every rule reads ------------------------------------------------------------
+@dataclass(frozen=True)
+class SafetyModel:
+    """Everything the rules read, as plain floats: lengths, calibrated limits, the geometry."""
+
+    lengths: tuple[float, float, float, float]
+    geometry: Geometry
+    zero: tuple[float, ...]  # servo angle at joint angle 0, per joint of q
+    direction: tuple[float, ...]
+    servo_min: tuple[float, ...]
+    servo_max: tuple[float, ...]
+    joint_min: tuple[float, ...]
+    joint_max: tuple[float, ...]
+    levers_mm: tuple[float, float, float]  # farthest arm point from the shoulder, elbow, wrist axis
+    labels: tuple[str, ...]  # one per margin, in the order margins() returns them
+
+    @property
+    def limit_spec(self) -> tuple[tuple[float, float, float, float], ...]:
+        """(zero, direction, servo min, servo max) per joint of q."""
+        spec = self.__dict__.get("_limit_spec")
+        if spec is None:
+            spec = tuple(zip(self.zero, self.direction, self.servo_min, self.servo_max, strict=True))
+            object.__setattr__(self, "_limit_spec", spec)
+        return spec
+
+
+def _build(arm: Any) -> SafetyModel:
+    cal = arm.calibration
+    g = load_geometry()
+    lengths = (arm.a1, arm.a2, arm.a3, arm.a4)
+    five = [cal[n] for n in JOINTS]
+    seg = (lengths[0],) + lengths[1:]  # POINTS[i] -> POINTS[i+1]
+    levers = []
+    for _, j in TORQUE_JOINTS:
+        far = [sum(seg[j : c.b]) + c.radius_mm for c in g.capsules if not c.fixed and c.a >= j]
+        levers.append(max(far, default=0.0))
+    labels = [f"{n} servo limit" for n in JOINTS]
+    labels += [f"{display(g.capsules[i].name)} above the bench" for i in g.bench_capsules]
+    labels += [
+        f"{display(g.capsules[i].name)} clear of the {display(g.capsules[j].name)}"
+        for i, j in g.pairs
+    ]
+    labels += [f"{n} holding torque" for n, _ in TORQUE_JOINTS]
+    return SafetyModel(
+        lengths=lengths,
+        geometry=g,
+        zero=tuple(j.zero_deg for j in five),
+        direction=tuple(float(j.direction) for j in five),
+        servo_min=tuple(j.servo_min_deg for j in five),
+        servo_max=tuple(j.servo_max_deg for j in five),
+        joint_min=tuple(j.joint_min_deg for j in five),
+        joint_max=tuple(j.joint_max_deg for j in five),
+        levers_mm=(levers[0], levers[1], levers[2]),
+        labels=tuple(labels),
+    )
+
+
+def model(arm: Any) -> SafetyModel:
+    """The arm's :class:`SafetyModel`, built once and kept on the arm (rebuilt if it changes)."""
+    cached = getattr(arm, "_safety_model", None)
+    cal = arm.calibration
+    key = (id(cal), arm.a1, arm.a2, arm.a3, arm.a4)
+    if cached is None or cached[0] != key:
+        cached = (key, _build(arm))
+        arm._safety_model = cached
+    return cached[1]
+
+
+# ---- input ---------------------------------------------------------------------------------
+def _text(value: Any) -> str:
+    t = repr(value)
+    return t if len(t) <= 60 else t[:57] + "..."
+
+
+def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray | None]:
+    """(floats, None) for one pose, (None, (N, 5) array) for many; else InvalidInput."""
+    if type(q) in (list, tuple) and len(q) == 5:
+        out = []
+        for v in q:
+            if (type(v) is float or type(v) is int) and v - v == 0:  # finite
+                out.append(float(v))
+            else:
+                break
+        else:
+            return out, None
+    if isinstance(q, (str, bytes)):
+        raise InvalidInput(f"{name} must be 5 joint angles in degrees; got the text {_text(q)}")
+    try:
+        arr = np.asarray(q, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInput(
+            f"{name} must be 5 joint angles in degrees (numbers); got {_text(q)}"
+        ) from None
+    if arr.ndim not in (1, 2) or arr.shape[-1] != 5:
+        raise InvalidInput(
+            f"{name} must have shape (5,) or (N, 5) (joint angles in degrees); "
+            f"got shape {arr.shape}"
+        )
+    finite = np.isfinite(arr)
+    if not finite.all():
+        bad = tuple(np.argwhere(~finite)[0])
+        where = f"{name}[{', '.join(str(int(b)) for b in bad)}]"
+        raise InvalidInput(f"{where} is {arr[bad]}; joint angles must be finite numbers (degrees)")
+    if arr.ndim == 1:
+        return arr.tolist(), None
+    return None, arr
+
+
+def validate_payload(payload: Any) -> float:
+    """A payload in kg: a finite number, 0 or more."""
+    if (
+        isinstance(payload, bool)
+        or not isinstance(payload, (int, float, np.number))
+        or not math.isfinite(payload)
+        or payload < 0
+    ):
+        raise InvalidInput(f"payload must be a mass in kg, 0 or more; got {_text(payload)}")
+    return float(payload)
+
+
+# ---- geometry in the arm's plane -------------------------------------------------------------
+def planar_one(m: SafetyModel, q: Sequence[float]) -> tuple[list[float], list[float]]:
+    """Reach r and height z (mm) of the five joint origins, one pose, pure math.
+
+    The same chain as :func:`jerimun.kinematics.joint_positions` seen in the arm's plane
+    (r = the horizontal distance along the arm's azimuth); a test holds them equal.  It exists
+    only because one numpy call costs more than the whole check of one pose.
+    """
+    a1, a2, a3, a4 = m.lengths
+    s2, c2 = _sincosd(q[1])
+    p3 = q[1] + 90.0 + q[2]
+    s3, c3 = _sincosd(p3)
+    s4, c4 = _sincosd(p3 + q[3])
+    re, ze = a2 * s2, a1 + a2 * c2
+    rw, zw = re + a3 * s3, ze + a3 * c3
+    return [0.0, 0.0, re, rw, rw + a4 * s4], [0.0, a1, ze, zw, zw + a4 * c4]
+
+
+def planar_many(arm: Any, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Reach and height (mm) of the joint origins for (N, 5) poses, from ``arm.joint_positions``:
+    two (5, N) arrays."""
+    p = arm.joint_positions(q)  # (N, 5, 3)
+    s1, c1 = _sincosd_array(q[:, 0])
+    r = p[:, :, 0] * c1[:, None] + p[:, :, 1] * s1[:, None]
+    return np.ascontiguousarray(r.T), np.ascontiguousarray(p[:, :, 2].T)
+
+
+# ---- the rules, once -------------------------------------------------------------------------
+def margins(xp: Any, m: SafetyModel, q: Any, r: Any, z: Any, payload: float) -> list[Any]:
+    """Every margin of a pose, >= 0 when that rule holds, in the order of ``m.labels``.
+
+    Degrees for the servo limits, mm for bench and self-collision, kgf·cm for torques.
+    ``q``, ``r``, ``z`` hold per-joint floats (one pose, ``xp`` = SCALAR) or arrays (``VECTOR``).
+    """
+    minimum = xp.minimum
+    out = [
+        minimum(z0 + d * qi - lo, hi - z0 - d * qi)  # servo angle s = zero + direction·θ
+        for qi, (z0, d, lo, hi) in zip(q, m.limit_spec, strict=True)
+    ]
+    out += capsule_margins(xp, m.geometry, r, z)
+    rating = m.geometry.servo_torque_kgf_cm
+    out += [rating - abs(t) for t in torques(m.geometry, r, payload)]
+    return out
+
+
+def _reasons(m: SafetyModel, q: Sequence[float], payload: float) -> tuple[str, ...]:
+    """The short sentences for one pose's broken rules (empty when valid)."""
+    r, z = planar_one(m, q)
+    mg = margins(SCALAR, m, q, r, z, payload)
+    g = m.geometry
+    out: list[str] = []
+    for i, name in enumerate(JOINTS):
+        if mg[i] < 0:
+            s = m.zero[i] + m.direction[i] * q[i]
+            side, limit = ("max", m.servo_max[i]) if s > m.servo_max[i] else ("min", m.servo_min[i])
+            out.append(
+                f"{name} {abs(s - limit):.1f}° past its servo limit ({side} {limit:g}°; "
+                f"the {name} may turn {m.joint_min[i]:g}° to {m.joint_max[i]:g}°)"
+            )
+    k = 5
+    for ci in g.bench_capsules:
+        if mg[k] < 0:
+            cap = g.capsules[ci]
+            low = cap.a if z[cap.a] <= z[cap.b] else cap.b
+            height = z[low] - g.bench_z_mm
+            if height < 0:
+                out.append(f"{POINTS[low]} {-height:.1f} mm below the bench")
+            else:
+                need = cap.radius_mm + g.clearance_mm
+                out.append(
+                    f"{display(cap.name)} {-mg[k]:.1f} mm too close to the bench "
+                    f"({POINTS[low]} {height:.1f} mm above it, needs {need:g} mm)"
+                )
+        k += 1
+    for ci, cj in g.pairs:
+        if mg[k] < 0:
+            a, b = g.capsules[ci], g.capsules[cj]
+            gap = mg[k] + g.clearance_mm
+            if gap < 0:
+                out.append(f"{display(b.name)} hits the {display(a.name)} ({-gap:.1f} mm overlap)")
+            else:
+                out.append(
+                    f"{display(b.name)} {-mg[k]:.1f} mm too close to the {display(a.name)} "
+                    f"({gap:.1f} mm apart, needs {g.clearance_mm:g} mm)"
+                )
+        k += 1
+    taus = torques(g, r, payload)
+    load = f" with a {payload:g} kg payload" if payload else ""
+    for (name, _), tau in zip(TORQUE_JOINTS, taus, strict=True):
+        if mg[k] < 0:
+            out.append(
+                f"{name} must hold {abs(tau):.1f} kgf·cm{load}, more than the "
+                f"{g.servo_model}'s {g.servo_torque_kgf_cm:g} kgf·cm"
+            )
+        k += 1
+    return tuple(dict.fromkeys(out))  # the same point below the bench may end two capsules
+
+
+# ---- results ---------------------------------------------------------------------------------
+class Check:
+    """The verdict on one pose (or one motion): truthy only when valid.
+
+    ``.ok`` (bool), ``.reasons`` (tuple of short sentences, empty when valid), ``.margins``
+    (dict: rule -> margin, >= 0 when it holds; for a pose), ``.pose`` (for a motion: the first
+    refused pose on the way, else None).
+    """
+
+    __slots__ = ("ok", "reasons", "_margins", "_labels", "pose")
+
+    def __init__(
+        self,
+        ok: bool,
+        reasons: tuple[str, ...] = (),
+        margins: Sequence[float] | None = None,
+        labels: tuple[str, ...] = (),
+        pose: np.ndarray | None = None,
+    ) -> None:
+        self.ok = ok
+        self.reasons = reasons
+        self._margins = margins
+        self._labels = labels
+        self.pose = pose
+
+    def __bool__(self) -> bool:
+        return self.ok
+
+    @property
+    def margins(self) -> dict[str, float]:
+        if self._margins is None:
+            return {}
+        return {k: float(v) for k, v in zip(self._labels, self._margins, strict=True)}
+
+    def raise_if_invalid(self, what: str = "pose") -> None:
+        """Raise :class:`~jerimun.errors.Rejected` with the reasons unless valid."""
+        if not self.ok:
+            raise Rejected(f"{what} refused: " + "; ".join(self.reasons), self.reasons)
+
+    def __repr__(self) -> str:
+        return f"Check(ok={self.ok}, reasons={self.reasons!r})"
+
+
+class Checks:
+    """The verdicts on N poses: ``.ok`` is a bool array (N,); ``.reasons`` a tuple of N tuples
+    (made on first access, for the refused poses only); ``.margins`` an (N, K) array with
+    ``.labels``.  Truthy only when every pose is valid; ``checks[i]`` is a :class:`Check`.
+    """
+
+    def __init__(
+        self,
+        m: SafetyModel,
+        q: np.ndarray,
+        margins: list[np.ndarray],
+        payload: float,
+        reasons: bool = False,
+    ) -> None:
+        self._m, self._q, self._list, self._payload = m, q, margins, payload
+        ok = np.ones(len(q), dtype=bool)
+        for mk in margins:
+            ok &= mk >= 0.0
+        self.ok = ok
+        self._reasons: tuple[tuple[str, ...], ...] | None = None
+        if reasons:
+            _ = self.reasons
+
+    @property
+    def labels(self) -> tuple[str, ...]:
+        return self._m.labels
+
+    @property
+    def margins(self) -> np.ndarray:
+        return np.stack(self._list, axis=-1) if self._list else np.zeros((len(self._q), 0))
+
+    @property
+    def reasons(self) -> tuple[tuple[str, ...], ...]:
+        if self._reasons is None:
+            bad = set(np.flatnonzero(~self.ok).tolist())
+            self._reasons = tuple(
+                _reasons(self._m, self._q[i].tolist(), self._payload) if i in bad else ()
+                for i in range(len(self._q))
+            )
+        return self._reasons
+
+    def __bool__(self) -> bool:
+        return bool(self.ok.all())
+
+    def __len__(self) -> int:
+        return len(self.ok)
+
+    def __getitem__(self, i: int) -> Check:
+        row = [float(mk[i]) for mk in self._list]
+        return Check(bool(self.ok[i]), self.reasons[i], row, self._m.labels)
+
+    def __iter__(self) -> Iterator[Check]:
+        return (self[i] for i in range(len(self)))
+
+    def __array__(self, dtype: Any = None, copy: Any = None) -> np.ndarray:
+        return self.ok if dtype is None else self.ok.astype(dtype)
+
+    def __repr__(self) -> str:
+        return f"Checks({int(self.ok.sum())} of {len(self.ok)} valid)"
+
+
+# ---- the public checks -----------------------------------------------------------------------
+def _check_one(m: SafetyModel, q: list[float], payload: float) -> Check:
+    r, z = planar_one(m, q)
+    mg = margins(SCALAR, m, q, r, z, payload)
+    for v in mg:
+        if v < 0.0:
+            return Check(False, _reasons(m, q, payload), mg, m.labels)
+    return Check(True, (), mg, m.labels)
+
+
+def _margins_many(arm: Any, m: SafetyModel, q: np.ndarray, payload: float) -> list[np.ndarray]:
+    r, z = planar_many(arm, q)
+    return margins(VECTOR, m, list(q.T), list(r), list(z), payload)
+
+
+def check(arm: Any, q: Any, *, payload: float = 0.0, reasons: bool = False) -> Check | Checks:
+    """Is the pose valid?  ``q``: 5 joint angles in degrees, or an (N, 5) array of poses.
+
+    One pose gives a :class:`Check` (reasons always included); N poses a :class:`Checks` with
+    one flag per pose (``reasons=True`` makes the sentences at once, else on first access).
+    ``payload`` (kg) hangs at the tool point for the torque rule.  Non-finite or wrongly
+    shaped input raises :class:`~jerimun.errors.InvalidInput` naming the argument.
+    """
+    m = model(arm)
+    payload = validate_payload(payload) if payload else 0.0
+    one, many = validate_q(q)
+    if one is not None:
+        return _check_one(m, one, payload)
+    assert many is not None
+    return Checks(m, many, _margins_many(arm, m, many, payload), payload, reasons)
+
+
+def path_samples(arm: Any, q0: Sequence[float], q1: Sequence[float]) -> int:
+    """How many steps :func:`check_path` cuts the motion q0 -> q1 into.
+
+    Moving by Δθ (radians), a joint moves every point of the arm beyond it by at most Δθ times
+    its distance from the joint's axis, and that distance is at most the joint's lever (the
+    links beyond it plus the widest radius there).  So in a step of the joint-space line no
+    point moves more than Σ |Δθ_j| · lever_j / n; n is the smallest whole number that makes
+    that at most ``path_step_mm``.  The base (θ1) and gripper (θ5) are left out: turning about
+    the base axis moves the arm rigidly around the axis of the base column and the bench's
+    normal, so no clearance changes, and θ5 turns the gripper capsule about its own axis.
+
+    >>> from jerimun import Arm
+    >>> path_samples(Arm(), [0, 0, 0, 0, 0], [0, 90, 0, 0, 0])    # 90° × 445 mm / 2 mm
+    350
+    """
+    m = model(arm)
+    travel = sum(
+        abs(q1[j] - q0[j]) * math.pi / 180.0 * lever
+        for (_, j), lever in zip(TORQUE_JOINTS, m.levers_mm, strict=True)
+    )
+    return max(1, math.ceil(travel / m.geometry.path_step_mm - 1e-9))
+
+
+def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
+    """Is the joint-space motion from ``q0`` to ``q1`` (straight in joint angles) valid all the way?
+
+    The motion is checked at ``path_samples(arm, q0, q1) + 1`` evenly spaced poses, both ends
+    included, close enough that no point of the arm moves more than ``path_step_mm`` (2 mm)
+    from one to the next: between two checked poses a part can come at most half a step
+    (bench) or one step (two moving parts) closer than the checked poses show, which the
+    clearance (2 mm) absorbs, so no part can pass into the bench or another part unseen.
+    The result's ``.pose`` is the first refused pose, and the reasons say where it lies.
+    """
+    m = model(arm)
+    payload = validate_payload(payload) if payload else 0.0
+    a, _ = validate_q(q0, "q0")
+    b, _ = validate_q(q1, "q1")
+    if a is None or b is None:
+        raise InvalidInput("check_path takes one pose each for q0 and q1, shape (5,)")
+    reasons: list[str] = []
+    first: np.ndarray | None = None
+    for label, end in (("start", a), ("end", b)):
+        c = _check_one(m, end, payload)
+        if not c:
+            reasons += [f"{label} pose: {r}" for r in c.reasons]
+            first = np.array(a if first is None and label == "start" else end)
+    if reasons:
+        return Check(False, tuple(reasons), pose=first if first is not None else np.array(a))
+    n = path_samples(arm, a, b)
+    s = np.linspace(0.0, 1.0, n + 1)[1:-1]
+    if len(s):
+        qa, qb = np.array(a), np.array(b)
+        poses = qa + s[:, None] * (qb - qa)
+        ok = Checks(m, poses, _margins_many(arm, m, poses, payload), payload).ok
+        if not ok.all():
+            k = int(np.argmin(ok))
+            pose = poses[k]
+            why = _reasons(m, pose.tolist(), payload)
+            where = f"{100 * s[k]:.0f}% of the way"
+            return Check(False, tuple(f"{where}: {r}" for r in why), pose=pose)
+    return Check(True, ())
+
+
+# ---- choosing among IK branches ----------------------------------------------------------
+def choose_ik(
+    arm: Any,
+    p: Any,
+    *,
+    elbow: str | None = None,
+    reach: str | None = None,
+    near: Any = None,
+    theta5: float | None = None,
+) -> np.ndarray:
+    """The valid IK solution for point ``p`` (mm) nearest the pose ``near`` (default: rest).
+
+    Every branch allowed by ``elbow`` ("up"/"down"/None = both) and ``reach``
+    ("front"/"back"/None = both) is solved and checked; among the valid ones the one the servos
+    reach soonest from ``near`` (at the calibrated max speeds) wins, ties broken by joint-space
+    distance.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.
+
+    No branch reaches ``p``: :class:`~jerimun.errors.Unreachable`.  Some do but the validator
+    refuses each: :class:`~jerimun.errors.NoSafeSolution` with every branch's reasons.
+
+    >>> from jerimun import Arm
+    >>> choose_ik(Arm(), [200, 0, 150]).round(3).tolist()     # front, elbow up
+    [0.0, -31.631, 44.015, -12.384, 0.0]
+    >>> choose_ik(Arm(), [200, 0, 10])  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    jerimun.errors.NoSafeSolution: point (200, 0, 10) mm is within reach, but the validator ...
+    """
+    from . import kinematics as kin
+
+    elbows = kin.ELBOWS if elbow is None else (kin._check_choice(elbow, "elbow", kin.ELBOWS),)
+    reaches = kin.REACHES if reach is None else (kin._check_choice(reach, "reach", kin.REACHES),)
+    if near is None:
+        start = [0.0] * 5
+    else:
+        start, _ = validate_q(near, "near")
+        if start is None:
+            raise InvalidInput("near must be one pose of 5 joint angles in degrees, shape (5,)")
+    t5 = float(start[4] if theta5 is None else theta5)
+    pt = np.asarray(p, dtype=float) if not isinstance(p, (str, bytes)) else None
+    if pt is None or pt.shape != (3,):
+        raise InvalidInput(f"p must be one point (x, y, z) in mm, shape (3,); got {_text(p)}")
+    m = model(arm)
+    solutions, refused, summary = [], [], []
+    unreachable: Unreachable | None = None
+    for rch in reaches:
+        for elb in elbows:
+            try:
+                q = kin.ik(pt, arm.lengths, elbow=elb, reach=rch, theta5=t5)
+            except Unreachable as exc:
+                unreachable = unreachable or exc
+                continue
+            c = _check_one(m, q.tolist(), 0.0)
+            if c:
+                solutions.append(q)
+            else:
+                refused += [f"{rch}, elbow {elb}: {r}" for r in c.reasons]
+                more = f" (and {len(c.reasons) - 1} more)" if len(c.reasons) > 1 else ""
+                summary.append(f"{rch}, elbow {elb}: {c.reasons[0]}{more}")
+    if not solutions:
+        if not refused:
+            assert unreachable is not None
+            raise unreachable
+        x, y, zz = pt.tolist()
+        raise NoSafeSolution(
+            f"point ({x:g}, {y:g}, {zz:g}) mm is within reach, but the validator refuses every "
+            "pose that reaches it: " + "; ".join(summary),
+            tuple(refused),
+        )
+    cal = arm.calibration
+    s0 = np.array(start)
+    return min(
+        solutions, key=lambda q: (cal.min_duration(s0, q), float(np.linalg.norm(q - s0)))
+    ).copy()
