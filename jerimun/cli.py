@@ -11,6 +11,7 @@ Exit codes: 0 success, 1 a refused or failed request (invalid pose, arm error),
 from __future__ import annotations
 
 import argparse
+import os
 import sys
 from collections.abc import Sequence
 from importlib import import_module
@@ -35,7 +36,8 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message} (see '{self.prog} --help')\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only ``command``'s module is imported to add its arguments."""
     parser = _Parser(
         prog="jerimun",
         description="Jeri-Mun Lab Kit: the arm's kinematics, safety check and link from the shell. "
@@ -44,19 +46,18 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for name, (module, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
-        p.set_defaults(_module=module)
-        configure = getattr(import_module(module), "configure_" + name.replace("-", "_"), None)
-        if configure is None:
-            configure = import_module(module).configure
-        configure(p)
+        if name == command:
+            mod = import_module(module)
+            configure = getattr(mod, "configure_" + name.replace("-", "_"), None) or mod.configure
+            configure(p)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     argv = list(sys.argv[1:] if argv is None else argv)
-    parser = build_parser()
-    args = parser.parse_args(argv)
-    module = import_module(args._module)
+    command = next((a for a in argv if not a.startswith("-")), None)
+    args = build_parser(command if command in COMMANDS else None).parse_args(argv)
+    module = import_module(COMMANDS[args.command][0])
     run = getattr(module, "run_" + args.command.replace("-", "_"), None) or module.run
     try:
         return int(run(args) or 0)
@@ -66,6 +67,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 2 if isinstance(exc, ValueError) else 1
     except KeyboardInterrupt:
         return 130
+    except BrokenPipeError:  # `jerimun ... | head`: the reader left, nothing is wrong
+        sys.stdout = open(os.devnull, "w")  # noqa: SIM115 - stop the flush at exit from failing
+        return 0
 
 
 if __name__ == "__main__":  # pragma: no cover
