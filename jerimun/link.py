@@ -1,0 +1,861 @@
+"""Drive the arm from Python: ``jerimun.connect(target)`` and the :class:`Link` it returns.
+
+The link speaks protocol 1 (``docs/protocol.md``) over any pyserial port: a device
+(``/dev/rfcomm0``, ``COM5``, ``/dev/cu.HC-05``, a pty), any pyserial URL, or ``sim://`` for an
+in-process simulated arm. Every motion is checked by the validator *before* anything is sent
+(:class:`~jerimun.errors.Rejected`), acknowledged by the arm, retried with the same sequence
+number when the acknowledgement is lost, and refused with the arm's reason when it cannot be done.
+
+One background thread owns the port; every public method may be called from any thread
+(a widget callback, say) and talks to that thread through a queue.
+
+>>> import jerimun
+>>> with jerimun.connect("sim://?baud=0&time_scale=20") as link:
+...     _ = link.enable()
+...     m = link.move([30, -15, 20, -5, 0], duration=1.0)
+...     link.state().pose
+(30.0, -15.0, 20.0, -5.0, 0.0)
+>>> with jerimun.connect("sim://?baud=0") as link:
+...     link.move([0, 90, 60, 0, 0])            # doctest: +ELLIPSIS
+Traceback (most recent call last):
+...
+jerimun.errors.Rejected: refused the move to (0, 90, 60, 0, 0) deg: end pose: wrist 22.0 mm ...
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+import threading
+import time
+import warnings
+from collections import deque
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from . import protocol as P
+from .errors import (
+    ArmFault,
+    ArmNotFound,
+    ArmNotResponding,
+    InvalidInput,
+    LinkError,
+    LinkLost,
+    Rejected,
+)
+
+DEFAULT_BAUD = 9600  # the HC-05's factory setting
+CHECK_HINTS = (
+    "is the arm powered and its firmware running? is the Bluetooth module paired "
+    "(Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the 'Outgoing' COM port; "
+    "macOS: /dev/cu.<name>, not /dev/tty.<name>)? is the baud rate right (HC-05 default 9600, "
+    "some clones 38400)?"
+)
+
+
+# ---- what the caller sees ----------------------------------------------------------------------
+@dataclass(frozen=True)
+class ArmInfo:
+    """What the arm said in its HELLO reply."""
+
+    protocol: int
+    joints: int
+    state: str
+    limits: tuple[tuple[float, float, float], ...]  # (lo deg, hi deg, vmax deg/s) per joint
+
+
+@dataclass(frozen=True)
+class ArmState:
+    """The arm's state (``OFF``, ``IDLE``, ``MOVING``, ``STREAM``, ``ESTOP``) and pose (deg).
+
+    ``pose`` is the setpoint the arm last reported (PING) or acknowledged (a finished motion);
+    ``age`` is how many seconds ago that was. ``motion`` is the sequence number of the last
+    motion the arm accepted (None if none).
+    """
+
+    state: str
+    pose: tuple[float, ...]
+    age: float
+    motion: int | None = None
+
+    @property
+    def enabled(self) -> bool:
+        return self.state in ("IDLE", "MOVING", "STREAM")
+
+
+class Motion:
+    """An accepted motion (M, HOME, ENABLE): ``seq``, ``target`` (deg), ``duration`` (s, as the
+    arm will take it). ``wait()`` blocks until the arm reports it done, or raises why not."""
+
+    def __init__(self, seq: int, verb: str, target: tuple[float, ...], duration: float) -> None:
+        self.seq, self.verb, self.target, self.duration = seq, verb, target, duration
+        self.accepted_at = time.monotonic()
+        self._event = threading.Event()
+        self._error: BaseException | None = None
+
+    @property
+    def done(self) -> bool:
+        return self._event.is_set() and self._error is None
+
+    def _finish(self, error: BaseException | None = None) -> None:
+        if not self._event.is_set():
+            self._error = error
+            self._event.set()
+
+    def wait(self, timeout: float | None = None) -> Motion:
+        """Wait for the arm's ``@DONE``; raises ArmFault (watchdog, e-stop), LinkLost or
+        ArmNotResponding (``timeout`` seconds; default: the duration plus 3 s)."""
+        limit = self.duration + 3.0 if timeout is None else timeout
+        if not self._event.wait(max(0.0, self.accepted_at + limit - time.monotonic())):
+            raise ArmNotResponding(
+                f"motion #{self.seq} ({self.verb}) did not report done within {limit:.1f} s"
+            )
+        if self._error is not None:
+            raise self._error
+        return self
+
+    def __repr__(self) -> str:
+        status = "done" if self.done else ("failed" if self._event.is_set() else "running")
+        tgt = ", ".join(f"{v:g}" for v in self.target)
+        return f"Motion(#{self.seq} {self.verb} -> ({tgt}) deg, {self.duration:.3f} s, {status})"
+
+
+# ---- inside the link ---------------------------------------------------------------------------
+@dataclass
+class _Request:
+    verb: str
+    args: tuple[int, ...] = ()
+    timeout: float = 0.5
+    retries: int = 3
+    internal: bool = False  # a keepalive PING: nobody waits for it
+    event: threading.Event = field(default_factory=threading.Event)
+    reply: P.Frame | None = None
+    error: BaseException | None = None
+    seq: int = -1
+    frame: bytes = b""
+    tries: int = 0
+    sent_at: float = 0.0
+
+    def finish(self, reply: P.Frame | None = None, error: BaseException | None = None) -> None:
+        self.reply, self.error = reply, error
+        self.event.set()
+
+
+class Link:
+    """A link to one arm. Made by :func:`connect`; use it as a context manager.
+
+    ``arm`` is the :class:`~jerimun.Arm` whose validator checks every motion before it is sent.
+    ``timeout`` is how long to wait for each acknowledgement, ``retries`` how many times to
+    resend a frame (same bytes, same sequence number) before giving up, ``keepalive`` how often
+    to PING while the arm may be moving (the arm's watchdog stops it after 500 ms of silence).
+    """
+
+    def __init__(
+        self,
+        port: Any,
+        *,
+        arm: Any = None,
+        baud: int = DEFAULT_BAUD,
+        timeout: float = 0.5,
+        retries: int = 3,
+        keepalive: float = 0.2,
+        name: str = "",
+    ) -> None:
+        if arm is None:
+            from .arm import Arm
+
+            arm = Arm()
+        self.arm = arm
+        self.port = port
+        self.name = name or str(getattr(port, "port", "") or port)
+        self.baud = int(baud)
+        self.timeout = float(timeout)
+        self.retries = int(retries)
+        self.keepalive = float(keepalive)
+        self.info: ArmInfo | None = None
+        self.stats = {"sent": 0, "resent": 0, "bad_lines": 0, "stale_replies": 0, "stream": 0}
+        self.events: deque[str] = deque(maxlen=50)  # the last events, as text ("DONE 4", "WDT")
+        self._byte_time = 10.0 / self.baud if self.baud > 0 else 0.0
+        self._q: queue.Queue[_Request | None] = queue.Queue()
+        self._lock = threading.RLock()
+        self._closed = False
+        self._lost: LinkLost | None = None
+        self._seq = 0
+        self._rx = bytearray()
+        self._line_free = 0.0
+        self._last_sent = 0.0
+        self._current: _Request | None = None
+        self._motions: dict[int, Motion] = {}
+        self._stream_want: tuple[int, ...] | None = None
+        self._stream_sent: tuple[int, ...] | None = None
+        self._stream_seqs: deque[int] = deque(maxlen=8)
+        self._stream_active = False
+        self._stream_error: ArmFault | None = None
+        self._estop = False
+        self._state = "OFF"
+        self._pose: tuple[float, ...] = (0.0,) * P.N_JOINTS
+        self._pose_at = 0.0
+        self._pose_known = False
+        self._mseq: int | None = None
+        self._planned: tuple[float, ...] | None = None  # target of the newest accepted motion
+        self._wire_log: deque[tuple[float, bytes]] | None = None
+        self._done: dict[int, Motion] = {}  # recently finished motions, by seq
+        self._thread = threading.Thread(target=self._run, name=f"jerimun-link {self.name}")
+        self._thread.daemon = True
+        self._thread.start()
+
+    # ---- context manager ----------------------------------------------------------------------
+    def __enter__(self) -> Link:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+    def __repr__(self) -> str:
+        status = "closed" if self._closed else ("lost" if self._lost else self._state)
+        return f"<jerimun.Link {self.name} {self.baud} baud, {status}>"
+
+    def close(self) -> None:
+        """Stop what the arm is doing (if it moves), stop the thread, close the port."""
+        if self._closed:
+            return
+        if self._lost is None and (self._motions or self._stream_active):
+            try:
+                self._request("STOP", timeout=min(self.timeout, 0.3), retries=1)
+            except LinkError:
+                pass
+        self._closed = True
+        self._q.put(None)
+        self._thread.join(timeout=2.0)
+        try:
+            self.port.close()
+        except Exception:  # noqa: BLE001 - closing a port that already failed
+            pass
+
+    # ---- public commands ----------------------------------------------------------------------
+    def hello(self, timeout: float | None = None, retries: int | None = None) -> ArmInfo:
+        """Ask the arm who it is (protocol version, joints, limits, state)."""
+        r = self._request("HELLO", timeout=timeout, retries=retries)
+        w = r.words
+        try:
+            if w[1] != "JERIMUN":
+                raise ValueError("not a Jeri-Mun")
+            proto, n, state = int(w[2]), int(w[3]), w[4]
+            lims = []
+            for tok in w[5 : 5 + n]:
+                lo, hi, v = tok.split(":")
+                lims.append((int(lo) / 10, int(hi) / 10, float(v)))
+        except (IndexError, ValueError):
+            raise LinkError(
+                f"{self.name} answered HELLO with {' '.join(w)!r}, not a Jeri-Mun protocol reply"
+            ) from None
+        if proto != P.PROTOCOL_VERSION:
+            raise LinkError(
+                f"the arm speaks protocol {proto}, this library protocol {P.PROTOCOL_VERSION}: "
+                "update the firmware or the jerimun package so they match"
+            )
+        if n != P.N_JOINTS or len(lims) != n:
+            raise LinkError(f"the arm reports {n} joints; protocol 1 drives {P.N_JOINTS}")
+        self.info = ArmInfo(proto, n, state, tuple(lims))
+        with self._lock:
+            self._state = state
+        self._compare_limits(lims)
+        return self.info
+
+    def ping(self) -> ArmState:
+        """Ask the arm for its state and setpoint (one round trip)."""
+        self._request("PING")
+        return self.state(refresh=False)
+
+    def state(self, refresh: bool = True) -> ArmState:
+        """The arm's state and pose. ``refresh=False`` returns what the link last heard
+        without asking (cheap enough for a widget callback)."""
+        if refresh:
+            self._request("PING")
+        with self._lock:
+            return ArmState(self._state, self._pose, time.monotonic() - self._pose_at, self._mseq)
+
+    def enable(self, wait: bool = True) -> Motion:
+        """Drive the servos: from OFF the soft start (one joint every 200 ms, to the home
+        pose); after an emergency stop, resume holding where the arm froze."""
+        self._wait_motions()
+        m = self._motion_request("ENABLE", ())
+        return m.wait() if wait else m
+
+    def home(self, wait: bool = True) -> Motion:
+        """Move to the home pose (all joints 0) at half the speed limit; checked first."""
+        self._check_move(P.joints_from_wire(P.joints_to_wire((0,) * P.N_JOINTS)))
+        self._wait_motions()
+        m = self._motion_request("HOME", ())
+        return m.wait() if wait else m
+
+    def move(self, q: Sequence[float], duration: float = 1.0, *, wait: bool = True) -> Motion:
+        """Move to joint angles ``q`` (5 values, deg) in ``duration`` seconds (the arm may take
+        longer to respect its speed limits; ``Motion.duration`` says how long).
+
+        The straight joint-space path from where the arm is (or will be, after the motions
+        already accepted) to ``q`` is checked by ``arm.check_path``; a refused path raises
+        :class:`~jerimun.errors.Rejected` with ``.reasons`` and nothing is sent. The target is
+        checked as it will be sent (rounded to 0.1 deg). ``wait=False`` returns once the arm
+        accepted the motion; call ``.wait()`` on the returned :class:`Motion` later.
+        """
+        wire = P.joints_to_wire(q)
+        ms = _duration_ms(duration)
+        target = P.joints_from_wire(wire)
+        self._check_move(target)
+        self._wait_motions()
+        self._check_move(target)  # again: where the arm really is now
+        m = self._motion_request("M", (*wire, ms))
+        return m.wait() if wait else m
+
+    def move_to(
+        self,
+        p: Sequence[float],
+        duration: float = 1.0,
+        *,
+        gripper: float | None = None,
+        wait: bool = True,
+        **ik_options: Any,
+    ) -> Motion:
+        """Move the tool to the point ``p`` (x, y, z in mm): inverse kinematics picks the valid
+        solution nearest the current pose (``arm.ik(p, valid_only=True, near=current)``), then
+        :meth:`move` checks and sends it. ``gripper`` (deg) defaults to the current one."""
+        start = self._planned_pose()
+        theta5 = start[4] if gripper is None else float(gripper)
+        q = self.arm.ik(p, valid_only=True, near=list(start), theta5=theta5, **ik_options)
+        return self.move([float(v) for v in q], duration, wait=wait)
+
+    def stream(self, q: Sequence[float]) -> None:
+        """Make ``q`` (deg) the arm's target, newest wins: returns at once. The link sends an
+        ``S`` frame only when the target changed and only as fast as the link carries it, so
+        a burst of slider events never builds a backlog. Checked like :meth:`move` (from the
+        previous target); an error the arm reported for an earlier target is raised here."""
+        wire = P.joints_to_wire(q)
+        target = P.joints_from_wire(wire)
+        self._raise_if_lost()
+        with self._lock:
+            err, self._stream_error = self._stream_error, None
+            prev = self._stream_want
+        if err is not None:
+            raise err
+        start = P.joints_from_wire(prev) if prev is not None else self._planned_pose()
+        self._validate(start, target, "stream target")
+        with self._lock:
+            self._stream_want = wire
+
+    def stop(self) -> None:
+        """End the motion or stream where the arm is now, and hold."""
+        with self._lock:
+            self._stream_want = self._stream_sent
+        self._request("STOP")
+        with self._lock:
+            self._stream_active = False
+            for m in list(self._motions.values()):
+                m._finish(ArmFault(f"motion #{m.seq} stopped by STOP", "STOP", "stopped"))
+            self._motions.clear()
+            self._planned = None
+            self._pose_known = False
+
+    def relax(self) -> None:
+        """Stop driving the servos: the arm goes limp (hold it!)."""
+        self._request("RELAX")
+        with self._lock:
+            for m in list(self._motions.values()):
+                m._finish(ArmFault(f"motion #{m.seq} ended by RELAX", "OFF", "relaxed"))
+            self._motions.clear()
+            self._planned = None
+
+    def estop(self) -> None:
+        """Emergency stop: sends the lone ``!`` byte at once (ahead of anything queued)."""
+        self._raise_if_lost()
+        with self._lock:
+            self._estop = True
+            self._stream_want = self._stream_sent
+
+    # ---- checks -------------------------------------------------------------------------------
+    def _compare_limits(self, lims: list[tuple[float, float, float]]) -> None:
+        try:
+            cal = self.arm.calibration
+            mine = list(zip(cal.joint_min_deg, cal.joint_max_deg, strict=False))
+        except Exception:  # noqa: BLE001 - no calibration to compare with
+            return
+        for i, ((lo, hi, _), (mlo, mhi)) in enumerate(zip(lims, mine, strict=False), start=1):
+            if abs(lo - mlo) > 0.05 or abs(hi - mhi) > 0.05:
+                warnings.warn(
+                    f"joint {i}: the arm's limits are {lo:g}..{hi:g} deg, this Arm's calibration "
+                    f"says {mlo:g}..{mhi:g}; load the calibration the firmware was built with",
+                    stacklevel=3,
+                )
+
+    def _validate(self, q0: Sequence[float], q1: Sequence[float], what: str) -> None:
+        res = self.arm.check_path(list(q0), list(q1))
+        if not res:
+            reasons = tuple(getattr(res, "reasons", ()) or ("refused by the validator",))
+            shown = "(" + ", ".join(f"{v:g}" for v in q1) + ")"
+            raise Rejected(f"refused the {what} {shown} deg: {'; '.join(reasons)}", reasons)
+        if self.info is not None:
+            for i, (v, (lo, hi, _)) in enumerate(zip(q1, self.info.limits, strict=True), 1):
+                if not lo <= v <= hi:
+                    msg = f"joint {i} = {v:g} deg is outside the arm's limits {lo:g}..{hi:g} deg"
+                    raise Rejected(f"refused the {what}: {msg}", (msg,))
+
+    def _check_move(self, target: tuple[float, ...]) -> None:
+        self._raise_if_lost()
+        self._validate(self._planned_pose(), target, "move to")
+
+    def _planned_pose(self) -> tuple[float, ...]:
+        """Where the arm will be when the next motion starts."""
+        with self._lock:
+            if self._planned is not None and self._motions:
+                return self._planned
+            known = self._pose_known and not self._stream_active
+        if not known:
+            self._request("PING")
+        with self._lock:
+            return self._pose
+
+    def _wait_motions(self) -> None:
+        """Wait until the arm has finished what it was doing (it refuses a MOVE while moving)."""
+        while True:
+            with self._lock:
+                pending = list(self._motions.values())
+            if not pending:
+                return
+            for m in pending:
+                try:
+                    m.wait()
+                except ArmFault:
+                    pass  # its own caller hears about it; the arm is no longer moving
+
+    # ---- requests (caller side) ---------------------------------------------------------------
+    def _raise_if_lost(self) -> None:
+        if self._lost is not None:
+            raise LinkLost(str(self._lost))
+        if self._closed:
+            raise LinkError(f"the link to {self.name} is closed")
+
+    def _request(
+        self,
+        verb: str,
+        args: tuple[int, ...] = (),
+        *,
+        timeout: float | None = None,
+        retries: int | None = None,
+    ) -> P.Frame:
+        self._raise_if_lost()
+        P.encode_command(0, verb, *args)  # refuse a bad frame here, in the caller's thread
+        r = _Request(
+            verb,
+            args,
+            timeout=self.timeout if timeout is None else timeout,
+            retries=self.retries if retries is None else retries,
+        )
+        self._q.put(r)
+        budget = (r.retries + 1) * (r.timeout + 0.2) + 2.0
+        if not r.event.wait(budget):
+            raise ArmNotResponding(f"the link thread did not answer {verb} within {budget:.1f} s")
+        if r.error is not None:
+            raise r.error
+        assert r.reply is not None
+        if r.reply.err_code:
+            raise ArmFault(
+                f"the arm refused {verb} #{r.seq}: {r.reply.err_code} {r.reply.err_text}".rstrip(),
+                r.reply.err_code,
+                r.reply.err_text,
+            )
+        return r.reply
+
+    def _motion_request(self, verb: str, args: tuple[int, ...]) -> Motion:
+        reply = self._request(verb, args)
+        with self._lock:
+            m = self._motions.get(reply.seq) if reply.seq is not None else None
+            if m is None and reply.seq is not None:  # done already (T = 0), or failed
+                m = self._done.pop(reply.seq, None)
+        if m is None:
+            raise LinkError(f"the arm acknowledged {verb} but the link lost track of it")
+        if m._error is not None and isinstance(m._error, ArmFault) and m._error.code == "ECHO":
+            raise m._error
+        return m
+
+    # ---- the thread ---------------------------------------------------------------------------
+    def _run(self) -> None:
+        try:
+            self.port.timeout = 0.005
+        except Exception:  # noqa: BLE001 - a port without timeouts still works, more slowly
+            pass
+        try:
+            while True:
+                if self._closed and self._current is None:
+                    break
+                self._service()
+        except (OSError, Exception) as exc:  # noqa: BLE001 - any port failure ends the link
+            if self._closed:
+                return
+            self._fail_all(exc)
+
+    def _fail_all(self, exc: BaseException) -> None:
+        lost = LinkLost(
+            f"lost the link to {self.name}: {exc}. Check the cable or that the arm is powered "
+            "and within Bluetooth range, then connect again"
+        )
+        with self._lock:
+            self._lost = lost
+            if self._current is not None:
+                self._current.finish(error=lost)
+                self._current = None
+            for m in self._motions.values():
+                m._finish(lost)
+            self._motions.clear()
+        while True:
+            try:
+                r = self._q.get_nowait()
+            except queue.Empty:
+                break
+            if r is not None:
+                r.finish(error=lost)
+        try:
+            self.port.close()
+        except Exception:  # noqa: BLE001
+            pass
+
+    def _write(self, data: bytes, now: float) -> None:
+        self.port.write(data)
+        self._line_free = max(now, self._line_free) + len(data) * self._byte_time
+        self._last_sent = now
+        if self._wire_log is not None:
+            self._wire_log.append((now, data))
+
+    def _line_ready(self, now: float, nbytes: int) -> bool:
+        """May ``nbytes`` be written now without queueing behind more than half of them?"""
+        return now >= self._line_free - 0.5 * nbytes * self._byte_time
+
+    def _next_seq(self) -> int:
+        self._seq = (self._seq + 1) % (P.MAX_SEQ + 1)
+        return self._seq
+
+    def _service(self) -> None:
+        now = time.monotonic()
+        # 1. emergency stop goes first, whatever is in flight
+        if self._estop:
+            self._estop = False
+            self._write(b"\n!\n", now)
+        # 2. the request in flight: resend on timeout, give up after the retries
+        cur = self._current
+        wire_time = (len(cur.frame) + 60) * self._byte_time if cur is not None else 0.0
+        if cur is not None and now - cur.sent_at > cur.timeout + wire_time:
+            self._resend_or_fail(cur, now)
+        # 3. nothing in flight: the next request, else the newest stream target, else keepalive
+        if self._current is None:
+            self._start_next(now)
+        # 4. read what has arrived (the port's read timeout paces this loop)
+        n = self.port.in_waiting
+        data = self.port.read(n if n else 1)
+        if data:
+            self._rx += data
+            while True:
+                i = self._rx.find(b"\n")
+                if i < 0:
+                    break
+                line = bytes(self._rx[: i + 1])
+                del self._rx[: i + 1]
+                self._on_line(line)
+            if len(self._rx) > 4 * P.MAX_REPLY:  # a line with no end: noise
+                self._rx.clear()
+                self.stats["bad_lines"] += 1
+
+    def _start_next(self, now: float) -> None:
+        try:
+            r = self._q.get_nowait()
+        except queue.Empty:
+            r = None
+        if r is None and self._closed:
+            return
+        if r is not None:
+            r.seq = self._next_seq()
+            r.frame = P.encode_command(r.seq, r.verb, *r.args)
+            self._send_request(r, now)
+            return
+        with self._lock:
+            want, sent, busy = self._stream_want, self._stream_sent, bool(self._motions)
+        if want is not None and want != sent and not busy:
+            frame_len = 34
+            if self._line_ready(now, frame_len):
+                seq = self._next_seq()
+                frame = P.encode_command(seq, "S", *want)
+                self._write(frame, now)
+                self.stats["stream"] += 1
+                with self._lock:
+                    self._stream_sent = want
+                    self._stream_seqs.append(seq)
+                    self._stream_active = True
+                    self._pose_known = False
+            return
+        with self._lock:
+            may_move = bool(self._motions) or self._stream_active
+        if may_move and now - self._last_sent >= self.keepalive and self._line_ready(now, 11):
+            ping = _Request("PING", internal=True, timeout=self.timeout, retries=0)
+            self._send_request(ping, now)
+
+    def _send_request(self, r: _Request, now: float) -> None:
+        if not r.frame:
+            r.seq = self._next_seq()
+            r.frame = P.encode_command(r.seq, r.verb, *r.args)
+        r.tries += 1
+        r.sent_at = now
+        self._current = r
+        self._write(r.frame, now)
+        self.stats["sent"] += 1
+
+    def _resend_or_fail(self, r: _Request, now: float) -> None:
+        if r.tries > r.retries:
+            self._current = None
+            if r.internal:
+                return
+            r.finish(
+                error=ArmNotResponding(
+                    f"no reply from the arm on {self.name} to {r.frame.decode().strip()!r} after "
+                    f"{r.tries} tries ({r.timeout:g} s each). The arm may or may not have acted on "
+                    f"it; link.state() asks. Check: {CHECK_HINTS}"
+                )
+            )
+            with self._lock:
+                self._pose_known = False
+            return
+        self.stats["resent"] += 1
+        r.tries += 1
+        r.sent_at = now
+        self._write(r.frame, now)  # the same bytes: the arm answers a repeat without re-executing
+
+    # ---- lines from the arm -------------------------------------------------------------------
+    def _on_line(self, line: bytes) -> None:
+        now = time.monotonic()
+        if self._wire_log is not None:
+            self._wire_log.append((now, b"<" + line))
+        try:
+            f = P.parse_line(line)
+        except P.ParseError:
+            self.stats["bad_lines"] += 1
+            if self._current is not None:  # a damaged line may be our reply: ask again now
+                self._resend_or_fail(self._current, now)
+            return
+        if f.kind == "@":
+            self._on_event(f, now)
+        elif f.kind == "$":
+            self._on_reply(f, now)
+
+    def _on_event(self, f: P.Frame, now: float) -> None:
+        name = f.words[0]
+        self.events.append(" ".join(f.words))
+        with self._lock:
+            if name == "DONE" and len(f.words) > 1 and f.words[1].isdigit():
+                seq = int(f.words[1])
+                m = self._motions.pop(seq, None)
+                if m is not None:
+                    self._pose, self._pose_at, self._pose_known = m.target, now, True
+                    self._state = "IDLE" if not self._motions else self._state
+                    m._finish()
+                    self._done[seq] = m
+                    self._trim_done()
+            elif name in ("WDT", "ESTOP", "BOOT"):
+                code = {"WDT": "WDT", "ESTOP": "ESTOP", "BOOT": "BOOT"}[name]
+                why = {
+                    "WDT": "the arm's watchdog stopped it (no frame for 500 ms)",
+                    "ESTOP": "emergency stop",
+                    "BOOT": "the arm restarted (power dip or reset?); it is OFF now",
+                }[name]
+                for m in self._motions.values():
+                    m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}", code, why))
+                self._motions.clear()
+                self._planned = None
+                self._pose_known = False
+                self._stream_active = False
+                self._state = {"WDT": "IDLE", "ESTOP": "ESTOP", "BOOT": "OFF"}[name]
+                if name != "WDT":
+                    self._stream_want = self._stream_sent
+
+    def _trim_done(self) -> None:
+        while len(self._done) > 32:
+            self._done.pop(next(iter(self._done)))
+
+    def _on_reply(self, f: P.Frame, now: float) -> None:
+        cur = self._current
+        if f.seq is None:  # "$- ERR ...": the arm could not read a frame (ours, damaged)
+            if cur is not None:
+                self._resend_or_fail(cur, now)
+            return
+        if cur is None or f.seq != cur.seq:
+            with self._lock:
+                if f.seq in self._stream_seqs and f.err_code:
+                    self._stream_error = ArmFault(
+                        f"the arm refused a stream target: {f.err_code} {f.err_text}",
+                        f.err_code,
+                        f.err_text,
+                    )
+                    self._stream_sent = None
+                else:
+                    self.stats["stale_replies"] += 1
+            return
+        self._current = None
+        if f.ok:
+            self._absorb(cur, f, now)
+        if not cur.internal:
+            cur.finish(reply=f)
+
+    def _absorb(self, r: _Request, f: P.Frame, now: float) -> None:
+        """Update what the link knows from an OK reply (in the thread, before anyone is told)."""
+        w = f.words
+        with self._lock:
+            if r.verb == "PING" and len(w) >= 3 + P.N_JOINTS:
+                try:
+                    pose = tuple(int(v) / 10 for v in w[3 : 3 + P.N_JOINTS])
+                    mseq = None if w[2] == "-" else int(w[2])
+                except ValueError:
+                    return
+                self._state, self._pose, self._pose_at, self._mseq = w[1], pose, now, mseq
+                self._pose_known = w[1] not in ("MOVING", "STREAM")
+                if w[1] != "STREAM":
+                    self._stream_active = False
+                if w[1] != "MOVING":  # anything still pending is over; its @DONE was lost
+                    for seq, m in list(self._motions.items()):
+                        if seq == mseq:
+                            m._finish()
+                            self._done[seq] = m
+                        else:
+                            why = f"the arm is {w[1]} and never started or finished it"
+                            m._finish(ArmFault(f"motion #{seq} failed: {why}", w[1], why))
+                    self._motions.clear()
+            elif r.verb in ("M", "HOME", "ENABLE") and len(w) >= 2 + P.N_JOINTS:
+                try:
+                    ms = int(w[1])
+                    echo = tuple(int(v) for v in w[2 : 2 + P.N_JOINTS])
+                except ValueError:
+                    return
+                target = P.joints_from_wire(echo)
+                m = Motion(r.seq, r.verb, target, ms / 1000)
+                self._mseq = r.seq
+                self._state = "MOVING"
+                expected = r.args[: P.N_JOINTS] if r.verb == "M" else None
+                if r.verb == "HOME":
+                    expected = (0,) * P.N_JOINTS
+                if expected is not None and echo != tuple(expected):
+                    # the arm executes something else than we sent (a damaged frame that passed
+                    # its CRC): stop it at once and report the move as failed
+                    self._estop_stop()
+                    m._finish(
+                        ArmFault(
+                            f"the arm echoed target {echo} for #{r.seq}, not {tuple(expected)}: "
+                            "the frame was damaged on the way; stopped it",
+                            "ECHO",
+                            "echo mismatch",
+                        )
+                    )
+                    self._done[r.seq] = m
+                    self._pose_known = False
+                    return
+                self._motions[r.seq] = m
+                self._planned = target
+                if ms == 0 and r.verb == "ENABLE":
+                    pass  # its @DONE follows at once
+            elif r.verb in ("STOP", "RELAX"):
+                self._state = "IDLE" if r.verb == "STOP" else "OFF"
+            elif r.verb == "HELLO" and len(w) >= 5:
+                self._state = w[4]
+
+    def _estop_stop(self) -> None:
+        """Queue a STOP right behind the current exchange (from inside the thread)."""
+        stop = _Request("STOP", internal=True, timeout=self.timeout, retries=self.retries)
+        # put it in front: a fresh queue with STOP first
+        items = []
+        while True:
+            try:
+                items.append(self._q.get_nowait())
+            except queue.Empty:
+                break
+        self._q.put(stop)
+        for it in items:
+            self._q.put(it)
+
+
+def _duration_ms(duration: float) -> int:
+    try:
+        d = float(duration)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"duration must be a number of seconds, got {duration!r}") from None
+    if not math.isfinite(d) or not 0 <= d <= P.MAX_DURATION_MS / 1000:
+        raise InvalidInput(
+            f"duration must be 0..{P.MAX_DURATION_MS / 1000:g} s (0 = as fast as allowed), "
+            f"got {duration!r}"
+        )
+    return int(round(d * 1000))
+
+
+def open_port(target: str, baud: int = DEFAULT_BAUD) -> Any:
+    """Open ``target`` with pyserial's ``serial_for_url`` (``sim://`` included); no DTR/RTS
+    games, so a plain pty works. Raises :class:`~jerimun.errors.ArmNotFound` with a hint."""
+    import serial
+
+    from .transports import register
+
+    register()
+    try:
+        port = serial.serial_for_url(target, baudrate=baud, timeout=0.005, do_not_open=True)
+        port.open()
+    except (serial.SerialException, OSError, ValueError) as exc:
+        raise ArmNotFound(
+            f"cannot open {target!r}: {exc}. `jerimun ports` lists the serial ports here; "
+            f"{CHECK_HINTS}"
+        ) from None
+    return port
+
+
+def connect(
+    target: str,
+    *,
+    arm: Any = None,
+    baud: int = DEFAULT_BAUD,
+    timeout: float = 0.5,
+    retries: int = 3,
+    keepalive: float = 0.2,
+    hello_timeout: float = 3.0,
+) -> Link:
+    """Open a link to the arm at ``target`` and greet it.
+
+    ``target``: a serial port (``/dev/rfcomm0``, ``COM5``, ``/dev/cu.HC-05``, ``/dev/pts/3``),
+    any pyserial URL (``socket://host:port``, ``rfc2217://...``) or ``sim://`` (an in-process
+    simulated arm; see :mod:`jerimun.transports.protocol_sim` for its options).
+    ``arm``: the :class:`~jerimun.Arm` (geometry and calibration) whose validator checks every
+    motion; default ``Arm()``. ``baud``: the serial speed, also used to pace the stream.
+    ``timeout``/``retries``: per acknowledgement. ``hello_timeout``: how long to keep greeting
+    an arm that is still booting (an Uno resets when its USB port opens).
+
+    On connecting the link flushes what the port held, sends HELLO (so the arm forgets the
+    previous session's sequence numbers) and then PING; it never resends an old command.
+    Raises ArmNotFound (cannot open), ArmNotResponding (no HELLO reply) or LinkError.
+    """
+    if not isinstance(target, str) or not target:
+        raise InvalidInput(f"target must be a port name or URL (a non-empty str), got {target!r}")
+    port = open_port(target, baud)
+    try:
+        port.reset_input_buffer()
+        port.write(b"\n")  # end any half line the arm holds from before
+    except Exception as exc:  # noqa: BLE001
+        port.close()
+        raise ArmNotFound(f"cannot use {target!r}: {exc}") from None
+    link = Link(
+        port, arm=arm, baud=baud, timeout=timeout, retries=retries, keepalive=keepalive, name=target
+    )
+    try:
+        tries = max(1, int(math.ceil(hello_timeout / max(timeout, 0.05))))
+        try:
+            link.hello(timeout=min(timeout, hello_timeout), retries=tries - 1)
+        except ArmNotResponding:
+            raise ArmNotResponding(
+                f"{target} opened, but nothing answered HELLO within {hello_timeout:g} s at "
+                f"{baud} baud. Check: {CHECK_HINTS}"
+            ) from None
+        link.ping()
+    except BaseException:
+        link.close()
+        raise
+    return link
