@@ -35,6 +35,9 @@ _LAZY = {
     "Arm": "jerimun.arm",
     "connect": "jerimun.link",
     "Link": "jerimun.link",
+    "Motion": "jerimun.link",
+    "ArmState": "jerimun.link",
+    "SimArm": "jerimun.sim",
 }
 
 __all__ = [

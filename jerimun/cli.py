@@ -22,6 +22,9 @@ from .errors import JerimunError
 COMMANDS: dict[str, tuple[str, str]] = {
     "fk": ("jerimun.cli_kinematics", "forward kinematics: tool pose for five joint angles (deg)"),
     "ik": ("jerimun.cli_kinematics", "inverse kinematics: joint angles (deg) for a point (mm)"),
+    "send": ("jerimun.cli_link", "move the arm to joint angles or a point (checked first)"),
+    "sim": ("jerimun.cli_link", "run a simulated arm on a pseudo-terminal (prints its path)"),
+    "ports": ("jerimun.cli_link", "list serial/Bluetooth ports and probe each for the arm (HELLO)"),
     "check": ("jerimun.cli_safety", "is a pose valid? OK, or the reasons it is refused (exit 1)"),
     "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
     "lab": ("jerimun.cli_lab", "open JupyterLab on the start-here notebook (the arm panel demo)"),
