@@ -143,12 +143,16 @@ def _as_array(value: Any, name: str, width: int, what: str) -> np.ndarray:
     if isinstance(value, (str, bytes)):
         raise InvalidInput(f"{name} must be {what}; got the text {_describe(value)}")
     try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
+        raw = np.asarray(value)
+    except ValueError:  # ragged nesting
         raise InvalidInput(f"{name} must be {what} (numbers); got {_describe(value)}") from None
+    if raw.dtype.kind not in "biuf":  # None, text, complex and other objects are not angles
+        raise InvalidInput(f"{name} must be {what} (numbers); got {_describe(value)}")
+    arr = raw.astype(float, copy=False)
     if arr.ndim not in (1, 2) or arr.shape[-1] != width:
         raise InvalidInput(
-            f"{name} must have shape ({width},) or (N, {width}) ({what}); got shape {arr.shape}"
+            f"{name} must have shape ({width},) or (N, {width}) ({what}); "
+            f"got {_describe(value) + ' of ' if arr.ndim == 0 else ''}shape {arr.shape}"
         )
     if not np.isfinite(arr).all():
         bad = np.argwhere(~np.isfinite(arr))[0]

@@ -250,6 +250,10 @@ def test_unreachable_says_by_how_much():
         ("0 0 0 0 0", "got the text"),
         (["a", 0, 0, 0, 0], "numbers"),
         ([[0, 0, 0, 0, 0], [1, 1, 1, 1, float("nan")]], r"q\[1, 4\] is nan"),
+        ([None] * 5, r"numbers\); got \[None"),
+        (None, "got None"),
+        ([1j, 0, 0, 0, 0], "numbers"),
+        ([[1, 2], [3]], "numbers"),
     ],
 )
 def test_bad_joint_angles_are_explained(bad, message):
