@@ -146,7 +146,7 @@ class ArmPlot:
         *,
         ax: Any = None,
         figure: Figure | None = None,
-        figsize: tuple[float, float] = (5.6, 4.6),
+        figsize: tuple[float, float] = (5.4, 4.4),
         workspace: bool = False,
         gripper_range: tuple[float, float] = (0.0, 90.0),
         title: str | None = None,
@@ -212,7 +212,7 @@ class ArmPlot:
         ax.tick_params(labelsize=7)
         if title:
             ax.set_title(title)
-        self.fig.subplots_adjust(left=0.0, right=1.0, bottom=0.02, top=0.98)
+        ax.set_position((-0.07, -0.05, 1.04, 1.12))  # a 3D axes leaves wide margins: use them
 
     def _opening(self, g: float) -> float:
         lo, hi = self.gripper_range

@@ -1,0 +1,672 @@
+"""``ArmPanel``: sliders that move the plotted arm, and the arm itself over a link.
+
+The classroom demo and the way students first meet the arm::
+
+    from jerimun.widgets import ArmPanel
+    panel = ArmPanel()                  # the simulated arm ("sim://")
+    panel = ArmPanel(link="/dev/rfcomm0")   # the real arm over Bluetooth (or "COM5", ...)
+    panel                               # show it (last expression of a cell)
+
+What it holds:
+
+- five joint sliders in degrees (the fifth is the gripper), or, in XYZ mode, x, y, z
+  sliders in mm solved through IK with a choice of elbow (up/down);
+- a validity light with the validator's reasons: a pose :meth:`Arm.check` refuses is
+  drawn in red and never sent; the last valid pose stays commanded;
+- the live 3D plot: ipympl's widget canvas when ipympl is installed (only the artists'
+  data change, then ``draw_idle``), else a PNG picture redrawn on each change;
+- a connection box (port list, connect/disconnect, status, what the arm reports);
+  every valid pose goes out with ``link.stream(q)``, which keeps only the newest;
+- presets (rest, reach, pick) and :meth:`ArmPanel.set_joints` / :meth:`ArmPanel.set_target`
+  for lessons and tests.
+
+>>> panel = ArmPanel(link=False)        # no link: the plot and the validator only
+>>> bool(panel.set_joints([20, 10, -20, 10, 30]))
+True
+>>> [round(v) for v in panel.commanded]
+[20, 10, -20, 10, 30]
+
+This module imports ipywidgets and matplotlib; ``import jerimun`` does not import it.
+"""
+
+from __future__ import annotations
+
+import html
+import threading
+import time
+import warnings
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from typing import Any
+
+import ipywidgets as W
+import numpy as np
+from matplotlib.figure import Figure
+
+from .errors import ArmFault, InvalidInput, JerimunError, LinkError, Rejected
+from .plot import ArmPlot
+
+__all__ = ["ArmPanel", "PRESETS", "port_choices"]
+
+JOINT_LABELS = ("θ1 base", "θ2 shoulder", "θ3 elbow", "θ4 wrist", "θ5 gripper")
+# Used only when the arm carries no calibration with joint limits (degrees).
+FALLBACK_LIMITS = ((-90.0, 90.0), (-90.0, 90.0), (-90.0, 90.0), (-90.0, 90.0), (0.0, 90.0))
+# The reach of the XYZ sliders, mm.
+XYZ_RANGE = ((-300.0, 425.0), (-425.0, 425.0), (0.0, 420.0))
+
+# Named poses, degrees: the rest pose, reaching out, and bending down to pick from the bench.
+PRESETS: dict[str, tuple[float, ...]] = {
+    "rest": (0.0, 0.0, 0.0, 0.0, 0.0),
+    "reach": (0.0, 40.0, -30.0, -10.0, 60.0),
+    "pick": (25.0, 35.0, 25.0, -60.0, 10.0),
+}
+
+GREEN, RED, GREY = "#2ca02c", "#d62728", "#7f7f7f"
+
+
+def _joint_limits(arm: Any) -> tuple[tuple[float, float], ...]:
+    """(lo, hi) in degrees per joint, from the arm's calibration (its servo limits mapped back).
+
+    >>> from jerimun import Arm
+    >>> _joint_limits(Arm())[2]          # the default calibration's elbow range
+    (-90.0, 60.0)
+    """
+    try:
+        cal = arm.calibration
+        lo = np.asarray(cal.joint_min_deg, dtype=float).ravel()
+        hi = np.asarray(cal.joint_max_deg, dtype=float).ravel()
+    except Exception:  # an arm object without a calibration: the sliders use the fallback
+        return FALLBACK_LIMITS
+    if lo.size < 5 or hi.size < 5 or not np.all(hi[:5] > lo[:5]):
+        return FALLBACK_LIMITS
+    return tuple((float(a), float(b)) for a, b in zip(lo[:5], hi[:5], strict=True))
+
+
+def port_choices() -> list[str]:
+    """``"sim://"`` first, then the serial ports that may lead to the arm (Bluetooth first).
+
+    >>> port_choices()[0]
+    'sim://'
+    """
+    try:
+        from .ports import candidates
+
+        found = [c.device for c in candidates()]
+    except Exception:  # no pyserial, or the OS refused to list ports: the simulator still works
+        found = []
+    return ["sim://"] + [p for p in found if p != "sim://"]
+
+
+def _state_angles(state: Any) -> np.ndarray | None:
+    """The joint angles (degrees) in whatever ``link.state()`` returned, or None."""
+    for name in ("pose", "q", "joints", "angles"):
+        value = state.get(name) if isinstance(state, dict) else getattr(state, name, None)
+        if value is not None:
+            a = np.asarray(value, dtype=float).ravel()
+            if a.size >= 5 and np.all(np.isfinite(a[:5])):
+                return a[:5]
+    try:
+        a = np.asarray(state, dtype=float).ravel()
+    except (TypeError, ValueError):
+        return None
+    return a[:5] if a.size >= 5 else None
+
+
+def _heard(link: Any) -> Any:
+    """What the link last heard from the arm, without asking it again when the link can say."""
+    try:
+        return link.state(refresh=False)
+    except TypeError:  # a link whose state() takes no arguments
+        return link.state()
+
+
+def _fmt_q(q: Sequence[float]) -> str:
+    return ", ".join(f"{v:.1f}" for v in q)
+
+
+class _Watcher(threading.Thread):
+    """Polls ``link.state()`` a few times a second and hands changes to ``on_state``."""
+
+    def __init__(self, link: Any, on_state: Callable[[Any], None], on_error: Callable, period=0.2):
+        super().__init__(name="jerimun-panel-watcher", daemon=True)
+        self.link, self.on_state, self.on_error, self.period = link, on_state, on_error, period
+        self.halt = threading.Event()
+
+    def run(self) -> None:
+        while not self.halt.wait(self.period):
+            try:
+                state = _heard(self.link)
+            except Exception as exc:  # the panel shows it; the watcher stops
+                if not self.halt.is_set():
+                    self.on_error(exc)
+                return
+            if not self.halt.is_set():
+                self.on_state(state)
+
+
+class ArmPanel:
+    """Sliders, a validity light, the live 3D arm and a connection box in one widget.
+
+    ``arm``: a :class:`jerimun.Arm` (the paper's geometry and default calibration when None).
+    ``link``: None connects to the simulated arm ``"sim://"``; a string is a port or URL
+    to connect to (``"/dev/rfcomm0"``, ``"COM5"``, any pyserial URL); an open link is used
+    as it is; ``False`` means none (plot only).  ``view``: ``"auto"`` (ipympl when
+    installed, else inline), ``"ipympl"`` or ``"inline"``.
+
+    Attributes for lessons and tests: ``q`` (the pose shown), ``commanded`` (the last valid
+    pose, the one sent), ``result`` (the validator's answer for ``q``), ``link``, ``plot``
+    (the :class:`~jerimun.plot.ArmPlot`), ``joint_sliders``, ``xyz_sliders``, ``light``,
+    ``status``, ``reported`` (the arm's last reported angles, or None), ``widget``.
+    """
+
+    def __init__(
+        self,
+        arm: Any = None,
+        link: Any = None,
+        *,
+        view: str = "auto",
+        workspace: bool = False,
+        figsize: tuple[float, float] = (5.4, 4.4),
+        poll: float = 0.2,
+    ) -> None:
+        if arm is None:
+            from .arm import Arm
+
+            arm = Arm()
+        if view not in ("auto", "ipympl", "inline"):
+            raise InvalidInput(f"view must be 'auto', 'ipympl' or 'inline'; got {view!r}")
+        self.arm = arm
+        self.poll = float(poll)
+        self.limits = _joint_limits(arm)
+        self._quiet = False
+        self._lock = threading.RLock()
+        self.link: Any = None
+        self._watcher: _Watcher | None = None
+        self.reported: np.ndarray | None = None
+        self.sent = 0
+
+        self._build_plot(view, workspace, figsize)
+        self._build_controls()
+        self.q = np.zeros(5)
+        self.commanded: np.ndarray | None = None
+        self.result: Any = None
+        self._apply(self._slider_q())
+
+        if link is None:
+            self.connect("sim://")
+        elif isinstance(link, str):
+            self.connect(link)
+        elif link is not False:
+            self._attach(link, str(getattr(link, "url", "") or type(link).__name__))
+
+    # ---- building ----------------------------------------------------------------------
+    def _build_plot(self, view: str, workspace: bool, figsize: tuple[float, float]) -> None:
+        canvas = None
+        if view in ("auto", "ipympl"):
+            try:
+                from ipympl.backend_nbagg import Canvas, FigureManager
+            except ImportError:
+                if view == "ipympl":
+                    raise
+            else:
+                fig = Figure(figsize=figsize, dpi=100)
+                canvas = Canvas(fig)
+                with warnings.catch_warnings():  # ipympl's own Toolbar trips a traitlets warning
+                    warnings.filterwarnings(
+                        "ignore", "Passing unrecognized arguments", DeprecationWarning
+                    )
+                    FigureManager(canvas, 0)
+                canvas.header_visible = False
+                canvas.footer_visible = False
+                canvas.toolbar_visible = False
+                canvas.resizable = False
+        if canvas is not None:
+            self.view = "ipympl"
+            self.plot = ArmPlot(
+                self.arm, figure=canvas.figure, workspace=workspace, gripper_range=self.limits[4]
+            )
+            self.figure_widget: W.Widget = canvas
+        else:
+            self.view = "inline"
+            self.plot = ArmPlot(
+                self.arm, figsize=figsize, workspace=workspace, gripper_range=self.limits[4]
+            )
+            self.figure_widget = W.Image(format="png", value=self.plot.png())
+        self.figure_widget.add_class("jerimun-plot")
+
+    def _build_controls(self) -> None:
+        style = {"description_width": "92px"}
+
+        def wide() -> W.Layout:  # one Layout per slider: hiding one must not hide the rest
+            return W.Layout(width="370px")
+
+        self.joint_sliders = [
+            W.FloatSlider(
+                value=float(np.clip(0.0, lo, hi)),
+                min=lo,
+                max=hi,
+                step=1.0,
+                description=label,
+                readout_format=".0f",
+                continuous_update=True,
+                style=style,
+                layout=wide(),
+            )
+            for label, (lo, hi) in zip(JOINT_LABELS, self.limits, strict=False)
+        ]
+        rest = self.arm.fk(np.zeros(5))[:3, 3]
+        self.xyz_sliders = [
+            W.FloatSlider(
+                value=float(rest[i]),
+                min=lo,
+                max=hi,
+                step=1.0,
+                description=f"{n} (mm)",
+                readout_format=".0f",
+                continuous_update=True,
+                style=style,
+                layout=wide(),
+            )
+            for i, (n, (lo, hi)) in enumerate(zip("xyz", XYZ_RANGE, strict=True))
+        ]
+        self.elbow = W.ToggleButtons(
+            options=["up", "down"],
+            value="up",
+            description="elbow",
+            style={"description_width": "92px", "button_width": "60px"},
+        )
+        self.mode = W.ToggleButtons(
+            options=["joints", "xyz"],
+            value="joints",
+            style={"button_width": "80px"},
+            tooltips=["five joint angles, degrees", "a tool point in mm, solved by IK (a4 level)"],
+        )
+        for s in self.joint_sliders:
+            s.observe(self._on_joint, names="value")
+        for s in self.xyz_sliders:
+            s.observe(self._on_xyz, names="value")
+        self.elbow.observe(self._on_xyz, names="value")
+        self.mode.observe(self._on_mode, names="value")
+
+        self.light = W.HTML(layout=W.Layout(width="370px", min_height="44px"))
+        self.light.add_class("jerimun-light")
+        self.tool_label = W.HTML()
+        self.preset_buttons = []
+        for name in PRESETS:
+            b = W.Button(
+                description=name,
+                layout=W.Layout(width="80px"),
+                tooltip=f"the {name} pose: {_fmt_q(PRESETS[name])} deg",
+            )
+            b.on_click(lambda _b, n=name: self.preset(n))
+            self.preset_buttons.append(b)
+
+        self.ports = W.Combobox(
+            options=port_choices(),
+            value="sim://",
+            placeholder="port or URL",
+            description="port",
+            ensure_option=False,
+            style={"description_width": "40px"},
+            layout=W.Layout(width="200px"),
+        )
+        self.refresh_button = W.Button(
+            icon="refresh", tooltip="list the ports again", layout=W.Layout(width="36px")
+        )
+        self.refresh_button.on_click(lambda _b: self.refresh_ports())
+        self.connect_button = W.Button(description="connect", layout=W.Layout(width="96px"))
+        self.connect_button.on_click(self._on_connect_click)
+        self.status = W.HTML(value=self._status_html(GREY, "not connected"))
+        self.status.add_class("jerimun-status")
+        self.report = W.HTML(value="")
+        self.report.add_class("jerimun-report")
+
+        self.joint_box = W.VBox(self.joint_sliders)
+        self.xyz_box = W.VBox([*self.xyz_sliders, self.elbow, self.joint_readout_box()])
+        self.xyz_box.layout.display = "none"
+        connection = W.VBox(
+            [
+                W.HBox([self.ports, self.refresh_button, self.connect_button]),
+                self.status,
+                self.report,
+            ],
+            layout=W.Layout(border="1px solid #ddd", padding="4px", margin="6px 0 0 0"),
+        )
+        controls = W.VBox(
+            [
+                self.mode,
+                self.joint_box,
+                self.xyz_box,
+                self.light,
+                self.tool_label,
+                W.HBox(self.preset_buttons),
+                connection,
+            ],
+            layout=W.Layout(width="390px"),
+        )
+        self.widget = W.HBox([self.figure_widget, controls])
+        self.widget.add_class("jerimun-panel")
+
+    def joint_readout_box(self) -> W.Widget:
+        """In XYZ mode: the gripper slider stays, and the joint angles IK chose are shown."""
+        self.ik_label = W.HTML()
+        return self.ik_label
+
+    # ---- display -------------------------------------------------------------------------
+    def _repr_mimebundle_(self, **kwargs: Any) -> Any:
+        return self.widget._repr_mimebundle_(**kwargs)
+
+    def __repr__(self) -> str:
+        link = getattr(self.link, "url", None) or ("none" if self.link is None else "open")
+        return f"ArmPanel(view={self.view!r}, link={link!r}, q=[{_fmt_q(self.q)}])"
+
+    # ---- the pose ------------------------------------------------------------------------
+    @contextmanager
+    def _silently(self) -> Iterator[None]:
+        was, self._quiet = self._quiet, True
+        try:
+            yield
+        finally:
+            self._quiet = was
+
+    def _slider_q(self) -> np.ndarray:
+        return np.array([s.value for s in self.joint_sliders], dtype=float)
+
+    def _set_sliders(self, q: Sequence[float]) -> None:
+        with self._silently():
+            for s, v in zip(self.joint_sliders, q, strict=True):
+                s.value = float(np.clip(v, s.min, s.max))
+
+    def _on_joint(self, change: Any) -> None:
+        if self._quiet:
+            return
+        if self.mode.value == "xyz":
+            # θ1..θ4 only show what IK chose (the browser's rounding to the slider's step
+            # comes back here too: ignore it); the gripper slider still works
+            if change.get("owner") is self.joint_sliders[4]:
+                self._solve()
+            return
+        self._apply(self._slider_q())
+
+    def _on_xyz(self, change: Any) -> None:
+        if not self._quiet:
+            self._solve()
+
+    def _on_mode(self, change: Any) -> None:
+        xyz = change["new"] == "xyz"
+        for s in self.joint_sliders[:4]:
+            s.layout.display = "none" if xyz else None
+        self.xyz_box.layout.display = None if xyz else "none"
+        if xyz:
+            tool = self.arm.fk(self.q)[:3, 3]
+            with self._silently():
+                for s, v in zip(self.xyz_sliders, tool, strict=True):
+                    s.value = float(np.clip(v, s.min, s.max))
+            self.ik_label.value = self._ik_html(self.q)
+            self.plot.show_target(tool)
+        else:
+            self.plot.show_target(None)
+        self._redraw()
+
+    def _solve(self) -> Any:
+        p = np.array([s.value for s in self.xyz_sliders], dtype=float)
+        self.plot.show_target(p)
+        try:
+            q = np.asarray(self.arm.ik(p, elbow=self.elbow.value), dtype=float)
+        except (JerimunError, ValueError) as exc:
+            self.result = None
+            self.light.value = self._light_html(RED, "unreachable — not sent", [str(exc)])
+            self.ik_label.value = ""
+            self._redraw()
+            return None
+        q[4] = self.joint_sliders[4].value
+        self._set_sliders(q)
+        self.ik_label.value = self._ik_html(q)
+        return self._apply(q)
+
+    def _apply(self, q: np.ndarray) -> Any:
+        """The slider callback: check, draw (red when refused), send only a valid pose."""
+        with self._lock:
+            result = self.arm.check(q, reasons=True)
+            ok = bool(result)
+            self.q, self.result = q, result
+            self.plot.update(q, ok=ok, redraw=False)
+            self._redraw()
+            if ok:
+                self.light.value = self._light_html(GREEN, "valid — sent" if self.link else "valid")
+                if self.link is None or self._send(q):
+                    self.commanded = q.copy()
+            else:
+                reasons = list(getattr(result, "reasons", ()) or ())
+                kept = (
+                    "" if self.commanded is None else f"; the arm keeps [{_fmt_q(self.commanded)}]"
+                )
+                self.light.value = self._light_html(RED, "refused — not sent" + kept, reasons)
+            x, y, z = self.plot.tool
+            self.tool_label.value = (
+                f"<span style='color:#555'>tool at ({x:.0f}, {y:.0f}, {z:.0f}) mm</span>"
+            )
+            return result
+
+    def _redraw(self) -> None:
+        if self.view == "ipympl":
+            self.plot.redraw()  # draw_idle: the browser asks for the picture when it can
+        else:
+            self.figure_widget.value = self.plot.png()
+
+    def _send(self, q: np.ndarray) -> bool:
+        """Stream ``q`` (newest wins). The link checks the motion from its previous target too."""
+        try:
+            self.link.stream([float(v) for v in q])
+        except Rejected as exc:  # the way there is refused (the end pose passed our check)
+            reasons = list(exc.reasons) or [str(exc)]
+            self.light.value = self._light_html(
+                RED, "the link refused the motion — not sent", reasons
+            )
+            self.plot.update(q, ok=False)
+            return False
+        except ArmFault as exc:  # the arm refused an earlier target; the link is still up
+            self.status.value = self._status_html(RED, f"the arm said: {html.escape(str(exc))}")
+            return False
+        except (LinkError, OSError) as exc:
+            self._lost(exc)
+            return False
+        self.sent += 1
+        return True
+
+    # ---- the public calls ------------------------------------------------------------------
+    def set_joints(self, q: Sequence[float]) -> Any:
+        """Show (and, if valid, send) pose ``q``: 5 angles in degrees. Returns the check result.
+
+        Switches to joint mode.  Angles outside a slider's range raise
+        :class:`~jerimun.errors.InvalidInput` (no silent clamp).
+        """
+        qa = np.asarray(q, dtype=float)
+        if qa.shape != (5,) or not np.all(np.isfinite(qa)):
+            raise InvalidInput(f"set_joints wants 5 finite angles in degrees; got {q!r}")
+        for s, v, label in zip(self.joint_sliders, qa, JOINT_LABELS, strict=True):
+            if not s.min <= v <= s.max:
+                raise InvalidInput(
+                    f"{label} = {v:g} deg is outside its range [{s.min:g}, {s.max:g}]"
+                )
+        with self._silently():
+            self.mode.value = "joints"
+        self._on_mode({"new": "joints"})
+        self._set_sliders(qa)
+        return self._apply(qa)
+
+    def set_target(self, xyz: Sequence[float], elbow: str | None = None) -> Any:
+        """Aim the tool at ``xyz`` (mm) through IK (XYZ mode). Returns the check result,
+        or None when the point is out of reach (the light says so; nothing is sent)."""
+        p = np.asarray(xyz, dtype=float)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            raise InvalidInput(f"set_target wants a point (x, y, z) in mm; got {xyz!r}")
+        for s, v, n in zip(self.xyz_sliders, p, "xyz", strict=True):
+            if not s.min <= v <= s.max:
+                raise InvalidInput(
+                    f"{n} = {v:g} mm is outside the slider's range [{s.min:g}, {s.max:g}]"
+                )
+        with self._silently():
+            if elbow is not None:
+                if elbow not in ("up", "down"):
+                    raise InvalidInput(f"elbow must be 'up' or 'down'; got {elbow!r}")
+                self.elbow.value = elbow
+            if self.mode.value != "xyz":
+                self.mode.value = "xyz"
+                self._on_mode({"new": "xyz"})
+            for s, v in zip(self.xyz_sliders, p, strict=True):
+                s.value = float(v)
+        return self._solve()
+
+    def preset(self, name: str) -> Any:
+        """Go to a named pose: ``"rest"``, ``"reach"`` or ``"pick"`` (see :data:`PRESETS`)."""
+        if name not in PRESETS:
+            raise InvalidInput(f"no preset {name!r}; the presets are {', '.join(PRESETS)}")
+        return self.set_joints(PRESETS[name])
+
+    # ---- the link --------------------------------------------------------------------------
+    def refresh_ports(self) -> list[str]:
+        """List the ports again (after pairing the HC-05, for example)."""
+        self.ports.options = port_choices()
+        return list(self.ports.options)
+
+    def connect(self, url: str = "sim://") -> bool:
+        """Open the link to ``url`` (shown in the status; no exception). True when connected."""
+        self.disconnect()
+        self.ports.value = url
+        self.status.value = self._status_html(GREY, f"connecting to {html.escape(url)} …")
+        try:
+            import jerimun
+
+            link = jerimun.connect(url)
+        except Exception as exc:
+            self.status.value = self._status_html(
+                RED, f"could not connect to {html.escape(url)}: {html.escape(str(exc))}"
+            )
+            return False
+        self._attach(link, url)
+        return True
+
+    def _attach(self, link: Any, url: str) -> None:
+        self.link = link
+        self.url = url
+        self.connect_button.description = "disconnect"
+        self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
+        # Start from where the arm is, so the first nudge does not throw it across the bench.
+        try:
+            state = _heard(link)
+            if getattr(state, "state", None) == "OFF" and hasattr(link, "enable"):
+                self.status.value = self._status_html(GREY, f"{html.escape(url)}: soft start …")
+                link.enable(wait=True)  # the arm's soft start: one joint at a time, to home
+                state = _heard(link)
+                self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
+            q = _state_angles(state)
+        except (LinkError, OSError) as exc:
+            self._lost(exc)
+            return
+        except Exception:
+            q = None
+        if q is not None and all(
+            s.min <= v <= s.max for s, v in zip(self.joint_sliders, q, strict=True)
+        ):
+            self.reported = q
+            self._set_sliders(q)
+            self.q = q
+            result = self.arm.check(q, reasons=True)
+            self.result = result
+            self.plot.update(q, ok=bool(result), redraw=False)
+            self._redraw()
+            if result:
+                self.commanded = q.copy()
+            self._show_report(q)
+        elif self.commanded is not None:
+            self._send(self.commanded)
+        if self.poll > 0 and hasattr(link, "state"):
+            self._watcher = _Watcher(link, self._on_state, self._lost, self.poll)
+            self._watcher.start()
+
+    def disconnect(self) -> None:
+        """Close the link (the plot and sliders keep working)."""
+        watcher, self._watcher = self._watcher, None
+        if watcher is not None:
+            watcher.halt.set()
+        link, self.link = self.link, None
+        if link is not None:
+            try:
+                link.close()
+            except Exception:
+                pass
+            if watcher is not None:
+                watcher.join(timeout=2.0)
+            self.status.value = self._status_html(GREY, "disconnected")
+        self.connect_button.description = "connect"
+
+    close = disconnect
+
+    def _on_connect_click(self, _b: Any) -> None:
+        if self.link is not None:
+            self.disconnect()
+        else:
+            self.connect((self.ports.value or "sim://").strip())
+
+    def _on_state(self, state: Any) -> None:
+        q = _state_angles(state)
+        if q is None:
+            return
+        if self.reported is None or not np.allclose(q, self.reported, atol=0.05):
+            self.reported = q
+            self._show_report(q)
+
+    def _show_report(self, q: np.ndarray) -> None:
+        self.report.value = (
+            f"<span style='color:#555'>arm reports: <b class='jerimun-reported'>[{_fmt_q(q)}]</b>"
+            f" deg</span>"
+        )
+
+    def _lost(self, exc: BaseException) -> None:
+        self.status.value = self._status_html(RED, f"link lost: {html.escape(str(exc))}")
+        self._watcher = None
+        link, self.link = self.link, None
+        self.connect_button.description = "connect"
+        if link is not None:
+            try:
+                link.close()
+            except Exception:
+                pass
+
+    def wait_reported(self, q: Sequence[float], timeout: float = 3.0, atol: float = 0.15) -> bool:
+        """Wait until the arm reports pose ``q`` (deg): True if it did within ``timeout`` s."""
+        want = np.asarray(q, dtype=float)
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            if self.link is not None:
+                try:
+                    got = _state_angles(self.link.state())
+                except Exception:
+                    got = None
+                if got is not None and np.allclose(got, want, atol=atol):
+                    self._on_state(got)
+                    return True
+            time.sleep(0.02)
+        return False
+
+    # ---- html bits -------------------------------------------------------------------------
+    @staticmethod
+    def _status_html(color: str, text: str) -> str:
+        return f"<span style='color:{color}'>●</span> {text}"
+
+    @staticmethod
+    def _light_html(color: str, headline: str, reasons: Sequence[str] = ()) -> str:
+        items = "".join(f"<li>{html.escape(str(r))}</li>" for r in reasons)
+        body = (
+            f"<ul style='margin:2px 0 0 18px;padding:0;color:{color}'>{items}</ul>" if items else ""
+        )
+        return (
+            f"<div class='jerimun-light-{'ok' if color == GREEN else 'bad'}' "
+            "style='line-height:1.3'>"
+            f"<span style='color:{color};font-size:20px;vertical-align:middle'>●</span> "
+            f"<b style='color:{color}'>{html.escape(headline)}</b>{body}</div>"
+        )
+
+    def _ik_html(self, q: Sequence[float]) -> str:
+        return f"<span style='color:#555'>IK: θ = [{_fmt_q(q)}] deg</span>"
