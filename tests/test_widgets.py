@@ -1,0 +1,349 @@
+"""ArmPanel: what the sliders draw, what they send, and what never reaches the arm.
+
+Most tests use a recording stand-in link (so "nothing was sent" is checked exactly); the
+ones marked "sim" drive the real simulated arm through ``jerimun.connect("sim://")``.
+Also here: ``jerimun lab`` and the start-here notebook (run under nbval, committed stripped).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import ipywidgets as W
+import numpy as np
+import pytest
+
+from jerimun import Arm, InvalidInput, LinkLost, Rejected
+from jerimun.plot import ArmPlot
+from jerimun.widgets import PRESETS, ArmPanel, port_choices
+
+ROOT = Path(__file__).resolve().parent.parent
+NOTEBOOK = ROOT / "notebooks" / "00-start-here.ipynb"
+VALID = [20.0, 10.0, -20.0, 10.0, 30.0]
+INTO_THE_BENCH = [0.0, 80.0, 60.0, -40.0, 0.0]
+
+
+class RecordingLink:
+    """Stands in for a Link: records every streamed pose; can be told to fail."""
+
+    url = "test://"
+
+    def __init__(self, pose=(0.0,) * 5, fail: Exception | None = None):
+        self.streamed: list[list[float]] = []
+        self.pose = tuple(pose)
+        self.fail = fail
+        self.closed = False
+
+    def stream(self, q):
+        if self.fail is not None:
+            raise self.fail
+        self.streamed.append([float(v) for v in q])
+        self.pose = tuple(q)
+
+    def state(self, refresh=True):
+        return {"pose": self.pose}
+
+    def close(self):
+        self.closed = True
+
+
+@pytest.fixture
+def rec():
+    link = RecordingLink()
+    panel = ArmPanel(link=link, poll=0)
+    yield panel, link
+    panel.close()
+
+
+def test_five_joint_sliders_take_their_ranges_from_the_calibration():
+    panel = ArmPanel(link=False)
+    cal = Arm().calibration
+    assert len(panel.joint_sliders) == 5
+    assert [s.min for s in panel.joint_sliders] == list(cal.joint_min_deg)
+    assert [s.max for s in panel.joint_sliders] == list(cal.joint_max_deg)
+    assert "gripper" in panel.joint_sliders[4].description
+
+
+def test_a_valid_pose_is_drawn_blue_and_streamed(rec):
+    panel, link = rec
+    result = panel.set_joints(VALID)
+    assert result and link.streamed[-1] == VALID
+    np.testing.assert_allclose(panel.commanded, VALID)
+    assert panel.plot.color == ArmPlot.VALID_COLOR
+    assert "jerimun-light-ok" in panel.light.value
+    np.testing.assert_allclose(panel.plot.tool, Arm().fk(VALID)[:3, 3], atol=1e-9)
+
+
+def test_a_refused_pose_is_red_with_reasons_never_sent_and_the_last_valid_stays(rec):
+    panel, link = rec
+    panel.set_joints(VALID)
+    sent = len(link.streamed)
+    result = panel.set_joints(INTO_THE_BENCH)
+    assert not result
+    assert len(link.streamed) == sent  # nothing reached the arm
+    np.testing.assert_allclose(panel.commanded, VALID)
+    assert panel.plot.color == ArmPlot.INVALID_COLOR
+    assert "jerimun-light-bad" in panel.light.value
+    reasons = Arm().check(INTO_THE_BENCH, reasons=True).reasons
+    assert reasons and all(r in panel.light.value for r in reasons)
+    np.testing.assert_allclose(panel.plot.tool, Arm().fk(INTO_THE_BENCH)[:3, 3], atol=1e-9)
+
+
+def test_moving_a_slider_as_the_browser_does_checks_draws_and_sends(rec):
+    panel, link = rec
+    panel.joint_sliders[0].value = 15.0  # what a key press in the browser does
+    assert link.streamed[-1][0] == 15.0
+    np.testing.assert_allclose(panel.plot.tool, Arm().fk(panel.q)[:3, 3], atol=1e-9)
+    panel.joint_sliders[1].value = 80.0
+    panel.joint_sliders[2].value = 60.0  # now into the bench: red, and not sent
+    assert panel.plot.color == ArmPlot.INVALID_COLOR
+    assert link.streamed[-1][2] != 60.0
+
+
+def test_xyz_mode_solves_ik_for_the_point_and_the_elbow(rec):
+    panel, link = rec
+    p = [250.0, 60.0, 150.0]
+    up = panel.set_target(p)
+    q_up = panel.q.copy()
+    assert up and panel.mode.value == "xyz"
+    np.testing.assert_allclose(Arm().fk(q_up)[:3, 3], p, atol=1e-6)
+    np.testing.assert_allclose(link.streamed[-1], q_up)
+    panel.set_target(p, elbow="down")
+    np.testing.assert_allclose(Arm().fk(panel.q)[:3, 3], p, atol=1e-6)
+    assert not np.allclose(panel.q, q_up)  # another branch, same point
+    assert panel.plot.target.get_visible()
+
+
+def test_moving_an_xyz_slider_sends_the_ik_solution(rec):
+    panel, link = rec
+    panel.set_target([250.0, 0.0, 150.0])
+    panel.xyz_sliders[1].value = 40.0
+    np.testing.assert_allclose(Arm().fk(link.streamed[-1])[:3, 3], [250, 40, 150], atol=0.05)
+
+
+def test_in_xyz_mode_the_browsers_rounding_of_the_joint_sliders_is_not_sent(rec):
+    panel, link = rec
+    panel.set_target([250.0, 60.0, 150.0])
+    sent = len(link.streamed)
+    panel.joint_sliders[0].value = round(panel.joint_sliders[0].value) + 1.0
+    assert len(link.streamed) == sent
+
+
+def test_an_unreachable_point_says_so_and_sends_nothing(rec):
+    panel, link = rec
+    panel.set_joints(VALID)
+    sent = len(link.streamed)
+    assert panel.set_target([420.0, 0.0, 400.0]) is None
+    assert "unreachable" in panel.light.value and "out of reach" in panel.light.value
+    assert len(link.streamed) == sent
+    np.testing.assert_allclose(panel.commanded, VALID)
+
+
+@pytest.mark.parametrize("name", list(PRESETS))
+def test_every_preset_is_a_valid_pose_and_is_sent(rec, name):
+    panel, link = rec
+    assert Arm().check(PRESETS[name])
+    assert panel.preset(name)
+    assert link.streamed[-1] == list(PRESETS[name])
+
+
+def test_the_presets_differ_and_unknown_names_are_refused(rec):
+    panel, _ = rec
+    assert len({tuple(v) for v in PRESETS.values()}) == len(PRESETS)
+    with pytest.raises(InvalidInput, match="rest"):
+        panel.preset("dance")
+
+
+@pytest.mark.parametrize(
+    "q, words",
+    [
+        ([0, 0, 0], "5 finite"),
+        ([0, 0, 0, 0, float("nan")], "5 finite"),
+        ([0, 0, 75, 0, 0], "elbow"),
+    ],
+)
+def test_set_joints_refuses_bad_input_without_clamping(rec, q, words):
+    panel, link = rec
+    with pytest.raises(InvalidInput, match=words):
+        panel.set_joints(q)
+    assert link.streamed == []
+
+
+def test_set_target_refuses_bad_input(rec):
+    panel, _ = rec
+    with pytest.raises(InvalidInput, match="x, y, z"):
+        panel.set_target([1, 2])
+    with pytest.raises(InvalidInput, match="elbow"):
+        panel.set_target([250, 0, 150], elbow="sideways")
+
+
+def test_a_motion_the_link_refuses_turns_red_and_keeps_the_last_pose():
+    link = RecordingLink()
+    panel = ArmPanel(link=link, poll=0)
+    panel.set_joints(VALID)
+    link.fail = Rejected("refused the stream target", ("forearm sweeps through the bench",))
+    panel.set_joints([0, 0, 0, 0, 0])
+    assert "forearm sweeps through the bench" in panel.light.value
+    np.testing.assert_allclose(panel.commanded, VALID)
+    assert panel.link is link  # a refusal is not a lost link
+
+
+def test_a_lost_link_is_shown_and_dropped():
+    link = RecordingLink()
+    panel = ArmPanel(link=link, poll=0)
+    link.fail = LinkLost("the port went away")
+    panel.set_joints(VALID)
+    assert panel.link is None and link.closed
+    assert "link lost" in panel.status.value and "went away" in panel.status.value
+    panel.set_joints([0, 0, 0, 0, 0])  # the panel goes on working offline
+
+
+def test_connecting_to_a_missing_port_reports_and_does_not_raise():
+    panel = ArmPanel(link="/dev/no-such-port")
+    assert panel.link is None
+    assert "could not connect" in panel.status.value and "no-such-port" in panel.status.value
+    assert panel.set_joints(VALID)  # still a working plot
+
+
+def test_the_panel_starts_from_where_the_arm_is():
+    link = RecordingLink(pose=(10.0, 5.0, -5.0, 0.0, 20.0))
+    panel = ArmPanel(link=link, poll=0)
+    assert [s.value for s in panel.joint_sliders] == [10.0, 5.0, -5.0, 0.0, 20.0]
+    assert "10.0, 5.0, -5.0, 0.0, 20.0" in panel.report.value
+
+
+def test_the_ipympl_view_never_draws_synchronously():
+    panel = ArmPanel(link=False, view="ipympl")
+    canvas = panel.figure_widget
+    assert panel.view == "ipympl" and canvas is panel.plot.fig.canvas
+    assert canvas in panel.widget.children
+    idle = []
+
+    def no_sync_draw(*a, **k):
+        raise AssertionError("no synchronous draw before the view exists")
+
+    canvas.draw = no_sync_draw
+    canvas.draw_idle = lambda: idle.append(1)
+    panel.set_joints(VALID)
+    panel.set_target([250, 0, 150])
+    assert len(idle) >= 2
+
+
+def test_the_inline_view_is_a_png_that_changes_with_the_pose():
+    panel = ArmPanel(link=False, view="inline")
+    assert isinstance(panel.figure_widget, W.Image)
+    before = panel.figure_widget.value
+    assert before[:4] == b"\x89PNG"
+    panel.set_joints(VALID)
+    assert panel.figure_widget.value != before
+
+
+def test_bad_view_is_refused():
+    with pytest.raises(InvalidInput, match="inline"):
+        ArmPanel(link=False, view="3d-glasses")
+
+
+def test_port_list_starts_with_the_simulator():
+    ports = port_choices()
+    assert ports[0] == "sim://" and ports.count("sim://") == 1
+
+
+# ---- against the real simulated arm ---------------------------------------------------------
+def test_sim_the_simulated_arm_receives_valid_poses_and_never_a_refused_one():
+    panel = ArmPanel(poll=0.05)  # sim:// by default
+    try:
+        assert panel.link is not None and "connected to sim://" in panel.status.value
+        assert panel.set_joints(VALID)
+        assert panel.wait_reported(VALID), panel.report.value
+        assert not panel.set_joints(INTO_THE_BENCH)
+        time.sleep(0.3)
+        assert panel.wait_reported(VALID, timeout=1.0)  # the arm stayed where it was
+        panel.joint_sliders[4].value = 45.0  # the gripper alone cannot lift it out: still red
+        assert panel.plot.color == ArmPlot.INVALID_COLOR
+        assert panel.wait_reported(VALID, timeout=0.5)
+        panel.preset("reach")
+        want = "[0.0, 40.0, -30.0, -10.0, 60.0]"
+        deadline = time.monotonic() + 3
+        while time.monotonic() < deadline and want not in panel.report.value:
+            time.sleep(0.05)  # the watcher thread shows what the arm reports
+        assert want in panel.report.value
+    finally:
+        panel.close()
+    assert panel.link is None and "disconnected" in panel.status.value
+
+
+def test_sim_disconnect_and_connect_again_from_the_box():
+    panel = ArmPanel(poll=0)
+    try:
+        panel.connect_button.click()
+        assert panel.link is None and panel.connect_button.description == "connect"
+        panel.ports.value = "sim://"
+        panel.connect_button.click()
+        assert panel.link is not None and panel.connect_button.description == "disconnect"
+        assert panel.set_joints(VALID) and panel.wait_reported(VALID)
+    finally:
+        panel.close()
+
+
+# ---- import cost, the command, the notebook -------------------------------------------------
+def test_import_jerimun_does_not_import_the_widgets():
+    code = (
+        "import sys, jerimun; jerimun.Arm; "
+        "print(any(m in sys.modules for m in ('ipywidgets', 'matplotlib', 'jerimun.widgets')))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+
+
+def lab_args(*argv):
+    from jerimun import cli_lab
+
+    p = argparse.ArgumentParser()
+    cli_lab.configure(p)
+    return cli_lab, p.parse_args(list(argv))
+
+
+def test_jerimun_lab_opens_the_start_here_notebook_and_allows_root(monkeypatch):
+    cli_lab, args = lab_args()
+    monkeypatch.setattr("os.geteuid", lambda: 0)
+    cmd = cli_lab.command(args)
+    assert cmd[1:4] == ["-m", "jupyter", "lab"] and Path(cmd[4]) == NOTEBOOK
+    assert "--allow-root" in cmd and f"--ServerApp.root_dir={ROOT}" in cmd
+    monkeypatch.setattr("os.geteuid", lambda: 1000)
+    assert "--allow-root" not in cli_lab.command(args)
+
+
+def test_jerimun_lab_voila_and_dry_run(capsys):
+    from jerimun.cli import main
+
+    assert main(["lab", "--voila", "--dry-run", "--no-browser"]) == 0
+    out = capsys.readouterr().out
+    assert "-m voila" in out and "00-start-here.ipynb" in out and "--no-browser" in out
+    assert main(["lab", "no/such.ipynb", "--dry-run"]) == 2
+
+
+def test_the_start_here_notebook_is_committed_stripped_and_clean():
+    nb = json.loads(NOTEBOOK.read_text(encoding="utf-8"))
+    code = [c for c in nb["cells"] if c["cell_type"] == "code"]
+    assert code and all(c["outputs"] == [] and c["execution_count"] is None for c in code)
+    text = NOTEBOOK.read_text(encoding="utf-8")
+    assert "/work/" not in text and "/root/" not in text and "/home/" not in text
+    assert any('PORT = "sim://"' in "".join(c["source"]) for c in code)  # the one-line switch
+
+
+def test_the_start_here_notebook_runs_cleanly_under_nbval(tmp_path):
+    report = tmp_path / "nbval.xml"
+    cmd = [
+        sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-current-env",
+        "--nbval-cell-timeout=60", "-p", "no:cacheprovider", "-p", "no:xdist", "-o", "addopts=",
+        f"--junitxml={report}", str(NOTEBOOK),
+    ]  # fmt: skip
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
+    ncode = sum(c["cell_type"] == "code" for c in json.loads(NOTEBOOK.read_text())["cells"])
+    assert f"{ncode} passed" in proc.stdout
