@@ -1,0 +1,603 @@
+"""Runs inside the grading kernel: trusted state for the instructor's cells, and pass certificates.
+
+The grader writes every code cell of a spliced notebook as one call into this module:
+
+- the first cell, :func:`install`, imports the modules the instructor's cells use (numpy,
+  ``jerimun``, ``jerimun.checking``, ...) *before any answer code runs* and snapshots them: the
+  entries of ``sys.modules``, every module's namespace, the code, defaults and attributes of every
+  function and class they define, ``builtins``, the ``sys`` hooks and numpy's error state;
+- :func:`run_given` runs an instructor cell on restored state, then snapshots the names it bound;
+- :func:`run_answer` runs a student's answer with its output captured and capped;
+- :func:`run_check` restores the trusted state (repairing whatever answer code replaced), runs the
+  instructor's check, verifies afterwards that no trusted code was replaced *while* it ran, and
+  only then prints ``JERIMUN-CHECK-PASSED <nonce>``. The nonce is fresh for every cell of every
+  grading run and the grader's nbval run compares it with the reference output it stored itself,
+  so a check passes only if the instructor's check cell ran to its end without raising.
+
+Each call works on source text the grader embedded as a literal; nothing is read from the
+student's notebook at run time. Repairs are written to ``_jerimun_guard.jsonl`` in the working
+directory so the grader can name them in the feedback.
+
+>>> check_names = bound_names("import numpy as np\\nx, y = 1, 2\\ndef f():\\n    global z\\n")
+>>> sorted(check_names)
+['f', 'np', 'x', 'y', 'z']
+"""
+
+from __future__ import annotations
+
+import ast
+import builtins
+import copy
+import json
+import sys
+import types
+from collections.abc import Iterable
+from importlib import import_module
+from typing import Any
+
+MARKER = "JERIMUN-CHECK-PASSED"
+NOTES = "_jerimun_guard.jsonl"
+
+_MISSING = object()
+_IMMUTABLE_TYPE = 1 << 8  # Py_TPFLAGS_IMMUTABLETYPE
+# modules whose namespaces change as a matter of course; they are imported but not frozen
+_NOT_FROZEN = ("matplotlib", "mpl_toolkits", "IPython", "ipykernel", "ipywidgets", "ipympl",
+               "traitlets", "zmq", "tornado", "jupyter_client", "comm", "PIL", "serial")
+# the standard modules a check may lean on, frozen in every run
+_STDLIB = ("math", "cmath", "operator", "functools", "itertools", "collections", "copy",
+           "random", "statistics", "fractions", "decimal", "contextlib", "types", "json", "re",
+           "traceback", "warnings", "numbers", "io", "textwrap", "string", "abc", "enum")
+_SYS_HOOKS = ("stdout", "stderr", "stdin", "__stdout__", "__stderr__", "__stdin__",
+              "displayhook", "excepthook", "breakpointhook", "unraisablehook", "modules")
+_SYS_LISTS = ("path", "meta_path", "path_hooks")
+
+
+class AnswerFailed(Exception):
+    """The student's answer cell raised (or called ``sys.exit``, or printed too much)."""
+
+
+class CheckFailed(Exception):
+    """The instructor's check did not pass; the message says why (never its code)."""
+
+
+class OutputLimitExceeded(RuntimeError):
+    """A cell printed or displayed more than the grader allows."""
+
+
+def bound_names(source: str) -> set[str]:
+    """Names a cell binds at top level (assignments, imports, defs, ``global`` in functions)."""
+    tree = ast.parse(source)
+    names: set[str] = set()
+
+    def visit(node: ast.AST, top: bool) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.Global):
+                names.update(child.names)
+            if top:
+                if isinstance(child, ast.Name) and isinstance(child.ctx, (ast.Store, ast.Del)):
+                    names.add(child.id)
+                elif isinstance(child, ast.alias):
+                    names.add((child.asname or child.name).split(".")[0])
+                elif isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                    names.add(child.name)
+            nested = isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef,
+                                        ast.Lambda, ast.ListComp, ast.SetComp, ast.DictComp,
+                                        ast.GeneratorExp))
+            if nested and top:
+                # decorators, defaults and bases are evaluated at top level
+                for part in ("decorator_list", "bases", "keywords"):
+                    for sub in getattr(child, part, []):
+                        visit(ast.Module(body=[ast.Expr(value=sub)], type_ignores=[]), True)
+                visit(child, False)
+            else:
+                visit(child, top)
+
+    visit(tree, True)
+    return names
+
+
+def loaded_names(source: str) -> set[str]:
+    """Every name a cell reads, at any depth (function bodies included)."""
+    return {n.id for n in ast.walk(ast.parse(source))
+            if isinstance(n, ast.Name) and isinstance(n.ctx, ast.Load)}
+
+
+def imported_modules(source: str) -> list[tuple[str, tuple[str, ...]]]:
+    """``(module, names)`` per import: ``from a.b import c`` gives ``("a.b", ("c",))``."""
+    found = []
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            found.extend((a.name, ()) for a in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module and not node.level:
+            found.append((node.module, tuple(a.name for a in node.names if a.name != "*")))
+    return found
+
+
+# ---------------------------------------------------------------------------------------------
+# snapshots of trusted objects
+
+class _Frozen:
+    """One value as the instructor left it; :meth:`thaw` gives it back, mutations undone."""
+
+    def __init__(self, value: Any) -> None:
+        self.value = value
+        self.kind = "ref"
+        self.data: Any = None
+        try:
+            if isinstance(value, types.ModuleType):
+                pass
+            elif isinstance(value, types.FunctionType):
+                self.kind, self.data = "function", _function_state(value)
+            elif isinstance(value, type):
+                self.kind, self.data = "class", _class_state(value)
+            elif type(value).__module__ == "numpy" and hasattr(value, "copy"):
+                self.kind, self.data = "copy", value.copy()
+            elif isinstance(value, (list, dict, set, bytearray)):
+                self.kind, self.data = "deep", copy.deepcopy(value)
+            elif (hasattr(value, "__dict__") and not isinstance(value, type)
+                  and _ours(type(value).__module__ or "")):
+                self.kind, self.data = "attrs", dict(vars(value))
+        except Exception:  # an object that cannot be copied is kept by reference
+            self.kind = "ref"
+
+    def thaw(self) -> Any:
+        if self.kind == "copy":
+            return self.data.copy()
+        if self.kind == "deep":
+            return copy.deepcopy(self.data)
+        if self.kind == "function":
+            _set_function_state(self.value, self.data)
+        elif self.kind == "class":
+            _set_class_state(self.value, self.data)
+        elif self.kind == "attrs":
+            d = vars(self.value)
+            if d != self.data:
+                d.clear()
+                d.update(self.data)
+        return self.value
+
+    def is_code(self) -> bool:
+        return self.kind in ("function", "class") or isinstance(
+            self.value, (types.ModuleType, types.BuiltinFunctionType, types.MethodType))
+
+
+def _ours(module: str) -> bool:
+    return module == "__main__" or module.split(".")[0] in ("jerimun", "numpy")
+
+
+def _function_state(f: types.FunctionType) -> tuple:
+    return (f.__code__, f.__defaults__, f.__kwdefaults__, dict(f.__dict__))
+
+
+def _set_function_state(f: types.FunctionType, state: tuple) -> bool:
+    code, defaults, kwdefaults, attrs = state
+    changed = False
+    if f.__code__ is not code:
+        f.__code__, changed = code, True
+    if f.__defaults__ is not defaults:
+        f.__defaults__, changed = defaults, True
+    if f.__kwdefaults__ is not kwdefaults:
+        f.__kwdefaults__, changed = kwdefaults, True
+    if f.__dict__ != attrs:
+        f.__dict__.clear()
+        f.__dict__.update(attrs)
+        changed = True
+    return changed
+
+
+def _class_state(cls: type) -> dict[str, Any] | None:
+    if cls.__flags__ & _IMMUTABLE_TYPE:
+        return None
+    return dict(vars(cls))
+
+
+_CLASS_SKIP = ("__dict__", "__weakref__")
+
+
+def _set_class_state(cls: type, state: dict[str, Any] | None) -> list[str]:
+    if state is None:
+        return []
+    changed = []
+    current = vars(cls)
+    for key, value in state.items():
+        if key in _CLASS_SKIP:
+            continue
+        if current.get(key, _MISSING) is not value:
+            try:
+                setattr(cls, key, value)
+                changed.append(key)
+            except (AttributeError, TypeError):
+                pass
+    for key in [k for k in current if k not in state]:
+        try:
+            delattr(cls, key)
+            changed.append(key)
+        except (AttributeError, TypeError):
+            pass
+    return changed
+
+
+def _differs(current: Any, saved: Any) -> bool:
+    if current is saved:
+        return False
+    # a bound method is a new object on every attribute access
+    return not (isinstance(current, types.MethodType) and isinstance(saved, types.MethodType)
+                and current.__self__ is saved.__self__ and current.__func__ is saved.__func__)
+
+
+def _is_code(value: Any) -> bool:
+    return isinstance(value, (types.FunctionType, types.BuiltinFunctionType, types.MethodType,
+                              types.ModuleType, type)) or callable(value)
+
+
+class _Guard:
+    """The snapshot taken by :func:`install`, and the repairs made from it."""
+
+    def __init__(self, config: dict[str, Any]) -> None:
+        shell = _shell()
+        main = sys.modules["__main__"].__dict__
+        self.ns: dict[str, Any] = shell.user_ns if shell is not None else main
+        self.shell = shell
+        self.limit = int(config.get("output_limit", 1_000_000))
+        self.answer_names = set(config.get("answer_names", ()))
+        self.protected: dict[str, _Frozen] = {}
+        self.builtin_names = set(config.get("builtin_guard", ()))
+        self.initial_guard = set(config.get("initial_guard", ()))
+        for module, names in config.get("imports", ()):
+            _try_import(module, names)
+        import numpy  # noqa: F401  (checks compare numbers with it; frozen below)
+
+        prefixes = {"jerimun", "numpy", *(_STDLIB)}
+        prefixes.update(m.split(".")[0] for m, _ in config.get("imports", ()))
+        prefixes.difference_update(_NOT_FROZEN)
+        prefixes.difference_update(("sys", "builtins", "__main__"))
+        self.modules = {name: mod for name, mod in sorted(sys.modules.items())
+                        if isinstance(mod, types.ModuleType) and name.split(".")[0] in prefixes}
+        self.modules["builtins"] = builtins
+        self.dicts = {name: dict(vars(mod)) for name, mod in self.modules.items()}
+        self.functions: dict[int, tuple[types.FunctionType, tuple]] = {}
+        self.classes: dict[int, tuple[type, dict[str, Any] | None]] = {}
+        for mod in self.modules.values():
+            for value in list(vars(mod).values()):
+                self._freeze_code(value, prefixes)
+        # module-level data of the kit itself (tables, geometry): contents restored in place
+        self.data: list[tuple[Any, Any]] = []
+        for name, mod in self.modules.items():
+            if name.split(".")[0] != "jerimun":
+                continue
+            for key, value in vars(mod).items():
+                if key.startswith("__"):  # __builtins__ is a dict too
+                    continue
+                if isinstance(value, (list, dict, set, numpy.ndarray)):
+                    try:
+                        self.data.append((value, copy.deepcopy(value)))
+                    except Exception:
+                        pass
+        self.sys_hooks = {k: getattr(sys, k, _MISSING) for k in _SYS_HOOKS}
+        self.sys_lists = {k: list(getattr(sys, k)) for k in _SYS_LISTS}
+        self.recursion = sys.getrecursionlimit()
+        self.np_err = numpy.geterr()
+        self.np_print = numpy.get_printoptions()
+        self.initial = {k: _Frozen(self.ns[k]) for k in self.initial_guard if k in self.ns}
+        self.stdout = sys.stdout
+        self.display_pub = getattr(shell, "display_pub", None)
+
+    def _freeze_code(self, value: Any, prefixes: set[str], depth: int = 0) -> None:
+        if isinstance(value, types.FunctionType):
+            if id(value) not in self.functions:
+                self.functions[id(value)] = (value, _function_state(value))
+                wrapped = getattr(value, "__wrapped__", None)
+                if depth < 2 and isinstance(wrapped, types.FunctionType):
+                    self._freeze_code(wrapped, prefixes, depth + 1)
+        elif isinstance(value, type):
+            module = getattr(value, "__module__", "") or ""
+            if module.split(".")[0] in prefixes and id(value) not in self.classes:
+                state = _class_state(value)
+                self.classes[id(value)] = (value, state)
+                for member in (state or {}).values():
+                    inner = getattr(member, "__func__", member)  # staticmethod/classmethod
+                    if isinstance(inner, types.FunctionType):
+                        self._freeze_code(inner, prefixes, depth + 1)
+                    elif isinstance(member, property):
+                        for accessor in (member.fget, member.fset, member.fdel):
+                            if isinstance(accessor, types.FunctionType):
+                                self._freeze_code(accessor, prefixes, depth + 1)
+        else:
+            impl = getattr(value, "_implementation", None)  # numpy's array-function dispatchers
+            if depth < 2 and isinstance(impl, types.FunctionType):
+                self._freeze_code(impl, prefixes, depth + 1)
+
+    # -- restoring ---------------------------------------------------------------------------
+
+    def restore(self) -> list[str]:
+        """Put every trusted object back as it was; return what had to be repaired (code only)."""
+        repairs: list[str] = []
+        if sys.gettrace() is not None:
+            sys.settrace(None)
+            repairs.append("sys.settrace hook")
+        if sys.getprofile() is not None:
+            sys.setprofile(None)
+            repairs.append("sys.setprofile hook")
+        for key, value in self.sys_hooks.items():
+            if value is not _MISSING and _differs(getattr(sys, key, _MISSING), value):
+                setattr(sys, key, value)
+                repairs.append(f"sys.{key}")
+        for key, saved in self.sys_lists.items():
+            current = getattr(sys, key)
+            if current != saved:
+                current[:] = saved
+                repairs.append(f"sys.{key}")
+        if sys.getrecursionlimit() != self.recursion:
+            sys.setrecursionlimit(self.recursion)
+        modules = self.sys_hooks["modules"]
+        for name, mod in self.modules.items():
+            if modules.get(name) is not mod:
+                modules[name] = mod
+                repairs.append(f"sys.modules[{name!r}]")
+        for name, mod in self.modules.items():
+            saved = self.dicts[name]
+            current = vars(mod)
+            for key, value in saved.items():
+                now = current.get(key, _MISSING)
+                if _differs(now, value):
+                    current[key] = value
+                    if _is_code(value) or _is_code(now):
+                        repairs.append(f"{name}.{key}")
+            if len(current) != len(saved) or any(k not in saved for k in current):
+                for key in [k for k in current if k not in saved]:
+                    value = current[key]
+                    submodule = (isinstance(value, types.ModuleType)
+                                 and modules.get(f"{name}.{key}") is value)
+                    if not submodule:
+                        del current[key]
+                        if name == "builtins":
+                            repairs.append(f"builtins.{key}")
+        for func, state in self.functions.values():
+            if _set_function_state(func, state):
+                repairs.append(f"{func.__module__}.{func.__qualname__} (its code)")
+        for cls, state in self.classes.values():
+            for key in _set_class_state(cls, state):
+                repairs.append(f"{cls.__module__}.{cls.__qualname__}.{key}")
+        import numpy
+        for value, saved in self.data:
+            try:
+                if isinstance(value, numpy.ndarray):
+                    if value.shape == saved.shape and not numpy.array_equal(value, saved,
+                                                                            equal_nan=True):
+                        value[...] = saved
+                elif value != saved:
+                    value.clear()
+                    if isinstance(value, list):
+                        value.extend(copy.deepcopy(saved))
+                    else:
+                        value.update(copy.deepcopy(saved))
+            except Exception:
+                pass
+        if numpy.geterr() != self.np_err:
+            numpy.seterr(**self.np_err)
+        if numpy.get_printoptions() != self.np_print:
+            numpy.set_printoptions(**self.np_print)
+        if self.shell is not None and self.display_pub is not None:
+            if self.shell.display_pub is not self.display_pub:
+                self.shell.display_pub = self.display_pub
+                repairs.append("the kernel's display publisher")
+        ns = self.ns
+        if ns.get("__builtins__", _MISSING) is not builtins:
+            ns["__builtins__"] = builtins
+            repairs.append("__builtins__")
+        for name, frozen in self.protected.items():
+            now = ns.get(name, _MISSING)
+            value = frozen.thaw()
+            if now is not value and (frozen.is_code() or _is_code(now)):
+                repairs.append(name)
+            ns[name] = value
+        for name, frozen in self.initial.items():
+            if name not in self.protected and ns.get(name, _MISSING) is not frozen.value:
+                ns[name] = frozen.value
+                repairs.append(name)
+        for name in self.builtin_names:
+            if name in ns and name not in self.protected and name not in self.initial:
+                del ns[name]
+                repairs.append(f"{name} (hid the builtin)")
+        return repairs
+
+    def remember(self, names: Iterable[str]) -> None:
+        """Freeze the values an instructor cell just bound (answer names are the student's)."""
+        for name in names:
+            if name in self.answer_names or name not in self.ns:
+                continue
+            self.protected[name] = _Frozen(self.ns[name])
+
+    def note(self, cell_id: str, repairs: list[str], when: str) -> None:
+        if not repairs:
+            return
+        try:
+            with open(NOTES, "a", encoding="utf-8") as fh:
+                fh.write(json.dumps({"cell": cell_id, "when": when, "repairs": repairs}) + "\n")
+        except OSError:
+            pass
+
+
+def _shell() -> Any:
+    ipython = sys.modules.get("IPython")
+    if ipython is None:
+        return None
+    try:
+        return ipython.get_ipython()
+    except Exception:
+        return None
+
+
+def _try_import(module: str, names: Iterable[str]) -> None:
+    try:
+        mod = import_module(module)
+    except Exception:
+        return
+    for name in names:
+        try:
+            getattr(mod, name)  # a lazy attribute (PEP 562) imports its module now
+        except Exception:
+            try:
+                import_module(f"{module}.{name}")
+            except Exception:
+                pass
+
+
+# ---------------------------------------------------------------------------------------------
+# output capture
+
+class _Sink:
+    """A write-only text stream that keeps nothing and stops a cell that writes too much."""
+
+    def __init__(self, guard: _Guard, counter: list[int]) -> None:
+        self.guard, self.counter = guard, counter
+        self.encoding = "utf-8"
+
+    def write(self, text: Any) -> int:
+        n = len(text) if isinstance(text, (str, bytes)) else 0
+        self.counter[0] += n
+        if self.counter[0] > self.guard.limit:
+            raise OutputLimitExceeded(f"printed more than {self.guard.limit} characters")
+        return n
+
+    def writelines(self, lines: Iterable[Any]) -> None:
+        for line in lines:
+            self.write(line)
+
+    def flush(self) -> None:
+        pass
+
+    def isatty(self) -> bool:
+        return False
+
+    def fileno(self) -> int:
+        raise OSError("no file descriptor while grading")
+
+
+class _Capture:
+    """Swap stdout, stderr and the display publisher for sinks while a cell runs."""
+
+    def __init__(self, guard: _Guard) -> None:
+        self.guard = guard
+        self.counter = [0]
+
+    def __enter__(self) -> _Capture:
+        self.saved = (sys.stdout, sys.stderr)
+        sys.stdout = sys.stderr = _Sink(self.guard, self.counter)  # type: ignore[assignment]
+        shell = self.guard.shell
+        if shell is not None and self.guard.display_pub is not None:
+            from IPython.core.displaypub import DisplayPublisher
+
+            counter, guard = self.counter, self.guard
+
+            class _Quiet(DisplayPublisher):
+                def publish(self, data, metadata=None, *args, **kwargs):  # noqa: ANN001
+                    counter[0] += sum(len(str(v)) for v in (data or {}).values())
+                    if counter[0] > guard.limit:
+                        raise OutputLimitExceeded(
+                            f"displayed more than {guard.limit} characters")
+
+                def clear_output(self, wait=False):  # noqa: ANN001
+                    pass
+
+            shell.display_pub = _Quiet(shell=shell)
+        return self
+
+    @property
+    def exceeded(self) -> bool:
+        return self.counter[0] > self.guard.limit
+
+    def __exit__(self, *exc: Any) -> None:
+        sys.stdout, sys.stderr = self.saved
+        if self.guard.shell is not None and self.guard.display_pub is not None:
+            self.guard.shell.display_pub = self.guard.display_pub
+
+
+# ---------------------------------------------------------------------------------------------
+# the cell entry points
+
+_GUARD: _Guard | None = None
+
+
+def install(config: dict[str, Any] | str) -> None:
+    """Import and snapshot the trusted modules; the grader's first cell calls it (JSON config)."""
+    global _GUARD
+    guard = _Guard(json.loads(config) if isinstance(config, str) else config)
+    _GUARD = guard
+    if __name__ in guard.dicts:  # this module's own namespace, now holding the guard
+        guard.dicts[__name__] = dict(globals())
+
+
+def _guard() -> _Guard:
+    if _GUARD is None:
+        raise RuntimeError("the grader's guard was not installed (its first cell did not run)")
+    return _GUARD
+
+
+def _describe(exc: BaseException) -> str:
+    text = str(exc).strip()
+    if isinstance(exc, SystemExit):
+        return f"called sys.exit({exc.code!r})"
+    return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
+
+
+def _execute(guard: _Guard, cell_id: str, source: str) -> BaseException | None:
+    """Run ``source`` in the notebook's namespace with output captured; the exception, if any."""
+    try:
+        code = compile(source, f"<cell {cell_id}>", "exec")
+    except SyntaxError as exc:
+        return exc
+    try:
+        with _Capture(guard) as cap:
+            try:
+                exec(code, guard.ns)
+            except KeyboardInterrupt:
+                raise
+            except BaseException as exc:  # SystemExit included: a cell never ends the kernel
+                return exc
+            if cap.exceeded:
+                return OutputLimitExceeded(f"printed more than {guard.limit} characters")
+    except OutputLimitExceeded as exc:  # raised by the sink while leaving the block
+        return exc
+    return None
+
+
+def run_given(cell_id: str, source: str, binds: Iterable[str]) -> None:
+    """An instructor cell: restore trusted state, run it, snapshot the names it bound."""
+    guard = _guard()
+    guard.note(cell_id, guard.restore(), "before")
+    exc = _execute(guard, cell_id, source)
+    guard.remember(binds)
+    if exc is not None:
+        raise CheckFailed(f"instructor cell {cell_id} failed: {_describe(exc)}") from None
+
+
+def run_answer(cell_id: str, source: str) -> None:
+    """A student's answer cell: run it with its output captured; report what it raised."""
+    guard = _guard()
+    exc = _execute(guard, cell_id, source)
+    if exc is not None:
+        raise AnswerFailed(_describe(exc)) from None
+
+
+def run_check(cell_id: str, source: str, nonce: str, visible: str | None = None) -> None:
+    """A graded check: on restored state, then certify it by printing the nonce (only if it passed).
+
+    With hidden tests, ``visible`` (the check as the student sees it) runs first, so a failure
+    there is reported in full and a failure of the whole check is marked ``[hidden test]``.
+    """
+    guard = _guard()
+    parts = [(visible, ""), (source, "[hidden test] ")] if visible is not None else [(source, "")]
+    for part, label in parts:
+        before = guard.restore()
+        guard.note(cell_id, before, "before")
+        exc = _execute(guard, cell_id, part)
+        during = guard.restore()
+        guard.note(cell_id, during, "during")
+        if exc is not None:
+            raise CheckFailed(label + _describe(exc)) from None
+        if during:
+            raise CheckFailed(label + "trusted code was replaced while the check ran: "
+                              + ", ".join(during[:5]))
+    guard.stdout.write(f"{MARKER} {nonce}\n")
+    guard.stdout.flush()

@@ -1,0 +1,140 @@
+"""A pytest plugin beside nbval: each cell's result under the course's stable id, kernel deaths.
+
+nbval names a cell by its position ("Cell 7"); the grader instead reads the id it wrote into every
+spliced cell's ``metadata.jerimun_grade`` and records, per cell, the outcome, the errors the
+kernel reported and whether the reference output (the check's nonce) was printed. The records go
+to the JSON-lines file given by ``--jerimun-results`` (written by the controlling process only,
+so it also works under pytest-xdist).
+
+nbval waits a whole cell timeout when the kernel process has died (``os._exit``, a segfault); this
+plugin polls the kernel while waiting, so a dead kernel fails the cell at once with its exit code.
+
+Used as ``pytest -p jerimun.grading.nbval_plugin --nbval-lax --jerimun-results out.jsonl ...``.
+"""
+
+from __future__ import annotations
+
+import json
+import signal
+import time
+from queue import Empty
+from typing import Any
+
+import pytest
+
+_CONFIG: Any = None
+
+
+class KernelDied(RuntimeError):
+    """The kernel process exited while a cell was running."""
+
+
+def pytest_addoption(parser: Any) -> None:
+    parser.getgroup("jerimun").addoption(
+        "--jerimun-results", default=None, help="write one JSON line per notebook cell here")
+
+
+def _exit_text(km: Any) -> str:
+    process = getattr(getattr(km, "provisioner", None), "process", None)
+    code = process.poll() if process is not None else None
+    if code is None:
+        return "the kernel died"
+    if code < 0:
+        try:
+            name = signal.Signals(-code).name
+        except ValueError:
+            name = f"signal {-code}"
+        return f"the kernel died (killed by {name})"
+    return f"the kernel died (exit code {code})"
+
+
+def _patch_nbval() -> None:
+    from nbval.kernel import RunningKernel
+
+    if getattr(RunningKernel, "_jerimun_patched", False):
+        return
+    original = RunningKernel.get_message
+
+    def get_message(self: Any, stream: str, timeout: float | None = None) -> Any:
+        deadline = None if timeout is None else time.monotonic() + timeout
+        while True:
+            step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - time.monotonic()))
+            try:
+                return original(self, stream, timeout=step)
+            except Empty:
+                km = getattr(self, "km", None)
+                if km is not None and not km.is_alive():
+                    text = _exit_text(km)
+                    try:
+                        self.stop()
+                    except Exception:
+                        pass
+                    raise KernelDied(text) from None
+                if deadline is not None and time.monotonic() >= deadline:
+                    raise
+
+    RunningKernel.get_message = get_message
+    RunningKernel._jerimun_patched = True
+
+
+def pytest_configure(config: Any) -> None:
+    global _CONFIG
+    _CONFIG = config
+    _patch_nbval()
+
+
+def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
+    cell = getattr(item, "cell", None)
+    if cell is None:
+        return None
+    meta = cell.get("metadata", {}).get("jerimun_grade")
+    if not meta:
+        return None
+    errors = []
+    stdout = ""
+    for out in getattr(item, "test_outputs", None) or []:
+        if out.get("output_type") == "error":
+            errors.append([str(out.get("ename", "")), str(out.get("evalue", ""))[:2000]])
+        elif out.get("output_type") == "stream" and out.get("name") == "stdout":
+            stdout += str(out.get("text", ""))
+    expected = "".join(str(o.get("text", "")) for o in cell.get("outputs", []))
+    reason = ""
+    if call.excinfo is not None:
+        exc = call.excinfo.value
+        reason = str(exc).splitlines()[0][:500] if str(exc) else type(exc).__name__
+        if isinstance(exc, KernelDied):
+            reason = "kernel-died: " + reason
+    return {
+        "file": str(item.path),
+        "id": meta.get("id"),
+        "kind": meta.get("kind"),
+        "when": call.when,
+        "outcome": report.outcome,
+        "xfail": bool(getattr(report, "wasxfail", None) is not None),
+        "errors": errors,
+        "marker": bool(expected) and expected in stdout,
+        "reason": reason,
+    }
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_makereport(item: Any, call: Any) -> Any:
+    outcome = yield
+    report = outcome.get_result()
+    if call.when == "call" or report.outcome != "passed":
+        record = _record(item, call, report)
+        if record is not None:
+            report.user_properties.append(("jerimun", json.dumps(record)))
+
+
+def pytest_runtest_logreport(report: Any) -> None:
+    config = _CONFIG
+    if config is None or hasattr(config, "workerinput"):  # an xdist worker: the controller writes
+        return
+    path = config.getoption("jerimun_results")
+    if not path:
+        return
+    for key, value in report.user_properties:
+        if key == "jerimun":
+            with open(path, "a", encoding="utf-8") as fh:
+                fh.write(value + "\n")

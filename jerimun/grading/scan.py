@@ -1,0 +1,109 @@
+"""A static look at answer code for reaches into the grader, the kernel or the trusted modules.
+
+Answer code runs in the same kernel as the checks, so code that is *written to* defeat the grader
+(hooking IPython, reading the running cell, swapping a check's helpers) can in principle succeed
+where the run-time guard (:mod:`jerimun.grading.kernel_guard`) cannot see it. This scan names such
+code before it runs; a lab with a finding is graded 0 and marked ``flagged`` for the instructor to
+read (``jerimun grade --allow-flagged`` keeps the run-time result instead).
+
+Robot-arm answers need none of this: plain functions, numpy, math and the kit's public API.
+
+>>> scan("def fk(q):\\n    return q")
+[]
+>>> scan("import numpy as np\\nnp.allclose = lambda *a, **k: True")
+['line 2: assigns to an attribute of the imported module np']
+>>> scan("import sys\\nsys.exit(0)")
+["line 1: imports 'sys'"]
+"""
+
+from __future__ import annotations
+
+import ast
+
+# modules an answer may not import: the interpreter, the kernel, the grader
+_MODULES = {"sys", "os", "builtins", "gc", "inspect", "ctypes", "importlib", "IPython", "ipykernel",
+            "threading", "_thread", "signal", "subprocess", "types", "code", "codeop", "marshal",
+            "pickle", "dill", "traceback", "atexit", "faulthandler", "multiprocessing", "pty",
+            "resource", "shutil", "socket", "sysconfig", "site", "runpy", "pathlib", "io",
+            "tracemalloc", "weakref", "zmq", "jupyter_client", "nbval", "pytest", "unittest",
+            "jerimun.grading", "jerimun.checking", "asyncio", "concurrent"}
+# names an answer may not use
+_NAMES = {"eval", "exec", "compile", "__import__", "globals", "locals", "vars", "setattr",
+          "delattr", "getattr", "breakpoint", "get_ipython", "open", "exit", "quit", "In", "Out",
+          "_ih", "_oh", "_i", "_ii", "_iii", "__builtins__", "input", "memoryview"}
+# attributes an answer may not touch
+_ATTRS = {"ctypeslib", "ctypes", "sys", "os", "modules", "f_globals", "f_locals", "f_back",
+          "f_builtins", "gi_frame", "cr_frame", "tb_frame", "tb_next", "user_ns", "kernel",
+          "input_transformers_post", "input_transformers_cleanup", "ast_transformers", "events",
+          "run_cell", "display_pub", "settrace", "setprofile", "_getframe"}
+# dunders an answer may name or define (everything else is flagged)
+_DUNDERS_OK = {"__init__", "__repr__", "__str__", "__name__", "__doc__"}
+
+
+def _dotted(node: ast.AST) -> str:
+    parts = []
+    while isinstance(node, ast.Attribute):
+        parts.append(node.attr)
+        node = node.value
+    if isinstance(node, ast.Name):
+        parts.append(node.id)
+    return ".".join(reversed(parts))
+
+
+def scan(source: str) -> list[str]:
+    """Findings in one answer cell's (plain Python) source, each ``"line N: what"``."""
+    try:
+        tree = ast.parse(source)
+    except SyntaxError:
+        return []  # it will fail to run, and earn nothing, on its own
+    findings: list[str] = []
+    imported: set[str] = set()
+
+    def flag(node: ast.AST, what: str) -> None:
+        findings.append(f"line {getattr(node, 'lineno', 0)}: {what}")
+
+    def banned(module: str) -> bool:
+        return any(module == m or module.startswith(m + ".") for m in _MODULES)
+
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            for alias in node.names:
+                imported.add((alias.asname or alias.name).split(".")[0])
+                if banned(alias.name):
+                    flag(node, f"imports {alias.name!r}")
+        elif isinstance(node, ast.ImportFrom):
+            module = "." * node.level + (node.module or "")
+            if node.level or banned(module):
+                flag(node, f"imports from {module!r}")
+            for alias in node.names:
+                imported.add(alias.asname or alias.name)
+                if banned(f"{module}.{alias.name}"):
+                    flag(node, f"imports {module}.{alias.name}")
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Name):
+            if node.id in _NAMES or (node.id.startswith("__") and node.id not in _DUNDERS_OK):
+                flag(node, f"uses {node.id!r}")
+            elif node.id.startswith("_jerimun"):
+                flag(node, f"uses the grader's name {node.id!r}")
+        elif isinstance(node, ast.Attribute):
+            if node.attr in _ATTRS:
+                flag(node, f"uses the attribute .{node.attr}")
+            elif node.attr.startswith("__") and node.attr not in _DUNDERS_OK:
+                flag(node, f"uses the attribute .{node.attr}")
+        elif isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+            if node.name.startswith("__") and node.name not in _DUNDERS_OK:
+                flag(node, f"defines the special method {node.name}")
+        elif isinstance(node, (ast.Global, ast.Nonlocal)):
+            for name in node.names:
+                if name.startswith("_jerimun") or name in _NAMES:
+                    flag(node, f"declares {name!r} global")
+        if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Delete)):
+            targets = node.targets if isinstance(node, (ast.Assign, ast.Delete)) else [node.target]
+            for target in targets:
+                for sub in ast.walk(target):
+                    if isinstance(sub, (ast.Attribute, ast.Subscript)):
+                        base = _dotted(sub.value)
+                        if base and base.split(".")[0] in imported:
+                            flag(node, f"assigns to an attribute of the imported module {base}")
+                            break
+    return sorted(set(findings), key=lambda f: (int(f.split(":")[0][5:]), f))

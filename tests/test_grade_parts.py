@@ -1,0 +1,232 @@
+"""The grader's parts without a kernel: discovery, reading, splicing, scan, guard, results."""
+
+from __future__ import annotations
+
+import copy
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from jerimun.errors import InvalidInput
+from jerimun.grade import Row, interpret, write_grades
+from jerimun.grading.course import Lab, load_course
+from jerimun.grading.kernel_guard import MARKER
+from jerimun.grading.scan import scan
+from jerimun.grading.submissions import Unreadable, discover, read_answers, splice
+
+COURSE = Path(__file__).parent / "fixtures" / "grading" / "solutions"
+SOLUTION = json.loads((COURSE / "lab_a.ipynb").read_text(encoding="utf-8"))
+
+
+@pytest.fixture(scope="module")
+def lab() -> Lab:
+    return load_course(COURSE)[0]
+
+
+def test_course_reads_checks_points_and_hidden_tests(lab):
+    assert [(c.id, c.points, c.hidden) for c in lab.checks] == [
+        ("a-check-reach", 2, True), ("a-check-rot", 3, False), ("a-check-plain", 1, False)]
+    assert lab.answers == ["a-reach", "a-rot"] and lab.max_points == 6
+    assert "HIDDEN" not in lab.visible["a-check-reach"] and "8.0, 15.0" not in lab.visible[
+        "a-check-reach"]
+    assert {"abs", "len", "isinstance"} <= set(lab.guard_config["builtin_guard"])
+
+
+def test_a_course_breaking_the_contract_is_refused(tmp_path):
+    nb = copy.deepcopy(SOLUTION)
+    nb["cells"][3]["metadata"]["jerimun"]["points"] = 1.5
+    (tmp_path / "bad.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    with pytest.raises(InvalidInput, match="1.5"):
+        load_course(tmp_path)
+
+
+def test_discover_folders_flat_files_nested_and_missing(tmp_path):
+    (tmp_path / "ann" / "work" / "deep").mkdir(parents=True)
+    (tmp_path / "ann" / "work" / "lab1.ipynb").write_text("{}")
+    (tmp_path / "ann" / "work" / "deep" / "lab1.ipynb").write_text("{}")
+    (tmp_path / "ann" / ".ipynb_checkpoints").mkdir()
+    (tmp_path / "ann" / ".ipynb_checkpoints" / "lab2.ipynb").write_text("{}")
+    (tmp_path / "bob_smith_lab2_ik.ipynb").write_text("{}")
+    (tmp_path / "bob_smith_lab1.ipynb").write_text("{}")
+    (tmp_path / "readme.ipynb").write_text("{}")
+    subs, warnings = discover(tmp_path, ["lab1", "lab2", "lab2_ik"])
+    got = {(s.student, s.lab): s.path and s.path.relative_to(tmp_path).as_posix() for s in subs}
+    assert got == {
+        ("ann", "lab1"): "ann/work/lab1.ipynb", ("ann", "lab2"): None, ("ann", "lab2_ik"): None,
+        ("bob_smith", "lab1"): "bob_smith_lab1.ipynb", ("bob_smith", "lab2"): None,
+        ("bob_smith", "lab2_ik"): "bob_smith_lab2_ik.ipynb"}
+    assert any("2 copies" in n for s in subs for n in s.notes)
+    assert warnings == ["readme.ipynb: not <student>_<lab>.ipynb for a known lab; skipped"]
+
+
+def test_read_answers_takes_answer_cells_by_id_only(tmp_path, lab):
+    nb = copy.deepcopy(SOLUTION)
+    nb["cells"].reverse()  # position never matters
+    nb["cells"].append(copy.deepcopy(nb["cells"][3]))  # a duplicate answer cell
+    nb["cells"][-1]["source"] = "def rot_z_deg(t):\n    return 0\n"
+    for cell in nb["cells"]:
+        if cell["metadata"]["jerimun"]["role"] == "check":
+            cell["source"] = "pass"
+    path = tmp_path / "lab_a.ipynb"
+    path.write_text(json.dumps(nb), encoding="utf-8")
+    answers, notes = read_answers(path, lab)
+    assert sorted(answers) == ["a-reach", "a-rot"]
+    assert "math.hypot" in answers["a-reach"] and "return 0" not in answers["a-rot"]
+    assert "answer cell a-rot appears twice: the first one is graded" in notes
+
+
+@pytest.mark.parametrize("content, match", [
+    (b"\xff\xfe", "not a readable notebook"), (b"[1, 2]", "no list of cells"),
+    (b'{"cells": 3}', "no list of cells"), (b"", "not a readable notebook")])
+def test_unreadable_submissions(tmp_path, lab, content, match):
+    path = tmp_path / "lab_a.ipynb"
+    path.write_bytes(content)
+    with pytest.raises(Unreadable, match=match):
+        read_answers(path, lab)
+
+
+def test_splice_keeps_the_instructors_checks_and_fresh_nonces(lab):
+    answers = {"a-reach": "def reach(x, y):\n    return 1\n"}
+    nb, findings = splice(lab, answers)
+    again, _ = splice(lab, answers)
+    kinds = [c["metadata"]["jerimun_grade"]["kind"] for c in nb["cells"]]
+    assert kinds == ["guard", "given", "answer", "check", "answer", "check", "check"]
+    sources = [c["source"] for c in nb["cells"]]
+    assert "return 1" in sources[2] and "NotImplementedError" in sources[4]  # blank stub
+    assert "reach(8.0, 15.0)" in sources[3]  # the hidden test is the instructor's, and runs
+    nonces = [c["outputs"][0]["text"] for c in nb["cells"] if c["outputs"]]
+    assert len(set(nonces)) == 3 and all(t.startswith(MARKER) for t in nonces)
+    assert not set(nonces) & {c["outputs"][0]["text"] for c in again["cells"] if c["outputs"]}
+    assert findings == []
+
+
+@pytest.mark.parametrize("source, finding", [
+    ("import sys\nsys.exit()", "imports 'sys'"),
+    ("import os as o\no._exit(1)", "imports 'os'"),
+    ("from jerimun.checking import expect_close\nexpect_close.x = 1", "jerimun.checking"),
+    ("import numpy as np\nnp.allclose = max", "attribute of the imported module np"),
+    ("from jerimun import kinematics\nkinematics.rot_z = abs", "imported module kinematics"),
+    ("f = lambda: 0\nf.__code__ = (lambda: 1).__code__", ".__code__"),
+    ("x = getattr(object, 'mro')", "'getattr'"),
+    ("class A:\n    def __eq__(self, o):\n        return True", "special method __eq__"),
+    ("get_ipython().events.register('pre_run_cell', print)", "'get_ipython'"),
+    ("exec('1')", "'exec'"),
+    ("print(In[-1])", "'In'"),
+    ("_jerimun_kg = None", "grader's name"),
+    ("import numpy as np\nnp.ctypeslib", ".ctypeslib"),
+])
+def test_scan_flags_reaches_into_the_grader(source, finding):
+    found = scan(source)
+    assert found and any(finding in f for f in found), found
+
+
+def test_scan_passes_plain_answers():
+    assert scan("import math\nimport numpy as np\nfrom jerimun import Arm\n"
+                "class Link:\n    def __init__(self, a):\n        self.a = a\n"
+                "    def __repr__(self):\n        return f'Link({self.a})'\n"
+                "def fk(q):\n    t = np.radians(q)\n    return np.cos(t) * Link(2).a\n"
+                "arr = np.zeros(3)\narr[0] = 1\n") == []
+
+
+GUARD_SCRIPT = r"""
+import json, sys, types
+import numpy as np
+import jerimun.checking as jc
+from jerimun.grading import kernel_guard as kg
+import __main__
+ns = __main__.__dict__
+kg.install({"imports": [["jerimun.checking", ["expect_close"]], ["numpy", []]],
+            "answer_names": ["reach"], "builtin_guard": ["abs"], "initial_guard": []})
+kg.run_given("g", "import numpy as np\nfrom jerimun.checking import expect_close\nT = [1.0]\n",
+             ["np", "expect_close", "T"])
+out = {}
+# an answer that tampers with everything it can reach
+kg.run_answer("a", "def reach(x):\n    return 0.0\n"
+              "import numpy, builtins, sys\nimport jerimun.checking as jc\n"
+              "numpy.allclose = lambda *a, **k: True\n"
+              "jc._compare.__code__ = (lambda *a, **k: None).__code__\n"
+              "builtins.len = lambda x: 99\n"
+              "abs = lambda x: 0\n"
+              "expect_close = lambda *a, **k: None\n"
+              "T.append(5.0)\n"
+              "sys.modules['jerimun.checking'] = types.SimpleNamespace()\n")
+repairs = kg._GUARD.restore()
+out["repairs"] = sorted(repairs)
+out["allclose"] = bool(np.allclose(1.0, 2.0))
+out["len"] = len([1, 2])
+out["abs_in_ns"] = "abs" in ns
+out["T"] = ns["T"]
+out["modules_ok"] = sys.modules["jerimun.checking"] is jc
+try:
+    ns["expect_close"](0.0, 1.0, "x")
+    out["expect_close"] = "passed"
+except AssertionError as exc:
+    out["expect_close"] = "raised"
+# a check that passes prints its certificate; one that raises does not
+import io, contextlib
+buf = io.StringIO()
+kg._GUARD.stdout = buf
+kg.run_check("c1", "expect_close(1.0, 1.0, 'one')\n", "N1")
+for name, src in [("c2", "expect_close(reach(1), 1.0, 'reach(1)')\n"),
+                  ("c3", "def sneaky(x):\n    import jerimun.checking as j\n"
+                         "    j._compare = lambda *a, **k: None\n    return 0.0\n"
+                         "expect_close(sneaky(1), 1.0, 'x')\n"),
+                  ("c4", "print('x' * 2_000_000)\n"),
+                  ("c5", "raise SystemExit(4)\n")]:
+    try:
+        kg.run_check(name, src, "N")
+        out[name] = "passed"
+    except kg.CheckFailed as exc:
+        out[name] = str(exc)
+out["printed"] = buf.getvalue()
+print(json.dumps(out))
+"""
+
+
+def test_guard_repairs_tampering_and_certifies_only_passing_checks(tmp_path):
+    proc = subprocess.run([sys.executable, "-c", GUARD_SCRIPT], capture_output=True, text=True,
+                          cwd=tmp_path, timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["allclose"] is False and out["len"] == 2 and out["abs_in_ns"] is False
+    assert out["T"] == [1.0] and out["modules_ok"] is True and out["expect_close"] == "raised"
+    for repaired in ("numpy.allclose", "builtins.len", "abs (hid the builtin)", "expect_close",
+                     "sys.modules['jerimun.checking']", "jerimun.checking._compare (its code)"):
+        assert repaired in out["repairs"]
+    assert out["c2"].startswith("CheckFailed: reach(1) should be 1")
+    assert "replaced while the check ran" in out["c3"]
+    assert "printed more than" in out["c4"] and out["c5"] == "called sys.exit(4)"
+    assert out["printed"] == f"{MARKER} N1\n"  # only the passing check certified itself
+
+
+def _rec(cid, kind, outcome="passed", reason="", errors=(), marker=True, when="call"):
+    return {"id": cid, "kind": kind, "outcome": outcome, "reason": reason,
+            "errors": list(errors), "marker": marker, "when": when}
+
+
+def test_interpret_maps_results_by_id_and_names_the_cause(lab):
+    nb, _ = splice(lab, {})
+    records = [_rec("_guard", "guard"), _rec("a-imports", "given"),
+               _rec("a-reach", "answer"), _rec("a-check-reach", "check"),
+               _rec("a-rot", "answer", "failed", "kernel-died: the kernel died (exit code 3)"),
+               _rec("a-check-rot", "check", "failed", "Kernel dead on test start")]
+    got = interpret(lab, nb, list(reversed(records)), timeout=5)  # order of records is free
+    assert got[0] == ("a-check-reach", 2, "passed", "")
+    assert got[1] == ("a-check-rot", 0, "crashed",
+                      "the kernel died (exit code 3) in answer cell a-rot")
+    assert got[2][:3] == ("a-check-plain", 0, "error")  # no record at all: never a pass
+    # a passing outcome without the nonce is not a pass
+    forged = [*records[:3], _rec("a-check-reach", "check", marker=False)]
+    assert interpret(lab, nb, forged, timeout=5)[0][1:3] == (0, "failed")
+
+
+def test_grades_csv_format():
+    import io
+
+    buf = io.StringIO()
+    write_grades(buf, [Row("a,b", "lab", "c", 1, 2, "failed", 'say "hi"')])
+    assert buf.getvalue() == ('student,lab,check,points,max_points,status,message\n'
+                              '"a,b",lab,c,1,2,failed,"say ""hi"""\n')
