@@ -121,7 +121,7 @@ class JointCalibration:
         >>> load(None)["base"].servo_to_pulse(45.0)
         1000.0
         """
-        _within(self, servo_deg)
+        servo_deg = _within(self, servo_deg)
         span = self.pulse_max_us - self.pulse_min_us
         return self.pulse_min_us + span * servo_deg / SERVO_TRAVEL_DEG
 
@@ -139,15 +139,22 @@ class JointCalibration:
         return self.servo_to_joint(self.pulse_to_servo(pulse_us))
 
 
-def _within(j: JointCalibration, servo_deg: Any) -> None:
+# a joint limit mapped back through offset and direction may land 1e-14° outside the servo
+# limit it came from; angles within this of a limit count as on it (the validator agrees)
+LIMIT_TOL_DEG = 1e-10
+
+
+def _within(j: JointCalibration, servo_deg: Any) -> Any:
     s = np.asarray(servo_deg, dtype=float)
-    bad = ~((s >= j.servo_min_deg) & (s <= j.servo_max_deg))
+    bad = ~((s >= j.servo_min_deg - LIMIT_TOL_DEG) & (s <= j.servo_max_deg + LIMIT_TOL_DEG))
     if bad.any():
         value = float(s[bad].flat[0])
         raise InvalidInput(
             f"{j.name} servo angle {value:g}° is outside its limits "
             f"[{j.servo_min_deg:g}°, {j.servo_max_deg:g}°]: no pulse is made for it"
         )
+    out = np.clip(s, j.servo_min_deg, j.servo_max_deg)
+    return float(out) if out.ndim == 0 else out
 
 
 @dataclass(frozen=True)

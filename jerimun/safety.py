@@ -33,7 +33,7 @@ from typing import Any
 
 import numpy as np
 
-from .calibration import JOINTS
+from .calibration import JOINTS, LIMIT_TOL_DEG
 from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
 from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
 from .kinematics import _sincosd, _sincosd_array
@@ -74,7 +74,13 @@ class SafetyModel:
         """(zero, direction, servo min, servo max) per joint of q."""
         spec = self.__dict__.get("_limit_spec")
         if spec is None:
-            spec = tuple(zip(self.zero, self.direction, self.servo_min, self.servo_max, strict=True))
+            tol = LIMIT_TOL_DEG  # the same tolerance the pulse conversion allows
+            spec = tuple(
+                (z0, d, lo - tol, hi + tol)
+                for z0, d, lo, hi in zip(
+                    self.zero, self.direction, self.servo_min, self.servo_max, strict=True
+                )
+            )
             object.__setattr__(self, "_limit_spec", spec)
         return spec
 

@@ -162,7 +162,7 @@ def test_each_joint_limit_is_inclusive_and_named(i):
     for side, limit in (("min", m.joint_min[i]), ("max", m.joint_max[i])):
         q = [0.0, -20.0, 30.0, -10.0, 0.0]  # a pose clear of everything else
         q[i] = limit
-        assert ARM.check(q).margins[f"{JOINTS[i]} servo limit"] == pytest.approx(0.0, abs=1e-12)
+        assert ARM.check(q).margins[f"{JOINTS[i]} servo limit"] == pytest.approx(0.0, abs=1e-9)
         assert not any("servo limit" in r for r in ARM.check(q).reasons)
         q[i] = limit + (1e-6 if side == "max" else -1e-6)
         c = ARM.check(q)
