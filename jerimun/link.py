@@ -136,6 +136,7 @@ class _Request:
     frame: bytes = b""
     tries: int = 0
     sent_at: float = 0.0
+    resend_soon: bool = False  # a damaged line came back: resend as soon as the line is free
 
     def finish(self, reply: P.Frame | None = None, error: BaseException | None = None) -> None:
         self.reply, self.error = reply, error
@@ -304,8 +305,8 @@ class Link:
         ms = _duration_ms(duration)
         target = P.joints_from_wire(wire)
         self._check_move(target)
-        self._wait_motions()
-        self._check_move(target)  # again: where the arm really is now
+        if self._wait_motions():
+            self._check_move(target)  # again, from where the arm really stopped
         m = self._motion_request("M", (*wire, ms))
         return m.wait() if wait else m
 
@@ -343,6 +344,7 @@ class Link:
         self._validate(start, target, "stream target")
         with self._lock:
             self._stream_want = wire
+        self._wake()
 
     def stop(self) -> None:
         """End the motion or stream where the arm is now, and hold."""
@@ -415,13 +417,16 @@ class Link:
         with self._lock:
             return self._pose
 
-    def _wait_motions(self) -> None:
-        """Wait until the arm has finished what it was doing (it refuses a MOVE while moving)."""
+    def _wait_motions(self) -> bool:
+        """Wait until the arm has finished what it was doing (it refuses a MOVE while moving);
+        True if there was something to wait for."""
+        waited = False
         while True:
             with self._lock:
                 pending = list(self._motions.values())
             if not pending:
-                return
+                return waited
+            waited = True
             for m in pending:
                 try:
                     m.wait()
@@ -429,6 +434,15 @@ class Link:
                     pass  # its own caller hears about it; the arm is no longer moving
 
     # ---- requests (caller side) ---------------------------------------------------------------
+    def _wake(self) -> None:
+        """Cut the link thread's wait for bytes short: there is something to send."""
+        cancel = getattr(self.port, "cancel_read", None)
+        if cancel is not None:
+            try:
+                cancel()
+            except Exception:  # noqa: BLE001 - a port without it is served on its next poll
+                pass
+
     def _raise_if_lost(self) -> None:
         if self._lost is not None:
             raise LinkLost(str(self._lost))
@@ -452,6 +466,7 @@ class Link:
             retries=self.retries if retries is None else retries,
         )
         self._q.put(r)
+        self._wake()
         budget = (r.retries + 1) * (r.timeout + 0.2) + 2.0
         if not r.event.wait(budget):
             raise ArmNotResponding(f"the link thread did not answer {verb} within {budget:.1f} s")
@@ -476,7 +491,7 @@ class Link:
             raise LinkError(f"the arm acknowledged {verb} but the link lost track of it")
         if m._error is not None and isinstance(m._error, ArmFault) and m._error.code == "ECHO":
             raise m._error
-        return m
+        return m  # a motion that failed already raises from .wait()
 
     # ---- the thread ---------------------------------------------------------------------------
     def _run(self) -> None:
@@ -543,7 +558,10 @@ class Link:
         # 2. the request in flight: resend on timeout, give up after the retries
         cur = self._current
         wire_time = (len(cur.frame) + 60) * self._byte_time if cur is not None else 0.0
-        if cur is not None and now - cur.sent_at > cur.timeout + wire_time:
+        if cur is not None and (
+            now - cur.sent_at > cur.timeout + wire_time
+            or (cur.resend_soon and self._line_ready(now, len(cur.frame)))
+        ):
             self._resend_or_fail(cur, now)
         # 3. nothing in flight: the next request, else the newest stream target, else keepalive
         if self._current is None:
@@ -625,6 +643,7 @@ class Link:
         self.stats["resent"] += 1
         r.tries += 1
         r.sent_at = now
+        r.resend_soon = False
         self._write(r.frame, now)  # the same bytes: the arm answers a repeat without re-executing
 
     # ---- lines from the arm -------------------------------------------------------------------
@@ -636,8 +655,8 @@ class Link:
             f = P.parse_line(line)
         except P.ParseError:
             self.stats["bad_lines"] += 1
-            if self._current is not None:  # a damaged line may be our reply: ask again now
-                self._resend_or_fail(self._current, now)
+            if self._current is not None:  # a damaged line may be our reply: ask again soon
+                self._current.resend_soon = True
             return
         if f.kind == "@":
             self._on_event(f, now)
@@ -664,9 +683,11 @@ class Link:
                     "ESTOP": "emergency stop",
                     "BOOT": "the arm restarted (power dip or reset?); it is OFF now",
                 }[name]
-                for m in self._motions.values():
+                for seq, m in self._motions.items():
                     m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}", code, why))
+                    self._done[seq] = m
                 self._motions.clear()
+                self._trim_done()
                 self._planned = None
                 self._pose_known = False
                 self._stream_active = False
@@ -682,7 +703,7 @@ class Link:
         cur = self._current
         if f.seq is None:  # "$- ERR ...": the arm could not read a frame (ours, damaged)
             if cur is not None:
-                self._resend_or_fail(cur, now)
+                cur.resend_soon = True
             return
         if cur is None or f.seq != cur.seq:
             with self._lock:
@@ -696,22 +717,28 @@ class Link:
                 else:
                     self.stats["stale_replies"] += 1
             return
+        if f.ok and not self._absorb(cur, f, now):
+            # it passed its CRC but makes no sense (a damaged line that slipped through)
+            self.stats["bad_lines"] += 1
+            cur.resend_soon = True
+            return
         self._current = None
-        if f.ok:
-            self._absorb(cur, f, now)
         if not cur.internal:
             cur.finish(reply=f)
 
-    def _absorb(self, r: _Request, f: P.Frame, now: float) -> None:
-        """Update what the link knows from an OK reply (in the thread, before anyone is told)."""
+    def _absorb(self, r: _Request, f: P.Frame, now: float) -> bool:
+        """Update what the link knows from an OK reply (in the thread, before anyone is told);
+        False if the reply does not have the shape its command's reply has."""
         w = f.words
         with self._lock:
-            if r.verb == "PING" and len(w) >= 3 + P.N_JOINTS:
+            if r.verb == "PING":
+                if len(w) != 3 + P.N_JOINTS or w[1] not in P.STATES:
+                    return False
                 try:
                     pose = tuple(int(v) / 10 for v in w[3 : 3 + P.N_JOINTS])
                     mseq = None if w[2] == "-" else int(w[2])
                 except ValueError:
-                    return
+                    return False
                 self._state, self._pose, self._pose_at, self._mseq = w[1], pose, now, mseq
                 self._pose_known = w[1] not in ("MOVING", "STREAM")
                 if w[1] != "STREAM":
@@ -724,13 +751,17 @@ class Link:
                         else:
                             why = f"the arm is {w[1]} and never started or finished it"
                             m._finish(ArmFault(f"motion #{seq} failed: {why}", w[1], why))
+                        self._done[seq] = m
                     self._motions.clear()
-            elif r.verb in ("M", "HOME", "ENABLE") and len(w) >= 2 + P.N_JOINTS:
+                    self._trim_done()
+            elif r.verb in ("M", "HOME", "ENABLE"):
+                if len(w) != 2 + P.N_JOINTS:
+                    return False
                 try:
                     ms = int(w[1])
                     echo = tuple(int(v) for v in w[2 : 2 + P.N_JOINTS])
                 except ValueError:
-                    return
+                    return False
                 target = P.joints_from_wire(echo)
                 m = Motion(r.seq, r.verb, target, ms / 1000)
                 self._mseq = r.seq
@@ -752,15 +783,18 @@ class Link:
                     )
                     self._done[r.seq] = m
                     self._pose_known = False
-                    return
+                    return True
                 self._motions[r.seq] = m
                 self._planned = target
-                if ms == 0 and r.verb == "ENABLE":
-                    pass  # its @DONE follows at once
             elif r.verb in ("STOP", "RELAX"):
+                if len(w) != 1:
+                    return False
                 self._state = "IDLE" if r.verb == "STOP" else "OFF"
-            elif r.verb == "HELLO" and len(w) >= 5:
+            elif r.verb == "HELLO":
+                if len(w) < 5 or w[4] not in P.STATES:
+                    return False
                 self._state = w[4]
+        return True
 
     def _estop_stop(self) -> None:
         """Queue a STOP right behind the current exchange (from inside the thread)."""

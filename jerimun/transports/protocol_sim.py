@@ -40,6 +40,7 @@ class Serial(SerialBase):
     def __init__(self, *args, **kwargs):  # noqa: ANN002, ANN003 - pyserial's signature
         self.endpoint: Endpoint | None = None
         self._lock = threading.RLock()
+        self._wake = threading.Event()
         self._rx = bytearray()
         self._unplugged = False
         self._opts: dict[str, str] = {}
@@ -151,7 +152,13 @@ class Serial(SerialBase):
                 self._rx.clear()
                 return data
             until = wake if deadline is None else min(wake, deadline)
-            time.sleep(min(max(until - now, 0.0), 0.002) or 0.0002)
+            if self._wake.wait(min(max(until - now, 0.0), 0.002) or 0.0002):
+                self._wake.clear()
+                with self._lock:
+                    self._pull()
+                    data = bytes(self._rx[:size])
+                    del self._rx[:size]
+                return data
 
     def write(self, data: bytes) -> int:
         with self._lock:
@@ -171,7 +178,8 @@ class Serial(SerialBase):
             self._check()
 
     def cancel_read(self) -> None:
-        pass
+        """Make a blocked :meth:`read` return now (what it has so far), as pyserial's do."""
+        self._wake.set()
 
     def _update_break_state(self) -> None:
         pass
