@@ -62,12 +62,11 @@ def torques(g: Geometry, r: Any, payload: Any) -> list[Any]:
     """
     out = []
     tool = len(POINTS) - 1
-    for j, w in _weights(g):
+    for j, terms in _weights(g):
         tau = payload * (r[tool] - r[j])
-        for i in range(len(POINTS)):
-            if w[i]:
-                tau = tau + w[i] * r[i]
-        out.append(tau / 10.0)  # kg·mm -> kgf·cm
+        for i, w in terms:
+            tau = tau + w * r[i]
+        out.append(tau * 0.1)  # kg·mm -> kgf·cm
     return out
 
 
@@ -77,7 +76,11 @@ _W: dict[int, tuple[Geometry, Any]] = {}
 def _weights(g: Geometry) -> Any:
     hit = _W.get(id(g))
     if hit is None or hit[0] is not g:
-        hit = _W[id(g)] = (g, torque_weights(g))
+        # keep only the non-zero weights: (joint, ((point, weight), ...))
+        sparse = tuple(
+            (j, tuple((i, w) for i, w in enumerate(ws) if w)) for j, ws in torque_weights(g)
+        )
+        hit = _W[id(g)] = (g, sparse)
     return hit[1]
 
 
