@@ -10,7 +10,7 @@ plane through the base axis: the arm's plane.  The base capsule lies on the base
 that plane too.  So distances between capsules are distances between segments in that plane,
 with points given as (reach r, height z) — the same numbers as the 3-D distance.
 
-The rules are written ONCE, over a tiny namespace ``xp`` that is either :data:`SCALAR` (pure
+The rules are written ONCE, over a tiny namespace ``xp`` (``minimum``, ``sqrt``, ``clip_ratio``) that is either :data:`SCALAR` (pure
 ``math``, for one pose in a few microseconds) or :data:`VECTOR` (numpy, for N poses at once);
 a test holds the two equal.
 
@@ -59,24 +59,23 @@ def display(name: str) -> str:
 
 
 # ---- the two namespaces the rules run on ------------------------------------------------------
-def _clip01(x: float) -> float:
+def _clip_ratio(num: float, den: float, floor: float) -> float:
+    """num / den clamped to [0, 1]; 0 when den <= floor (parallel or degenerate segments)."""
+    if den <= floor:
+        return 0.0
+    x = num / den
     return 0.0 if x < 0.0 else (1.0 if x > 1.0 else x)
 
 
-def _ratio(num: float, den: float, floor: float) -> float:
-    return num / den if den > floor else 0.0
-
-
-def _ratio_v(num: Any, den: Any, floor: Any) -> Any:
-    return np.divide(num, den, out=np.zeros(np.shape(num)), where=den > floor)
+def _clip_ratio_v(num: Any, den: Any, floor: Any) -> Any:
+    x = np.divide(num, den, out=np.zeros(np.shape(num)), where=den > floor)
+    return np.clip(x, 0.0, 1.0, out=x)
 
 
 #: pure-math operations for one pose
-SCALAR = SimpleNamespace(minimum=min, sqrt=math.sqrt, clip01=_clip01, ratio=_ratio)
+SCALAR = SimpleNamespace(minimum=min, sqrt=math.sqrt, clip_ratio=_clip_ratio)
 #: the same operations on numpy arrays, one element per pose
-VECTOR = SimpleNamespace(
-    minimum=np.minimum, sqrt=np.sqrt, clip01=lambda x: np.clip(x, 0.0, 1.0), ratio=_ratio_v
-)
+VECTOR = SimpleNamespace(minimum=np.minimum, sqrt=np.sqrt, clip_ratio=_clip_ratio_v)
 
 
 def segment_distance(
@@ -101,11 +100,11 @@ def segment_distance(
     e = vx * vx + vz * vz
     c = ux * wx + uz * wz
     f = vx * wx + vz * wz
-    clip01, ratio = xp.clip01, xp.ratio
+    clip_ratio = xp.clip_ratio
     tiny = 1e-12 * (a * e) + 1e-300
-    s = clip01(ratio(b * f - c * e, a * e - b * b, tiny))  # both free; 0 if parallel
-    t = clip01(ratio(b * s + f, e, 1e-300))  # best t for that s, clamped
-    s = clip01(ratio(b * t - c, a, 1e-300))  # best s for the clamped t
+    s = clip_ratio(b * f - c * e, a * e - b * b, tiny)  # both free; 0 if parallel
+    t = clip_ratio(b * s + f, e, 1e-300)  # best t for that s, clamped
+    s = clip_ratio(b * t - c, a, 1e-300)  # best s for the clamped t
     px, pz = wx + s * ux - t * vx, wz + s * uz - t * vz
     return xp.sqrt(px * px + pz * pz)
 

@@ -120,11 +120,11 @@ def model(arm: Any) -> SafetyModel:
     """The arm's :class:`SafetyModel`, built once and kept on the arm (rebuilt if it changes)."""
     cached = getattr(arm, "_safety_model", None)
     cal = arm.calibration
-    key = (id(cal), arm.a1, arm.a2, arm.a3, arm.a4)
-    if cached is None or cached[0] != key:
-        cached = (key, _build(arm))
+    lengths = arm.lengths
+    if cached is None or cached[0] is not cal or cached[1] != lengths:
+        cached = (cal, lengths, _build(arm))
         arm._safety_model = cached
-    return cached[1]
+    return cached[2]
 
 
 # ---- input ---------------------------------------------------------------------------------
