@@ -16,11 +16,18 @@ from __future__ import annotations
 
 import json
 import signal
+import sys
 import time
 from queue import Empty
 from typing import Any
 
 import pytest
+
+# jsonschema (under nbformat's notebook validation) imports the optional rfc3987_syntax, which
+# builds a lark grammar at import: about 2.5 s of CPU in every pytest process, for URI formats a
+# notebook's schema never uses. This plugin loads before nbval (``-p``), so it can decline it.
+if "rfc3987_syntax" not in sys.modules and "jsonschema" not in sys.modules:
+    sys.modules["rfc3987_syntax"] = None  # type: ignore[assignment]  # import -> ImportError
 
 _CONFIG: Any = None
 

@@ -26,16 +26,17 @@ def pytest_command(notebooks: list[Path], *, jobs: int, timeout: float, results:
     ini = workdir / "pytest.ini"
     if not ini.exists():
         ini.write_text(PYTEST_INI, encoding="utf-8")
-    cmd = [sys.executable, "-m", "pytest", "-q", "--nbval-lax", "--nbval-current-env",
+    # only the plugins grading needs (no autoload of every pytest plugin in the environment)
+    cmd = [sys.executable, "-m", "pytest", "-p", "nbval.plugin", "-q", "--assert=plain",
+           "--nbval-lax", "--nbval-current-env",
            f"--nbval-cell-timeout={timeout:g}", "-c", str(ini), "--rootdir", str(workdir),
            "-p", "no:cacheprovider", "-p", "no:randomly", "--color=no", "-o", "addopts=",
            "-W", "ignore::DeprecationWarning"]
     if plugin:
-        cmd += ["-p", "jerimun.grading.nbval_plugin", "--jerimun-results", str(results)]
+        cmd[3:3] = ["-p", "jerimun.grading.nbval_plugin"]  # first: it speeds up nbval's import
+        cmd += ["--jerimun-results", str(results)]
     if jobs > 1:
-        cmd += ["-n", str(jobs), "--dist", "loadfile"]
-    else:
-        cmd += ["-p", "no:xdist"]
+        cmd += ["-p", "xdist.plugin", "-n", str(jobs), "--dist", "loadfile"]
     return cmd + [str(p) for p in notebooks]
 
 
@@ -47,7 +48,8 @@ def kernel_env(workdir: Path) -> dict[str, str]:
         env.pop(key, None)
     (workdir / "ipython").mkdir(exist_ok=True)
     (workdir / "runtime").mkdir(exist_ok=True)
-    env.update(IPYTHONDIR=str(workdir / "ipython"), JUPYTER_RUNTIME_DIR=str(workdir / "runtime"),
+    env.update(PYTEST_DISABLE_PLUGIN_AUTOLOAD="1", IPYTHONDIR=str(workdir / "ipython"),
+               JUPYTER_RUNTIME_DIR=str(workdir / "runtime"),
                MPLBACKEND="agg", PYTHONHASHSEED="0", JUPYTER_PLATFORM_DIRS="1",
                PYDEVD_DISABLE_FILE_VALIDATION="1", PYTHONDONTWRITEBYTECODE="1")
     return env

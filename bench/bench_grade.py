@@ -1,0 +1,116 @@
+"""Grading speed: ``jerimun grade`` against a plain serial ``pytest --nbval-lax`` in the same run.
+
+Builds a batch of submissions (default 40) of the fixture course in tests/fixtures/grading (or
+``--course`` and a solution notebook of your own): solutions, blank labs, partly right and wrong
+answers in turn. Then, ``--repeat`` times, in alternation:
+
+- the grader: ``jerimun grade SUBMISSIONS --course ... --jobs N`` (all cores by default), which
+  splices, runs nbval in parallel kernels and writes the CSVs, all inside the timed command;
+- the baseline: one plain serial ``pytest --nbval-lax --nbval-current-env`` over the very same
+  spliced notebooks (kept from the grader's first run), one kernel after another.
+
+Prints wall seconds per submission (medians over the repeats) and the ratio.
+
+    .venv/bin/python bench/bench_grade.py            # 40 submissions, 2 repeats
+    .venv/bin/python bench/bench_grade.py --n 20 --repeat 1
+"""
+
+from __future__ import annotations
+
+import argparse
+import copy
+import json
+import os
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from jerimun.grading.runner import kernel_env  # noqa: E402
+from jerimun.release import release_notebook  # noqa: E402
+
+FIXTURE = ROOT / "tests" / "fixtures" / "grading" / "solutions" / "lab_a.ipynb"
+
+
+def variants(solution: dict) -> list[dict]:
+    """The solution, the blank lab, and the solution with one answer blanked (for each answer)."""
+    blank = release_notebook(solution, name="lab.ipynb")
+    out = [solution, blank]
+    answer_ids = [c["metadata"]["jerimun"]["id"] for c in solution["cells"]
+                  if c["metadata"]["jerimun"]["role"] == "answer"]
+    blank_cells = {c["metadata"]["jerimun"]["id"]: c for c in blank["cells"]}
+    for aid in answer_ids:
+        nb = copy.deepcopy(solution)
+        for cell in nb["cells"]:
+            if cell["metadata"]["jerimun"]["id"] == aid:
+                cell["source"] = blank_cells[aid]["source"]
+        out.append(nb)
+    return out
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--n", type=int, default=40, help="submissions in the batch")
+    parser.add_argument("--repeat", type=int, default=2, help="runs of each side")
+    parser.add_argument("--jobs", type=int, default=None, help="grader jobs (default: all cores)")
+    parser.add_argument("--course", type=Path, default=FIXTURE, help="one solution notebook")
+    args = parser.parse_args()
+
+    solution = json.loads(args.course.read_text(encoding="utf-8"))
+    lab = args.course.stem
+    pool = variants(solution)
+    jobs = args.jobs or os.cpu_count() or 1
+    with tempfile.TemporaryDirectory(prefix="bench-grade-") as tmp:
+        tmp = Path(tmp)
+        subs = tmp / "submissions"
+        for i in range(args.n):
+            folder = subs / f"student{i:03d}"
+            folder.mkdir(parents=True)
+            (folder / f"{lab}.ipynb").write_text(json.dumps(pool[i % len(pool)]),
+                                                 encoding="utf-8")
+        keep = tmp / "spliced"
+        grader, baseline = [], []
+        for rep in range(args.repeat):
+            cmd = [sys.executable, "-m", "jerimun.cli", "grade", str(subs), "--course",
+                   str(args.course), "--out", str(tmp / "out" / "grades.csv"),
+                   "--jobs", str(jobs), "--timeout", "60"]
+            if rep == 0:
+                cmd += ["--keep", str(keep)]
+            t0 = time.perf_counter()
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            grader.append(time.perf_counter() - t0)
+            if proc.returncode not in (0, 1):
+                print(proc.stdout, proc.stderr, file=sys.stderr)
+                return 1
+            if rep == 0:
+                print(proc.stdout.strip().splitlines()[0])
+                notebooks = sorted(keep.glob("*/*.ipynb"))
+            work = tmp / f"plain{rep}"
+            work.mkdir()
+            (work / "pytest.ini").write_text("[pytest]\n", encoding="utf-8")
+            plain = [sys.executable, "-m", "pytest", "-q", "--nbval-lax", "--nbval-current-env",
+                     "--nbval-cell-timeout=60", "-c", str(work / "pytest.ini"), "--rootdir",
+                     str(work), "-p", "no:cacheprovider", *map(str, notebooks)]
+            env = kernel_env(work)  # the same kernels' environment, pytest as it comes
+            env.pop("PYTEST_DISABLE_PLUGIN_AUTOLOAD")
+            t0 = time.perf_counter()
+            proc = subprocess.run(plain, cwd=work, env=env, capture_output=True, text=True)
+            baseline.append(time.perf_counter() - t0)
+            if rep == 0:
+                print("baseline:", proc.stdout.strip().splitlines()[-1])
+    g, b = statistics.median(grader), statistics.median(baseline)
+    print(f"{args.n} submissions of {lab}, {os.cpu_count()} cores, grader --jobs {jobs}, "
+          f"{args.repeat} runs each (medians)")
+    print(f"  plain serial pytest --nbval-lax: {b:7.1f} s  {b / args.n:.2f} s per submission")
+    print(f"  jerimun grade:                   {g:7.1f} s  {g / args.n:.2f} s per submission")
+    print(f"  speed-up: {b / g:.2f}x")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
