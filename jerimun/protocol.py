@@ -249,7 +249,7 @@ def parse_line(line: bytes, *, max_len: int | None = None) -> Frame:
         raise ParseError("LONG", f"{len(line) + 1}>{max_len} bytes")
     star = line.rfind(b"*")
     if star < 0 or len(line) - star != 3:
-        raise ParseError("SYNTAX", "no *crc")
+        raise ParseError("SYNTAX", "no crc")
     body, crc_hex = line[:star], line[star + 1 :]
     try:
         crc = int(crc_hex, 16)
@@ -261,7 +261,7 @@ def parse_line(line: bytes, *, max_len: int | None = None) -> Frame:
     if crc != want:
         raise ParseError("CRC", f"want {want:02X}")
     if kind not in ("#", "$", "@"):
-        raise ParseError("SYNTAX", "no #", crc_ok=True)
+        raise ParseError("SYNTAX", "not a command", crc_ok=True)
     if not all(c in _BODY_CHARS for c in body[1:]):
         raise ParseError("SYNTAX", "bad char", crc_ok=True)
     toks = body[1:].split(b" ")

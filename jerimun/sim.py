@@ -283,7 +283,7 @@ class SimArm:
             return self._error(None, e.code, e.text)
         self._last_valid = now
         if f.kind != "#":
-            return self._error(None, "SYNTAX", "no #")
+            return self._error(None, "SYNTAX", "not a command")
         assert f.seq is not None
         if f.verb == "HELLO":
             self._last, self._last_reply, self._mseq = None, b"", None
