@@ -10,9 +10,9 @@ plane through the base axis: the arm's plane.  The base capsule lies on the base
 that plane too.  So distances between capsules are distances between segments in that plane,
 with points given as (reach r, height z) — the same numbers as the 3-D distance.
 
-The rules are written ONCE, over a tiny namespace ``xp`` (``minimum``, ``sqrt``, ``clip_ratio``) that is either :data:`SCALAR` (pure
-``math``, for one pose in a few microseconds) or :data:`VECTOR` (numpy, for N poses at once);
-a test holds the two equal.
+The rules are written ONCE, over a tiny namespace ``xp`` (``minimum``, ``sqrt``,
+``clip_ratio``) that is either :data:`SCALAR` (pure ``math``, for one pose in a few
+microseconds) or :data:`VECTOR` (numpy, for N poses at once); a test holds the two equal.
 
 >>> segment_distance(SCALAR, 0, 0, 10, 0, 5, 3, 5, 9)     # a T: 3 mm apart
 3.0

@@ -385,10 +385,9 @@ class Checks:
 def _check_one(m: SafetyModel, q: list[float], payload: float) -> Check:
     r, z = planar_one(m, q)
     mg = margins(SCALAR, m, q, r, z, payload)
-    for v in mg:
-        if v < 0.0:
-            return Check(False, _reasons(m, q, payload), mg, m.labels)
-    return Check(True, (), mg, m.labels)
+    if min(mg) >= 0.0:
+        return Check(True, (), mg, m.labels)
+    return Check(False, _reasons(m, q, payload), mg, m.labels)
 
 
 def _margins_many(arm: Any, m: SafetyModel, q: np.ndarray, payload: float) -> list[np.ndarray]:

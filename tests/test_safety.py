@@ -383,3 +383,10 @@ def test_cli_check(capsys):
     with pytest.raises(SystemExit) as exit_:
         main(["check", "0", "0", "0", "0"])
     assert exit_.value.code == 2
+
+
+def test_raise_if_invalid():
+    ARM.check([0, 0, 0, 0, 0]).raise_if_invalid()
+    with pytest.raises(Rejected, match="pose refused: wrist 34.5 mm below the bench") as err:
+        ARM.check([0, 60, 30, 0, 0]).raise_if_invalid()
+    assert err.value.reasons == ARM.check([0, 60, 30, 0, 0]).reasons
