@@ -106,7 +106,7 @@ class Arm:
         elbow: str | None = None,
         reach: str | None = None,
         *,
-        theta5: float = 0.0,
+        theta5: float | None = None,
         valid_only: bool = False,
         near: Any = None,
     ) -> np.ndarray:
@@ -119,7 +119,8 @@ class Arm:
         branch allowed by ``elbow``/``reach`` (None = any), the valid solution nearest
         ``near`` (the current pose; default the rest pose).  A point reachable only by
         poses the validator refuses raises :class:`~jerimun.errors.NoSafeSolution`,
-        distinct from :class:`~jerimun.errors.Unreachable`.
+        distinct from :class:`~jerimun.errors.Unreachable`.  θ5 (the gripper) is ``theta5``;
+        when None, 0 — or, with ``near``, kept from ``near`` so moving never opens the gripper.
 
         >>> Arm().ik([200, 0, 150], elbow="down").round(3).tolist()
         [0.0, 123.573, 135.985, 100.442, 0.0]
@@ -128,7 +129,8 @@ class Arm:
             from .safety import choose_ik
 
             return choose_ik(self, p, elbow=elbow, reach=reach, near=near, theta5=theta5)
-        return kin.ik(p, self.lengths, elbow=elbow or "up", reach=reach or "front", theta5=theta5)
+        t5 = 0.0 if theta5 is None else theta5
+        return kin.ik(p, self.lengths, elbow=elbow or "up", reach=reach or "front", theta5=t5)
 
     def ik_all(self, p: Any, *, theta5: float = 0.0) -> list[np.ndarray]:
         """Every IK solution for one point (up to four): a list of (5,) arrays."""

@@ -457,9 +457,10 @@ def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
         c = _check_one(m, end, payload)
         if not c:
             reasons += [f"{label} pose: {r}" for r in c.reasons]
-            first = np.array(a if first is None and label == "start" else end)
+            if first is None:
+                first = np.array(end)
     if reasons:
-        return Check(False, tuple(reasons), pose=first if first is not None else np.array(a))
+        return Check(False, tuple(reasons), pose=first)
     n = path_samples(arm, a, b)
     s = np.linspace(0.0, 1.0, n + 1)[1:-1]
     if len(s):

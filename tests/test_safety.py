@@ -279,6 +279,9 @@ def test_a_motion_with_an_invalid_end_is_refused():
     assert not c and c.reasons[0].startswith("end pose: ")
     c = ARM.check_path([0, 0, 70, 0, 0], [0, 0, 0, 0, 0])
     assert not c and c.reasons[0].startswith("start pose: elbow")
+    c = ARM.check_path([0, 0, 70, 0, 0], [0, 60, 30, 0, 0])  # both ends: both reported
+    assert c.pose.tolist() == [0, 0, 70, 0, 0]
+    assert c.reasons[0].startswith("start pose: ") and c.reasons[-1].startswith("end pose: ")
 
 
 @settings(max_examples=60, deadline=None)
@@ -351,8 +354,9 @@ def test_near_picks_the_closer_of_two_valid_solutions():
 
 
 def test_theta5_is_kept_from_near():
-    q = safety.choose_ik(ARM, [200, 0, 150], near=[0, 0, 0, 0, 30])
-    assert q[4] == 30.0
+    assert ARM.ik([200, 0, 150], near=[0, 0, 0, 0, 30])[4] == 30.0  # the gripper stays as is
+    assert ARM.ik([200, 0, 150], near=[0, 0, 0, 0, 30], theta5=-10)[4] == -10.0
+    assert ARM.ik([200, 0, 150], valid_only=True)[4] == 0.0
 
 
 def test_reachable_only_by_refused_poses_is_no_safe_solution_not_unreachable():
