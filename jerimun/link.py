@@ -180,6 +180,7 @@ class Link:
         self._byte_time = 10.0 / self.baud if self.baud > 0 else 0.0
         self._q: queue.Queue[_Request | None] = queue.Queue()
         self._lock = threading.RLock()
+        self._motion_lock = threading.RLock()  # one caller at a time plans and sends a motion
         self._closed = False
         self._lost: LinkLost | None = None
         self._seq = 0
@@ -280,15 +281,19 @@ class Link:
     def enable(self, wait: bool = True) -> Motion:
         """Drive the servos: from OFF the soft start (one joint every 200 ms, to the home
         pose); after an emergency stop, resume holding where the arm froze."""
-        self._wait_motions()
-        m = self._motion_request("ENABLE", ())
+        with self._motion_lock:
+            self._wait_motions()
+            m = self._motion_request("ENABLE", ())
         return m.wait() if wait else m
 
     def home(self, wait: bool = True) -> Motion:
         """Move to the home pose (all joints 0) at half the speed limit; checked first."""
-        self._check_move(P.joints_from_wire(P.joints_to_wire((0,) * P.N_JOINTS)))
-        self._wait_motions()
-        m = self._motion_request("HOME", ())
+        home = P.joints_from_wire(P.joints_to_wire((0,) * P.N_JOINTS))
+        with self._motion_lock:
+            self._check_move(home)
+            if self._wait_motions():
+                self._check_move(home)
+            m = self._motion_request("HOME", ())
         return m.wait() if wait else m
 
     def move(self, q: Sequence[float], duration: float = 1.0, *, wait: bool = True) -> Motion:
@@ -304,10 +309,11 @@ class Link:
         wire = P.joints_to_wire(q)
         ms = _duration_ms(duration)
         target = P.joints_from_wire(wire)
-        self._check_move(target)
-        if self._wait_motions():
-            self._check_move(target)  # again, from where the arm really stopped
-        m = self._motion_request("M", (*wire, ms))
+        with self._motion_lock:
+            self._check_move(target)
+            if self._wait_motions():
+                self._check_move(target)  # again, from where the arm really stopped
+            m = self._motion_request("M", (*wire, ms))
         return m.wait() if wait else m
 
     def move_to(
