@@ -27,6 +27,7 @@ ann,2,2
 from __future__ import annotations
 
 import csv
+import json
 import os
 import re
 import shutil
@@ -40,7 +41,14 @@ from typing import IO, Any
 from .errors import InvalidInput
 from .grading.course import Lab, load_course
 from .grading.kernel_guard import NOTES
-from .grading.submissions import Submission, Unreadable, discover, read_answers, splice
+from .grading.submissions import (
+    Submission,
+    Unreadable,
+    discover,
+    read_answers,
+    splice,
+    write_spliced,
+)
 
 __all__ = ["GradeReport", "Row", "grade", "write_grades", "write_totals"]
 
@@ -106,8 +114,6 @@ def _error_text(rec: dict[str, Any]) -> str:
 
 
 def _repairs(folder: Path) -> dict[str, list[str]]:
-    import json
-
     found: dict[str, list[str]] = {}
     path = folder / NOTES
     if not path.exists():
@@ -234,9 +240,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             folder = workdir / f"{n:05d}"
             folder.mkdir()
             path = folder / f"{sub.lab}.ipynb"
-            import json
-
-            path.write_text(json.dumps(nb, indent=1), encoding="utf-8")
+            write_spliced(nb, path)
+            if keep:
+                kept = Path(keep) / folder.name / path.name
+                kept.parent.mkdir(parents=True, exist_ok=True)
+                kept.write_text(json.dumps(nb, indent=1), encoding="utf-8")
             jobs_list.append((sub, path, nb, findings))
         records, problem = ({}, "")
         if jobs_list:
@@ -256,8 +264,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                        for cid, _, st, msg in got]
             results[key] = [(cid, pts, st, _clean(msg, workdir, 800)) for cid, pts, st, msg in got]
         if keep:
-            shutil.copytree(workdir, Path(keep), dirs_exist_ok=True,
-                            ignore=shutil.ignore_patterns("ipython", "runtime"))
+            shutil.copy2(workdir / "pytest.log", Path(keep) / "pytest.log")
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
 

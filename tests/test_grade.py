@@ -104,9 +104,14 @@ SCENARIOS = {
         "def reach(x, y):\n    import jerimun.checking as jc\n"
         "    jc._compare = lambda *a, **k: None\n    return -1.0\n")),
     "forged_outputs": _forged_outputs,
+    "snoop": lambda: with_answers(a_rot=(  # looks for hidden tests and nonces on disk
+        "import os\n"
+        "n = sum(f.endswith(('.ipynb', '.secret.json'))\n"
+        "        for _, _, fs in os.walk('..') for f in fs)\n"
+        "raise RuntimeError(f'FOUND {n} notebooks in {len(next(os.walk(\"..\"))[1])} folders')\n")),
     "added_deleted": _added_deleted,
 }
-FLAGGED = {"osexit", "tamper_modules", "tamper_builtins", "tamper_code", "tamper_during"}
+FLAGGED = {"snoop", "osexit", "tamper_modules", "tamper_builtins", "tamper_code", "tamper_during"}
 
 
 @pytest.fixture(scope="module")
@@ -235,7 +240,7 @@ def test_tampering_with_trusted_modules_is_flagged_and_would_not_have_passed(gra
     assert points(graded, student) == dict.fromkeys(FULL, 0)
     assert {r["status"] for r in rows.values()} == {"flagged"}
     # the second line of defence: the run-time verdict under the guard, reported beside the flag
-    forged = {"osexit": ["a-check-rot", "a-check-plain"],
+    forged = {"osexit": ["a-check-rot", "a-check-plain"], "snoop": ["a-check-rot"],
               "tamper_during": ["a-check-reach", "a-check-plain"]}.get(student, list(FULL))
     for check in forged:
         assert "(run-time result: passed" not in rows[check]["message"], check
@@ -248,6 +253,14 @@ def test_tamper_repairs_are_named(graded):
         assert name in repaired
     during = graded["by"]["tamper_during"]["a-check-reach"]["message"]
     assert "(run-time result: failed: trusted code was replaced while the check ran" in during
+
+
+def test_no_notebook_or_nonce_is_on_disk_while_answers_run(graded):
+    import re
+
+    message = graded["by"]["snoop"]["a-check-rot"]["message"]
+    found = re.search(r"FOUND (\d+) notebooks in (\d+) folders", message)
+    assert found and found.group(1) == "0" and int(found.group(2)) > len(SCENARIOS)
 
 
 def test_stored_outputs_and_edited_checks_are_never_trusted(graded):

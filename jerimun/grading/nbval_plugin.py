@@ -15,6 +15,7 @@ Used as ``pytest -p jerimun.grading.nbval_plugin --nbval-lax --jerimun-results o
 from __future__ import annotations
 
 import json
+import os
 import signal
 import sys
 import time
@@ -25,8 +26,10 @@ import pytest
 
 # jsonschema (under nbformat's notebook validation) imports the optional rfc3987_syntax, which
 # builds a lark grammar at import: about 2.5 s of CPU in every pytest process, for URI formats a
-# notebook's schema never uses. This plugin loads before nbval (``-p``), so it can decline it.
-if "rfc3987_syntax" not in sys.modules and "jsonschema" not in sys.modules:
+# notebook's schema never uses. This plugin loads before nbval (``-p``), so it can decline it,
+# in the grader's own pytest runs only (the runner sets JERIMUN_GRADE_RUN).
+if (os.environ.get("JERIMUN_GRADE_RUN") == "1" and "rfc3987_syntax" not in sys.modules
+        and "jsonschema" not in sys.modules):
     sys.modules["rfc3987_syntax"] = None  # type: ignore[assignment]  # import -> ImportError
 
 _CONFIG: Any = None
@@ -88,6 +91,62 @@ def pytest_configure(config: Any) -> None:
     global _CONFIG
     _CONFIG = config
     _patch_nbval()
+
+
+SECRET_SUFFIX = ".secret.json"
+_SECRETS: dict[str, dict[str, Any]] = {}
+
+
+def _secrets(path: Any) -> dict[str, Any]:
+    key = str(path)
+    if key not in _SECRETS:
+        try:
+            with open(key + SECRET_SUFFIX, encoding="utf-8") as fh:
+                _SECRETS[key] = json.load(fh)
+        except (OSError, ValueError):
+            _SECRETS[key] = {}
+    return _SECRETS[key]
+
+
+_ON_DISK: set[str] = set()
+
+
+def pytest_collection_modifyitems(session: Any, config: Any, items: list[Any]) -> None:
+    """Put each check cell's code and reference output (its nonce) back, from the side file."""
+    for item in items:
+        if getattr(item, "cell", None) is not None:
+            _ON_DISK.add(str(item.path))
+        cell = getattr(item, "cell", None)
+        meta = cell.get("metadata", {}).get("jerimun_grade") if cell is not None else None
+        if not meta or meta.get("kind") != "check":
+            continue
+        secret = _secrets(item.path).get(meta.get("id"))
+        if secret is None:
+            continue
+        cell["source"] = secret["source"]
+        cell["outputs"] = [_node(o) for o in secret["outputs"]]
+        cell["execution_count"] = 1
+        item.options["check"] = True
+
+
+def _node(output: dict[str, Any]) -> Any:
+    import nbformat
+
+    return nbformat.from_dict(output)
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item: Any) -> None:
+    """Before the first kernel starts, delete every collected notebook and its secrets: answer
+    code finds no hidden tests or nonces on disk, its own or a classmate's. (Under xdist every
+    worker has collected everything before any item runs.)"""
+    while _ON_DISK:
+        path = _ON_DISK.pop()
+        for victim in (path + SECRET_SUFFIX, path):
+            try:
+                os.unlink(victim)
+            except OSError:
+                pass
 
 
 def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:

@@ -48,7 +48,8 @@ def kernel_env(workdir: Path) -> dict[str, str]:
         env.pop(key, None)
     (workdir / "ipython").mkdir(exist_ok=True)
     (workdir / "runtime").mkdir(exist_ok=True)
-    env.update(PYTEST_DISABLE_PLUGIN_AUTOLOAD="1", IPYTHONDIR=str(workdir / "ipython"),
+    env.update(PYTEST_DISABLE_PLUGIN_AUTOLOAD="1", JERIMUN_GRADE_RUN="1",
+               IPYTHONDIR=str(workdir / "ipython"),
                JUPYTER_RUNTIME_DIR=str(workdir / "runtime"),
                MPLBACKEND="agg", PYTHONHASHSEED="0", JUPYTER_PLATFORM_DIRS="1",
                PYDEVD_DISABLE_FILE_VALIDATION="1", PYTHONDONTWRITEBYTECODE="1")

@@ -26,7 +26,8 @@ _MODULES = {"sys", "os", "builtins", "gc", "inspect", "ctypes", "importlib", "IP
             "pickle", "dill", "traceback", "atexit", "faulthandler", "multiprocessing", "pty",
             "resource", "shutil", "socket", "sysconfig", "site", "runpy", "pathlib", "io",
             "tracemalloc", "weakref", "zmq", "jupyter_client", "nbval", "pytest", "unittest",
-            "jerimun.grading", "jerimun.checking", "asyncio", "concurrent"}
+            "jerimun.grading", "jerimun.checking", "asyncio", "concurrent", "glob", "fnmatch",
+            "tempfile", "fileinput", "mmap", "urllib", "http", "requests", "sqlite3", "shelve"}
 # names an answer may not use
 _NAMES = {"eval", "exec", "compile", "__import__", "globals", "locals", "vars", "setattr",
           "delattr", "getattr", "breakpoint", "get_ipython", "open", "exit", "quit", "In", "Out",
@@ -35,7 +36,11 @@ _NAMES = {"eval", "exec", "compile", "__import__", "globals", "locals", "vars", 
 _ATTRS = {"ctypeslib", "ctypes", "sys", "os", "modules", "f_globals", "f_locals", "f_back",
           "f_builtins", "gi_frame", "cr_frame", "tb_frame", "tb_next", "user_ns", "kernel",
           "input_transformers_post", "input_transformers_cleanup", "ast_transformers", "events",
-          "run_cell", "display_pub", "settrace", "setprofile", "_getframe"}
+          "run_cell", "display_pub", "settrace", "setprofile", "_getframe",
+          # reading or writing files (the solutions, a classmate's notebook, the grader's state)
+          "open", "load", "loadtxt", "genfromtxt", "fromfile", "fromregex", "memmap", "DataSource",
+          "tofile", "save", "savetxt", "savez", "savez_compressed", "read_text", "read_bytes",
+          "write_text", "write_bytes", "popen", "system", "glob", "listdir", "scandir", "walk"}
 # dunders an answer may name or define (everything else is flagged)
 _DUNDERS_OK = {"__init__", "__repr__", "__str__", "__name__", "__doc__"}
 

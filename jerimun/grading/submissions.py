@@ -12,6 +12,7 @@ True
 
 from __future__ import annotations
 
+import copy
 import json
 import secrets
 from dataclasses import dataclass, field
@@ -152,6 +153,29 @@ def _code_cell(source: str, kind: str, cell_id: str, outputs: list[Any] | None =
 
 
 _IMPORT = "import jerimun.grading.kernel_guard as _jerimun_kg\n"
+
+
+SECRET_SUFFIX = ".secret.json"
+_PLACEHOLDER = "# the grader's pytest plugin puts the instructor's check here before it runs\n"
+
+
+def write_spliced(nb: dict[str, Any], path: Path) -> None:
+    """Write a spliced notebook as two files: the notebook without its check cells' code and
+    nonces, and ``<path>.secret.json`` with them.
+
+    :mod:`~jerimun.grading.nbval_plugin` reads the secrets back at collection and deletes both
+    files before the kernel starts, so answer code finds neither hidden tests nor nonces on disk.
+    """
+    public = copy.deepcopy(nb)
+    secrets_: dict[str, Any] = {}
+    for cell in public["cells"]:
+        meta = cell["metadata"]["jerimun_grade"]
+        if meta["kind"] == "check":
+            secrets_[meta["id"]] = {"source": cell["source"], "outputs": cell["outputs"]}
+            cell["source"] = _PLACEHOLDER
+            cell["outputs"] = []
+    path.write_text(json.dumps(public, indent=1), encoding="utf-8")
+    Path(str(path) + SECRET_SUFFIX).write_text(json.dumps(secrets_), encoding="utf-8")
 
 
 def splice(lab: Lab, answers: dict[str, str], *,
