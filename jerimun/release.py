@@ -31,7 +31,8 @@ What the release does
       # YOUR CODE HERE
       raise NotImplementedError("lab3-theta1: <the hint>")
 
-  In markdown answer cells it becomes ``YOUR ANSWER HERE``.
+  (split over several lines when the hint would make it longer than 100 characters). In markdown
+  answer cells it becomes ``YOUR ANSWER HERE``.
 - Hidden-test regions are removed, markers included.
 - Outputs and execution counts are cleared; cell metadata keeps only ``jerimun`` and ``tags``;
   check cells are marked read-only (``editable``/``deletable`` false), answer cells undeletable.
@@ -59,6 +60,7 @@ from __future__ import annotations
 import copy
 import json
 import re
+import textwrap
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -84,6 +86,7 @@ _MARKERS = (BEGIN_SOLUTION, END_SOLUTION, BEGIN_HIDDEN, END_HIDDEN)
 _ID = re.compile(r"^[A-Za-z0-9_-]{1,64}$")
 _KEEP_CELL_METADATA = ("jerimun", "tags")
 _KEEP_NB_METADATA = ("kernelspec", "language_info", "jerimun")
+_LINE_LENGTH = 100  # the stubs stay within the project's ruff line length
 
 
 def _lines(source: str | list[str]) -> list[str]:
@@ -193,9 +196,19 @@ def _stub(line: str, cell_id: str, cell_type: str) -> list[str]:
     if cell_type == "markdown":
         return ["YOUR ANSWER HERE" + (f" ({hint})" if hint else "") + "\n"]
     message = f"{cell_id}: {hint or 'write your answer here'}"
+    line = f"{indent}raise NotImplementedError({_py_string(message)})\n"
+    if len(line) <= _LINE_LENGTH + 1:
+        return [f"{indent}# YOUR CODE HERE\n", line]
+    # too long for one line: implicit concatenation of pieces, each piece a literal of its own
+    width = max(20, _LINE_LENGTH - len(indent) - 4 - 3)
+    pieces = textwrap.wrap(
+        message, width, drop_whitespace=False, break_long_words=True, break_on_hyphens=False
+    )
     return [
         f"{indent}# YOUR CODE HERE\n",
-        f"{indent}raise NotImplementedError({_py_string(message)})\n",
+        f"{indent}raise NotImplementedError(\n",
+        *(f"{indent}    {_py_string(p)}\n" for p in pieces),
+        f"{indent})\n",
     ]
 
 

@@ -1,14 +1,13 @@
 """The six labs: every solution passes nbval; every released lab runs and every check fails on it.
 
-Each lab runs once, in one `pytest --nbval-lax --nbval-current-env` subprocess that executes
-the solution and the released (blank) lab, each in its own kernel; the per-cell results come
-back through nbval's JUnit report ("Cell N" = the N-th code cell) and are mapped to the cells'
-stable ids. labs/ itself is never collected by the suite: the blank labs fail by design.
+All twelve notebooks (six solutions, six released labs) run once, in one
+`pytest --nbval-lax --nbval-current-env` subprocess, each in its own kernel; the per-cell results
+come back through nbval's JUnit report ("Cell N" = the N-th code cell) and are mapped to the
+cells' stable ids. labs/ itself is never collected by the suite: the blank labs fail by design.
 """
 
 from __future__ import annotations
 
-import functools
 import json
 import re
 import subprocess
@@ -36,36 +35,36 @@ def roles(nb: dict) -> dict[str, str]:
     return {c["metadata"]["jerimun"]["id"]: c["metadata"]["jerimun"]["role"] for c in nb["cells"]}
 
 
-@functools.lru_cache(maxsize=None)
-def nbval_results(name: str, tmp: str) -> dict[str, dict[str, tuple[str, str]]]:
-    """{'solutions'|'labs': {cell id: (outcome, message)}} from one nbval run of both notebooks."""
-    report = Path(tmp) / f"{name}.xml"
+@pytest.fixture(scope="module")
+def nbval(tmp_path_factory) -> dict[tuple[str, str], dict[str, tuple[str, str]]]:
+    """{(solutions|labs, name): {cell id: (outcome, message)}} from ONE nbval run of all twelve.
+
+    One pytest process for every notebook (each still gets its own kernel) costs far less than
+    a process per notebook; run serially, it is also the fastest on a busy two-core machine.
+    """
+    report = tmp_path_factory.mktemp("nbval") / "nbval.xml"
     cmd = [
         sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-current-env",
         "--nbval-cell-timeout=30", "-p", "no:cacheprovider", "-p", "no:xdist", "-o", "addopts=",
-        "-q", f"--junitxml={report}", f"solutions/{name}", f"labs/{name}",
+        "-q", f"--junitxml={report}",
+        *(f"{kind}/{name}" for kind in ("solutions", "labs") for name in NAMES),
     ]  # fmt: skip
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=240)
+    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
     assert report.exists(), f"nbval did not run:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-    results: dict[str, dict[str, tuple[str, str]]] = {"solutions": {}, "labs": {}}
-    ids = {kind: code_ids(load(ROOT / kind / name)) for kind in results}
+    ids = {(k, n): code_ids(load(ROOT / k / n)) for k in ("solutions", "labs") for n in NAMES}
+    results: dict[tuple[str, str], dict[str, tuple[str, str]]] = {key: {} for key in ids}
     for case in ET.parse(report).iter("testcase"):
-        kind = case.get("classname", "").split(".")[0]
+        kind, _, name = case.get("classname", "").partition(".")
         index = int(case.get("name", "").removeprefix("Cell "))
         outcome, message = "passed", ""
         for child in case:
             if child.tag in ("failure", "error", "skipped"):
                 outcome = child.tag
                 message = (child.get("message") or "") + (child.text or "")
-        results[kind][ids[kind][index]] = (outcome, message)
-    for kind in results:
-        assert set(results[kind]) == set(ids[kind]), f"nbval did not report every cell of {kind}"
+        results[kind, name][ids[kind, name][index]] = (outcome, message)
+    for key, cells in results.items():
+        assert set(cells) == set(ids[key]), f"nbval did not report every cell of {key}"
     return results
-
-
-@pytest.fixture(scope="module")
-def nbval_dir(tmp_path_factory):
-    return str(tmp_path_factory.mktemp("nbval"))
 
 
 def test_there_are_six_labs_with_released_versions():
@@ -74,15 +73,15 @@ def test_there_are_six_labs_with_released_versions():
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_solution_passes_nbval(name, nbval_dir):
-    results = nbval_results(name, nbval_dir)["solutions"]
+def test_solution_passes_nbval(name, nbval):
+    results = nbval["solutions", name]
     bad = {cid: msg[-600:] for cid, (outcome, msg) in results.items() if outcome != "passed"}
     assert not bad, f"solutions/{name}: cells that did not pass under nbval: {bad}"
 
 
 @pytest.mark.parametrize("name", NAMES)
-def test_blank_lab_runs_to_the_end_and_every_check_fails(name, nbval_dir):
-    results = nbval_results(name, nbval_dir)["labs"]
+def test_blank_lab_runs_to_the_end_and_every_check_fails(name, nbval):
+    results = nbval["labs", name]
     role = roles(load(ROOT / "labs" / name))
     for cid, (outcome, message) in results.items():
         if role[cid] == "check":
@@ -92,7 +91,7 @@ def test_blank_lab_runs_to_the_end_and_every_check_fails(name, nbval_dir):
                 + message[-800:]
             )
         else:
-            assert outcome == "passed", f"labs/{name}: {role[cid]} cell {cid} fails:\n{message[-800:]}"
+            assert outcome == "passed", f"labs/{name}: {role[cid]} {cid} fails:\n{message[-800:]}"
 
 
 @pytest.mark.parametrize("name", NAMES)

@@ -126,6 +126,22 @@ def test_a_hint_with_quotes_still_gives_valid_python():
     assert str(info.value) == 'a: use "atan2" \\ here'
 
 
+def test_a_long_hint_is_split_over_lines_of_at_most_100_characters():
+    hint = "use math.atan2(y, x), which keeps the quadrant, then math.degrees; " * 3
+    nb = notebook(
+        cell("lab9-long", "answer", f"def f():\n    ### BEGIN SOLUTION: {hint}\n    return 1\n"
+             "    ### END SOLUTION")
+    )  # fmt: skip
+    text = src(release_notebook(nb)["cells"][0])
+    assert max(len(line) for line in text.splitlines()) <= 100
+    assert text.count("\n") > 4
+    namespace: dict = {}
+    exec(text, namespace)
+    with pytest.raises(NotImplementedError) as info:
+        namespace["f"]()
+    assert str(info.value) == "lab9-long: " + hint.strip()
+
+
 def test_hidden_tests_are_removed_and_visible_checks_kept():
     student = release_notebook(sample(), name="lab9.ipynb")
     assert src(student["cells"][2]) == "assert abs(theta1(0, 1) - 90) < 1e-9"
