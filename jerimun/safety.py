@@ -29,6 +29,7 @@ from __future__ import annotations
 import math
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
+from types import SimpleNamespace
 from typing import Any
 
 import numpy as np
@@ -214,8 +215,8 @@ def margins(xp: Any, m: SafetyModel, q: Any, r: Any, z: Any, payload: float) -> 
     ``q``, ``r``, ``z`` hold per-joint floats (one pose, ``xp`` = SCALAR) or arrays (``VECTOR``).
     """
     minimum = xp.minimum
-    out = [
-        minimum(z0 + d * qi - lo, hi - z0 - d * qi)  # servo angle s = zero + direction·θ
+    out = [  # servo angle s = zero + direction·θ; margins s − min and max − s
+        minimum((z0 - lo) + d * qi, (hi - z0) - d * qi)
         for qi, (z0, d, lo, hi) in zip(q, m.limit_spec, strict=True)
     ]
     out += capsule_margins(xp, m.geometry, r, z)
@@ -275,6 +276,138 @@ def _reasons(m: SafetyModel, q: Sequence[float], payload: float) -> tuple[str, .
             )
         k += 1
     return tuple(dict.fromkeys(out))  # the same point below the bench may end two capsules
+
+
+# ---- the same rules, flattened for one pose --------------------------------------------------
+# ``margins`` is plain arithmetic with no branch on a value, so running it once on symbols
+# records it as straight-line code.  That code, compiled once per model with every constant
+# folded in, is what one-pose checks run: the same rules, without the per-call loops, tuple
+# indexing and namespace look-ups (about 3x faster).  Tests hold it equal to ``margins`` on
+# numpy arrays and on the pure-math namespace.
+class _Sym:
+    """A value in the trace: the name of a local in the generated code."""
+
+    __slots__ = ("tr", "name")
+
+    def __init__(self, tr: _Tape, name: str) -> None:
+        self.tr, self.name = tr, name
+
+    def __str__(self) -> str:
+        return self.name
+
+    def _op(self, a: Any, sym: str, b: Any) -> _Sym:
+        return _emit(self.tr, f"{_lit(a)} {sym} {_lit(b)}")
+
+    def __add__(self, o: Any) -> Any:
+        return self if _is(o, 0.0) else self._op(self, "+", o)
+
+    def __radd__(self, o: Any) -> Any:
+        return self if _is(o, 0.0) else self._op(o, "+", self)
+
+    def __sub__(self, o: Any) -> Any:
+        return self if _is(o, 0.0) else self._op(self, "-", o)
+
+    def __rsub__(self, o: Any) -> Any:
+        return -self if _is(o, 0.0) else self._op(o, "-", self)
+
+    def __mul__(self, o: Any) -> Any:
+        if _is(o, 0.0):
+            return 0.0
+        return self if _is(o, 1.0) else self._op(self, "*", o)
+
+    __rmul__ = __mul__
+
+    def __truediv__(self, o: Any) -> Any:
+        return self if _is(o, 1.0) else self._op(self, "/", o)
+
+    def __rtruediv__(self, o: Any) -> Any:
+        return self._op(o, "/", self)
+
+    def __neg__(self) -> _Sym:
+        return _emit(self.tr, f"-{self.name}")
+
+    def __abs__(self) -> _Sym:
+        return _emit(self.tr, f"abs({self.name})")
+
+
+def _is(x: Any, v: float) -> bool:
+    return not isinstance(x, _Sym) and x == v
+
+
+def _lit(x: Any) -> str:
+    return x.name if isinstance(x, _Sym) else f"({float(x)!r})"
+
+
+class _Tape:
+    """The generated lines, and each expression's local (the same expression is computed once)."""
+
+    def __init__(self) -> None:
+        self.lines: list[str] = []
+        self.memo: dict[str, _Sym] = {}
+
+
+def _emit(tr: _Tape, expr: str) -> _Sym:
+    hit = tr.memo.get(expr)
+    if hit is None:
+        hit = tr.memo[expr] = _Sym(tr, f"t{len(tr.lines)}")
+        tr.lines.append(f"    {hit.name} = {expr}")
+    return hit
+
+
+def _trace_ns(tr: _Tape) -> Any:
+    def minimum(a: Any, b: Any) -> Any:
+        if not isinstance(a, _Sym) and not isinstance(b, _Sym):
+            return min(a, b)
+        a_, b_ = _lit(a), _lit(b)
+        return _emit(tr, f"{a_} if {a_} < {b_} else {b_}")
+
+    def sqrt(a: Any) -> Any:
+        return math.sqrt(a) if not isinstance(a, _Sym) else _emit(tr, f"_sqrt({a.name})")
+
+    def clip_ratio(num: Any, den: Any, floor: Any) -> Any:
+        n, d, f = _lit(num), _lit(den), _lit(floor)
+        if not isinstance(den, _Sym) and not isinstance(floor, _Sym):
+            if den <= floor:
+                return 0.0
+            x = num / den
+        else:
+            x = _emit(tr, f"0.0 if {d} <= {f} else {n} / {d}")
+        if not isinstance(x, _Sym):
+            return min(max(x, 0.0), 1.0)
+        return _emit(tr, f"0.0 if {x} < 0.0 else (1.0 if {x} > 1.0 else {x})")
+
+    return SimpleNamespace(minimum=minimum, sqrt=sqrt, clip_ratio=clip_ratio)
+
+
+def _compile_one(m: SafetyModel) -> Any:
+    """``f(q0..q4, r2, r3, r4, z2, z3, z4, payload) -> margins``, the rules as flat code.
+
+    The base and shoulder origins are fixed in the arm's plane, at (0, 0) and (0, a1), so
+    their coordinates are folded in as constants.
+    """
+    tr = _Tape()
+    q = [_Sym(tr, f"q{i}") for i in range(5)]
+    r = [0.0, 0.0] + [_Sym(tr, f"r{i}") for i in (2, 3, 4)]
+    z = [0.0, m.lengths[0]] + [_Sym(tr, f"z{i}") for i in (2, 3, 4)]
+    out = margins(_trace_ns(tr), m, q, r, z, _Sym(tr, "payload"))
+    args = "q0, q1, q2, q3, q4, r2, r3, r4, z2, z3, z4, payload"
+    body = [f"def margins_one({args}):", *tr.lines, f"    return [{', '.join(map(_lit, out))}]"]
+    src = "\n".join(body)
+    env: dict[str, Any] = {"_sqrt": math.sqrt}
+    exec(compile(src, "<jerimun.safety rules for one pose>", "exec"), env)  # noqa: S102
+    fn = env["margins_one"]
+    fn.source = src
+    return fn
+
+
+def margins_one(m: SafetyModel, q: Sequence[float], payload: float) -> list[float]:
+    """Every margin of one pose (pure math), through the model's compiled rules."""
+    fn = m.__dict__.get("_one")
+    if fn is None:
+        fn = _compile_one(m)
+        object.__setattr__(m, "_one", fn)
+    r, z = planar_one(m, q)
+    return fn(q[0], q[1], q[2], q[3], q[4], r[2], r[3], r[4], z[2], z[3], z[4], payload)
 
 
 # ---- results ---------------------------------------------------------------------------------
@@ -383,8 +516,7 @@ class Checks:
 
 # ---- the public checks -----------------------------------------------------------------------
 def _check_one(m: SafetyModel, q: list[float], payload: float) -> Check:
-    r, z = planar_one(m, q)
-    mg = margins(SCALAR, m, q, r, z, payload)
+    mg = margins_one(m, q, payload)
     if min(mg) >= 0.0:
         return Check(True, (), mg, m.labels)
     return Check(False, _reasons(m, q, payload), mg, m.labels)

@@ -394,3 +394,13 @@ def test_raise_if_invalid():
     with pytest.raises(Rejected, match="pose refused: wrist 34.5 mm below the bench") as err:
         ARM.check([0, 60, 30, 0, 0]).raise_if_invalid()
     assert err.value.reasons == ARM.check([0, 60, 30, 0, 0]).reasons
+
+
+def test_the_flattened_one_pose_rules_equal_the_generic_rules():
+    m = safety.model(ARM)
+    rng = np.random.default_rng(13)
+    for q in rng.uniform(-120, 120, size=(2000, 5)).tolist():
+        for payload in (0.0, 0.7):
+            r, z = safety.planar_one(m, q)
+            generic = safety.margins(safety.SCALAR, m, q, r, z, payload)
+            assert safety.margins_one(m, q, payload) == pytest.approx(generic, abs=1e-9)
