@@ -139,3 +139,92 @@ def test_student_cells_are_short(name):
         if c["cell_type"] == "code":
             lines = [ln for ln in "".join(c["source"]).splitlines() if ln.strip()]
             assert len(lines) <= 14, f"{c['metadata']['jerimun']['id']}: {len(lines)} lines"
+
+
+# ---- the checks catch the paper's mistakes ---------------------------------------------------
+def run_until(name: str, check_id: str, answers: dict[str, str]) -> BaseException | None:
+    """Run lab ``name``'s solution in-process (no kernel), with some answer cells replaced, up to
+    and including check ``check_id``; return what that check raised (None if it passed)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    namespace: dict = {"__name__": "__lab__"}
+    for c in load(ROOT / "solutions" / name)["cells"]:
+        if c["cell_type"] != "code":
+            continue
+        cid = c["metadata"]["jerimun"]["id"]
+        source = answers.get(cid, "".join(c["source"]))
+        code = "\n".join(ln for ln in source.splitlines() if not ln.startswith("%"))
+        if cid != check_id:
+            exec(compile(code, cid, "exec"), namespace)
+            continue
+        try:
+            exec(compile(code, cid, "exec"), namespace)
+        except BaseException as exc:  # noqa: BLE001 - the verdict is the point
+            return exc
+        return None
+    raise AssertionError(f"{name} has no check {check_id}")
+
+
+PAPER_MISTAKES = {
+    "theta1 = atan(y / x), eq. 1.2": (
+        "lab3-ik.ipynb", "lab3-theta1", "lab3-check-theta1",
+        "def theta1(x, y):\n    return math.degrees(math.atan(y / x))",
+    ),
+    "eq. 1.9 read as printed, theta4 = theta3": (
+        "lab3-ik.ipynb", "lab3-ik-up", "lab3-check-ik-up",
+        "def ik_up(x, y, z):\n"
+        "    k, alpha, beta, gamma = side_view(top_view(x, y), z)\n"
+        "    t2, t3 = 90 - alpha - gamma, 90 - beta\n"
+        "    return np.array([theta1(x, y), t2, t3, t3, 0.0])",
+    ),
+    "acos out of range gives NaN, not an error": (
+        "lab3-ik.ipynb", "lab3-ik-up", "lab3-check-ik-up",
+        "def ik_up(x, y, z):\n"
+        "    w, h = top_view(x, y), z - 63\n"
+        "    k = np.hypot(w, h)\n"
+        "    with np.errstate(invalid='ignore'):\n"
+        "        gamma = np.degrees(np.arccos((145**2 + k**2 - 170**2) / (2 * 145 * k)))\n"
+        "        beta = np.degrees(np.arccos((145**2 + 170**2 - k**2) / (2 * 145 * 170)))\n"
+        "    t2, t3 = 90 - np.degrees(np.arctan2(h, w)) - gamma, 90 - beta\n"
+        "    return np.array([theta1(x, y), t2, t3, -t2 - t3, 0.0])",
+    ),
+    "only the elbow-up branch": (
+        "lab4-round-trip.ipynb", "lab4-all-solutions", "lab4-check-all-solutions",
+        "def all_solutions(p):\n"
+        "    try:\n        return [kin.ik(p)]\n    except Unreachable:\n        return []",
+    ),
+    "the sign of Ry flipped": (
+        "lab1-rotations.ipynb", "lab1-rot-yz", "lab1-check-rot-yz",
+        "def rot_y(theta):\n"
+        "    c, s = np.cos(np.radians(theta)), np.sin(np.radians(theta))\n"
+        "    return np.array([[c, 0, -s, 0], [0, 1, 0, 0], [s, 0, c, 0], [0, 0, 0, 1.0]])\n"
+        "rot_z = kin.rot_z",
+    ),
+    "only the target pose is checked, not the path": (
+        "lab5-safety.ipynb", "lab5-first-refused", "lab5-check-first-refused",
+        "def first_refused(q0, q1, n=200):\n    return None if arm.check(q1) else 1.0",
+    ),
+    "a one-way link believes any reply": (
+        "lab6-driving.ipynb", "lab6-parse-reply", "lab6-check-parse-reply",
+        "def parse_reply(line):\n"
+        "    body = line.decode().rstrip().rpartition('*')[0]\n"
+        "    seq, *words = body[1:].split(' ')\n"
+        "    return int(seq), words",
+    ),
+    "Python's round() on the wire (half to even)": (
+        "lab6-driving.ipynb", "lab6-to-wire", "lab6-check-to-wire",
+        "def to_wire(q):\n    return tuple(round(x * 10) for x in q)",
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("mistake", PAPER_MISTAKES)
+def test_a_check_fails_an_answer_that_repeats_the_papers_mistake(mistake):
+    name, answer_id, check_id, wrong = PAPER_MISTAKES[mistake]
+    assert run_until(name, check_id, {}) is None, f"{check_id} fails even on the solution"
+    from jerimun.checking import CheckFailed
+
+    failure = run_until(name, check_id, {answer_id: wrong})
+    assert isinstance(failure, CheckFailed), f"{check_id} let '{mistake}' pass ({failure!r})"
+    assert "not answered yet" not in str(failure)
