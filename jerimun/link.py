@@ -175,7 +175,14 @@ class Link:
         self.retries = int(retries)
         self.keepalive = float(keepalive)
         self.info: ArmInfo | None = None
-        self.stats = {"sent": 0, "resent": 0, "bad_lines": 0, "stale_replies": 0, "stream": 0}
+        self.stats = {
+            "sent": 0,  # frames sent once
+            "resent": 0,  # frames sent again (same bytes)
+            "timeouts": 0,  # of those, after silence
+            "bad_lines": 0,  # lines from the arm that failed their CRC or made no sense
+            "stale_replies": 0,  # replies to frames already answered
+            "stream": 0,  # S frames sent
+        }
         self.events: deque[str] = deque(maxlen=50)  # the last events, as text ("DONE 4", "WDT")
         self._byte_time = 10.0 / self.baud if self.baud > 0 else 0.0
         self._q: queue.Queue[_Request | None] = queue.Queue()
@@ -564,10 +571,10 @@ class Link:
         # 2. the request in flight: resend on timeout, give up after the retries
         cur = self._current
         wire_time = (len(cur.frame) + 60) * self._byte_time if cur is not None else 0.0
-        if cur is not None and (
-            now - cur.sent_at > cur.timeout + wire_time
-            or (cur.resend_soon and self._line_ready(now, len(cur.frame)))
-        ):
+        if cur is not None and now - cur.sent_at > cur.timeout + wire_time:
+            self.stats["timeouts"] += 1
+            self._resend_or_fail(cur, now)
+        elif cur is not None and cur.resend_soon and self._line_ready(now, len(cur.frame)):
             self._resend_or_fail(cur, now)
         # 3. nothing in flight: the next request, else the newest stream target, else keepalive
         if self._current is None:
@@ -722,6 +729,12 @@ class Link:
                     self._stream_sent = None
                 else:
                     self.stats["stale_replies"] += 1
+            return
+        if f.err_code in ("CRC", "LONG", "SYNTAX", "VERB"):
+            # the arm could not read a frame we know is well formed: it was damaged on the
+            # way (its CRC still matched). Not executed: send it again.
+            self.stats["bad_lines"] += 1
+            cur.resend_soon = True
             return
         if f.ok and not self._absorb(cur, f, now):
             # it passed its CRC but makes no sense (a damaged line that slipped through)
