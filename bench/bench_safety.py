@@ -28,6 +28,11 @@ def median_seconds(fn, number: int) -> float:
     return statistics.median(timeit.repeat(fn, number=number, repeat=REPEATS)) / number
 
 
+def best_seconds(fn, number: int) -> float:
+    """The fastest of REPEATS runs: what one call costs when no other job takes the core."""
+    return min(timeit.repeat(fn, number=number, repeat=REPEATS)) / number
+
+
 def main() -> int:
     arm = Arm()
     rng = np.random.default_rng(0)
@@ -59,6 +64,10 @@ def main() -> int:
         f"(ratio {t_one / t_fk1:.2f})"
     )
     print(f"one refused pose, with its reasons: {t_bad * 1e6:.1f} µs")
+    b_one, b_fk1 = best_seconds(lambda: arm.check(good), n), best_seconds(lambda: arm.fk(good), n)
+    print(
+        f"  fastest of {REPEATS} runs: arm.check {b_one * 1e6:.1f} µs, arm.fk {b_fk1 * 1e6:.1f} µs"
+    )
 
     q0, q1 = [0.0, 0.0, 0.0, 0.0, 0.0], [40.0, 45.0, -20.0, -25.0, 0.0]
     steps = path_samples(arm, q0, q1)

@@ -651,7 +651,8 @@ def choose_ik(
     if pt is None or pt.shape != (3,):
         raise InvalidInput(f"p must be one point (x, y, z) in mm, shape (3,); got {_text(p)}")
     m = model(arm)
-    solutions, refused, summary = [], [], []
+    solutions: list[np.ndarray] = []
+    rejected: list[tuple[str, list[float]]] = []
     unreachable: Unreachable | None = None
     for rch in reaches:
         for elb in elbows:
@@ -660,17 +661,21 @@ def choose_ik(
             except Unreachable as exc:
                 unreachable = unreachable or exc
                 continue
-            c = _check_one(m, q.tolist(), 0.0)
-            if c:
+            qs = q.tolist()
+            if min(margins_one(m, qs, 0.0)) >= 0.0:
                 solutions.append(q)
             else:
-                refused += [f"{rch}, elbow {elb}: {r}" for r in c.reasons]
-                more = f" (and {len(c.reasons) - 1} more)" if len(c.reasons) > 1 else ""
-                summary.append(f"{rch}, elbow {elb}: {c.reasons[0]}{more}")
+                rejected.append((f"{rch}, elbow {elb}", qs))
     if not solutions:
-        if not refused:
+        if not rejected:
             assert unreachable is not None
             raise unreachable
+        refused, summary = [], []
+        for branch, qs in rejected:  # the sentences only now: every branch is refused
+            why = _reasons(m, qs, 0.0)
+            refused += [f"{branch}: {r}" for r in why]
+            more = f" (and {len(why) - 1} more)" if len(why) > 1 else ""
+            summary.append(f"{branch}: {why[0]}{more}")
         x, y, zz = pt.tolist()
         raise NoSafeSolution(
             f"point ({x:g}, {y:g}, {zz:g}) mm is within reach, but the validator refuses every "
