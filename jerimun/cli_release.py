@@ -2,6 +2,8 @@
 
     jerimun release solutions/ labs/            # write labs/<name>.ipynb for each solution
     jerimun release solutions/ labs/ --check    # write nothing; exit 1 if labs/ is out of date
+    jerimun release --fill-metadata solutions/lab7-gripper.ipynb
+                                                # give new cells their ids and roles, in place
 
 The rules (markers, cell metadata) are in :mod:`jerimun.release`.
 """
@@ -14,17 +16,28 @@ import sys
 
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("source", help="the solutions folder (or one solution .ipynb)")
-    parser.add_argument("dest", help="the folder for the student versions, e.g. labs/")
+    parser.add_argument("dest", nargs="?", help="the folder for the student versions, e.g. labs/")
     parser.add_argument(
         "--check",
         action="store_true",
         help="write nothing; exit 1 when DEST differs from a fresh release (for CI)",
+    )
+    parser.add_argument(
+        "--fill-metadata",
+        action="store_true",
+        help="instead of releasing: give every cell of SOURCE without metadata.jerimun an id and "
+        "a role (answer / check with '# points: N' / given), writing SOURCE in place",
     )
 
 
 def run(args: argparse.Namespace) -> int:
     from .release import release
 
+    if args.fill_metadata:
+        return _fill(args)
+    if args.dest is None:
+        print("jerimun release: error: DEST is required (e.g. labs/)", file=sys.stderr)
+        return 2
     report = release(args.source, args.dest, check=args.check)
     for path in report.written:
         print(f"wrote {path}")
@@ -38,4 +51,23 @@ def run(args: argparse.Namespace) -> int:
             return 0
         return 1
     print(f"{len(report.written)} written, {len(report.unchanged)} unchanged")
+    return 0
+
+
+def _fill(args: argparse.Namespace) -> int:
+    import json
+    from pathlib import Path
+
+    from .release import dumps, fill_metadata, solution_notebooks, validate
+
+    if args.dest is not None or args.check:
+        print("jerimun release: error: --fill-metadata takes only SOURCE", file=sys.stderr)
+        return 2
+    for path in solution_notebooks(Path(args.source)):
+        nb = json.loads(path.read_text(encoding="utf-8"))
+        added = fill_metadata(nb, name=path.name)
+        validate(nb, name=path.name)  # a marker in the wrong place still stops here
+        if added:
+            path.write_text(dumps(nb), encoding="utf-8")
+        print(f"{path}: " + (", ".join(added) if added else "every cell already has its metadata"))
     return 0

@@ -71,6 +71,7 @@ __all__ = [
     "ROLES",
     "ReleaseReport",
     "dumps",
+    "fill_metadata",
     "release",
     "release_notebook",
     "solution_notebooks",
@@ -276,6 +277,68 @@ def release_notebook(nb: dict[str, Any], *, name: str = "") -> dict[str, Any]:
             new["attachments"] = copy.deepcopy(cell["attachments"])
         student["cells"].append(new)
     return student
+
+
+_POINTS = re.compile(r"^\s*#\s*points\s*[:=]\s*(\d+)\s*$", re.MULTILINE)
+_DEF = re.compile(r"^\s*def\s+([A-Za-z_][A-Za-z0-9_]*)", re.MULTILINE)
+
+
+def fill_metadata(nb: dict[str, Any], *, name: str = "") -> list[str]:
+    """Give every cell without ``metadata.jerimun`` an id and a role; return what was added.
+
+    For an instructor writing a new lab: cells with ``### BEGIN SOLUTION`` become answers (id from
+    the first function they define), code cells that use ``jerimun.checking``'s ``check`` become
+    checks (points from a ``# points: N`` line, else 1), all others given. Ids start with the
+    lab's prefix (``lab7`` for ``lab7-gripper.ipynb``). Cells that have metadata are left alone.
+
+    >>> nb = {"nbformat": 4, "cells": [
+    ...     {"cell_type": "code", "metadata": {}, "source": "def f(x):\\n    ### BEGIN SOLUTION\\n"
+    ...      "    return x\\n    ### END SOLUTION"},
+    ...     {"cell_type": "code", "metadata": {},
+    ...      "source": "# points: 2\\nwith check('f'):\\n  f(1)"}]}
+    >>> fill_metadata(nb, name="lab7-gripper.ipynb")
+    ['lab7-f (answer)', 'lab7-check-f (check, 2 points)']
+    """
+    stem = Path(name).stem if name else "lab"
+    prefix = (
+        m.group(1) if (m := re.match(r"(lab\d+)", stem)) else re.sub(r"[^A-Za-z0-9_-]", "", stem)
+    )
+    taken = {
+        c["metadata"]["jerimun"].get("id")
+        for c in nb.get("cells", [])
+        if isinstance(c.get("metadata", {}).get("jerimun"), dict)
+    }
+    added, last_answer = [], ""
+    for index, cell in enumerate(nb.get("cells", [])):
+        meta = cell.setdefault("metadata", {})
+        text = "".join(cell.get("source", ""))
+        if isinstance(meta.get("jerimun"), dict):
+            if meta["jerimun"].get("role") == "answer":
+                last_answer = str(meta["jerimun"].get("id", "")).removeprefix(prefix + "-")
+            continue
+        if BEGIN_SOLUTION in text:
+            role = "answer"
+            found = _DEF.search(text)
+            slug = found.group(1).replace("_", "-") if found else f"answer-{index}"
+            last_answer = slug
+        elif cell.get("cell_type") == "code" and re.search(r"\bwith\s+check\(", text):
+            role, slug = "check", f"check-{last_answer or index}"
+        else:
+            role, slug = "given", f"cell-{index}"
+        cid, n = f"{prefix}-{slug}"[:64], 2
+        while cid in taken:
+            cid, n = f"{prefix}-{slug}-{n}"[:64], n + 1
+        taken.add(cid)
+        meta["jerimun"] = {"id": cid, "role": role}
+        note = role
+        if role == "check":
+            points = int(found.group(1)) if (found := _POINTS.search(text)) else 1
+            meta["jerimun"]["points"] = points
+            note += f", {points} point{'s' if points != 1 else ''}"
+        if "id" not in cell and nb.get("nbformat_minor", 5) >= 5:
+            cell["id"] = cid
+        added.append(f"{cid} ({note})")
+    return added
 
 
 def dumps(nb: dict[str, Any]) -> str:

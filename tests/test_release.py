@@ -9,7 +9,7 @@ import pytest
 
 from jerimun import InvalidInput
 from jerimun.cli import main
-from jerimun.release import dumps, release, release_notebook, validate
+from jerimun.release import dumps, fill_metadata, release, release_notebook, validate
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -308,3 +308,58 @@ def test_labs_folder_matches_a_fresh_release(tmp_path):
         expected = (tmp_path / name).read_text(encoding="utf-8")
         actual = (ROOT / "labs" / name).read_text(encoding="utf-8")
         assert actual == expected, f"labs/{name} differs from a fresh release of solutions/{name}"
+
+
+# ---- helping an instructor start a lab ---------------------------------------------------------
+GRIP = "def grip(w):\n    ### BEGIN SOLUTION\n    return w / 2\n    ### END SOLUTION"
+
+
+def bare(kind, source, outputs=None):
+    c = {"cell_type": kind, "metadata": {}, "source": source}
+    if kind == "code":
+        c["execution_count"], c["outputs"] = 1, outputs or []
+    return c
+
+
+def test_fill_metadata_infers_roles_ids_and_points_and_keeps_what_exists():
+    kept = cell("lab7-mine", "given", "x = 1")
+    nb = notebook(
+        bare("markdown", "# Lab 7"),
+        kept,
+        bare(
+            "code", "def grip(w):\n    ### BEGIN SOLUTION\n    return w / 2\n    ### END SOLUTION"
+        ),
+        bare("code", "# points: 3\nwith check('grip'):\n    expect_close(grip(2), 1, 'grip(2)')"),
+        bare("code", "with check('grip again'):\n    expect_close(grip(4), 2, 'grip(4)')"),
+        bare("code", "print(grip(1))"),
+    )
+    added = fill_metadata(nb, name="lab7-gripper.ipynb")
+    assert added == [
+        "lab7-cell-0 (given)",
+        "lab7-grip (answer)",
+        "lab7-check-grip (check, 3 points)",
+        "lab7-check-grip-2 (check, 1 point)",
+        "lab7-cell-5 (given)",
+    ]
+    assert nb["cells"][1] == kept
+    assert [c["id"] for c in nb["cells"]][2:4] == ["lab7-grip", "lab7-check-grip"]
+    validate(nb, name="lab7-gripper.ipynb")
+    assert fill_metadata(nb, name="lab7-gripper.ipynb") == []  # a second run changes nothing
+
+
+def test_cli_fill_metadata_writes_in_place_and_keeps_outputs(tmp_path, capsys):
+    out = [{"output_type": "stream", "name": "stdout", "text": ["✓ grip\n"]}]
+    nb = notebook(
+        bare(
+            "code", "def grip(w):\n    ### BEGIN SOLUTION\n    return w / 2\n    ### END SOLUTION"
+        ),
+        bare("code", "with check('grip'):\n    assert grip(2) == 1", outputs=out),
+    )
+    path = write(tmp_path / "sol" / "lab7-gripper.ipynb", nb)
+    assert main(["release", "--fill-metadata", str(path)]) == 0
+    assert "lab7-grip (answer), lab7-check-grip (check, 1 point)" in capsys.readouterr().out
+    filled = json.loads(path.read_text(encoding="utf-8"))
+    assert filled["cells"][1]["outputs"] == out
+    assert main(["release", str(tmp_path / "sol"), str(tmp_path / "labs")]) == 0
+    assert main(["release", "--fill-metadata", str(path), str(tmp_path / "labs")]) == 2
+    assert main(["release", str(tmp_path / "sol")]) == 2
