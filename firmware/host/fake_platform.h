@@ -26,8 +26,8 @@ struct FakePlatform : jm::Platform {
   bool servo_set(uint8_t j, uint16_t w) override {
     if (j >= jm::kJoints) abort();
     // the widest pulse the calibration allows for this joint, +-1 us of rounding
-    uint16_t a = jm::joint_pulse_us(j, jm::cfg::kLoTenths[j]);
-    uint16_t b = jm::joint_pulse_us(j, jm::cfg::kHiTenths[j]);
+    uint16_t a = jm::joint_pulse_us(j, JM_CFG(jm::cfg::kLoTenths, j));
+    uint16_t b = jm::joint_pulse_us(j, JM_CFG(jm::cfg::kHiTenths, j));
     uint16_t lo = a < b ? a : b, hi = a < b ? b : a;
     if (w + 1 < lo || w > hi + 1) {
       std::fprintf(stderr, "servo %d got %u us outside %u..%u\n", j, w, lo, hi);

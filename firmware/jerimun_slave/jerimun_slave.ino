@@ -5,6 +5,7 @@
 // Build: make -C firmware (or the Arduino IDE with its sketchbook set to firmware/, after
 // `make -C firmware config`). Wiring, pairing, calibration: docs/hardware.md.
 #include <Arduino.h>
+#include <avr/sleep.h>
 
 #include "jm_config.h"
 #include "jm_motion.h"
@@ -21,11 +22,11 @@ class UnoPlatform : public jm::Platform {
   uint32_t millis() override { return ::millis(); }
   void write(const char *s, size_t n) override { link_write(s, n); }
   bool servo_set(uint8_t joint, uint16_t us) override {
-    return servo_write_us(jm::cfg::kChannel[joint], us);
+    return servo_write_us(JM_CFG(jm::cfg::kChannel, joint), us);
   }
   void servo_power(uint8_t joint, bool on) override {
-    if (on) servo_attach(jm::cfg::kChannel[joint]);
-    else servo_detach(jm::cfg::kChannel[joint]);
+    if (on) servo_attach(JM_CFG(jm::cfg::kChannel, joint));
+    else servo_detach(JM_CFG(jm::cfg::kChannel, joint));
   }
   void servo_freeze(bool on) override { ::servo_freeze(on); }
   bool load_pose(int16_t q[jm::kJoints]) override { return pose_load(q); }
@@ -36,6 +37,7 @@ static UnoPlatform platform;
 static jm::Slave arm(platform);
 
 void setup() {
+  set_sleep_mode(SLEEP_MODE_IDLE);  // timers and the UART keep running; any interrupt wakes
   servo_begin();  // pins low, every channel detached: no pulse until ENABLE
   link_begin(JM_BAUD);
   arm.begin();    // @BOOT 1, state OFF
@@ -47,4 +49,15 @@ void loop() {
   if (link_take_lost_estop()) arm.estop();
   arm.tick();
   pose_poll();
+  // Idle until the next interrupt (the 1 kHz millis tick at the latest, or a byte): the CPU
+  // rests, and nothing waits longer than it would in a busy loop. sei() lets exactly one more
+  // instruction run, the sleep, so a byte arriving in between still wakes it.
+  cli();
+  if (!link_pending()) {
+    sleep_enable();
+    sei();
+    sleep_cpu();
+    sleep_disable();
+  }
+  sei();
 }

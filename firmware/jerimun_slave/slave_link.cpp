@@ -64,6 +64,8 @@ int link_read() {
   return b;
 }
 
+bool link_pending() { return rx_head != rx_tail; }
+
 void link_write(const char *s, size_t n) {
   for (size_t i = 0; i < n; i++) {
     uint8_t next = (tx_head + 1) & (kTxSize - 1);

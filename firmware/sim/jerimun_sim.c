@@ -9,11 +9,17 @@
  *                                           runs clobber)
  * PULSES (a file, or stdout when "-"), one line per finished pulse:
  *     <channel 1..5> <rising-edge cycle> <width in cycles>
- *   channel 1..5 = D3 (PD3), D5 (PD5), D6 (PD6), D9 (PB1), D10 (PB2); 16 cycles = 1 us.
+ *   channel 1..5 = D3 (PD3), D5 (PD5), D6 (PD6), D9 (PB1), D10 (PB2); 16 cycles = 1 us;
+ * and one line per byte on UART0, so a test knows when in simulated time a byte arrived:
+ *     R <cycle> <byte, 2 hex digits>     handed to the AVR's receiver
+ *     T <cycle> <byte, 2 hex digits>     written by the firmware to its transmitter
+ * and a clock line every 10 ms of simulated time:   C <cycle> 0
  * -e EEPROM  load the 1 KiB EEPROM image from this file if it exists, save it back on exit
  *            (so a test can power-cycle the "board" and see what it remembered).
- * -r         pace the simulation to the wall clock (1 simulated second = 1 s); unthrottled
- *            simavr runs about 2x real time here.
+ * -r         pace the simulation to the wall clock (1 simulated second = 1 s at most). Without
+ *            it the simulation runs as fast as the host allows (several times real time while
+ *            the firmware sleeps between interrupts); with it, a host (the Python driver) whose
+ *            keep-alive runs on the wall clock sees the firmware's 500 ms watchdog as 500 ms.
  * -t SECONDS stop after this much simulated time (a safety net against orphans).
  *
  * SIGTERM/SIGINT (or the parent dying) stop it: the pulse file is flushed, the EEPROM
@@ -33,6 +39,7 @@
 
 #include <simavr/avr_eeprom.h>
 #include <simavr/avr_ioport.h>
+#include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
 #include <simavr/sim_elf.h>
 #include <simavr/parts/uart_pty.h>
@@ -73,11 +80,28 @@ static void on_pin(struct avr_irq_t *irq, uint32_t value, void *param) {
 	}
 }
 
+static void on_uart(struct avr_irq_t *irq, uint32_t value, void *param) {
+	(void)irq;
+	fprintf(pulses, "%c %llu %02X\n", *(const char *)param, (unsigned long long)avr->cycle,
+		value & 0xFF);
+}
+
+/* simavr's default sleep callback usleep()s for as long as the AVR sleeps; here a sleep only
+ * skips the cycles (the -r pacing below keeps simulated time from running ahead). */
+static void sleep_skip(avr_t *a, avr_cycle_count_t how_long) {
+	(void)a;
+	(void)how_long;
+}
+
 static void eeprom_io(const char *path, int save) {
 	static uint8_t image[EEPROM_BYTES];
 	avr_eeprom_desc_t d = {.ee = image, .offset = 0, .size = EEPROM_BYTES};
 	if (save) {
-		if (avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d) != 0 || d.ee == NULL)
+		/* simavr 1.6 copies the EEPROM but answers -1 (no other module claims the ioctl):
+		 * ask for its own buffer (ee = NULL) and judge by that instead */
+		d.ee = NULL;
+		avr_ioctl(avr, AVR_IOCTL_EEPROM_GET, &d);
+		if (d.ee == NULL)
 			return;
 		FILE *f = fopen(path, "wb");
 		if (!f)
@@ -128,6 +152,12 @@ int main(int argc, char **argv) {
 	signal(SIGINT, on_signal);
 	signal(SIGPIPE, SIG_IGN);
 
+	/* simavr and uart_pty print their own chatter on stdout ("Loaded ... .text", "uart_pty_init
+	 * bridge on ..."): send all of it to stderr, so our PTY line is the first line of stdout. */
+	fflush(stdout);
+	int real_stdout = dup(1);
+	dup2(2, 1);
+
 	elf_firmware_t fw;
 	memset(&fw, 0, sizeof fw);
 	if (elf_read_firmware(argv[optind], &fw) != 0) {
@@ -144,28 +174,27 @@ int main(int argc, char **argv) {
 	}
 	avr_init(avr);
 	avr_load_firmware(avr, &fw);
+	avr->sleep = sleep_skip;
 	avr->frequency = F_CPU_HZ;
 	if (eeprom_path)
 		eeprom_io(eeprom_path, 0);
 
 	if (strcmp(pulse_path, "-") == 0)
-		pulses = stdout;
+		pulses = fdopen(dup(real_stdout), "w");
 	else if (!(pulses = fopen(pulse_path, "w"))) {
 		fprintf(stderr, "jerimun_sim: cannot write %s: %s\n", pulse_path, strerror(errno));
 		return 1;
 	}
 
-	/* uart_pty prints its own chatter on stdout: send it to stderr so our PTY line is first. */
-	fflush(stdout);
-	int saved = dup(1);
-	dup2(2, 1);
 	uart_pty_init(avr, &pty);
 	uart_pty_connect(&pty, '0');
 	fflush(stdout);
-	dup2(saved, 1);
-	close(saved);
-	printf("PTY %s\n", pty.pty.slavename);
-	fflush(stdout);
+	char line[128];
+	int n = snprintf(line, sizeof line, "PTY %s\n", pty.pty.slavename);
+	if (write(real_stdout, line, (size_t)n) != n)
+		return 1;
+	if (pulses && strcmp(pulse_path, "-") == 0)
+		fflush(pulses);
 
 	static const struct { char port; int bit; } map[5] = {
 		{'D', 3}, {'D', 5}, {'D', 6}, {'B', 1}, {'B', 2}};
@@ -175,14 +204,24 @@ int main(int argc, char **argv) {
 		avr_irq_register_notify(irq, on_pin, &pins[i]);
 	}
 
+	static const char rx = 'R', tx = 'T';
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT),
+				on_uart, (void *)&rx);
+	avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+				on_uart, (void *)&tx);
+
 	const avr_cycle_count_t limit = limit_s > 0 ? (avr_cycle_count_t)(limit_s * F_CPU_HZ) : 0;
 	const double t0 = wall_seconds();
-	avr_cycle_count_t next_check = 0;
+	avr_cycle_count_t next_check = 0, next_clock = 0;
 	int state = cpu_Running;
 	while (!stop_requested && state != cpu_Done && state != cpu_Crashed) {
 		state = avr_run(avr);
 		if (avr->cycle >= next_check) {
 			next_check = avr->cycle + F_CPU_HZ / 500; /* every 2 ms of simulated time */
+			if (avr->cycle >= next_clock) {
+				next_clock = avr->cycle + F_CPU_HZ / 100;
+				fprintf(pulses, "C %llu 0\n", (unsigned long long)avr->cycle);
+			}
 			fflush(pulses);
 			if (limit && avr->cycle >= limit)
 				break;

@@ -3,13 +3,15 @@
 
 The numbers the arm checks poses with on the ATmega328P are the numbers the Python validator
 uses: this script reads ``jerimun/data/arm.json`` and ``jerimun/data/calibration.json`` through
-the kit's own loaders (``jerimun.calibration.load``, ``jerimun.collision.load_geometry``), so a
+the kit's own loaders (``jerimun.calibration.load``, ``jerimun.collision.load_geometry``), so
+a
 file the library refuses is refused here too, and the joint limits are derived by the same code.
 Nobody copies a number by hand; the header is a build output (``make -C firmware config``),
 never committed.
 
     python3 firmware/tools/gen_config.py --arm jerimun/data/arm.json \
-        --calibration jerimun/data/calibration.json -o firmware/libraries/JerimunCore/src/jm_config.h
+        --calibration jerimun/data/calibration.json \
+        -o firmware/libraries/JerimunCore/src/jm_config.h
 
 It needs the ``jerimun`` package importable (the repository root is put on ``sys.path``) and
 numpy, i.e. the kit's virtual environment.
@@ -37,13 +39,16 @@ def c_float(x: float) -> str:
 
 
 def c_array(ctype: str, name: str, values: list[str]) -> str:
-    return f"static const {ctype} {name}[] = {{{', '.join(values)}}};"
+    """A table in flash on the AVR (JM_PROGMEM); read it with JM_CFG(table, i)."""
+    return f"static const {ctype} {name}[] JM_PROGMEM = {{{', '.join(values)}}};"
 
 
 def build(arm_path: str, cal_path: str) -> str:
     sys.path.insert(0, ROOT)
     from jerimun import calibration as calmod
     from jerimun import collision as colmod
+    from jerimun import safety, statics
+    from jerimun.arm import Arm
 
     with open(arm_path, encoding="utf-8") as fh:
         links = json.load(fh)["links_mm"]
@@ -51,10 +56,16 @@ def build(arm_path: str, cal_path: str) -> str:
     cal = calmod.load(cal_path)
     geo = colmod.load_geometry(arm_path)
     five = [cal[n] for n in calmod.JOINTS]
+    arm = Arm(*a, calibration=cal)
+    sm = safety.model(arm)  # the validator's own numbers: levers for the path sampling
+    # the torque rule: every mass on a capsule that starts at or beyond the joint
+    masses = [(m.kg, geo.capsules[m.link].a, geo.capsules[m.link].b, m.at,
+               1 if geo.capsules[m.link].fixed else 0) for m in geo.masses]
+    torque_joints = [j for _, j in statics.TORQUE_JOINTS]
 
     lo_t = [math.ceil(round(j.joint_min_deg * 10, 9)) for j in five]
     hi_t = [math.floor(round(j.joint_max_deg * 10, 9)) for j in five]
-    for n, lo, hi in zip(calmod.JOINTS, lo_t, hi_t):
+    for n, lo, hi in zip(calmod.JOINTS, lo_t, hi_t, strict=True):
         # protocol 1 carries limits in at most 4 characters of tenths: -999 .. 9999
         if not (-999 <= lo <= hi <= 9999):
             raise SystemExit(f"gen_config: {n} limits {lo}..{hi} tenths do not fit protocol 1")
@@ -68,6 +79,7 @@ def build(arm_path: str, cal_path: str) -> str:
         f" (calibration '{cal.name}')",
         "#pragma once",
         "#include <stdint.h>",
+        '#include "jm_pgm.h"',
         "namespace jm {",
         "namespace cfg {",
         "// links a1..a4, mm (paper section 2.1.1)",
@@ -80,6 +92,9 @@ def build(arm_path: str, cal_path: str) -> str:
         c_array("float", "kPulseMaxUs", [c_float(j.pulse_max_us) for j in five]),
         c_array("float", "kVmaxDps", [c_float(j.max_speed_dps) for j in five]),
         c_array("int16_t", "kVmaxWholeDps", [str(int(round(j.max_speed_dps))) for j in five]),
+        "// servo limits (deg): the rule the validator applies, s = zero + direction * joint",
+        c_array("float", "kServoMinDeg", [c_float(j.servo_min_deg) for j in five]),
+        c_array("float", "kServoMaxDeg", [c_float(j.servo_max_deg) for j in five]),
         "// joint limits (servo limits mapped back), tenths of a degree, inclusive",
         c_array("float", "kMinDeg", [c_float(j.joint_min_deg) for j in five]),
         c_array("float", "kMaxDeg", [c_float(j.joint_max_deg) for j in five]),
@@ -91,7 +106,7 @@ def build(arm_path: str, cal_path: str) -> str:
         c_array("uint8_t", "kCapB", [str(c.b) for c in geo.capsules]),
         c_array("float", "kCapRadiusMm", [c_float(c.radius_mm) for c in geo.capsules]),
         c_array("uint8_t", "kCapFixed", ["1" if c.fixed else "0" for c in geo.capsules]),
-        "static const char *const kCapName[] = {"
+        "static const char *const kCapName[] = {"  # (pointers to RAM strings: not JM_PROGMEM)
         + ", ".join(json.dumps(colmod.display(c.name)) for c in geo.capsules)
         + "};",
         f"static const uint8_t kPairs = {len(geo.pairs)};",
@@ -100,6 +115,17 @@ def build(arm_path: str, cal_path: str) -> str:
         f"static const float kBenchZMm = {c_float(geo.bench_z_mm)};",
         f"static const float kClearanceMm = {c_float(geo.clearance_mm)};",
         f"static const float kPathStepMm = {c_float(geo.path_step_mm)};",
+        "// holding torque rule (statics.py): joints loaded by gravity, masses, servo rating",
+        c_array("uint8_t", "kTorqueJoint", [str(j) for j in torque_joints]),
+        f"static const uint8_t kMasses = {len(masses)};",
+        c_array("float", "kMassKg", [c_float(m[0]) for m in masses] or ["0"]),
+        c_array("uint8_t", "kMassA", [str(m[1]) for m in masses] or ["0"]),
+        c_array("uint8_t", "kMassB", [str(m[2]) for m in masses] or ["0"]),
+        c_array("float", "kMassAt", [c_float(m[3]) for m in masses] or ["0"]),
+        c_array("uint8_t", "kMassFixed", [str(m[4]) for m in masses] or ["0"]),
+        f"static const float kServoTorqueKgfCm = {c_float(geo.servo_torque_kgf_cm)};",
+        "// path sampling (safety.path_samples): farthest arm point from each loaded joint's axis",
+        c_array("float", "kLeverMm", [c_float(x) for x in sm.levers_mm]),
         "}  // namespace cfg",
         "}  // namespace jm",
         "",

@@ -11,8 +11,8 @@ int16_t round_tenths(float t) { return (int16_t)(t >= 0 ? floorf(t + 0.5f) : -fl
 
 uint16_t joint_pulse_us(uint8_t j, float tenths) {
   // servo_deg = zero_deg + direction * joint_deg;  pulse = min + (max - min) * servo_deg / 180
-  float servo = cfg::kZeroDeg[j] + cfg::kDirection[j] * tenths * 0.1f;
-  float us = cfg::kPulseMinUs[j] + (cfg::kPulseMaxUs[j] - cfg::kPulseMinUs[j]) * servo / 180.0f;
+  float servo = JM_CFG(cfg::kZeroDeg, j) + JM_CFG(cfg::kDirection, j) * tenths * 0.1f;
+  float us = JM_CFG(cfg::kPulseMinUs, j) + (JM_CFG(cfg::kPulseMaxUs, j) - JM_CFG(cfg::kPulseMinUs, j)) * servo / 180.0f;
   return (uint16_t)(us + 0.5f);
 }
 
@@ -30,7 +30,7 @@ uint32_t Motion::ease_duration(const int16_t target[kJoints], uint32_t ms, float
   uint32_t T = ms;
   for (uint8_t j = 0; j < kJoints; j++) {
     float d = fabsf((float)target[j] - q_[j]);
-    float t = 1000.0f * 1.5f * d / (10.0f * cfg::kVmaxDps[j] * scale);
+    float t = 1000.0f * 1.5f * d / (10.0f * JM_CFG(cfg::kVmaxDps, j) * scale);
     uint32_t need = (uint32_t)ceilf(t - 1e-3f);  // 1e-3 ms of slack against float noise
     if (need > T) T = need;
   }
@@ -43,7 +43,7 @@ void Motion::new_line(const int16_t target[kJoints]) {
   for (uint8_t j = 0; j < kJoints; j++) {
     q0_[j] = q_[j];
     q1_[j] = target[j];
-    float t = fabsf((float)target[j] - q_[j]) / (cfg::kVmaxDps[j] * 10.0f);
+    float t = fabsf((float)target[j] - q_[j]) / (JM_CFG(cfg::kVmaxDps, j) * 10.0f);
     if (t > longest) longest = t;
   }
   full_ = longest > 0.0f ? 1.0f / longest : 0.0f;

@@ -1,5 +1,5 @@
 // jm_protocol.cpp: see jm_protocol.h. Checks run in the order of parse_line() in
-// jerimun/protocol.py: length, '*' and two hex digits, CRC, '#', characters, sequence
+// jerimun/protocol.py: length, '*' and two hex digits, CRC, '#' (else "not a command"), characters, sequence
 // number, spacing, verb, argument count, each argument.
 #include "jm_protocol.h"
 
@@ -95,7 +95,7 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
       star = i;
       break;
     }
-  if (star == n || n - star != 3) return fail(err, -1, "SYNTAX", "no *crc");
+  if (star == n || n - star != 3) return fail(err, -1, "SYNTAX", "no crc");
   int h1 = hex_value(line[star + 1]), h2 = hex_value(line[star + 2]);
   if (h1 < 0 || h2 < 0) return fail(err, -1, "SYNTAX", "bad crc digits");
   uint8_t want = crc8(line, star);
@@ -107,7 +107,7 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
   err->crc_ok = true;
   err->crc = want;
   out->crc = want;
-  if (star == 0 || line[0] != '#') return fail(err, -1, "SYNTAX", "no #");
+  if (star == 0 || line[0] != '#') return fail(err, -1, "SYNTAX", "not a command");
   for (size_t i = 1; i < star; i++)
     if (!body_char(line[i])) return fail(err, -1, "SYNTAX", "bad char");
 

@@ -29,17 +29,16 @@ void Slave::begin() {
 void Slave::estop() {
   p_.servo_freeze(true);  // the UART ISR already did this on the AVR; idempotent
   la_.reset();            // "a frame whose bytes so far are discarded"
-  if (state_ == S_OFF) return;  // nothing is driven: nothing to stop (and no event)
-  if (state_ != S_ESTOP) {
+  if (state_ != S_OFF && state_ != S_ESTOP) {
     // frozen at the setpoint the servos were last given
     for (uint8_t j = 0; j < kJoints; j++) motion_.set_q(j, sent_[j]);
     motion_.hold();
     soft_starting_ = false;  // paused: ENABLE attaches the joints still limp
     motion_seq_ = -1;
     state_ = S_ESTOP;
-    event("ESTOP", -1);
     save_if_changed();
   }
+  event("ESTOP", -1);  // every '!' is reported, as the simulated arm does (state OFF stays OFF)
 }
 
 void Slave::on_byte(uint8_t b) {
@@ -51,7 +50,11 @@ void Slave::on_byte(uint8_t b) {
 }
 
 void Slave::handle_line(const char *line, size_t n, bool overflowed) {
-  if (!overflowed && (n == 0 || (n == 1 && line[0] == '\r'))) return;  // empty lines are ignored
+  if (!overflowed) {  // empty lines (or only CRs) are ignored
+    size_t k = 0;
+    while (k < n && line[k] == '\r') k++;
+    if (k == n) return;
+  }
   handled_++;
   Command c;
   ParseError e;
@@ -72,6 +75,10 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     return;
   }
   uint8_t crc = ok ? c.crc : e.crc;
+  if (ok && c.verb == V_HELLO) {  // HELLO is never a repeat: it starts a session
+    execute(c);
+    return;
+  }
   if (seq == last_seq_ && crc == last_crc_) {  // a repeat: the same reply, not run twice
     if (reply_len_) p_.write(reply_, reply_len_);
     return;
@@ -89,25 +96,26 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
 // RANGE, then DISABLED, then BUSY, then COLLISION; true (and replied) when refused.
 bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
   char why[24];
-  for (uint8_t j = 0; j < kJoints; j++) {
-    int32_t v = raw[j];
-    if (v < cfg::kLoTenths[j] || v > cfg::kHiTenths[j]) {
-      size_t at = put_str(why, 0, sizeof why, "j");
-      at = put_int(why, at, sizeof why, j + 1);
-      at = put_str(why, at, sizeof why, " ");
-      at = put_int(why, at, sizeof why, v);
-      at = put_str(why, at, sizeof why, v > cfg::kHiTenths[j] ? ">" : "<");
-      put_int(why, at, sizeof why, v > cfg::kHiTenths[j] ? cfg::kHiTenths[j] : cfg::kLoTenths[j]);
-      reply_err(c.seq, "RANGE", why);
-      return true;
-    }
-  }
-  if (ms < 0 || ms > 60000) {
+  if (ms < 0 || ms > 60000) {  // the duration first, then each joint (as the simulated arm)
     size_t at = put_str(why, 0, sizeof why, "ms ");
     at = put_int(why, at, sizeof why, ms);
     put_str(why, at, sizeof why, ms < 0 ? "<0" : ">60000");
     reply_err(c.seq, "RANGE", why);
     return true;
+  }
+  for (uint8_t j = 0; j < kJoints; j++) {
+    int32_t v = raw[j];
+    int32_t lo = JM_CFG(cfg::kLoTenths, j), hi = JM_CFG(cfg::kHiTenths, j);
+    if (v < lo || v > hi) {
+      size_t at = put_str(why, 0, sizeof why, "j");
+      at = put_int(why, at, sizeof why, j + 1);
+      at = put_str(why, at, sizeof why, " ");
+      at = put_int(why, at, sizeof why, v);
+      at = put_str(why, at, sizeof why, v > hi ? ">" : "<");
+      put_int(why, at, sizeof why, v > hi ? hi : lo);
+      reply_err(c.seq, "RANGE", why);
+      return true;
+    }
   }
   if (state_ == S_OFF || state_ == S_ESTOP) {
     reply_err(c.seq, "DISABLED", state_name(state_));
@@ -131,7 +139,7 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
 
 void Slave::execute(const Command &c) {
   uint32_t now = p_.millis();
-  char words[80];
+  char words[100];
   size_t at = 0;
   switch (c.verb) {
     case V_HELLO: {
@@ -139,11 +147,11 @@ void Slave::execute(const Command &c) {
       at = put_str(words, at, sizeof words, state_name(state_));
       for (uint8_t j = 0; j < kJoints; j++) {
         at = put_str(words, at, sizeof words, " ");
-        at = put_int(words, at, sizeof words, cfg::kLoTenths[j]);
+        at = put_int(words, at, sizeof words, JM_CFG(cfg::kLoTenths, j));
         at = put_str(words, at, sizeof words, ":");
-        at = put_int(words, at, sizeof words, cfg::kHiTenths[j]);
+        at = put_int(words, at, sizeof words, JM_CFG(cfg::kHiTenths, j));
         at = put_str(words, at, sizeof words, ":");
-        at = put_int(words, at, sizeof words, cfg::kVmaxWholeDps[j]);
+        at = put_int(words, at, sizeof words, JM_CFG(cfg::kVmaxWholeDps, j));
       }
       reply_ok_words(c.seq, words);
       last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
@@ -173,7 +181,7 @@ void Slave::execute(const Command &c) {
       int16_t target[kJoints];  // within the joint limits now, so they fit
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)raw[j];
       uint32_t T = motion_.ease_duration(target, (uint32_t)ms, c.verb == V_HOME ? 0.5f : 1.0f);
-      motion_.start_ease(target, T, now);
+      motion_.start_ease(target, T, p_.millis());  // now: the path check took its time
       state_ = S_MOVING;
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
       at = put_int(words, 0, sizeof words, (int32_t)T);
@@ -189,7 +197,7 @@ void Slave::execute(const Command &c) {
       if (refuse_motion(c, c.args, 0)) return;
       int16_t target[kJoints];
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)c.args[j];
-      motion_.follow(target, now);
+      motion_.follow(target, p_.millis());
       state_ = S_STREAM;
       motion_seq_ = -1;
       reply_len_ = 0;  // no reply on success, and none to repeat
@@ -234,7 +242,7 @@ void Slave::execute(const Command &c) {
         char why[24];
         bool usable = have;
         for (uint8_t j = 0; usable && j < kJoints; j++)
-          usable = q[j] >= cfg::kLoTenths[j] && q[j] <= cfg::kHiTenths[j];
+          usable = q[j] >= JM_CFG(cfg::kLoTenths, j) && q[j] <= JM_CFG(cfg::kHiTenths, j);
         if (usable) usable = pose_ok(qf, why, sizeof why);
         memcpy(start, usable ? q : kHome, sizeof start);
         motion_.reset(start);

@@ -33,11 +33,11 @@ void plane_points(const float q[kJoints], float r[5], float z[5]) {
   r[0] = 0.0f;
   z[0] = 0.0f;
   r[1] = 0.0f;
-  z[1] = cfg::kLinkMm[0];
+  z[1] = JM_CFG(cfg::kLinkMm, 0);
   for (uint8_t i = 0; i < 3; i++) {
     float t = phi[i] * kDegToRad;
-    r[i + 2] = r[i + 1] + cfg::kLinkMm[i + 1] * sinf(t);
-    z[i + 2] = z[i + 1] + cfg::kLinkMm[i + 1] * cosf(t);
+    r[i + 2] = r[i + 1] + JM_CFG(cfg::kLinkMm, i + 1) * sinf(t);
+    z[i + 2] = z[i + 1] + JM_CFG(cfg::kLinkMm, i + 1) * cosf(t);
   }
 }
 
@@ -59,53 +59,114 @@ float segment_distance(float ax, float az, float bx, float bz, float cx, float c
   return sqrtf(px * px + pz * pz);
 }
 
-bool pose_ok(const float q[kJoints], char *why, size_t cap) {
+// The margins of one pose, each >= 0 when its rule holds (safety.py margins(), payload 0):
+// servo limits (deg), bench and self-collision (mm), holding torque (kgf.cm). Returns true
+// when all hold; otherwise writes the first broken rule into why. *bench_mm, *pair_mm and
+// *torque get the smallest margin of each kind, for the path check's safe skipping.
+static bool margins_ok(const float q[kJoints], char *why, size_t cap, float *bench_mm,
+                       float *pair_mm, float *torque) {
   for (uint8_t j = 0; j < kJoints; j++) {
-    float deg = q[j] * 0.1f;
-    if (!(deg >= cfg::kMinDeg[j] && deg <= cfg::kMaxDeg[j])) {
+    float s = JM_CFG(cfg::kZeroDeg, j) + JM_CFG(cfg::kDirection, j) * (q[j] * 0.1f);
+    float lo = s - JM_CFG(cfg::kServoMinDeg, j), hi = JM_CFG(cfg::kServoMaxDeg, j) - s;
+    if (!((lo < hi ? lo : hi) >= 0.0f)) {
       char jn[3] = {'j', (char)('1' + j), 0};
-      say(why, cap, jn, " limit", "", 0, false);
+      say(why, cap, jn, " servo limit", "", 0, false);
       return false;
     }
   }
   float r[5], z[5];
   plane_points(q, r, z);
+  float mb = 1e9f, mp = 1e9f, mt = 1e9f;
+  bool ok = true;
   for (uint8_t i = 0; i < cfg::kCapsules; i++) {
-    if (cfg::kCapFixed[i]) continue;
-    uint8_t a = cfg::kCapA[i], b = cfg::kCapB[i];
+    if (JM_CFG(cfg::kCapFixed, i)) continue;
+    uint8_t a = JM_CFG(cfg::kCapA, i), b = JM_CFG(cfg::kCapB, i);
     float low = z[a] < z[b] ? z[a] : z[b];
-    if (low - (cfg::kBenchZMm + cfg::kCapRadiusMm[i] + cfg::kClearanceMm) < 0.0f) {
-      say(why, cap, "bench ", cfg::kCapName[i], " z=", round_mm(low), true);
-      return false;
+    float m = low - (cfg::kBenchZMm + JM_CFG(cfg::kCapRadiusMm, i) + cfg::kClearanceMm);
+    if (m < mb) mb = m;
+    if (ok && m < 0.0f) {
+      uint8_t p = z[a] <= z[b] ? a : b;
+      static const char *const kPoint[5] = {"base", "shoulder", "elbow", "wrist", "tool"};
+      say(why, cap, "bench ", kPoint[p], " z=", round_mm(z[p] - cfg::kBenchZMm), true);
+      ok = false;
     }
   }
   for (uint8_t k = 0; k < cfg::kPairs; k++) {
-    uint8_t i = cfg::kPairI[k], j = cfg::kPairJ[k];
-    uint8_t ia = cfg::kCapA[i], ib = cfg::kCapB[i], ja = cfg::kCapA[j], jb = cfg::kCapB[j];
+    uint8_t i = JM_CFG(cfg::kPairI, k), j = JM_CFG(cfg::kPairJ, k);
+    uint8_t ia = JM_CFG(cfg::kCapA, i), ib = JM_CFG(cfg::kCapB, i), ja = JM_CFG(cfg::kCapA, j), jb = JM_CFG(cfg::kCapB, j);
     float d = segment_distance(r[ia], z[ia], r[ib], z[ib], r[ja], z[ja], r[jb], z[jb]);
-    if (d - (cfg::kCapRadiusMm[i] + cfg::kCapRadiusMm[j] + cfg::kClearanceMm) < 0.0f) {
-      say(why, cap, cfg::kCapName[i], " hits ", cfg::kCapName[j], 0, false);
-      return false;
+    float m = d - (JM_CFG(cfg::kCapRadiusMm, i) + JM_CFG(cfg::kCapRadiusMm, j) + cfg::kClearanceMm);
+    if (m < mp) mp = m;
+    if (ok && m < 0.0f) {
+      say(why, cap, cfg::kCapName[j], " hits ", cfg::kCapName[i], 0, false);
+      ok = false;
     }
   }
-  return true;
+  for (uint8_t t = 0; t < 3; t++) {
+    uint8_t jt = JM_CFG(cfg::kTorqueJoint, t);
+    float rj = r[jt];
+    float tau = 0.0f;  // payload 0: the arm does not know what it carries
+    for (uint8_t k = 0; k < cfg::kMasses; k++) {
+      if (JM_CFG(cfg::kMassFixed, k) || JM_CFG(cfg::kMassA, k) < jt) continue;
+      uint8_t a = JM_CFG(cfg::kMassA, k), b = JM_CFG(cfg::kMassB, k);
+      tau = tau + JM_CFG(cfg::kMassKg, k) * (r[a] + JM_CFG(cfg::kMassAt, k) * (r[b] - r[a]) - rj);
+    }
+    tau = tau / 10.0f;  // kg.mm -> kgf.cm
+    float m = cfg::kServoTorqueKgfCm - fabsf(tau);
+    if (m < mt) mt = m;
+    if (ok && m < 0.0f) {
+      static const char *const kJoint[3] = {"shoulder", "elbow", "wrist"};
+      say(why, cap, kJoint[t], " torque", "", 0, false);
+      ok = false;
+    }
+  }
+  if (bench_mm) *bench_mm = mb;
+  if (pair_mm) *pair_mm = mp;
+  if (torque) *torque = mt;
+  return ok;
+}
+
+bool pose_ok(const float q[kJoints], char *why, size_t cap) {
+  return margins_ok(q, why, cap, nullptr, nullptr, nullptr);
+}
+
+uint32_t path_samples(const float q0[kJoints], const float q1[kJoints]) {
+  // safety.path_samples: no point of the arm moves more than path_step_mm between two samples
+  float travel = 0.0f;
+  for (uint8_t t = 0; t < 3; t++) {
+    uint8_t j = JM_CFG(cfg::kTorqueJoint, t);
+    travel += fabsf(q1[j] - q0[j]) * 0.1f * (3.14159265358979f / 180.0f) * JM_CFG(cfg::kLeverMm, t);
+  }
+  float n = ceilf(travel / cfg::kPathStepMm - 1e-6f);
+  return n < 1.0f ? 1u : (uint32_t)n;
 }
 
 bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap) {
-  // TODO(safety): mirror check_path's sampling rule exactly once jerimun/safety.py lands.
-  float reach = cfg::kLinkMm[1] + cfg::kLinkMm[2] + cfg::kLinkMm[3];
-  float dmax = 0;
-  for (uint8_t j = 1; j < 4; j++) {
-    float d = fabsf(q1[j] - q0[j]) * 0.1f * kDegToRad;
-    if (d > dmax) dmax = d;
-  }
-  uint16_t n = (uint16_t)ceilf(3.0f * dmax * reach / cfg::kPathStepMm);
-  if (n < 1) n = 1;
+  // safety.check_path: both ends, then the n - 1 poses between, evenly spaced on the line.
+  if (!pose_ok(q0, why, cap)) return false;
+  if (!pose_ok(q1, why, cap)) return false;
+  uint32_t n = path_samples(q0, q1);
+  // Between two samples no point moves more than one step, so a bench margin falls by at most
+  // one step a sample, a pair's by two, a torque by 2 * step * (total mass) / 10: a sample whose
+  // margins are large proves the next few clear, and they are skipped (never one that could
+  // fail, so the verdict is the one of checking every sample). Servo limits are linear in q:
+  // both ends within them means every pose between is.
+  float step = cfg::kPathStepMm;
+  float mass = 0.0f;
+  for (uint8_t k = 0; k < cfg::kMasses; k++) mass += JM_CFG(cfg::kMassKg, k);
+  float torque_rate = 2.0f * step * mass / 10.0f;
   float q[kJoints];
-  for (uint16_t k = 1; k <= n; k++) {
+  uint32_t k = 1;
+  while (k < n) {
     float u = (float)k / (float)n;
-    for (uint8_t j = 0; j < kJoints; j++) q[j] = q0[j] + (q1[j] - q0[j]) * u;
-    if (!pose_ok(q, why, cap)) return false;
+    for (uint8_t j = 0; j < kJoints; j++) q[j] = q0[j] + u * (q1[j] - q0[j]);
+    float mb, mp, mt;
+    if (!margins_ok(q, why, cap, &mb, &mp, &mt)) return false;
+    float skip = mb / step;
+    if (mp / (2.0f * step) < skip) skip = mp / (2.0f * step);
+    if (torque_rate > 0.0f && mt / torque_rate < skip) skip = mt / torque_rate;
+    uint32_t ahead = skip > 2.0f ? (uint32_t)(skip - 1.0f) : 1u;  // one sample of slack
+    k += ahead;
   }
   return true;
 }

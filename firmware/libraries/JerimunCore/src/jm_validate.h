@@ -24,6 +24,8 @@ void plane_points(const float q[kJoints], float r[5], float z[5]);
 float segment_distance(float ax, float az, float bx, float bz, float cx, float cz, float dx,
                        float dz);
 bool pose_ok(const float q[kJoints], char *why, size_t cap);
+// safety.path_samples: how many steps the straight motion q0 -> q1 is cut into.
+uint32_t path_samples(const float q0[kJoints], const float q1[kJoints]);
 bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap);
 
 }  // namespace jm
