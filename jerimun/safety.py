@@ -647,7 +647,10 @@ def choose_ik(
         if start is None:
             raise InvalidInput("near must be one pose of 5 joint angles in degrees, shape (5,)")
     t5 = float(start[4] if theta5 is None else theta5)
-    pt = np.asarray(p, dtype=float) if not isinstance(p, (str, bytes)) else None
+    try:
+        pt = None if isinstance(p, (str, bytes)) else np.asarray(p, dtype=float)
+    except (TypeError, ValueError):
+        pt = None
     if pt is None or pt.shape != (3,):
         raise InvalidInput(f"p must be one point (x, y, z) in mm, shape (3,); got {_text(p)}")
     m = model(arm)

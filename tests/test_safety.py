@@ -404,3 +404,25 @@ def test_the_flattened_one_pose_rules_equal_the_generic_rules():
             r, z = safety.planar_one(m, q)
             generic = safety.margins(safety.SCALAR, m, q, r, z, payload)
             assert safety.margins_one(m, q, payload) == pytest.approx(generic, abs=1e-9)
+
+
+@pytest.mark.parametrize(
+    "p, words",
+    [
+        ([float("nan"), 0, 100], "p[0] is nan"),
+        ("abc", "one point (x, y, z)"),
+        (["a", "b", "c"], "one point (x, y, z)"),
+        ([1, 2], "shape (3,)"),
+    ],
+)
+def test_choose_ik_bad_points(p, words):
+    with pytest.raises(InvalidInput) as err:
+        ARM.ik(p, valid_only=True)
+    assert words in str(err.value)
+
+
+def test_choose_ik_bad_near_and_branch():
+    with pytest.raises(InvalidInput, match="near must"):
+        ARM.ik([200, 0, 150], near=[0, 0, 0, 0])
+    with pytest.raises(InvalidInput, match="elbow must be 'up' or 'down'"):
+        ARM.ik([200, 0, 150], valid_only=True, elbow="sideways")
