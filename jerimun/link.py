@@ -46,6 +46,7 @@ from .errors import (
 )
 
 DEFAULT_BAUD = 9600  # the HC-05's factory setting
+_S_FRAME = 34  # bytes of the widest stream frame (pacing allows half of one to queue)
 CHECK_HINTS = (
     "is the arm powered and its firmware running? is the Bluetooth module paired "
     "(Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the 'Outgoing' COM port; "
@@ -341,20 +342,27 @@ class Link:
         return self.move([float(v) for v in q], duration, wait=wait)
 
     def stream(self, q: Sequence[float]) -> None:
-        """Make ``q`` (deg) the arm's target, newest wins: returns at once. The link sends an
-        ``S`` frame only when the target changed and only as fast as the link carries it, so
-        a burst of slider events never builds a backlog. Checked like :meth:`move` (from the
-        previous target); an error the arm reported for an earlier target is raised here."""
+        """Make ``q`` (deg) the arm's target, newest wins: returns at once (cheap enough for a
+        slider callback). The link sends an ``S`` frame only when the target changed and only
+        as fast as the line carries it, so a burst of slider events never builds a backlog.
+
+        The pose is checked here (:class:`~jerimun.errors.Rejected` at once); the path from the
+        previous target is checked by the link thread just before the frame leaves, for the
+        targets actually sent. A target refused there, or by the arm, is not sent, and the
+        error is raised by the next ``stream()`` call."""
         wire = P.joints_to_wire(q)
         target = P.joints_from_wire(wire)
         self._raise_if_lost()
         with self._lock:
             err, self._stream_error = self._stream_error, None
-            prev = self._stream_want
+            first = self._stream_want is None
         if err is not None:
             raise err
-        start = P.joints_from_wire(prev) if prev is not None else self._planned_pose()
-        self._validate(start, target, "stream target")
+        refusal = self._refusal(None, target, "stream target")
+        if refusal is not None:
+            raise refusal
+        if first:
+            self._planned_pose()  # make sure the first path starts from the arm's real pose
         with self._lock:
             self._stream_want = wire
         self._wake()
@@ -403,17 +411,26 @@ class Link:
                     stacklevel=3,
                 )
 
-    def _validate(self, q0: Sequence[float], q1: Sequence[float], what: str) -> None:
-        res = self.arm.check_path(list(q0), list(q1))
+    def _refusal(
+        self, q0: Sequence[float] | None, q1: Sequence[float], what: str
+    ) -> Rejected | None:
+        """Why the validator refuses the path q0 -> q1 (the pose q1 alone if q0 is None)."""
+        res = self.arm.check(list(q1)) if q0 is None else self.arm.check_path(list(q0), list(q1))
+        shown = "(" + ", ".join(f"{v:g}" for v in q1) + ")"
         if not res:
             reasons = tuple(getattr(res, "reasons", ()) or ("refused by the validator",))
-            shown = "(" + ", ".join(f"{v:g}" for v in q1) + ")"
-            raise Rejected(f"refused the {what} {shown} deg: {'; '.join(reasons)}", reasons)
+            return Rejected(f"refused the {what} {shown} deg: {'; '.join(reasons)}", reasons)
         if self.info is not None:
             for i, (v, (lo, hi, _)) in enumerate(zip(q1, self.info.limits, strict=True), 1):
                 if not lo <= v <= hi:
                     msg = f"joint {i} = {v:g} deg is outside the arm's limits {lo:g}..{hi:g} deg"
-                    raise Rejected(f"refused the {what}: {msg}", (msg,))
+                    return Rejected(f"refused the {what} {shown}: {msg}", (msg,))
+        return None
+
+    def _validate(self, q0: Sequence[float], q1: Sequence[float], what: str) -> None:
+        refusal = self._refusal(q0, q1, what)
+        if refusal is not None:
+            raise refusal
 
     def _check_move(self, target: tuple[float, ...]) -> None:
         self._raise_if_lost()
@@ -579,9 +596,15 @@ class Link:
         # 3. nothing in flight: the next request, else the newest stream target, else keepalive
         if self._current is None:
             self._start_next(now)
-        # 4. read what has arrived (the port's read timeout paces this loop)
+        # 4. read what has arrived (the port's read timeout paces this loop), but do not sleep
+        #    past the moment the line is free for a waiting stream target
         n = self.port.in_waiting
-        data = self.port.read(n if n else 1)
+        wait_for_line = self._stream_due(now)
+        if n or wait_for_line is None:
+            data = self.port.read(n if n else 1)
+        else:
+            data = b""
+            time.sleep(wait_for_line)
         if data:
             self._rx += data
             while True:
@@ -594,6 +617,13 @@ class Link:
             if len(self._rx) > 4 * P.MAX_REPLY:  # a line with no end: noise
                 self._rx.clear()
                 self.stats["bad_lines"] += 1
+
+    def _stream_due(self, now: float) -> float | None:
+        """Seconds until the line is free for the pending stream target (None: no such wait)."""
+        if self._current is not None or self._stream_want == self._stream_sent or self._motions:
+            return None
+        due = self._line_free - 0.5 * _S_FRAME * self._byte_time - now
+        return due if 0 < due < 0.005 else None
 
     def _start_next(self, now: float) -> None:
         try:
@@ -609,9 +639,16 @@ class Link:
             return
         with self._lock:
             want, sent, busy = self._stream_want, self._stream_sent, bool(self._motions)
+            start = P.joints_from_wire(sent) if sent is not None else self._pose
         if want is not None and want != sent and not busy:
-            frame_len = 34
-            if self._line_ready(now, frame_len):
+            if self._line_ready(now, _S_FRAME):
+                refusal = self._refusal(start, P.joints_from_wire(want), "stream path to")
+                if refusal is not None:
+                    with self._lock:
+                        self._stream_error = refusal
+                        if self._stream_want == want:
+                            self._stream_want = sent
+                    return
                 seq = self._next_seq()
                 frame = P.encode_command(seq, "S", *want)
                 self._write(frame, now)

@@ -249,3 +249,16 @@ def test_an_echo_that_differs_from_what_was_sent_stops_the_arm(link):
     time.sleep(0.05)
     assert link.port.sim.state == "IDLE"
     assert link.state().pose[0] < 12.3  # stopped before it got there
+
+
+def test_a_stream_path_the_validator_refuses_is_not_sent_and_raised_next_time(link):
+    a, b = [20, 28, -6, -88, 0], [20, 28, -6, 88, 0]  # both valid; the sweep between is not
+    link.stream(a)
+    time.sleep(0.1)
+    link.stream(b)  # the pose is fine, so this returns; the link thread checks the path
+    time.sleep(0.1)
+    sent = [e.target for e in link.port.sim.executed if e.verb == "S"]
+    assert sent == [(200, 280, -60, -880, 0)]
+    with pytest.raises(Rejected, match="stream path"):
+        link.stream(a)
+    link.stream(a)  # raised once; the stream goes on
