@@ -88,7 +88,7 @@ class SafetyModel:
 
 def _build(arm: Any) -> SafetyModel:
     cal = arm.calibration
-    g = load_geometry()
+    g = load_geometry(getattr(arm, "geometry_source", None))
     lengths = (arm.a1, arm.a2, arm.a3, arm.a4)
     five = [cal[n] for n in JOINTS]
     seg = (lengths[0],) + lengths[1:]  # POINTS[i] -> POINTS[i+1]
@@ -118,12 +118,16 @@ def _build(arm: Any) -> SafetyModel:
 
 
 def model(arm: Any) -> SafetyModel:
-    """The arm's :class:`SafetyModel`, built once and kept on the arm (rebuilt if it changes)."""
+    """The arm's :class:`SafetyModel`, built once and kept on the arm (rebuilt if it changes).
+
+    The collision and statics data come from ``arm.geometry_source`` (a path to an arm.json)
+    when the arm has one, else from the kit's ``jerimun/data/arm.json``.
+    """
     cached = getattr(arm, "_safety_model", None)
     cal = arm.calibration
-    lengths = arm.lengths
-    if cached is None or cached[0] is not cal or cached[1] != lengths:
-        cached = (cal, lengths, _build(arm))
+    key = (arm.lengths, getattr(arm, "geometry_source", None))
+    if cached is None or cached[0] is not cal or cached[1] != key:
+        cached = (cal, key, _build(arm))
         arm._safety_model = cached
     return cached[2]
 

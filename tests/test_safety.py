@@ -426,3 +426,21 @@ def test_choose_ik_bad_near_and_branch():
         ARM.ik([200, 0, 150], near=[0, 0, 0, 0])
     with pytest.raises(InvalidInput, match="elbow must be 'up' or 'down'"):
         ARM.ik([200, 0, 150], valid_only=True, elbow="sideways")
+
+
+def test_an_arm_json_of_its_own(tmp_path):
+    data = json.loads(json.dumps(DATA))
+    data["collision"]["capsules"]["gripper"]["radius_mm"] = 10.0
+    path = tmp_path / "arm.json"
+    path.write_text(json.dumps(data), encoding="utf-8")
+    q = ARM.ik([220, 0, 40])  # gripper level, wrist 40 mm up ...
+    q[3] += math.degrees(math.asin(25 / 110))  # ... then tipped down: the tool 15 mm up
+    assert ARM.joint_positions(q)[4, 2] == pytest.approx(15.0)
+    c = ARM.check(q)
+    assert not c and c.reasons == (
+        "gripper 7.0 mm too close to the bench (tool 15.0 mm above it, needs 22 mm)",
+    )
+    arm = Arm()
+    arm.geometry_source = str(path)
+    assert safety.model(arm).geometry.capsule("gripper").radius_mm == 10.0
+    assert arm.check(q)  # a 10 mm gripper needs only 12 mm
