@@ -93,6 +93,8 @@ def _as_numbers(actual: Any, expected_shape: tuple[int, ...], what: str, hint: s
     if actual is None:
         raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
     try:
+        if isinstance(actual, (str, bytes)):  # np.asarray("7", dtype=float) would say 7.0
+            raise TypeError
         arr = np.asarray(actual, dtype=float)
     except (TypeError, ValueError):
         raise CheckFailed(
@@ -156,17 +158,53 @@ def expect_angle(
     _compare(actual, expected, what, tol, "°", hint, angles=True)
 
 
+_EXACT_TYPES = (int, bool, str, bytes, type(None))
+
+
+def _same(actual: Any, expected: Any) -> bool:
+    """Equal with the same builtin types all the way down, so no ``__eq__`` of the student's is
+    ever called (a returned object whose ``__eq__`` always says True does not pass)."""
+    if type(actual) is not type(expected):
+        return False
+    if isinstance(expected, (tuple, list)):
+        return len(actual) == len(expected) and all(
+            _same(a, e) for a, e in zip(actual, expected, strict=True)
+        )
+    return expected == actual
+
+
+def _exact_kind(expected: Any) -> bool:
+    if isinstance(expected, (tuple, list)):
+        return all(_exact_kind(e) for e in expected)
+    return type(expected) in _EXACT_TYPES
+
+
 def expect_equal(actual: Any, expected: Any, what: str, *, hint: str = "") -> None:
-    """Pass when ``actual == expected`` exactly: for integers, strings, bytes and booleans.
+    """Pass when ``actual`` equals ``expected`` exactly, with the same types: for integers,
+    strings, bytes, booleans and tuples or lists of them (use :func:`expect_close` for floats).
 
     >>> expect_equal(2 + 2, 4, "2 + 2")
+    >>> expect_equal((1, "a"), (1, "a"), "pair")
+    >>> expect_equal(244.0, 244, "crc8(b'123456789')")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: crc8(b'123456789') should be 244 (int), got 244.0 (float).
     """
-    if isinstance(expected, float) or isinstance(actual, float):
-        raise TypeError("expect_equal compares exact values; use expect_close for floats")
+    if not _exact_kind(expected):
+        raise TypeError(
+            "expect_equal compares ints, strings, bytes and booleans (and tuples or lists of "
+            f"them) exactly; got {type(expected).__name__}: use expect_close for numbers"
+        )
     if actual is None and expected is not None:
         raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
-    if type(actual) is not type(expected) or actual != expected:
-        raise CheckFailed(f"{what} should be {expected!r}, got {actual!r}.{_hint(hint)}")
+    if not _same(actual, expected):
+        kinds = ""
+        if type(actual) is not type(expected):
+            kinds = f" ({type(expected).__name__})", f" ({type(actual).__name__})"
+        exp_k, act_k = kinds or ("", "")
+        raise CheckFailed(
+            f"{what} should be {expected!r}{exp_k}, got {actual!r:.200}{act_k}.{_hint(hint)}"
+        )
 
 
 def expect_true(condition: Any, message: str, *, hint: str = "") -> None:
@@ -309,7 +347,7 @@ def check(title: str) -> Iterator[None]:
         why = str(exc) or "the answer cell still raises NotImplementedError"
         raise CheckFailed(f"{title}: not answered yet ({why})") from None
     except AssertionError as exc:
-        raise CheckFailed(f"{title}: {exc or 'an assertion failed'}") from None
+        raise CheckFailed(f"{title}: {str(exc) or 'an assertion failed'}") from None
     except Exception as exc:
         lines = traceback.format_exception(type(exc), exc, exc.__traceback__)
         raise CheckFailed(

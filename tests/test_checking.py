@@ -1,0 +1,127 @@
+"""The check helpers the labs' check cells use (jerimun.checking)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from jerimun.checking import (
+    CheckFailed,
+    check,
+    expect_agree,
+    expect_angle,
+    expect_close,
+    expect_equal,
+    expect_raises,
+    expect_rotation,
+    expect_true,
+)
+from jerimun.kinematics import rot_x, rot_z
+
+
+class Liar:
+    """What a student's code might return to fool a naive check."""
+
+    def __eq__(self, other):
+        return True
+
+    def __ne__(self, other):
+        return False
+
+    def __bool__(self):
+        return True
+
+
+def test_close_passes_within_the_tolerance_and_says_what_was_expected_otherwise():
+    expect_close([1.0, 2.0 + 5e-7], [1, 2], "v")
+    with pytest.raises(CheckFailed, match=r"v should be \[1, 2\] mm \(within 1e-06 mm\); "
+                       r"element \[1\] should be 2 mm, got 2.1 mm\. Hint: h$"):  # fmt: skip
+        expect_close([1.0, 2.1], [1, 2], "v", unit=" mm", hint="h")
+
+
+@pytest.mark.parametrize(
+    "value, message",
+    [
+        (None, "returned None; did you forget the `return`"),
+        (float("nan"), "should be finite, got nan"),
+        ([1.0, 2.0], "should have a single number, got shape"),
+        ("7", "should be a number, got str"),
+        (Liar(), "should be a number, got Liar"),
+    ],
+)
+def test_close_refuses_what_is_not_the_number_asked_for(value, message):
+    with pytest.raises(CheckFailed, match=message):
+        expect_close(value, 7.0, "f(1)")
+
+
+def test_angles_compare_modulo_360():
+    expect_angle([359.9999999, -180.0], [-1e-7, 180.0], "q")
+    with pytest.raises(CheckFailed, match="modulo 360"):
+        expect_angle(90.0, -90.0, "theta1(0, 1)")
+
+
+def test_equal_is_exact_in_value_and_type_and_cannot_be_fooled_by_eq():
+    expect_equal((1, "a", b"x", True), (1, "a", b"x", True), "t")
+    for wrong in (Liar(), (Liar(),) * 2, 244.0, np.int64(244), (244,)):
+        with pytest.raises(CheckFailed, match="should be"):
+            expect_equal(wrong, 244 if not isinstance(wrong, tuple) else (244, 244), "crc")
+    with pytest.raises(TypeError, match="use expect_close"):
+        expect_equal(1.0, 1.0, "x")  # an instructor's mistake, not a student's
+
+
+def test_true_and_rotation():
+    expect_true(1 < 2, "one is less than two")
+    with pytest.raises(CheckFailed, match=r"^a mirror is not a rotation\.$"):
+        expect_true(False, "a mirror is not a rotation")
+    expect_rotation(rot_z(30) @ rot_x(-70), "Rz·Rx")
+    expect_rotation((rot_z(30) @ rot_x(-70))[:3, :3], "its 3x3 block")
+    with pytest.raises(CheckFailed, match="det = \\+1"):
+        expect_rotation(np.diag([1.0, -1.0, 1.0]), "a mirror")
+    with pytest.raises(CheckFailed, match="orthonormal"):
+        expect_rotation(2 * np.eye(3), "2 I")
+    with pytest.raises(CheckFailed, match="the last row"):
+        expect_rotation(np.vstack([np.eye(4)[:3], [0, 0, 1, 1]]), "M")
+
+
+def test_raises_and_agree():
+    assert isinstance(expect_raises(ValueError, math.sqrt, -1.0, what="sqrt(-1)"), ValueError)
+    with pytest.raises(CheckFailed, match=r"sqrt\(4\) should raise ValueError, but it returned 2"):
+        expect_raises(ValueError, math.sqrt, 4.0, what="sqrt(4)")
+    with pytest.raises(CheckFailed, match="but it raised TypeError"):
+        expect_raises(ValueError, math.sqrt, "x", what="sqrt('x')")
+
+    def stub(x):
+        raise NotImplementedError("lab9-f: write it")
+
+    with pytest.raises(NotImplementedError):  # left for check() to call "not answered yet"
+        expect_raises(ValueError, stub, 1, what="f(1)")
+    assert expect_agree(abs, lambda x: math.fabs(x), [(1,), (-2.5,)], name="abs") == 2
+    with pytest.raises(CheckFailed, match=r"^neg\(-2\.5\) should be 2\.5"):
+        expect_agree(lambda x: x, lambda x: -x, [(0,), (-2.5,)], name="neg")
+
+
+def test_check_prints_a_tick_or_turns_every_failure_into_one_short_message(capsys):
+    with check("fine"):
+        expect_true(True, "x")
+    assert capsys.readouterr().out == "✓ fine\n"
+
+    def stub(x):
+        raise NotImplementedError("lab9-f: use atan2")
+
+    with pytest.raises(CheckFailed) as info:
+        with check("f works"):
+            stub(1)
+    assert str(info.value) == "f works: not answered yet (lab9-f: use atan2)"
+    with pytest.raises(CheckFailed, match="^f works: an assertion failed$"):
+        with check("f works"):
+            raise AssertionError
+    with pytest.raises(CheckFailed) as info:
+        with check("f works"):
+            {}["key"]  # noqa: B018 - the student's bug
+    assert str(info.value) == "f works: your code raised KeyError: 'key'"
+    shown = info.value._render_traceback_()  # what Jupyter shows instead of a traceback
+    assert shown[0] == "✗ f works: your code raised KeyError: 'key'"
+    assert any("KeyError" in line for line in shown[1:])
+    assert capsys.readouterr().out == ""  # no tick for a failure
