@@ -208,7 +208,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         raise InvalidInput(f"{sub_root}: no such folder of submissions")
     if timeout <= 0:
         raise InvalidInput(f"timeout {timeout!r} s: a positive number of seconds is allowed")
-    jobs = jobs or os.cpu_count() or 1
+    jobs = (os.cpu_count() or 1) if jobs is None else jobs
     if jobs < 1:
         raise InvalidInput(f"jobs {jobs!r}: a positive number is allowed")
     labs = load_course(course)

@@ -230,3 +230,18 @@ def test_grades_csv_format():
     write_grades(buf, [Row("a,b", "lab", "c", 1, 2, "failed", 'say "hi"')])
     assert buf.getvalue() == ('student,lab,check,points,max_points,status,message\n'
                               '"a,b",lab,c,1,2,failed,"say ""hi"""\n')
+
+
+@pytest.mark.parametrize("args, message", [
+    (["/no/such/folder", "--course", str(COURSE)], "no such folder of submissions"),
+    (["{tmp}", "--course", "/no/such/course"], "no such notebook or folder"),
+    (["{tmp}", "--course", str(COURSE), "--timeout", "0"], "a positive number of seconds"),
+    (["{tmp}", "--course", str(COURSE), "--jobs", "0"], "a positive number is allowed"),
+])
+def test_cli_bad_input_exits_2_with_the_reason(tmp_path, capsys, args, message):
+    from jerimun.cli import main
+
+    args = [a.replace("{tmp}", str(tmp_path)) for a in args]
+    assert main(["grade", *args, "--out", str(tmp_path / "g.csv")]) == 2
+    assert message in capsys.readouterr().err
+    assert not (tmp_path / "g.csv").exists()
