@@ -11,20 +11,31 @@
    the frame carrying q_i or a newer target; median, 95th percentile and max against one frame
    time, and the first against the second half of the burst (a backlog would make it grow).
 
-The simulated arm paces bytes at the baud rate (``sim://?baud=N``), so the line is emulated
-exactly; the pty figures (round trip) add the operating system's pseudo-terminal in between.
+The simulated arm paces bytes at the baud rate, so the line is emulated exactly: in-process
+(``sim://?baud=N``) and on a pty (round trip); for streaming it runs in a process of its own on a
+pty, so the arm's work does not share the driver's CPU, as with a real arm.
 """
 
 from __future__ import annotations
 
 import argparse
+import multiprocessing
+import os
 import statistics
 import threading
 import time
+from dataclasses import dataclass
 
 import jerimun
 from jerimun import protocol as P
 from jerimun.sim import Endpoint, SimArm, open_pty, serve_pty
+
+
+@dataclass
+class Arrival:
+    t: float
+    seq: int
+    target: tuple[int, ...]
 
 
 def q_for(i: int) -> list[float]:
@@ -77,13 +88,27 @@ def bench_round_trip(baud: int, n: int) -> None:
         th.join(2)
 
 
-def bench_stream(baud: int, seconds: float) -> None:
+def _arm_process(baud: int, conn) -> None:  # noqa: ANN001 - a multiprocessing pipe end
+    """The simulated arm in its own process (its own CPU, as a real arm has), on a pty, paced
+    at ``baud``; sends the pty's path, serves until told to stop, sends back what arrived."""
+    sim = SimArm(time_scale=5)
+    ep = Endpoint(sim, baud=baud)
+    master, slave, path = open_pty()
+    conn.send(path)
+    serve_pty(ep, master, stop=conn.poll)
+    conn.recv()
+    conn.send([(e.t, e.verb, e.seq, e.target) for e in sim.executed])
+
+
+def bench_stream(baud: int, seconds: float) -> tuple[float, float, float]:
     pause = 0.001 if baud <= 9600 else 0.0003  # always more targets than the line carries
-    # the arm's own check runs on the arm's CPU; in-process it would share this one: off here
-    with jerimun.connect(f"sim://?baud={baud}&time_scale=5&validate=0", baud=baud) as link:
+    ctx = multiprocessing.get_context("fork")
+    here, there = ctx.Pipe()
+    proc = ctx.Process(target=_arm_process, args=(baud, there), daemon=True)
+    proc.start()
+    path = here.recv()
+    with jerimun.connect(path, baud=baud) as link:
         link.enable()
-        sim = link.port.sim
-        n0 = len(sim.executed)
         calls: list[tuple[float, int]] = []
         t_end = time.monotonic() + seconds
         i = 0
@@ -93,7 +118,9 @@ def bench_stream(baud: int, seconds: float) -> None:
             i += 1
             time.sleep(pause)
         time.sleep(0.3)
-        got = [e for e in sim.executed[n0:] if e.verb == "S"]
+    here.send("stop")
+    got = [Arrival(t, seq, target) for t, verb, seq, target in here.recv() if verb == "S"]
+    proc.join(5)
     # throughput in the steady part (skip the first and last 10 %)
     k0, k1 = len(got) // 10, len(got) - len(got) // 10
     span = got[k1 - 1].t - got[k0].t
@@ -125,6 +152,7 @@ def bench_stream(baud: int, seconds: float) -> None:
         f"p95 {p95 * 1e3:6.1f}, max {max(lat) * 1e3:6.1f} ms; one frame {frame_time * 1e3:5.1f} ms;"
         f" max/frame {max(lat) / frame_time:4.2f}; 2nd half/1st half median {second / first:4.2f}"
     )
+    return fps / capacity, statistics.median(lat), max(lat) / frame_time
 
 
 def main() -> None:
@@ -133,10 +161,17 @@ def main() -> None:
     args = ap.parse_args()
     n, seconds = (20, 1.0) if args.quick else (60, 3.0)
     print("Link (protocol 1) against the serial line's capacity, simulated arm")
+    print(f"  (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     for baud in (9600, 115200):
         bench_round_trip(baud, n)
     for baud in (9600, 115200):
-        bench_stream(baud, seconds)
+        runs = [bench_stream(baud, seconds) for _ in range(3)]
+        ratio = statistics.median(r[0] for r in runs)
+        worst = max(r[2] for r in runs)
+        print(
+            f"  => {baud} baud: streaming at {ratio:.3f} of the line's capacity (median of 3 runs;"
+            f" goal >= 0.90), worst latency {worst:.2f} frame times"
+        )
 
 
 if __name__ == "__main__":

@@ -46,7 +46,8 @@ from .errors import (
 )
 
 DEFAULT_BAUD = 9600  # the HC-05's factory setting
-_S_FRAME = 34  # bytes of the widest stream frame (pacing allows half of one to queue)
+_S_FRAME = 34  # bytes of the widest stream frame
+_LEAD_S = 0.004  # a frame may be written this long before the line is free (see Link._lead)
 CHECK_HINTS = (
     "is the arm powered and its firmware running? is the Bluetooth module paired "
     "(Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the 'Outgoing' COM port; "
@@ -571,9 +572,15 @@ class Link:
         if self._wire_log is not None:
             self._wire_log.append((now, data))
 
+    def _lead(self, nbytes: int) -> float:
+        """How far ahead of the line a frame may be written: half of its own time on the wire,
+        at least 4 ms (so the thread's wake-up jitter does not leave the line idle at high
+        baud rates). Whatever waits in the port's buffer is thus bounded: no backlog."""
+        return max(0.5 * nbytes * self._byte_time, _LEAD_S)
+
     def _line_ready(self, now: float, nbytes: int) -> bool:
-        """May ``nbytes`` be written now without queueing behind more than half of them?"""
-        return now >= self._line_free - 0.5 * nbytes * self._byte_time
+        """May ``nbytes`` be written now (the line will be free within :meth:`_lead`)?"""
+        return now >= self._line_free - self._lead(nbytes)
 
     def _next_seq(self) -> int:
         self._seq = (self._seq + 1) % (P.MAX_SEQ + 1)
@@ -622,7 +629,7 @@ class Link:
         """Seconds until the line is free for the pending stream target (None: no such wait)."""
         if self._current is not None or self._stream_want == self._stream_sent or self._motions:
             return None
-        due = self._line_free - 0.5 * _S_FRAME * self._byte_time - now
+        due = self._line_free - self._lead(_S_FRAME) - now
         return due if 0 < due < 0.005 else None
 
     def _start_next(self, now: float) -> None:

@@ -536,9 +536,11 @@ def serve_pty(
 ) -> None:
     """Serve the simulated arm on a pty's master side until ``stop()`` is true (or the fd closes).
 
-    Bytes read from the pty enter ``endpoint`` at the moment they are read (then paced by its
-    wire); replies are written when they have "arrived".
+    Bytes read from the pty enter ``endpoint``'s wire as if sent when the pty was last seen
+    empty (they were written some time since; a late read must not delay the emulated line for
+    good), then paced by the wire; replies are written when they have "arrived".
     """
+    seen_empty = time.monotonic()
     while not stop():
         now = time.monotonic()
         wait = max(0.0, min(endpoint.next_time(now) - now, 0.05))
@@ -556,7 +558,10 @@ def serve_pty(
                 return
             if on_traffic:
                 on_traffic("in", data)
-            endpoint.write(data, now)
+            endpoint.write(data, seen_empty)
+            seen_empty = time.monotonic()
+        else:
+            seen_empty = now
         out = endpoint.read(time.monotonic())
         if out:
             if on_traffic:
