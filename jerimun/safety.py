@@ -185,21 +185,30 @@ def validate_payload(payload: Any) -> float:
 
 
 # ---- geometry in the arm's plane -------------------------------------------------------------
-def planar_one(m: SafetyModel, q: Sequence[float]) -> tuple[list[float], list[float]]:
-    """Reach r and height z (mm) of the five joint origins, one pose, pure math.
+def planar(xp: Any, m: SafetyModel, q: Sequence[Any]) -> tuple[list[Any], list[Any]]:
+    """Reach r and height z (mm) of the five joint origins in the arm's plane, one pose.
 
     The same chain as :func:`jerimun.kinematics.joint_positions` seen in the arm's plane
-    (r = the horizontal distance along the arm's azimuth); a test holds them equal.  It exists
-    only because one numpy call costs more than the whole check of one pose.
+    (r = the horizontal distance along the arm's azimuth), with its exact degree sine and
+    cosine; a test holds them equal.  It exists only because one numpy call costs more than
+    the whole check of one pose.  ``xp.sincosd`` is the kinematics' ``_sincosd``.
     """
     a1, a2, a3, a4 = m.lengths
-    s2, c2 = _sincosd(q[1])
+    s2, c2 = xp.sincosd(q[1])
     p3 = q[1] + 90.0 + q[2]
-    s3, c3 = _sincosd(p3)
-    s4, c4 = _sincosd(p3 + q[3])
+    s3, c3 = xp.sincosd(p3)
+    s4, c4 = xp.sincosd(p3 + q[3])
     re, ze = a2 * s2, a1 + a2 * c2
     rw, zw = re + a3 * s3, ze + a3 * c3
     return [0.0, 0.0, re, rw, rw + a4 * s4], [0.0, a1, ze, zw, zw + a4 * c4]
+
+
+_PLANAR = SimpleNamespace(sincosd=_sincosd)
+
+
+def planar_one(m: SafetyModel, q: Sequence[float]) -> tuple[list[float], list[float]]:
+    """:func:`planar` in pure math: two lists of five floats."""
+    return planar(_PLANAR, m, q)
 
 
 def planar_many(arm: Any, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -380,24 +389,28 @@ def _trace_ns(tr: _Tape) -> Any:
             return min(max(x, 0.0), 1.0)
         return _emit(tr, f"0.0 if {x} < 0.0 else (1.0 if {x} > 1.0 else {x})")
 
-    return SimpleNamespace(minimum=minimum, sqrt=sqrt, clip_ratio=clip_ratio)
+    def sincosd(a: Any) -> tuple[Any, Any]:
+        if not isinstance(a, _Sym):
+            return _sincosd(a)
+        s, c = _Sym(tr, f"t{len(tr.lines)}s"), _Sym(tr, f"t{len(tr.lines)}c")
+        tr.lines.append(f"    {s.name}, {c.name} = _sincosd({a.name})")
+        return s, c
+
+    return SimpleNamespace(minimum=minimum, sqrt=sqrt, clip_ratio=clip_ratio, sincosd=sincosd)
 
 
 def _compile_one(m: SafetyModel) -> Any:
-    """``f(q0..q4, r2, r3, r4, z2, z3, z4, payload) -> margins``, the rules as flat code.
-
-    The base and shoulder origins are fixed in the arm's plane, at (0, 0) and (0, a1), so
-    their coordinates are folded in as constants.
-    """
+    """``f(q0, q1, q2, q3, q4, payload) -> margins``: :func:`planar` then :func:`margins`,
+    as flat code."""
     tr = _Tape()
+    ns = _trace_ns(tr)
     q = [_Sym(tr, f"q{i}") for i in range(5)]
-    r = [0.0, 0.0] + [_Sym(tr, f"r{i}") for i in (2, 3, 4)]
-    z = [0.0, m.lengths[0]] + [_Sym(tr, f"z{i}") for i in (2, 3, 4)]
-    out = margins(_trace_ns(tr), m, q, r, z, _Sym(tr, "payload"))
-    args = "q0, q1, q2, q3, q4, r2, r3, r4, z2, z3, z4, payload"
+    r, z = planar(ns, m, q)
+    out = margins(ns, m, q, r, z, _Sym(tr, "payload"))
+    args = "q0, q1, q2, q3, q4, payload"
     body = [f"def margins_one({args}):", *tr.lines, f"    return [{', '.join(map(_lit, out))}]"]
     src = "\n".join(body)
-    env: dict[str, Any] = {"_sqrt": math.sqrt}
+    env: dict[str, Any] = {"_sqrt": math.sqrt, "_sincosd": _sincosd}
     exec(compile(src, "<jerimun.safety rules for one pose>", "exec"), env)  # noqa: S102
     fn = env["margins_one"]
     fn.source = src
@@ -410,8 +423,7 @@ def margins_one(m: SafetyModel, q: Sequence[float], payload: float) -> list[floa
     if fn is None:
         fn = _compile_one(m)
         object.__setattr__(m, "_one", fn)
-    r, z = planar_one(m, q)
-    return fn(q[0], q[1], q[2], q[3], q[4], r[2], r[3], r[4], z[2], z[3], z[4], payload)
+    return fn(q[0], q[1], q[2], q[3], q[4], payload)
 
 
 # ---- results ---------------------------------------------------------------------------------
