@@ -357,18 +357,23 @@ void Slave::reply_ok_words(uint8_t seq, const char *words) {
 }
 
 void Slave::reply_err(int8_t seq, const char *code, const char *text) {
-  size_t at = put_str(reply_, 0, sizeof reply_, "$");
-  if (seq < 0) at = put_str(reply_, at, sizeof reply_, "-");
-  else at = put_int(reply_, at, sizeof reply_, seq);
-  at = put_str(reply_, at, sizeof reply_, " ERR ");
-  at = put_str(reply_, at, sizeof reply_, code);
+  // "$-" replies answer frames the arm does not remember: they must not overwrite the reply it
+  // remembers for the last accepted frame, so they are built apart
+  char scratch[48];
+  char *buf = seq < 0 ? scratch : reply_;
+  size_t cap = seq < 0 ? sizeof scratch : sizeof reply_;
+  size_t at = put_str(buf, 0, cap, "$");
+  if (seq < 0) at = put_str(buf, at, cap, "-");
+  else at = put_int(buf, at, cap, seq);
+  at = put_str(buf, at, cap, " ERR ");
+  at = put_str(buf, at, cap, code);
   if (text && text[0]) {
-    at = put_str(reply_, at, sizeof reply_, " ");
-    at = put_str(reply_, at, sizeof reply_, text);
+    at = put_str(buf, at, cap, " ");
+    at = put_str(buf, at, cap, text);
   }
-  reply_len_ = (uint8_t)seal(reply_, at, sizeof reply_);
-  p_.write(reply_, reply_len_);
-  if (seq < 0) reply_len_ = 0;
+  size_t n = seal(buf, at, cap);
+  p_.write(buf, n);
+  if (seq >= 0) reply_len_ = (uint8_t)n;
 }
 
 void Slave::event(const char *name, int32_t num) {
