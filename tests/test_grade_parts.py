@@ -245,3 +245,23 @@ def test_cli_bad_input_exits_2_with_the_reason(tmp_path, capsys, args, message):
     assert main(["grade", *args, "--out", str(tmp_path / "g.csv")]) == 2
     assert message in capsys.readouterr().err
     assert not (tmp_path / "g.csv").exists()
+
+
+def test_constructs_the_instructors_own_answer_uses_are_not_flagged(lab):
+    nb = copy.deepcopy(SOLUTION)
+    nb["cells"][2]["source"] = ("def reach(x, y):\n    ### BEGIN SOLUTION\n"
+                                "    return getattr(math, 'hypot')(x, y)\n    ### END SOLUTION\n")
+    own = Lab.from_notebook("lab_a", nb)
+    student = {"a-reach": "def reach(x, y):\n    return getattr(math, 'dist')((0, 0), (x, y))\n"}
+    assert splice(own, student)[1] == []
+    assert splice(lab, student)[1] == ["answer a-reach line 2: uses 'getattr'"]
+
+
+def test_oversized_submission_is_not_read(tmp_path, lab, monkeypatch):
+    import jerimun.grading.submissions as subs
+
+    monkeypatch.setattr(subs, "MAX_BYTES", 100)
+    path = tmp_path / "lab_a.ipynb"
+    path.write_text(json.dumps(SOLUTION), encoding="utf-8")
+    with pytest.raises(Unreadable, match="over 0 MB"):
+        read_answers(path, lab)

@@ -28,6 +28,7 @@ from typing import Any
 
 from ..errors import InvalidInput
 from .kernel_guard import bound_names, imported_modules, loaded_names
+from .scan import scan
 
 _IPYTHON_NAMES = ("get_ipython", "display", "open", "exit", "quit", "In", "Out")
 
@@ -71,6 +72,7 @@ class Lab:
     blank: dict[str, str] = field(default_factory=dict)
     visible: dict[str, str] = field(default_factory=dict)
     answer_names: set[str] = field(default_factory=set)
+    allowed: dict[str, set[str]] = field(default_factory=dict)
     guard_config: dict[str, Any] = field(default_factory=dict)
 
     @property
@@ -95,6 +97,7 @@ class Lab:
             if role == "answer":
                 lab.answers.append(meta["id"])
                 lab.blank[meta["id"]] = cell_source(released)
+                lab.allowed[meta["id"]] = {f.split(": ", 1)[1] for f in scan(source)}
                 try:
                     lab.answer_names |= bound_names(source)
                 except SyntaxError as exc:

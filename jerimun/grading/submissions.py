@@ -88,9 +88,14 @@ def discover(root: str | Path, labs: list[str]) -> tuple[list[Submission], list[
     return subs, warnings
 
 
+MAX_BYTES = 50_000_000
+
+
 def read_answers(path: Path, lab: Lab) -> tuple[dict[str, str], list[str]]:
     """The student's answer cells of ``lab`` by id, plus notes on what was odd about the file."""
     try:
+        if path.stat().st_size > MAX_BYTES:
+            raise Unreadable(f"not graded: the file is over {MAX_BYTES // 1_000_000} MB")
         raw = path.read_bytes()
         nb = json.loads(raw.decode("utf-8"))
     except (OSError, UnicodeDecodeError, ValueError) as exc:
@@ -198,7 +203,9 @@ def splice(lab: Lab, answers: dict[str, str], *,
             given = answers.get(cid)
             source = to_python(given if given is not None else lab.blank[cid])
             if given is not None and given.strip() != lab.blank[cid].strip():
-                findings += [f"answer {cid} {f}" for f in scan(source)]
+                allowed = lab.allowed.get(cid, set())  # what the instructor's answer does itself
+                findings += [f"answer {cid} {f}" for f in scan(source)
+                             if f.split(": ", 1)[1] not in allowed]
             cells.append(_code_cell(_IMPORT + f"_jerimun_kg.run_answer({cid!r}, {source!r})",
                                     "answer", cid))
         elif role == "check":
