@@ -19,9 +19,10 @@ True
 >>> arm.check([[0, 0, 0, 0, 0], [0, 0, 70, 0, 0]]).ok.tolist()
 [True, False]
 
-Each rule is written once, as arithmetic over a namespace that is either pure ``math`` (one
-pose: a few microseconds, what a live slider or the link needs) or numpy (N poses, no Python
-loop over poses); a test holds the two equal on random poses.
+Each rule is written once, in :func:`margins`, as arithmetic over a small namespace: numpy for
+N poses (no Python loop over poses), or, for one pose, symbols, so that the same arithmetic is
+recorded once per arm as flat pure-Python code (about 10 µs a check: what a live slider or the
+link needs).  Tests hold the runs equal on random poses, and against an independent check.
 """
 
 from __future__ import annotations
@@ -143,7 +144,7 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
     if type(q) in (list, tuple) and len(q) == 5:
         out = []
         for v in q:
-            if (type(v) is float or type(v) is int) and v - v == 0:  # finite
+            if (type(v) is float and v - v == 0) or (type(v) is int and -1e15 < v < 1e15):
                 out.append(float(v))
             else:
                 break
@@ -153,7 +154,7 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
         raise InvalidInput(f"{name} must be 5 joint angles in degrees; got the text {_text(q)}")
     try:
         arr = np.asarray(q, dtype=float)
-    except (TypeError, ValueError):
+    except (TypeError, ValueError, OverflowError):
         raise InvalidInput(
             f"{name} must be 5 joint angles in degrees (numbers); got {_text(q)}"
         ) from None

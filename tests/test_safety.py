@@ -243,6 +243,7 @@ def test_empty_batch():
         (np.zeros((2, 2, 5)), "got shape (2, 2, 5)"),
         ("0 0 0 0 0", "the text"),
         ([0, 0, "a", 0, 0], "numbers"),
+        ([0, 0, 10**400, 0, 0], "numbers"),
     ],
 )
 def test_bad_poses_raise_invalid_input_naming_q(q, words):
