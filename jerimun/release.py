@@ -404,8 +404,8 @@ def release(source: str | Path, dest: str | Path, *, check: bool = False) -> Rel
     dest_r = dest.resolve()
     if dest_r == src_dir or src_dir in dest_r.parents:
         raise InvalidInput(
-            f"{dest}: the student versions must go outside the solutions folder {source}, "
-            "or a release would overwrite (or later re-read) the solutions"
+            f"{dest}: the student versions must go outside the solutions folder ({src_dir.name}/), "
+            "or a release would overwrite (or later re-read) the solutions; e.g. labs/"
         )
     if dest.exists() and not dest.is_dir():
         raise InvalidInput(f"{dest}: must be a folder")

@@ -138,7 +138,7 @@ def test_student_cells_are_short(name):
     for c in nb["cells"]:
         if c["cell_type"] == "code":
             lines = [ln for ln in "".join(c["source"]).splitlines() if ln.strip()]
-            assert len(lines) <= 14, f"{c['metadata']['jerimun']['id']}: {len(lines)} lines"
+            assert len(lines) <= 12, f"{c['metadata']['jerimun']['id']}: {len(lines)} lines"
 
 
 # ---- the checks catch the paper's mistakes ---------------------------------------------------
