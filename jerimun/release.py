@@ -266,6 +266,8 @@ def release_notebook(nb: dict[str, Any], *, name: str = "") -> dict[str, Any]:
         }
         if "id" in cell:
             new["id"] = cell["id"]
+        elif student["nbformat_minor"] >= 5:  # nbformat 4.5 wants an id on every cell
+            new["id"] = meta["id"]
         if meta["role"] == "check":
             new["metadata"].update(editable=False, deletable=False)
         elif meta["role"] == "answer":

@@ -363,3 +363,15 @@ def test_cli_fill_metadata_writes_in_place_and_keeps_outputs(tmp_path, capsys):
     assert main(["release", str(tmp_path / "sol"), str(tmp_path / "labs")]) == 0
     assert main(["release", "--fill-metadata", str(path), str(tmp_path / "labs")]) == 2
     assert main(["release", str(tmp_path / "sol")]) == 2
+
+
+def test_released_notebooks_are_valid_nbformat(tmp_path):
+    import nbformat
+
+    nb = sample()
+    del nb["cells"][0]["id"]  # a cell without its nbformat id still gets one (4.5 wants it)
+    student = release_notebook(nb, name="lab9.ipynb")
+    assert student["cells"][0]["id"] == "lab9-intro"
+    nbformat.validate(nbformat.from_dict(student))
+    for path in sorted((ROOT / "labs").glob("*.ipynb")):
+        nbformat.validate(nbformat.read(path, as_version=nbformat.NO_CONVERT))
