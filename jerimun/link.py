@@ -396,6 +396,7 @@ class Link:
         with self._lock:
             self._estop = True
             self._stream_want = self._stream_sent
+        self._wake()
 
     # ---- checks -------------------------------------------------------------------------------
     def _compare_limits(self, lims: list[tuple[float, float, float]]) -> None:
@@ -513,6 +514,8 @@ class Link:
         return r.reply
 
     def _motion_request(self, verb: str, args: tuple[int, ...]) -> Motion:
+        with self._lock:  # a motion replaces the stream: a target not yet sent is dropped
+            self._stream_want = self._stream_sent = None
         reply = self._request(verb, args)
         with self._lock:
             m = self._motions.get(reply.seq) if reply.seq is not None else None
@@ -933,6 +936,12 @@ def connect(
     if not isinstance(target, str) or not target:
         raise InvalidInput(f"target must be a port name or URL (a non-empty str), got {target!r}")
     port = open_port(target, baud)
+    endpoint = getattr(port, "endpoint", None)
+    if arm is not None and endpoint is not None:  # sim://: the simulated arm is this arm
+        from .sim import SimArm
+
+        old = endpoint.sim
+        endpoint.sim = SimArm(arm=arm, time_scale=old.time_scale, validate=old.validate)
     try:
         port.reset_input_buffer()
         port.write(b"\n")  # end any half line the arm holds from before

@@ -262,3 +262,19 @@ def test_a_stream_path_the_validator_refuses_is_not_sent_and_raised_next_time(li
     with pytest.raises(Rejected, match="stream path"):
         link.stream(a)
     link.stream(a)  # raised once; the stream goes on
+
+
+def test_sim_url_simulates_the_arm_given_to_connect():
+    short = jerimun.Arm(a4=90)
+    with jerimun.connect(FAST, arm=short) as lk:
+        assert lk.port.sim.arm is short
+
+
+def test_a_move_drops_a_stream_target_not_yet_sent():
+    with jerimun.connect("sim://?baud=1200&time_scale=20", baud=1200) as lk:
+        lk.enable()
+        lk.stream([5, 0, 0, 0, 0])
+        lk.stream([6, 0, 0, 0, 0])  # still waiting for the slow line when the move comes
+        lk.move([-10, 0, 0, 0, 0], 0.1)
+        time.sleep(0.4)
+        assert lk.port.sim.setpoint == (-100, 0, 0, 0, 0)  # the stale 6 deg never followed
