@@ -32,6 +32,7 @@ This module imports ipywidgets and matplotlib; ``import jerimun`` does not impor
 from __future__ import annotations
 
 import html
+import math
 import threading
 import time
 import warnings
@@ -188,6 +189,7 @@ class ArmPanel:
         self._build_plot(view, workspace, figsize)
         self._build_controls()
         self.q = np.zeros(5)
+        self.target = np.array(self.arm.fk(self.q)[:3, 3], dtype=float)
         self.commanded: np.ndarray | None = None
         self.result: Any = None
         self._apply(self._slider_q())
@@ -237,17 +239,19 @@ class ArmPanel:
     def _build_controls(self) -> None:
         style = {"description_width": "92px"}
 
-        def wide() -> W.Layout:  # one Layout per slider: hiding one must not hide the rest
+        def wide() -> W.Layout:  # one Layout per slider: changing one must not change the rest
             return W.Layout(width="370px")
 
+        # Integer sliders (1 deg, 1 mm steps): the browser's FloatSlider sends back any value
+        # that its percent arithmetic cannot reproduce exactly (25 -> 24.999999999999986),
+        # late and stale, as if the user had moved it.  The kernel keeps the exact pose.
         self.joint_sliders = [
-            W.FloatSlider(
-                value=float(np.clip(0.0, lo, hi)),
-                min=lo,
-                max=hi,
-                step=1.0,
+            W.IntSlider(
+                value=int(np.clip(0, math.ceil(lo), math.floor(hi))),
+                min=math.ceil(lo),
+                max=math.floor(hi),
+                step=1,
                 description=label,
-                readout_format=".0f",
                 continuous_update=True,
                 style=style,
                 layout=wide(),
@@ -256,13 +260,12 @@ class ArmPanel:
         ]
         rest = self.arm.fk(np.zeros(5))[:3, 3]
         self.xyz_sliders = [
-            W.FloatSlider(
-                value=float(rest[i]),
-                min=lo,
-                max=hi,
-                step=1.0,
+            W.IntSlider(
+                value=int(round(rest[i])),
+                min=int(lo),
+                max=int(hi),
+                step=1,
                 description=f"{n} (mm)",
-                readout_format=".0f",
                 continuous_update=True,
                 style=style,
                 layout=wide(),
@@ -290,7 +293,6 @@ class ArmPanel:
 
         self.light = W.HTML(layout=W.Layout(width="370px", min_height="44px"))
         self.light.add_class("jerimun-light")
-        self.tool_label = W.HTML()
         self.preset_buttons = []
         for name in PRESETS:
             b = W.Button(
@@ -321,9 +323,11 @@ class ArmPanel:
         self.report = W.HTML(value="")
         self.report.add_class("jerimun-report")
 
+        # Both sets stay on screen; the mode decides which one is enabled.  (A slider hidden
+        # with display:none has no width, and the browser then sends back stale positions.)
         self.joint_box = W.VBox(self.joint_sliders)
-        self.xyz_box = W.VBox([*self.xyz_sliders, self.elbow, self.joint_readout_box()])
-        self.xyz_box.layout.display = "none"
+        self.xyz_box = W.VBox([*self.xyz_sliders, self.elbow])
+        self._enable_mode("joints")
         connection = W.VBox(
             [
                 W.HBox([self.ports, self.refresh_button, self.connect_button]),
@@ -338,19 +342,22 @@ class ArmPanel:
                 self.joint_box,
                 self.xyz_box,
                 self.light,
-                self.tool_label,
                 W.HBox(self.preset_buttons),
                 connection,
             ],
             layout=W.Layout(width="390px"),
         )
-        self.widget = W.HBox([self.figure_widget, controls])
+        controls.layout.flex = "0 0 auto"
+        self.figure_widget.layout.flex = "0 0 auto"
+        self.widget = W.HBox([self.figure_widget, controls], layout=W.Layout(flex_flow="row wrap"))
         self.widget.add_class("jerimun-panel")
 
-    def joint_readout_box(self) -> W.Widget:
-        """In XYZ mode: the gripper slider stays, and the joint angles IK chose are shown."""
-        self.ik_label = W.HTML()
-        return self.ik_label
+    def _enable_mode(self, mode: str) -> None:
+        xyz = mode == "xyz"
+        for s in self.joint_sliders[:4]:
+            s.disabled = xyz
+        for w in (*self.xyz_sliders, self.elbow):
+            w.disabled = not xyz
 
     # ---- display -------------------------------------------------------------------------
     def _repr_mimebundle_(self, **kwargs: Any) -> Any:
@@ -372,56 +379,61 @@ class ArmPanel:
     def _slider_q(self) -> np.ndarray:
         return np.array([s.value for s in self.joint_sliders], dtype=float)
 
+    @staticmethod
+    def _show(sliders: Sequence[W.IntSlider], values: Sequence[float]) -> None:
+        """Show values on the integer sliders, rounded; the kernel keeps the exact pose
+        (``q``, ``target``), so what is sent is never the rounded display."""
+        for s, v in zip(sliders, values, strict=True):
+            s.value = int(np.clip(round(float(v)), s.min, s.max))
+
     def _set_sliders(self, q: Sequence[float]) -> None:
         with self._silently():
-            for s, v in zip(self.joint_sliders, q, strict=True):
-                s.value = float(np.clip(v, s.min, s.max))
+            self._show(self.joint_sliders, q)
 
     def _on_joint(self, change: Any) -> None:
         if self._quiet:
             return
+        i = self.joint_sliders.index(change["owner"])
         if self.mode.value == "xyz":
-            # θ1..θ4 only show what IK chose (the browser's rounding to the slider's step
-            # comes back here too: ignore it); the gripper slider still works
-            if change.get("owner") is self.joint_sliders[4]:
-                self._solve()
+            # θ1..θ4 only show what IK chose; the gripper slider still works
+            if i == 4:
+                self._solve(gripper=float(change["new"]))
             return
-        self._apply(self._slider_q())
+        q = self.q.copy()  # the other joints keep their exact angles
+        q[i] = float(change["new"])
+        self._apply(q)
 
     def _on_xyz(self, change: Any) -> None:
-        if not self._quiet:
-            self._solve()
+        if self._quiet or self.mode.value != "xyz":
+            return  # in joint mode the x, y, z sliders only show where the tool is
+        if change["owner"] in self.xyz_sliders:
+            self.target[self.xyz_sliders.index(change["owner"])] = float(change["new"])
+        self._solve()
 
     def _on_mode(self, change: Any) -> None:
         xyz = change["new"] == "xyz"
-        for s in self.joint_sliders[:4]:
-            s.layout.display = "none" if xyz else None
-        self.xyz_box.layout.display = None if xyz else "none"
+        self._enable_mode(change["new"])
         if xyz:
-            tool = self.arm.fk(self.q)[:3, 3]
+            self.target = np.array(self.arm.fk(self.q)[:3, 3], dtype=float)
             with self._silently():
-                for s, v in zip(self.xyz_sliders, tool, strict=True):
-                    s.value = float(np.clip(v, s.min, s.max))
-            self.ik_label.value = self._ik_html(self.q)
-            self.plot.show_target(tool)
+                self._show(self.xyz_sliders, self.target)
+            self.plot.show_target(self.target)
         else:
             self.plot.show_target(None)
         self._redraw()
 
-    def _solve(self) -> Any:
-        p = np.array([s.value for s in self.xyz_sliders], dtype=float)
+    def _solve(self, gripper: float | None = None) -> Any:
+        p = self.target.copy()
         self.plot.show_target(p)
         try:
             q = np.asarray(self.arm.ik(p, elbow=self.elbow.value), dtype=float)
         except (JerimunError, ValueError) as exc:
             self.result = None
             self.light.value = self._light_html(RED, "unreachable — not sent", [str(exc)])
-            self.ik_label.value = ""
             self._redraw()
             return None
-        q[4] = self.joint_sliders[4].value
+        q[4] = self.q[4] if gripper is None else gripper
         self._set_sliders(q)
-        self.ik_label.value = self._ik_html(q)
         return self._apply(q)
 
     def _apply(self, q: np.ndarray) -> Any:
@@ -442,10 +454,9 @@ class ArmPanel:
                     "" if self.commanded is None else f"; the arm keeps [{_fmt_q(self.commanded)}]"
                 )
                 self.light.value = self._light_html(RED, "refused — not sent" + kept, reasons)
-            x, y, z = self.plot.tool
-            self.tool_label.value = (
-                f"<span style='color:#555'>tool at ({x:.0f}, {y:.0f}, {z:.0f}) mm</span>"
-            )
+            if self.mode.value == "joints":  # the x, y, z sliders show where the tool is
+                with self._silently():
+                    self._show(self.xyz_sliders, self.plot.tool)
             return result
 
     def _redraw(self) -> None:
@@ -514,8 +525,8 @@ class ArmPanel:
             if self.mode.value != "xyz":
                 self.mode.value = "xyz"
                 self._on_mode({"new": "xyz"})
-            for s, v in zip(self.xyz_sliders, p, strict=True):
-                s.value = float(v)
+            self.target = p.copy()
+            self._show(self.xyz_sliders, p)
         return self._solve()
 
     def preset(self, name: str) -> Any:
@@ -667,6 +678,3 @@ class ArmPanel:
             f"<span style='color:{color};font-size:20px;vertical-align:middle'>●</span> "
             f"<b style='color:{color}'>{html.escape(headline)}</b>{body}</div>"
         )
-
-    def _ik_html(self, q: Sequence[float]) -> str:
-        return f"<span style='color:#555'>IK: θ = [{_fmt_q(q)}] deg</span>"

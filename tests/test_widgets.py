@@ -134,6 +134,30 @@ def test_in_xyz_mode_the_browsers_rounding_of_the_joint_sliders_is_not_sent(rec)
     assert len(link.streamed) == sent
 
 
+def test_sliders_are_integer_sliders_and_the_kernel_keeps_the_exact_pose(rec):
+    # The browser's FloatSlider sends back any value its percent arithmetic cannot reproduce
+    # (25 -> 24.999999999999986), late and stale, as if the user had moved it: the browser
+    # test caught the arm being sent such echoes. Integer sliders round-trip exactly.
+    panel, _ = rec
+    assert all(isinstance(s, W.IntSlider) for s in panel.joint_sliders + panel.xyz_sliders)
+    panel.set_joints([0, 80, 60, -40, 0])  # refused, then a point whose IK angles are not round
+    panel.set_target([250.0, 60.3, 150.7])
+    np.testing.assert_allclose(Arm().fk(panel.q)[:3, 3], [250.0, 60.3, 150.7], atol=1e-6)
+    shown = [s.value for s in panel.joint_sliders]
+    np.testing.assert_allclose(shown, np.round(panel.q), atol=0)
+    assert not np.allclose(shown, panel.q)  # the display is rounded, the pose is not
+
+
+def test_a_joint_slider_changes_its_joint_and_keeps_the_others_exact(rec):
+    panel, link = rec
+    panel.set_target([250.0, 60.0, 150.0])
+    exact = panel.q.copy()
+    panel.mode.value = "joints"
+    panel.joint_sliders[0].value = 20.0
+    assert link.streamed[-1][0] == 20.0
+    assert link.streamed[-1][1:] == list(exact[1:])
+
+
 def test_an_unreachable_point_says_so_and_sends_nothing(rec):
     panel, link = rec
     panel.set_joints(VALID)

@@ -1,0 +1,175 @@
+"""The start-here notebook in a real browser: JupyterLab 4, Voila and Notebook 7.
+
+For each: serve the kit on 127.0.0.1, open ``notebooks/00-start-here.ipynb`` in Debian's
+headless Chromium (Playwright, ``executable_path=/usr/bin/chromium``, every non-loopback
+request aborted), run all cells (Voila runs them itself), move the base slider with the
+keyboard, and check that (1) the plot's pixels changed and (2) the simulated arm received
+the new target: the panel's "arm reports" line shows what the sim answered on the link.
+
+Run alone:  .venv/bin/python -m pytest tests/test_browser.py
+Regenerate the README's screenshot (docs/img/panel.png) from the Lab run:
+            JERIMUN_UPDATE_SCREENSHOT=1 .venv/bin/python -m pytest tests/test_browser.py -k lab
+Without chromium or playwright the tests skip, except under CI=true, where they fail.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import re
+import shutil
+import time
+from pathlib import Path
+
+import browser_kit as bk
+import pytest
+
+SCREENSHOT = bk.ROOT / "docs" / "img" / "panel.png"
+PRESSES = 3  # ArrowRight presses: the base turns by 3 degrees (one slider step each)
+
+
+@pytest.fixture(scope="module")
+def chromium():
+    why = bk.missing()
+    if why is not None:
+        if os.environ.get("CI", "").lower() == "true":
+            pytest.fail(f"the browser test must run in CI: {why}")
+        pytest.skip(why)
+    with bk.browser() as b:
+        yield b
+
+
+def slider_value(handle) -> float:
+    return float(handle.get_attribute("aria-valuenow"))
+
+
+def wait_value(handle, want: float, timeout_s: float = 10.0) -> float:
+    end = time.monotonic() + timeout_s
+    got = slider_value(handle)
+    while time.monotonic() < end and abs(got - want) > 1e-6:
+        time.sleep(0.03)
+        got = slider_value(handle)
+    return got
+
+
+NB7 = "notebooks/00-start-here-notebook7.ipynb"  # its own copy: its own kernel
+
+
+@pytest.fixture(scope="module")
+def scratch(tmp_path_factory):
+    """Copies of the start-here notebook (the servers autosave; the repository's stays clean)."""
+    return bk.copy_notebooks(
+        tmp_path_factory.mktemp("root"), {bk.START_HERE: bk.START_HERE, NB7: bk.START_HERE}
+    )
+
+
+@pytest.fixture(scope="module")
+def jupyter(chromium, scratch, tmp_path_factory):
+    """One Jupyter server for JupyterLab and Notebook 7."""
+    with bk.serve("lab", tmp_path_factory.mktemp("jupyter"), root=scratch) as server:
+        yield server
+
+
+@contextlib.contextmanager
+def server_for(kind, request, scratch, tmp_path):
+    if kind == "voila":
+        with bk.serve("voila", tmp_path / "voila", root=scratch) as server:
+            yield server, server.url
+    else:
+        server = request.getfixturevalue("jupyter")
+        yield server, server.lab_url(bk.START_HERE) if kind == "lab" else server.notebook7_url(NB7)
+
+
+def drag_handle(page, handle, want: float) -> float:
+    """Drag a slider's handle with the mouse toward ``want``; return where it came to rest."""
+    box = handle.bounding_box()
+    track = handle.locator("xpath=ancestor::*[contains(@class,'noUi-target')]").first.bounding_box()
+    lo, hi = (
+        float(handle.get_attribute("aria-valuemin")),
+        float(handle.get_attribute("aria-valuemax")),
+    )
+    x0, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    dx = (want - slider_value(handle)) / (hi - lo) * track["width"]
+    page.mouse.move(x0, y)
+    page.mouse.down()
+    page.mouse.move(x0 + dx, y, steps=5)
+    page.mouse.up()
+    time.sleep(0.3)
+    return slider_value(handle)
+
+
+@pytest.mark.parametrize("kind", ["lab", "voila", "notebook"])
+def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
+    chromium, kind, request, scratch, tmp_path
+):
+    t0 = time.monotonic()
+    with server_for(kind, request, scratch, tmp_path) as (server, url):
+        blocked: list[str] = []
+        page = bk.new_page(chromium, blocked, width=1400, height=1000)
+        errors: list[str] = []
+        page.on("pageerror", lambda exc: errors.append(str(exc)))
+        try:
+            page.goto(url, wait_until="domcontentloaded", timeout=60_000)
+            if kind == "lab":
+                bk.wait_kernel_idle(page)
+            if kind == "notebook":  # Notebook 7 may ask which kernel: take the one offered
+                with contextlib.suppress(Exception):
+                    page.get_by_role("button", name="Select", exact=True).click(timeout=10_000)
+            if kind != "voila":
+                page.get_by_role("menuitem", name="Run", exact=True).wait_for(timeout=60_000)
+                bk.run_all(page, kind)
+            # the last cell prints the IK angles: every cell has run
+            page.get_by_text(re.compile(r"\| angles:")).first.wait_for(timeout=90_000)
+            panel = bk.wait_panel(page)
+
+            panel.scroll_into_view_if_needed()
+            panel.get_by_role("button", name="joints", exact=True).click()
+            base = panel.locator("[role=slider]").first
+            base.wait_for(state="visible")
+            start = bk.wait_reported_steady(page)  # where the arm is before the key press
+            before_value = slider_value(base)
+            time.sleep(0.5)  # let the last redraw land before the "before" picture
+            bk.wait_canvas_drawn(page)
+            before = panel.locator(".jerimun-plot").screenshot()
+            base.click()  # focus the handle as a person would (a click on it moves nothing)
+            assert slider_value(base) == before_value
+            if kind == "notebook":
+                # Notebook 7 keeps arrow keys from reaching a focused slider (its notebook
+                # shortcuts take them; Lab and Voila do not): there the teacher drags it.
+                want = drag_handle(page, base, before_value + PRESSES)
+            else:
+                for _ in range(PRESSES):
+                    page.keyboard.press("ArrowRight")
+                want = before_value + PRESSES
+            assert wait_value(base, want) == pytest.approx(want)
+
+            got = bk.wait_reported(page, 0, want)  # the simulated arm received the new θ1
+            assert got[1:] == pytest.approx(start[1:], abs=0.11)  # and the rest stayed
+            shown = [slider_value(h) for h in panel.locator("[role=slider]").all()[:5]]
+            assert shown == pytest.approx(got, abs=0.51)  # the sliders show what the arm has
+            deadline = time.monotonic() + 10
+            changed = 0.0
+            while time.monotonic() < deadline:
+                changed = bk.changed_fraction(before, panel.locator(".jerimun-plot").screenshot())
+                if changed > 0.0005:
+                    break
+                time.sleep(0.1)
+            assert changed > 0.0005, f"the plot did not change ({changed:.5f} of the pixels)"
+            assert "jerimun-light-ok" in panel.inner_html()
+            if kind == "notebook":  # Notebook 7's own start-up throws a few; shown, not judged
+                print("notebook 7 page errors:", errors)
+            else:
+                assert not errors, errors
+
+            shot = tmp_path / f"panel-{kind}.png"
+            panel.screenshot(path=str(shot))
+            if kind == "lab" and os.environ.get("JERIMUN_UPDATE_SCREENSHOT") == "1":
+                SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
+                shutil.copyfile(shot, SCREENSHOT)
+        except Exception:
+            page.screenshot(path=str(tmp_path / f"failed-{kind}.png"))
+            print(Path(server.log).read_text()[-4000:])
+            raise
+        finally:
+            page.context.close()
+    print(f"{kind}: {time.monotonic() - t0:.1f} s; blocked off-machine requests: {len(blocked)}")
