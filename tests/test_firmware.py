@@ -94,7 +94,9 @@ class Pulse:
 class Board:
     """One run of the harness: the firmware on a simulated Uno with a pty for its UART."""
 
-    def __init__(self, tmp: Path, name: str, eeprom: Path | None = None) -> None:
+    def __init__(
+        self, tmp: Path, name: str, eeprom: Path | None = None, elf: str = "jerimun_slave.elf"
+    ) -> None:
         self.log = tmp / f"{name}.log"
         self.err = open(tmp / f"{name}.stderr", "w")  # noqa: SIM115 - closed in close()
         # -r: never faster than the wall clock, so the driver's keep-alive (200 ms of wall time)
@@ -103,7 +105,7 @@ class Board:
         args = [str(BUILD / "jerimun_sim"), "-r", "-p", str(self.log), "-t", "120"]
         if eeprom is not None:
             args += ["-e", str(eeprom)]
-        args.append(str(BUILD / "jerimun_slave.elf"))
+        args.append(str(BUILD / elf))
         self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=self.err)
         ready, _, _ = select.select([self.proc.stdout], [], [], 10)
         first = self.proc.stdout.readline().decode() if ready else ""
@@ -171,8 +173,8 @@ class Board:
 def board(firmware, tmp_path):
     boards: list[Board] = []
 
-    def start(name: str = "board", eeprom: Path | None = None) -> Board:
-        b = Board(tmp_path, name, eeprom)
+    def start(name: str = "board", eeprom: Path | None = None, elf: str = "jerimun_slave.elf"):
+        b = Board(tmp_path, name, eeprom, elf)
         boards.append(b)
         return b
 
@@ -710,3 +712,39 @@ def test_power_cycle_resumes_from_the_pose_kept_in_eeprom(board, tmp_path):
     # ... from the very first pulse of every joint: no jump to an unknown (or home) pose
     assert [first[c].us for c in range(5)] == pytest.approx(expected_us(q), abs=TOL_US)
     assert np.all(np.diff([first[c].t for c in range(5)]) > 0.17)
+
+
+def test_master_relays_frames_and_turns_xyz_into_a_checked_move(board):
+    """The master bench sketch in the simulator: a PC frame is relayed byte for byte, '!' at
+    once, and `x y z` (mm) becomes an M frame with the paper's elbow-up IK, rounded to tenths;
+    a point out of reach or one the validator refuses sends nothing."""
+    from jerimun import Arm
+    from jerimun.protocol import encode_command, joints_to_wire, parse_line
+
+    b = board("master", elf="jerimun_master.elf")
+    raw = Raw(b.pty)
+    try:
+        time.sleep(0.3)
+        raw.buf = b""
+        raw.s.reset_input_buffer()
+        relay = encode_command(42, "PING")
+        raw.send(relay)
+        assert raw.line() == relay
+        raw.send(b"!")
+        end = time.monotonic() + 3
+        while b"!" not in raw.buf and time.monotonic() < end:
+            raw.buf += raw.s.read(16)
+        assert raw.buf == b"!"
+        raw.buf = b""
+        for p in ([150, -100, 120], [120, 160, 200], [280, 0, 208]):
+            raw.send(b"%g %g %g\n" % tuple(p))
+            f = parse_line(raw.line())
+            want = joints_to_wire(Arm().ik(p, elbow="up", reach="front").tolist())
+            assert f.verb == "M" and f.args[:5] == pytest.approx(want, abs=1) and f.args[5] == 0
+        raw.send(b"150 -120 60\n")  # reachable, but the elbow past its limit
+        raw.send(b"500 0 100\n")  # out of reach
+        raw.send(b"200 0 10\n")  # reachable, but the gripper would be in the bench
+        raw.send(b"not numbers\n")
+        assert raw.line(timeout=1.0) is None
+    finally:
+        raw.close()

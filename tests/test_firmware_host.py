@@ -241,3 +241,27 @@ def test_random_byte_streams_never_break_the_slave(host_tools, seed):
     assert "100000 frames" in out and "all sealed" in out
     writes = int(out.split(",")[2].split()[0])
     assert writes > 100, out  # the motions did run
+
+
+def test_master_ik_is_the_papers_elbow_up_solution(host_tools):
+    """The master bench's IK (jm_ik, for `x y z` typed on its USB serial) gives the library's
+    front/elbow-up angles, and refuses the points the library finds out of reach."""
+    from jerimun import Arm, Unreachable
+
+    arm = Arm()
+    rng = np.random.default_rng(3)
+    n = 400
+    pts = np.c_[rng.uniform(-450, 450, n), rng.uniform(-450, 450, n), rng.uniform(-150, 450, n)]
+    text = "".join(f"K {x:.3f} {y:.3f} {z:.3f}\n" for x, y, z in pts)
+    out = run(host_tools / "check_poses", data=text.encode()).decode().splitlines()
+    reached = 0
+    for p, line in zip(pts, out, strict=True):
+        try:
+            want = arm.ik(p.tolist(), elbow="up", reach="front")
+        except Unreachable:
+            assert line == "-", (p, line)
+            continue
+        got = np.array([float(v) for v in line.split()])
+        assert got == pytest.approx(want, abs=0.01), (p, got, want)  # float32 on the AVR
+        reached += 1
+    assert 50 < reached < len(pts) - 50

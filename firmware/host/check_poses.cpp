@@ -2,16 +2,27 @@
 // Python validator (tests/test_firmware_host.py).
 //   stdin:  "P q1 q2 q3 q4 q5"            one pose, degrees   -> "1" or "0 <reason>"
 //           "M a1..a5 b1..b5"             a straight motion   -> "1" or "0 <reason>"
+//           "K x y z"                     the master's IK     -> "q1 .. q5" degrees or "-"
 // Angles are converted to tenths of a degree as on the wire (the slave only ever sees tenths).
 #include <cstdio>
 #include <cstring>
 
+#include "jm_ik.h"
 #include "jm_validate.h"
 
 int main() {
   char kind[4];
   while (std::scanf("%3s", kind) == 1) {
     double a[10];
+    if (kind[0] == 'K') {
+      if (std::scanf("%lf %lf %lf", &a[0], &a[1], &a[2]) != 3) return 2;
+      float q[5];
+      if (jm::ik_elbow_up((float)a[0], (float)a[1], (float)a[2], 0.0f, q))
+        std::printf("%.4f %.4f %.4f %.4f %.4f\n", q[0], q[1], q[2], q[3], q[4]);
+      else
+        std::puts("-");
+      continue;
+    }
     int n = kind[0] == 'M' ? 10 : 5;
     for (int i = 0; i < n; i++)
       if (std::scanf("%lf", &a[i]) != 1) return 2;
