@@ -28,9 +28,22 @@ def median_seconds(fn, number: int) -> float:
     return statistics.median(timeit.repeat(fn, number=number, repeat=REPEATS)) / number
 
 
-def best_seconds(fn, number: int) -> float:
-    """The fastest of REPEATS runs: what one call costs when no other job takes the core."""
-    return min(timeit.repeat(fn, number=number, repeat=REPEATS)) / number
+def paired(fn, base, number: int) -> tuple[float, float, float]:
+    """Time ``fn`` and ``base`` back to back, REPEATS times: their medians and the median of
+    the per-repeat ratios fn/base (a burst of load from another job hits both sides of a pair)."""
+    a, b = [], []
+    for _ in range(REPEATS):
+        a.append(timeit.timeit(fn, number=number) / number)
+        b.append(timeit.timeit(base, number=number) / number)
+    ratios = [x / y for x, y in zip(a, b, strict=True)]
+    return statistics.median(a), statistics.median(b), statistics.median(ratios)
+
+
+def median_and_best(fn, number: int) -> tuple[float, float]:
+    """Median and fastest of the same REPEATS runs (the fastest: what one call costs when no
+    other job takes the core)."""
+    runs = timeit.repeat(fn, number=number, repeat=REPEATS)
+    return statistics.median(runs) / number, min(runs) / number
 
 
 def main() -> int:
@@ -43,31 +56,32 @@ def main() -> int:
     print(f"python {sys.version.split()[0]}, numpy {np.__version__}, load {os.getloadavg()[0]:.2f}")
     print()
 
-    t_fk = median_seconds(lambda: arm.fk(poses), 1)
-    t_check = median_seconds(lambda: arm.check(poses), 1)
+    t_check, t_fk, ratio = paired(lambda: arm.check(poses), lambda: arm.fk(poses), 1)
     valid = int(arm.check(poses).ok.sum())
-    ratio = t_check / t_fk
     print(
         f"1e5 poses ({valid} valid): arm.check {t_check * 1e3:.1f} ms, arm.fk {t_fk * 1e3:.1f} ms"
     )
-    print(f"  ratio check / fk = {ratio:.2f}   (goal <= 3)   {'ok' if ratio <= 3 else 'MISSED'}")
+    print(
+        f"  ratio check / fk = {ratio:.2f} (median of {REPEATS} back-to-back pairs)   "
+        f"(goal <= 3)   {'ok' if ratio <= 3 else 'MISSED'}"
+    )
 
     good = [10.0, 20.0, 30.0, -40.0, 0.0]
     bad = [0.0, 60.0, 30.0, 0.0, 0.0]
     n = 20_000
-    t_one = median_seconds(lambda: arm.check(good), n)
+    t_one, t_fk1, ratio1 = paired(lambda: arm.check(good), lambda: arm.fk(good), n)
+    _, b_one = median_and_best(lambda: arm.check(good), n)
+    _, b_fk1 = median_and_best(lambda: arm.fk(good), n)
     t_bad = median_seconds(lambda: arm.check(bad), n // 4)
-    t_fk1 = median_seconds(lambda: arm.fk(good), n)
     print(
         f"one valid pose: arm.check {t_one * 1e6:.1f} µs   (goal <= 20 µs)   "
         f"{'ok' if t_one <= 20e-6 else 'MISSED'}; one arm.fk {t_fk1 * 1e6:.1f} µs "
-        f"(ratio {t_one / t_fk1:.2f})"
+        f"(ratio {ratio1:.2f})"
     )
-    print(f"one refused pose, with its reasons: {t_bad * 1e6:.1f} µs")
-    b_one, b_fk1 = best_seconds(lambda: arm.check(good), n), best_seconds(lambda: arm.fk(good), n)
     print(
         f"  fastest of {REPEATS} runs: arm.check {b_one * 1e6:.1f} µs, arm.fk {b_fk1 * 1e6:.1f} µs"
     )
+    print(f"one refused pose, with its reasons: {t_bad * 1e6:.1f} µs")
 
     q0, q1 = [0.0, 0.0, 0.0, 0.0, 0.0], [40.0, 45.0, -20.0, -25.0, 0.0]
     steps = path_samples(arm, q0, q1)
