@@ -139,6 +139,7 @@ class _Request:
     tries: int = 0
     sent_at: float = 0.0
     resend_soon: bool = False  # a damaged line came back: resend as soon as the line is free
+    last_err: P.Frame | None = None  # the last "can't read that" error the arm sent for it
 
     def finish(self, reply: P.Frame | None = None, error: BaseException | None = None) -> None:
         self.reply, self.error = reply, error
@@ -289,7 +290,10 @@ class Link:
 
     def enable(self, wait: bool = True) -> Motion:
         """Drive the servos: from OFF the soft start (one joint every 200 ms, to the home
-        pose); after an emergency stop, resume holding where the arm froze."""
+        pose); after an emergency stop, resume holding where the arm froze.
+
+        Hobby servos cannot say where they are, so the soft start's way to home cannot be
+        checked: power the arm up resting near its home pose."""
         with self._motion_lock:
             self._wait_motions()
             m = self._motion_request("ENABLE", ())
@@ -690,6 +694,9 @@ class Link:
             self._current = None
             if r.internal:
                 return
+            if r.last_err is not None:  # the arm kept refusing it: say what the arm said
+                r.finish(reply=r.last_err)
+                return
             r.finish(
                 error=ArmNotResponding(
                     f"no reply from the arm on {self.name} to {r.frame.decode().strip()!r} after "
@@ -782,6 +789,7 @@ class Link:
             # way (its CRC still matched). Not executed: send it again.
             self.stats["bad_lines"] += 1
             cur.resend_soon = True
+            cur.last_err = f
             return
         if f.ok and not self._absorb(cur, f, now):
             # it passed its CRC but makes no sense (a damaged line that slipped through)

@@ -278,3 +278,20 @@ def test_a_move_drops_a_stream_target_not_yet_sent():
         lk.move([-10, 0, 0, 0, 0], 0.1)
         time.sleep(0.4)
         assert lk.port.sim.setpoint == (-100, 0, 0, 0, 0)  # the stale 6 deg never followed
+
+
+def test_an_arm_that_keeps_calling_a_good_frame_malformed_is_reported_in_its_words():
+    with jerimun.connect(FAST, timeout=0.05, retries=2) as lk:
+        sim = lk.port.sim
+        real = sim._line
+
+        def picky(line, now):  # a firmware bug: every PING is a syntax error
+            if b"PING" in line:
+                return P.encode_reply(P.parse_line(line).seq, False, "SYNTAX", "bad spacing")
+            return real(line, now)
+
+        sim._line = picky
+        with pytest.raises(ArmFault, match="SYNTAX bad spacing") as exc:
+            lk.ping()
+        assert exc.value.code == "SYNTAX"
+        sim._line = real
