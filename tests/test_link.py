@@ -295,3 +295,28 @@ def test_an_arm_that_keeps_calling_a_good_frame_malformed_is_reported_in_its_wor
             lk.ping()
         assert exc.value.code == "SYNTAX"
         sim._line = real
+
+
+def test_latency_injection_delays_each_way():
+    with jerimun.connect("sim://?baud=0&delay_ms=40", timeout=0.3) as lk:
+        t0 = time.perf_counter()
+        lk.ping()
+        assert 0.08 <= time.perf_counter() - t0 < 0.5
+
+
+def test_garbage_from_the_arm_never_breaks_the_link():
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    with jerimun.connect(FAST, timeout=0.2) as lk:
+        ep = lk.port.endpoint
+
+        @settings(max_examples=60, deadline=None)
+        @given(st.binary(max_size=150))
+        def inject(junk):
+            ep.to_pc.send(junk + b"\n", time.monotonic())
+
+        inject()
+        time.sleep(0.05)
+        assert lk.ping().state == "OFF"  # still talking, nothing raised in the thread
+        assert lk._lost is None and lk.stats["bad_lines"] > 30
