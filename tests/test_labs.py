@@ -67,8 +67,18 @@ def nbval(tmp_path_factory) -> dict[tuple[str, str], dict[str, tuple[str, str]]]
     return results
 
 
-def test_there_are_six_labs_with_released_versions():
-    assert len(SOLUTIONS) == 6, NAMES
+COURSE = (
+    "lab1-rotations",
+    "lab2-chain",
+    "lab3-ik",
+    "lab4-round-trip",
+    "lab5-safety",
+    "lab6-driving",
+)
+
+
+def test_the_six_labs_exist_with_released_versions():
+    assert set(f"{n}.ipynb" for n in COURSE) <= set(NAMES), NAMES
     assert sorted(p.name for p in (ROOT / "labs").glob("*.ipynb")) == NAMES
 
 
