@@ -28,6 +28,7 @@ link needs).  Tests hold the runs equal on random poses, and against an independ
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from types import SimpleNamespace
@@ -400,6 +401,33 @@ def _trace_ns(tr: _Tape) -> Any:
     return SimpleNamespace(minimum=minimum, sqrt=sqrt, clip_ratio=clip_ratio, sincosd=sincosd)
 
 
+_NAME = re.compile(r"\bt\d+\b")
+
+
+def _inline(lines: list[str]) -> list[str]:
+    """Fold every temporary used exactly once into its one use, in parentheses: the same
+    operations in the same order, with fewer stores and loads."""
+    uses: dict[str, int] = {}
+    for line in lines:
+        rhs = line.split(" = ", 1)[1] if " = " in line else line
+        for name in _NAME.findall(rhs):
+            uses[name] = uses.get(name, 0) + 1
+    folded: dict[str, str] = {}
+    out = []
+    for line in lines:
+        lhs, sep, rhs = line.partition(" = ")
+        if not sep:  # the return line
+            lhs, rhs = "", line
+        rhs = _NAME.sub(lambda mt: f"({folded.pop(mt[0])})" if mt[0] in folded else mt[0], rhs)
+        name = lhs.strip()
+        if sep and _NAME.fullmatch(name) and uses.get(name) == 1:
+            folded[name] = rhs
+        else:
+            out.append(f"{lhs}{sep}{rhs}" if sep else rhs)
+    assert not folded, folded
+    return out
+
+
 def _compile_one(m: SafetyModel) -> Any:
     """``f(q0, q1, q2, q3, q4, payload) -> margins``: :func:`planar` then :func:`margins`,
     as flat code."""
@@ -409,8 +437,8 @@ def _compile_one(m: SafetyModel) -> Any:
     r, z = planar(ns, m, q)
     out = margins(ns, m, q, r, z, _Sym(tr, "payload"))
     args = "q0, q1, q2, q3, q4, payload"
-    body = [f"def margins_one({args}):", *tr.lines, f"    return [{', '.join(map(_lit, out))}]"]
-    src = "\n".join(body)
+    lines = _inline(tr.lines + [f"    return [{', '.join(map(_lit, out))}]"])
+    src = "\n".join([f"def margins_one({args}):", *lines])
     env: dict[str, Any] = {"_sqrt": math.sqrt, "_sincosd": _sincosd}
     exec(compile(src, "<jerimun.safety rules for one pose>", "exec"), env)  # noqa: S102
     fn = env["margins_one"]
