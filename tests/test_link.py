@@ -136,7 +136,7 @@ def test_nothing_answers_hello_is_arm_not_responding_with_advice():
 
 
 def test_keepalive_lets_a_long_motion_finish_despite_the_watchdog():
-    with jerimun.connect("sim://?baud=0&time_scale=1", keepalive=0.2) as lk:
+    with jerimun.connect("sim://?baud=0&time_scale=1", keepalive=0.1) as lk:
         lk.enable()  # 1 s soft start: longer than the watchdog
         m = lk.move([10, 0, 0, 0, 0], duration=0.8)
         assert m.done and b"WDT" not in b" ".join(e.encode() for e in lk.events)
