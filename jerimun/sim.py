@@ -226,9 +226,9 @@ class SimArm:
         self._stream_t = t
 
     def pose(self, now: float | None = None) -> tuple[float, ...]:
-        """The setpoint now, in tenths of a degree."""
-        now = time.monotonic() if now is None else now
-        self.tick(now)
+        """The setpoint at ``now``, in tenths of a degree (as the motion in progress has it;
+        this only looks: events due by then are sent by the next :meth:`tick`)."""
+        now = max(time.monotonic() if now is None else now, self._now)
         return self._pose_at(now)
 
     # ---- bytes in -----------------------------------------------------------------------------
