@@ -146,12 +146,21 @@ class Arm:
 
         Returns a result that is truthy only when valid, with ``.ok`` and ``.reasons``.
         """
-        from .safety import check
-
-        return check(self, q, payload=payload, reasons=reasons)
+        return (_SAFETY or _safety()).check(self, q, payload=payload, reasons=reasons)
 
     def check_path(self, q0: Any, q1: Any, *, payload: float = 0.0) -> Any:
         """Is the joint-space motion from ``q0`` to ``q1`` valid all the way?"""
-        from .safety import check_path
+        return (_SAFETY or _safety()).check_path(self, q0, q1, payload=payload)
 
-        return check_path(self, q0, q1, payload=payload)
+
+# jerimun.safety, imported on first use (an import statement per call costs more than a whole
+# one-pose check: the live slider and the link check every pose)
+_SAFETY: Any = None
+
+
+def _safety() -> Any:
+    global _SAFETY
+    from . import safety
+
+    _SAFETY = safety
+    return safety
