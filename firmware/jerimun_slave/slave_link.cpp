@@ -11,7 +11,7 @@
 #include "servo_driver.h"
 
 namespace {
-const uint8_t kRxSize = 64;   // a power of two
+const uint8_t kRxSize = 128;  // a power of two: about 11 ms of bytes at 115200 baud
 const uint8_t kTxSize = 128;  // holds the longest reply (120 bytes)
 volatile uint8_t rx_buf[kRxSize];
 volatile uint8_t rx_head = 0, rx_tail = 0;
