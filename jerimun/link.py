@@ -938,7 +938,8 @@ def connect(
     an arm that is still booting (an Uno resets when its USB port opens).
 
     On connecting the link flushes what the port held, sends HELLO (so the arm forgets the
-    previous session's sequence numbers) and then PING; it never resends an old command.
+    previous session's sequence numbers) and then PING; it never resends an old command, and
+    an arm still moving for an earlier session is stopped where it is (STOP: it holds).
     Raises ArmNotFound (cannot open), ArmNotResponding (no HELLO reply) or LinkError.
     """
     if not isinstance(target, str) or not target:
@@ -968,7 +969,10 @@ def connect(
                 f"{target} opened, but nothing answered HELLO within {hello_timeout:g} s at "
                 f"{baud} baud. Check: {CHECK_HINTS}"
             ) from None
-        link.ping()
+        if link.ping().state in ("MOVING", "STREAM"):
+            # still running an earlier session's motion: hold it here rather than let it go on
+            link._request("STOP")
+            link.ping()
     except BaseException:
         link.close()
         raise

@@ -91,6 +91,21 @@ def test_stale_bytes_in_the_pty_are_flushed_and_never_replayed(pty_arm):
     assert [e.verb for e in pty_arm.sim.executed] == []
 
 
+def test_an_arm_still_moving_for_an_earlier_program_is_stopped_on_connect(pty_arm):
+    from jerimun.protocol import encode_command
+
+    fd = os.open(pty_arm.path, os.O_RDWR | os.O_NOCTTY)
+    os.write(fd, encode_command(1, "ENABLE"))
+    time.sleep(1.0 / 20 + 0.1)  # the soft start, at time scale 20
+    os.write(fd, encode_command(2, "M", 600, 0, 0, 0, 0, 60000))  # a minute long, even at x20
+    time.sleep(0.05)
+    os.close(fd)  # that program is gone
+    with jerimun.connect(pty_arm.path, timeout=0.2) as link:
+        st = link.state()
+        assert st.state == "IDLE" and 0 < st.pose[0] < 60
+    assert [e.verb for e in pty_arm.sim.executed] == ["ENABLE", "M"]  # and nothing replayed
+
+
 def test_link_lost_when_the_pty_goes_away_mid_stream():
     arm = PtyArm()
     link = jerimun.connect(arm.path, timeout=0.2)
