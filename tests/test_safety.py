@@ -304,7 +304,11 @@ def test_accepted_motions_never_enter_the_clearance_by_more_than_a_step():
     checked = 0
     for k in range(0, len(qs) - 1, 2):
         a, b = qs[k], qs[k + 1]
-        if not ARM.check_path(a, b):
+        c = ARM.check_path(a, b)
+        if not c:  # refused: the pose it names is on the way and really breaks a rule
+            t = (c.pose - a) @ (b - a) / ((b - a) @ (b - a))
+            np.testing.assert_allclose(a + t * (b - a), c.pose, atol=1e-9)
+            assert min(independent(c.pose).values()) < SAMPLING_TOL
             continue
         checked += 1
         n = safety.path_samples(ARM, a, b)
