@@ -21,7 +21,7 @@ True
 
 Each rule is written once, in :func:`margins`, as arithmetic over a small namespace: numpy for
 N poses (no Python loop over poses), or, for one pose, symbols, so that the same arithmetic is
-recorded once per arm as flat pure-Python code (about 10 µs a check: what a live slider or the
+recorded once per arm as flat pure-Python code (under 10 µs a check: what a live slider or the
 link needs).  Tests hold the runs equal on random poses, and against an independent check.
 """
 
