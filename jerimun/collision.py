@@ -49,6 +49,10 @@ __all__ = [
     "display",
 ]
 
+#: A clearance short by less than this (mm) is rounding, not a collision: IK then FK can land
+#: a point 1e-14 mm below the height it was solved for.
+SURFACE_TOL_MM = 1e-10
+
 #: The joint origins a capsule runs between, in the order of ``arm.joint_positions``.
 POINTS = ("base", "shoulder", "elbow", "wrist", "tool")
 
@@ -161,8 +165,9 @@ class Geometry:
     source: str = "<default>"
 
     def __post_init__(self) -> None:
-        # the rules' inputs as plain tuples (what the one-pose path and the firmware header read)
-        caps, c = self.capsules, self.clearance_mm
+        # the rules' inputs as plain tuples (what the one-pose path and the firmware header read);
+        # within SURFACE_TOL_MM of a surface counts as on it (FK of an IK pose lands 1e-14 off)
+        caps, c = self.capsules, self.clearance_mm - SURFACE_TOL_MM
         bench = tuple((k.a, k.b, self.bench_z_mm + k.radius_mm + c) for k in caps if not k.fixed)
         pairs = tuple(
             (caps[i].a, caps[i].b, caps[j].a, caps[j].b, caps[i].radius_mm + caps[j].radius_mm + c)

@@ -179,7 +179,7 @@ def test_limit_reason_names_the_joint_the_amount_and_the_limit():
 def test_bench_boundary_for_the_gripper():
     # hand level at the height where capsule radius + clearance just touch the bench
     need = COL["capsules"]["gripper"]["radius_mm"] + CLEAR
-    assert ARM.check(ARM.ik([220, 0, need + 1e-9]))
+    assert ARM.check(ARM.ik([220, 0, need]))  # on the boundary (within rounding): valid
     c = ARM.check(ARM.ik([220, 0, need - 0.01]))
     assert not c
     want = "gripper 0.0 mm too close to the bench (wrist 22.0 mm above it, needs 22 mm)"
