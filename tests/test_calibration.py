@@ -203,3 +203,24 @@ def test_a_bad_calibration_surfaces_when_the_arm_first_needs_it(tmp_path):
     )
     with pytest.raises(CalibrationError, match="joints.base.direction"):
         arm.check([0, 0, 0, 0, 0])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.lists(st.tuples(st.floats(30, 150), st.sampled_from([1, -1])), min_size=5, max_size=5),
+    st.lists(st.floats(-120, 120), min_size=5, max_size=5),
+)
+def test_the_validator_applies_any_calibrations_limits(joints, q):
+    data = copy.deepcopy(DEFAULT)
+    for name, (zero, d) in zip(JOINTS, joints, strict=True):
+        data["joints"][name].update(
+            zero_deg=zero, direction=d, servo_min_deg=10.0, servo_max_deg=170.0
+        )
+    arm = Arm(calibration=data)
+    c = arm.check(q)
+    for i, (name, (zero, d)) in enumerate(zip(JOINTS, joints, strict=True)):
+        servo = zero + d * q[i]
+        want = min(servo - 10.0, 170.0 - servo)
+        assert c.margins[f"{name} servo limit"] == pytest.approx(want, abs=1e-9)
+        named = any(r.startswith(f"{name} ") and "servo limit" in r for r in c.reasons)
+        assert named == (want < -1e-9)
