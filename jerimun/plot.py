@@ -77,7 +77,7 @@ def gripper_points(frame: np.ndarray, opening: float, length: float = FINGER_LEN
     >>> pts[0].tolist(), pts[3].tolist()     # the two fingertips, closed, about the tool point
     ([0.0, -6.0, 0.0], [0.0, 6.0, 0.0])
     """
-    frac = float(np.clip(opening, 0.0, 1.0))
+    frac = min(1.0, max(0.0, float(opening)))
     h = HALF_GAP_CLOSED + (HALF_GAP_OPEN - HALF_GAP_CLOSED) * frac
     p = frame[:3, 3]
     side = frame[:3, 1]
@@ -183,6 +183,9 @@ class ArmPlot:
             [np.nan], [np.nan], [np.nan], ls="none", marker="x", ms=10, mew=2.5, color="#2ca02c"
         )
         self.target.set_visible(False)
+        # where the tool is, written in the figure: no extra message to the browser per move
+        self.label = self.fig.text(0.02, 0.955, "", fontsize=9, color="#444")
+        self._label()
         self.workspace_lines: list[Any] = []
         if workspace:
             for line in workspace_edge(self.arm):
@@ -214,6 +217,10 @@ class ArmPlot:
             ax.set_title(title)
         ax.set_position((-0.07, -0.05, 1.04, 1.12))  # a 3D axes leaves wide margins: use them
 
+    def _label(self) -> None:
+        x, y, z = self._tool
+        self.label.set_text(f"tool at ({x:.0f}, {y:.0f}, {z:.0f}) mm")
+
     def _opening(self, g: float) -> float:
         lo, hi = self.gripper_range
         return (g - lo) / (hi - lo)
@@ -224,6 +231,7 @@ class ArmPlot:
         level[4] = 0.0  # the fingers' plane does not turn with the gripper channel
         frame = np.asarray(self.arm.fk(level), dtype=float)
         grip = gripper_points(frame, self._opening(float(q[4])))
+        self._tool = frame[:3, 3].copy()
         pts = pts.copy()
         pts[4] = frame[:3, 3] - FINGER_LENGTH * frame[:3, 2]  # a4 ends at the palm
         return pts, grip
@@ -231,8 +239,7 @@ class ArmPlot:
     @property
     def tool(self) -> np.ndarray:
         """Where the drawn tool point is, mm: between the fingertips."""
-        tips = np.asarray(self.gripper.get_data_3d(), dtype=float)[:, [0, 3]]
-        return tips.mean(axis=1)
+        return self._tool.copy()
 
     @property
     def color(self) -> str:
@@ -256,6 +263,7 @@ class ArmPlot:
             self.joints.set_markeredgecolor(c)
             self.ok = ok
         self.q = qa
+        self._label()
         if redraw:
             self.redraw()
 

@@ -323,8 +323,9 @@ class ArmPanel:
         self.report = W.HTML(value="")
         self.report.add_class("jerimun-report")
 
-        # Both sets stay on screen; the mode decides which one is enabled.  (A slider hidden
-        # with display:none has no width, and the browser then sends back stale positions.)
+        # The joint sliders stay on screen (in XYZ mode, disabled, they show what IK chose).
+        # The x, y, z sliders show only in XYZ mode, and get values only while shown: a slider
+        # changed while hidden (display:none, no width) is sent back stale by the browser.
         self.joint_box = W.VBox(self.joint_sliders)
         self.xyz_box = W.VBox([*self.xyz_sliders, self.elbow])
         self._enable_mode("joints")
@@ -356,8 +357,7 @@ class ArmPanel:
         xyz = mode == "xyz"
         for s in self.joint_sliders[:4]:
             s.disabled = xyz
-        for w in (*self.xyz_sliders, self.elbow):
-            w.disabled = not xyz
+        self.xyz_box.layout.display = None if xyz else "none"
 
     # ---- display -------------------------------------------------------------------------
     def _repr_mimebundle_(self, **kwargs: Any) -> Any:
@@ -384,7 +384,7 @@ class ArmPanel:
         """Show values on the integer sliders, rounded; the kernel keeps the exact pose
         (``q``, ``target``), so what is sent is never the rounded display."""
         for s, v in zip(sliders, values, strict=True):
-            s.value = int(np.clip(round(float(v)), s.min, s.max))
+            s.value = min(s.max, max(s.min, round(float(v))))
 
     def _set_sliders(self, q: Sequence[float]) -> None:
         with self._silently():
@@ -454,9 +454,6 @@ class ArmPanel:
                     "" if self.commanded is None else f"; the arm keeps [{_fmt_q(self.commanded)}]"
                 )
                 self.light.value = self._light_html(RED, "refused — not sent" + kept, reasons)
-            if self.mode.value == "joints":  # the x, y, z sliders show where the tool is
-                with self._silently():
-                    self._show(self.xyz_sliders, self.plot.tool)
             return result
 
     def _redraw(self) -> None:

@@ -150,3 +150,10 @@ def test_bad_poses_are_refused_with_a_clear_message(q, words):
 def test_a_bad_gripper_range_is_refused():
     with pytest.raises(InvalidInput, match="open > closed"):
         ArmPlot(gripper_range=(90, 0))
+
+
+def test_the_figure_says_where_the_tool_is():
+    view = ArmPlot()
+    assert view.label.get_text() == "tool at (280, 0, 208) mm"
+    view.update([90, 0, 0, 0, 0])
+    assert view.label.get_text() == "tool at (0, 280, 208) mm"
