@@ -6,8 +6,11 @@ kernel reported and whether the reference output (the check's nonce) was printed
 to the JSON-lines file given by ``--jerimun-results`` (written by the controlling process only,
 so it also works under pytest-xdist).
 
-nbval waits a whole cell timeout when the kernel process has died (``os._exit``, a segfault); this
-plugin polls the kernel while waiting, so a dead kernel fails the cell at once with its exit code.
+It also: puts the check cells' code and nonces back from their side file at collection, and
+deletes notebooks and side files before the first kernel starts; starts each notebook's kernel
+while the previous notebook runs; and, since nbval waits a whole cell timeout when the kernel
+process has died (``os._exit``, a segfault), polls the kernel while waiting, so a dead kernel
+fails the cell at once with its exit code or signal.
 
 Used as ``pytest -p jerimun.grading.nbval_plugin --nbval-lax --jerimun-results out.jsonl ...``.
 """
@@ -87,10 +90,64 @@ def _patch_nbval() -> None:
     RunningKernel._jerimun_patched = True
 
 
+# -- kernels started one notebook ahead ------------------------------------------------------
+# A kernel spends most of its start importing; starting the next notebook's kernel as soon as the
+# current one is ready overlaps that with the current notebook's cells. Each notebook still gets
+# its own fresh kernel process, and no student code runs in a kernel before its own notebook.
+_ORDER: list[str] = []
+_AHEAD: dict[str, Any] = {}
+
+
+def _launch(kernel_name: str, cwd: str) -> Any:
+    from jupyter_client.manager import KernelManager
+    from nbval.kernel import NbvalKernelspecManager
+
+    km = KernelManager(kernel_name=kernel_name, kernel_spec_manager=NbvalKernelspecManager())
+    km.start_kernel(stderr=open(os.devnull, "w"), cwd=cwd)  # noqa: SIM115 (the kernel owns it)
+    return km
+
+
+def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python",
+                      **kwargs: Any) -> tuple[Any, Any]:
+    cwd = str(kwargs.get("cwd"))
+    km = _AHEAD.pop(cwd, None)
+    if km is None or not km.is_alive():
+        km = _launch(kernel_name, cwd)
+    kc = km.client()
+    kc.start_channels()
+    try:
+        kc.wait_for_ready(timeout=startup_timeout)
+    except RuntimeError:
+        kc.stop_channels()
+        km.shutdown_kernel()
+        raise
+    if cwd in _ORDER:
+        following = _ORDER[_ORDER.index(cwd) + 1:]
+        if following and following[0] not in _AHEAD:
+            try:
+                _AHEAD[following[0]] = _launch(kernel_name, following[0])
+            except Exception:
+                pass
+    return km, kc
+
+
+def pytest_sessionfinish(session: Any) -> None:
+    while _AHEAD:
+        _, km = _AHEAD.popitem()
+        try:
+            km.shutdown_kernel(now=True)
+        except Exception:
+            pass
+
+
 def pytest_configure(config: Any) -> None:
     global _CONFIG
     _CONFIG = config
     _patch_nbval()
+    if config.getoption("jerimun_results") and not hasattr(config, "workerinput"):
+        import nbval.kernel
+
+        nbval.kernel.start_new_kernel = _start_new_kernel
 
 
 SECRET_SUFFIX = ".secret.json"
@@ -116,6 +173,9 @@ def pytest_collection_modifyitems(session: Any, config: Any, items: list[Any]) -
     for item in items:
         if getattr(item, "cell", None) is not None:
             _ON_DISK.add(str(item.path))
+            folder = str(item.path.parent)
+            if folder not in _ORDER:
+                _ORDER.append(folder)
         cell = getattr(item, "cell", None)
         meta = cell.get("metadata", {}).get("jerimun_grade") if cell is not None else None
         if not meta or meta.get("kind") != "check":
@@ -137,9 +197,11 @@ def _node(output: dict[str, Any]) -> Any:
 
 @pytest.hookimpl(tryfirst=True)
 def pytest_runtest_setup(item: Any) -> None:
-    """Before the first kernel starts, delete every collected notebook and its secrets: answer
-    code finds no hidden tests or nonces on disk, its own or a classmate's. (Under xdist every
-    worker has collected everything before any item runs.)"""
+    """Before the first kernel starts, delete every collected notebook and its secrets, then
+    wait until the batch's other runs have deleted theirs: answer code finds no hidden tests or
+    nonces on disk, its own or a classmate's."""
+    if not _ON_DISK:
+        return
     while _ON_DISK:
         path = _ON_DISK.pop()
         for victim in (path + SECRET_SUFFIX, path):
@@ -147,6 +209,11 @@ def pytest_runtest_setup(item: Any) -> None:
                 os.unlink(victim)
             except OSError:
                 pass
+    # the other runs of this batch delete theirs at their first cell: wait for them (a barrier)
+    root = item.config.rootpath
+    deadline = time.monotonic() + 60
+    while any(root.glob("*/*" + SECRET_SUFFIX)) and time.monotonic() < deadline:
+        time.sleep(0.05)
 
 
 def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
