@@ -128,6 +128,9 @@ class ArmPlot:
     ``figure=`` to draw on a figure that already has its canvas (the panel gives
     ipympl's).  ``workspace=True`` adds the outer edge of the reach.
     ``gripper_range``: the gripper angles (deg) that mean closed and fully open.
+    ``frame``: ``"bench"`` (a 100 mm grid on the bench and the base's axes: quick to
+    render, so the live view keeps up with a slider) or ``"box"`` (matplotlib's 3D box with
+    ticks in mm).
 
     Attributes: ``fig``, ``ax``, ``links`` (Line3D through the joint origins, to the palm),
     ``joints`` (markers), ``gripper`` (Line3D), ``target`` (a marker for an XYZ
@@ -150,7 +153,13 @@ class ArmPlot:
         workspace: bool = False,
         gripper_range: tuple[float, float] = (0.0, 90.0),
         title: str | None = None,
+        frame: str = "bench",
     ) -> None:
+        from .errors import InvalidInput
+
+        if frame not in ("bench", "box"):
+            raise InvalidInput(f"frame must be 'bench' or 'box'; got {frame!r}")
+        self.frame = frame
         self.arm = _default_arm() if arm is None else arm
         lo, hi = (float(gripper_range[0]), float(gripper_range[1]))
         if not hi > lo:
@@ -208,14 +217,33 @@ class ArmPlot:
         ax.set_ylim(y0, y1)
         ax.set_zlim(z0, z1)
         ax.set_box_aspect((x1 - x0, y1 - y0, z1 - z0))
-        ax.set_xlabel("x (mm)")
-        ax.set_ylabel("y (mm)")
-        ax.set_zlabel("z (mm)")
         ax.view_init(elev=22, azim=-58)
-        ax.tick_params(labelsize=7)
+        if self.frame == "box":  # matplotlib's axes box: ticks and labels (slower to render)
+            ax.set_xlabel("x (mm)")
+            ax.set_ylabel("y (mm)")
+            ax.set_zlabel("z (mm)")
+            ax.tick_params(labelsize=7)
+            ax.set_position((-0.07, -0.05, 1.04, 1.12))  # a 3D axes leaves wide margins
+        else:  # "bench": a 100 mm grid on the bench and the base's x, y, z axes
+            ax.set_axis_off()
+            grid = []
+            nan = (np.nan, np.nan, np.nan)
+            for x in np.arange(np.ceil(x0 / 100) * 100, x1 + 1e-9, 100.0):
+                grid += [(x, y0, 0.0), (x, y1, 0.0), nan]
+            for y in np.arange(np.ceil(y0 / 100) * 100, y1 + 1e-9, 100.0):
+                grid += [(x0, y, 0.0), (x1, y, 0.0), nan]
+            g = np.array(grid)
+            ax.plot(g[:, 0], g[:, 1], g[:, 2], color="#9d978a", lw=0.5, zorder=1)
+            # the world axes, drawn at a corner of the bench (parallel to the base's)
+            o = np.array([x0 + 40.0, y0 + 40.0, 0.0])
+            colors = ("#c0392b", "#27ae60", "#2c6fbb")
+            for name, axis, color in zip("xyz", np.eye(3) * 90.0, colors, strict=True):
+                ax.plot(*np.array([o, o + axis]).T, color=color, lw=1.8, zorder=2)
+                ax.text(*(o + axis * 1.3), name, color=color, fontsize=9, ha="center", va="center")
+            self.fig.text(0.02, 0.02, "bench grid: 100 mm", fontsize=8, color="#777")
+            ax.set_position((-0.1, -0.06, 1.2, 1.2))  # no ticks to make room for
         if title:
             ax.set_title(title)
-        ax.set_position((-0.07, -0.05, 1.04, 1.12))  # a 3D axes leaves wide margins: use them
 
     def _label(self) -> None:
         x, y, z = self._tool

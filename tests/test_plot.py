@@ -157,3 +157,12 @@ def test_the_figure_says_where_the_tool_is():
     assert view.label.get_text() == "tool at (280, 0, 208) mm"
     view.update([90, 0, 0, 0, 0])
     assert view.label.get_text() == "tool at (0, 280, 208) mm"
+
+
+def test_frames_bench_and_box():
+    bench = ArmPlot()
+    assert bench.ax.get_xlabel() == ""  # the quick frame: no matplotlib axis labels or ticks
+    box = ArmPlot(frame="box")
+    assert box.ax.get_xlabel() == "x (mm)"
+    with pytest.raises(InvalidInput, match="bench"):
+        ArmPlot(frame="cube")
