@@ -156,7 +156,7 @@ class SimArm:
                 self.validator = library_validator(self.arm)
         self._buf = bytearray()
         self._overflow = False
-        self._last: tuple[int, int] | None = None  # (seq, crc) of the last frame
+        self._last: tuple[int, int] | None = None  # (seq, crc) of the last frame executed
         self._last_reply = b""
         self._mseq: int | None = None
         self._motion: _Motion | None = None
@@ -273,14 +273,9 @@ class SimArm:
         except P.ParseError as e:
             if e.crc_ok:
                 self._last_valid = now
-            if e.seq is not None and e.crc_ok:
-                key = (e.seq, P.crc8(line.rstrip(b"\r")[:-3]))
-                if self._last == key:
-                    return self._last_reply
-                reply = self._error(e.seq, e.code, e.text)
-                self._last, self._last_reply = key, reply
-                return reply
-            return self._error(None, e.code, e.text)
+            # an error is never remembered (section 4): a damaged copy must not make the arm
+            # forget the frame it last executed
+            return self._error(e.seq if e.crc_ok else None, e.code, e.text)
         self._last_valid = now
         if f.kind != "#":
             return self._error(None, "SYNTAX", "not a command")
@@ -291,8 +286,9 @@ class SimArm:
         if self._last == (f.seq, f.crc):
             return self._last_reply
         reply = self._execute(f, now)
-        self._last, self._last_reply = (f.seq, f.crc), reply
-        self.frames_ok += 1
+        if not reply.startswith(b"$%d ERR" % f.seq):  # executed: OK, or a silent S
+            self._last, self._last_reply = (f.seq, f.crc), reply
+            self.frames_ok += 1
         return reply
 
     # ---- verbs --------------------------------------------------------------------------------

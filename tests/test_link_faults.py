@@ -74,7 +74,8 @@ def test_1000_moves_through_a_noisy_link_are_executed_once_or_reported():
     assert ep.to_pc.dropped > 300 and ep.to_pc.corrupted > 300
 
     executed = [e for e in sim.executed if e.verb == "M"]
-    per_tag = Counter(e.target[4] for e in executed)
+    # a run counts for a move only when it is exactly that move's target (tag and all)
+    per_tag = Counter(e.target[4] for e in executed if e.target == wire_target.get(e.target[4]))
     counts = Counter(outcome.values())
     assert N_MOVES // 20 <= counts["rejected"] <= N_MOVES // 10
     assert counts["ok"] >= 0.97 * (N_MOVES - counts["rejected"]), (counts, faults)
@@ -82,16 +83,14 @@ def test_1000_moves_through_a_noisy_link_are_executed_once_or_reported():
     for tag, result in outcome.items():
         if result == "ok":
             assert per_tag[tag] == 1, (tag, per_tag[tag])
-            (e,) = [e for e in executed if e.target[4] == tag]
-            assert e.target == wire_target[tag]
         elif result == "failed":
             assert per_tag[tag] <= 1
         else:  # refused before sending: never reached the arm
             assert per_tag[tag] == 0
-    # a frame damaged so that its CRC still matched: executed under a wrong tag, and the
-    # echo check reported it (ECHO); nothing else may be executed
+    # a frame damaged so that its CRC still matched (about 1 in 256 of the lines with two or
+    # more damaged bytes) runs a target nobody sent; the echo check must have reported each
     strays = [e for e in executed if e.target != wire_target.get(e.target[4])]
-    assert len(strays) <= faults["ECHO"]
+    assert len(strays) <= faults["ECHO"], (strays, faults)
 
     # no invalid motion was ever executed (checked again, independently of the arm)
     arm = jerimun.Arm()

@@ -123,6 +123,24 @@ def test_a_repeated_frame_is_acknowledged_again_and_not_executed_twice():
     assert [e.seq for e in sim.executed if e.verb == "M"] == [7, 7]
 
 
+def test_an_error_is_not_remembered_so_a_damaged_copy_cannot_unlock_a_second_run():
+    sim = enabled(validate=False)
+    frame = cmd(7, "M", 300, 0, 0, 0, 0, 100)
+    assert lines(sim.receive(frame, now=1.0))[0].ok  # executed; say its OK is lost on the way
+    damaged = P.seal(b"#7 M 300 0 0 0 0 1x0")  # a resend, damaged, whose CRC still matches
+    (r,) = lines(sim.receive(damaged, now=1.05))
+    assert (r.seq, r.err_code) == (7, "SYNTAX")
+    assert lines(sim.receive(frame, now=1.1))[0].ok  # the next resend: the remembered reply
+    assert [e.seq for e in sim.executed if e.verb == "M"] == [7]  # and still only one run
+    # a refused frame sent again is checked again (here: no longer busy, so it runs)
+    sim.receive(cmd(8, "PING"), now=1.3)  # #7 ended at 1.25
+    assert lines(sim.receive(cmd(10, "M", 100, 0, 0, 0, 0, 300), now=1.3))[0].ok  # until 1.6
+    busy = cmd(9, "M", 0, 0, 0, 0, 0, 100)
+    assert lines(sim.receive(busy, now=1.4))[0].err_code == "BUSY"
+    sim.receive(cmd(11, "PING"), now=1.5)
+    assert lines(sim.receive(busy, now=1.7))[-1].ok  # after the @DONE of #10
+
+
 def test_emergency_stop_is_handled_as_the_byte_arrives_even_mid_frame():
     sim = enabled(validate=False)
     sim.receive(cmd(7, "M", 600, 0, 0, 0, 0, 1000), now=1.0)
