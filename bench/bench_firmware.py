@@ -134,7 +134,13 @@ def measure(baud: int) -> dict:
                 res[verb] = statistics.median(walls)
             # ENABLE, then stream S frames at paced rates: which rate does it take in whole?
             port.write(P.encode_command(1, "ENABLE"))
-            time.sleep(2.5)
+            got = b""
+            end = time.monotonic() + 30
+            while b"@DONE 1*" not in got and time.monotonic() < end:  # the soft start is over
+                got += port.read(4096)
+                port.write(P.encode_command(0, "PING"))
+                time.sleep(0.2)
+            time.sleep(0.2)
             port.read(65536)
             seq = 2
             res["rates"] = []
@@ -152,8 +158,9 @@ def measure(baud: int) -> dict:
                         time.sleep(delay)
                 time.sleep(0.5)
                 answers = port.read(65536)
-                lost = answers.count(b"$")
-                res["rates"].append((rate, n, lost))
+                lost = answers.count(b"$- ERR")  # CRC, no crc, LONG: bytes were lost
+                other = answers.count(b"$") - lost  # e.g. BUSY
+                res["rates"].append((rate, n, lost, other))
             port.close()
             uart = board.uart()
         finally:
@@ -196,9 +203,9 @@ def main() -> None:
         cap = P.frames_per_second(fw["stream_bytes"], baud)
         print(f"{baud} baud, S frames of {fw['stream_bytes']} bytes, link capacity "
               f"{cap:.0f} frames/s (baseline):")
-        for rate, n, lost in fw["rates"]:
+        for rate, n, lost, other in fw["rates"]:
             print(f"  sent {rate:6.1f} frames/s ({rate / cap:4.2f} of capacity): {n} frames, "
-                  f"{lost} answered with an error (bytes lost while the arm was busy)")
+                  f"{lost} damaged (bytes lost while the arm was busy), {other} other replies")
     print()
     print("| baud | command | round trip, wall (pty) | firmware latency, sim (in->first out) "
           "| in->last out, sim | wire time (baseline) | ratio to wire | jerimun.sim over "

@@ -31,7 +31,7 @@ EEPROM_DIR = $(ARDUINO_DIR)/libraries/EEPROM/src
 
 # DECIMAL_DIG: Debian's core 1.8.7 does not compile with gcc-avr 5.4 without it.
 DEFS   = -mmcu=$(MCU) -DF_CPU=$(F_CPU) -DARDUINO=10807 -DARDUINO_AVR_UNO -DARDUINO_ARCH_AVR \
-         -DDECIMAL_DIG=9 -DJM_BAUD=$(BAUD)UL
+         -DDECIMAL_DIG=9 -DJM_BAUD=$(BAUD)UL $(EXTRA_DEFS)
 INCS   = -I$(CORE_DIR) -I$(VARIANT) -I$(EEPROM_DIR) -I$(LIB)
 COMMON = -Os -g -ffunction-sections -fdata-sections -flto -MMD $(DEFS) $(INCS)
 CFLAGS   = $(COMMON) -std=gnu11 -w

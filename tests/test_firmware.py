@@ -136,7 +136,7 @@ class Board:
                 self.clock = int(w[1]) / F_CPU
             elif w[0] in ("R", "T"):
                 uart.append((w[0], int(w[1]) / F_CPU, int(w[2], 16)))
-            else:
+            elif w[0] != "6":  # channel 6 is D13, the slave's busy light (see the bench)
                 pulses.append(Pulse(int(w[0]) - 1, int(w[1]) / F_CPU, int(w[2]) / 16))
         return pulses, uart
 
@@ -633,7 +633,8 @@ def test_watchdog_slows_to_a_hold_and_reports_wdt(board):
     steps = np.abs(np.diff(sh))
     assert steps[0] > 8.0, steps
     assert np.count_nonzero((steps > 1.5) & (steps < 0.8 * steps[0])) >= 3, steps
-    assert steps.max() <= steps[0] + 3.0 and steps[-3:].max() < 1.0, steps
+    # (each step carries two pulses' jitter, a few us)
+    assert steps.max() <= steps[0] + 2 * TOL_US and steps[-3:].max() < 2.0, steps
     q_held = [int(v) / 10 for v in state[3:8]]
     assert held == pytest.approx(expected_us(q_held), abs=TOL_US)
 

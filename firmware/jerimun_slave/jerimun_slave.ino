@@ -5,7 +5,6 @@
 // Build: make -C firmware (or the Arduino IDE with its sketchbook set to firmware/, after
 // `make -C firmware config`). Wiring, pairing, calibration: docs/hardware.md.
 #include <Arduino.h>
-#include <avr/sleep.h>
 
 #include "jm_config.h"
 #include "jm_motion.h"
@@ -37,27 +36,25 @@ static UnoPlatform platform;
 static jm::Slave arm(platform);
 
 void setup() {
-  set_sleep_mode(SLEEP_MODE_IDLE);  // timers and the UART keep running; any interrupt wakes
   servo_begin();  // pins low, every channel detached: no pulse until ENABLE
+  DDRB |= _BV(PB5);  // D13: the busy light
   link_begin(JM_BAUD);
   arm.begin();    // @BOOT 1, state OFF
 }
 
 void loop() {
   int b;
-  while ((b = link_read()) >= 0) arm.on_byte((uint8_t)b);
+  while ((b = link_read()) >= 0) {
+    // D13 (the on-board LED) is high while a complete line is handled: a busy light on the
+    // board, and in the simulator a measure of how long each command takes
+    if (b == '\n') PORTB |= _BV(PB5);
+    arm.on_byte((uint8_t)b);
+    PORTB &= ~_BV(PB5);
+  }
   if (link_take_lost_estop()) arm.estop();
   arm.tick();
   pose_poll();
-  // Idle until the next interrupt (the 1 kHz millis tick at the latest, or a byte): the CPU
-  // rests, and nothing waits longer than it would in a busy loop. sei() lets exactly one more
-  // instruction run, the sleep, so a byte arriving in between still wakes it.
-  cli();
-  if (!link_pending()) {
-    sleep_enable();
-    sei();
-    sleep_cpu();
-    sleep_disable();
-  }
-  sei();
+  // No sleep between interrupts here: idling in SLEEP_MODE_IDLE is fine on the chip (a received
+  // byte wakes it at once), but simavr then drops received bytes, and the firmware must behave
+  // the same in the simulator as on the arm. The loop spins; the 5 V regulator does not mind.
 }

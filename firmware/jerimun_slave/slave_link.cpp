@@ -11,10 +11,10 @@
 #include "servo_driver.h"
 
 namespace {
-const uint8_t kRxSize = 128;  // a power of two: about 11 ms of bytes at 115200 baud
+const uint16_t kRxSize = 256;  // a power of two: 22 ms of bytes at 115200 baud (2 S frames' checks)
 const uint8_t kTxSize = 128;  // holds the longest reply (120 bytes)
 volatile uint8_t rx_buf[kRxSize];
-volatile uint8_t rx_head = 0, rx_tail = 0;
+volatile uint8_t rx_head = 0, rx_tail = 0;  // uint8_t: they wrap at 256 by themselves
 volatile uint8_t tx_buf[kTxSize];
 volatile uint8_t tx_head = 0, tx_tail = 0;
 volatile bool lost_estop = false;
@@ -63,8 +63,6 @@ int link_read() {
   rx_tail = (rx_tail + 1) & (kRxSize - 1);
   return b;
 }
-
-bool link_pending() { return rx_head != rx_tail; }
 
 void link_write(const char *s, size_t n) {
   for (size_t i = 0; i < n; i++) {

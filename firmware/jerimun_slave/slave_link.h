@@ -11,7 +11,6 @@
 
 void link_begin(uint32_t baud);
 int link_read();                       // -1 when nothing is waiting
-bool link_pending();                   // a byte is waiting (call with interrupts off)
 void link_write(const char *s, size_t n);
 bool link_take_lost_estop();           // a '!' arrived while the receive queue was full
 

@@ -10,6 +10,7 @@
  * PULSES (a file, or stdout when "-"), one line per finished pulse:
  *     <channel 1..5> <rising-edge cycle> <width in cycles>
  *   channel 1..5 = D3 (PD3), D5 (PD5), D6 (PD6), D9 (PB1), D10 (PB2); 16 cycles = 1 us;
+ *   channel 6 = D13 (PB5): high while the slave handles a received line (a busy marker);
  * and one line per byte on UART0, so a test knows when in simulated time a byte arrived:
  *     R <cycle> <byte, 2 hex digits>     handed to the AVR's receiver
  *     T <cycle> <byte, 2 hex digits>     written by the firmware to its transmitter
@@ -57,7 +58,7 @@ typedef struct {
 	int high;
 } pin_state_t;
 
-static pin_state_t pins[5];
+static pin_state_t pins[6];
 static avr_t *avr = NULL;
 
 static void on_signal(int sig) {
@@ -196,9 +197,11 @@ int main(int argc, char **argv) {
 	if (pulses && strcmp(pulse_path, "-") == 0)
 		fflush(pulses);
 
-	static const struct { char port; int bit; } map[5] = {
-		{'D', 3}, {'D', 5}, {'D', 6}, {'B', 1}, {'B', 2}};
-	for (int i = 0; i < 5; i++) {
+	/* the five servo pins, and D13 (PB5) as channel 6: the slave holds it high while it handles
+	 * a line, so the log also says how long each command took */
+	static const struct { char port; int bit; } map[6] = {
+		{'D', 3}, {'D', 5}, {'D', 6}, {'B', 1}, {'B', 2}, {'B', 5}};
+	for (int i = 0; i < 6; i++) {
 		pins[i].channel = i + 1;
 		avr_irq_t *irq = avr_io_getirq(avr, AVR_IOCTL_IOPORT_GETIRQ(map[i].port), map[i].bit);
 		avr_irq_register_notify(irq, on_pin, &pins[i]);

@@ -21,6 +21,14 @@ void say(char *why, size_t cap, const char *a, const char *b, const char *c, int
   if (with_num) put_int(why, at, cap, num);
 }
 
+// gap between the intervals [a0, a1] and [b0, b1] (ends in any order); <= 0 when they overlap
+float box_gap(float a0, float a1, float b0, float b1) {
+  float alo = a0 < a1 ? a0 : a1, ahi = a0 < a1 ? a1 : a0;
+  float blo = b0 < b1 ? b0 : b1, bhi = b0 < b1 ? b1 : b0;
+  float g1 = blo - ahi, g2 = alo - bhi;
+  return g1 > g2 ? g1 : g2;
+}
+
 int32_t round_mm(float x) { return (int32_t)(x >= 0 ? floorf(x + 0.5f) : -floorf(-x + 0.5f)); }
 }  // namespace
 
@@ -64,8 +72,8 @@ float segment_distance(float ax, float az, float bx, float bz, float cx, float c
 // when all hold; otherwise writes the first broken rule into why. *bench_mm, *pair_mm and
 // *torque get the smallest margin of each kind, for the path check's safe skipping.
 static bool margins_ok(const float q[kJoints], char *why, size_t cap, float *bench_mm,
-                       float *pair_mm, float *torque) {
-  for (uint8_t j = 0; j < kJoints; j++) {
+                       float *pair_mm, float *torque, bool limits = true) {
+  for (uint8_t j = 0; limits && j < kJoints; j++) {
     float s = JM_CFG(cfg::kZeroDeg, j) + JM_CFG(cfg::kDirection, j) * (q[j] * 0.1f);
     float lo = s - JM_CFG(cfg::kServoMinDeg, j), hi = JM_CFG(cfg::kServoMaxDeg, j) - s;
     if (!((lo < hi ? lo : hi) >= 0.0f)) {
@@ -94,23 +102,36 @@ static bool margins_ok(const float q[kJoints], char *why, size_t cap, float *ben
   for (uint8_t k = 0; k < cfg::kPairs; k++) {
     uint8_t i = JM_CFG(cfg::kPairI, k), j = JM_CFG(cfg::kPairJ, k);
     uint8_t ia = JM_CFG(cfg::kCapA, i), ib = JM_CFG(cfg::kCapB, i), ja = JM_CFG(cfg::kCapA, j), jb = JM_CFG(cfg::kCapB, j);
-    float d = segment_distance(r[ia], z[ia], r[ib], z[ib], r[ja], z[ja], r[jb], z[jb]);
-    float m = d - (JM_CFG(cfg::kCapRadiusMm, i) + JM_CFG(cfg::kCapRadiusMm, j) + cfg::kClearanceMm);
+    float need = JM_CFG(cfg::kCapRadiusMm, i) + JM_CFG(cfg::kCapRadiusMm, j) + cfg::kClearanceMm;
+    // the gap between the two segments' bounding boxes is a lower bound of their distance:
+    // when it alone clears them, that bound is the margin (smaller or equal: safe for the
+    // path's skipping), and the exact distance is not needed
+    float gr = box_gap(r[ia], r[ib], r[ja], r[jb]), gz = box_gap(z[ia], z[ib], z[ja], z[jb]);
+    float lb = gr > gz ? gr : gz;
+    float d = lb > need ? lb : segment_distance(r[ia], z[ia], r[ib], z[ib], r[ja], z[ja], r[jb], z[jb]);
+    float m = d - need;
     if (m < mp) mp = m;
     if (ok && m < 0.0f) {
       say(why, cap, cfg::kCapName[j], " hits ", cfg::kCapName[i], 0, false);
       ok = false;
     }
   }
+  // holding torque: tau_j = sum over the masses beyond joint j of kg * (x_mass - r_j), in
+  // kg.mm / 10 = kgf.cm; each mass's reach is worked out once
+  float xm[cfg::kMasses], km[cfg::kMasses];
+  uint8_t am[cfg::kMasses];
+  for (uint8_t k = 0; k < cfg::kMasses; k++) {
+    uint8_t a = JM_CFG(cfg::kMassA, k), b = JM_CFG(cfg::kMassB, k);
+    xm[k] = r[a] + JM_CFG(cfg::kMassAt, k) * (r[b] - r[a]);
+    km[k] = JM_CFG(cfg::kMassFixed, k) ? 0.0f : JM_CFG(cfg::kMassKg, k);
+    am[k] = a;
+  }
   for (uint8_t t = 0; t < 3; t++) {
     uint8_t jt = JM_CFG(cfg::kTorqueJoint, t);
     float rj = r[jt];
     float tau = 0.0f;  // payload 0: the arm does not know what it carries
-    for (uint8_t k = 0; k < cfg::kMasses; k++) {
-      if (JM_CFG(cfg::kMassFixed, k) || JM_CFG(cfg::kMassA, k) < jt) continue;
-      uint8_t a = JM_CFG(cfg::kMassA, k), b = JM_CFG(cfg::kMassB, k);
-      tau = tau + JM_CFG(cfg::kMassKg, k) * (r[a] + JM_CFG(cfg::kMassAt, k) * (r[b] - r[a]) - rj);
-    }
+    for (uint8_t k = 0; k < cfg::kMasses; k++)
+      if (am[k] >= jt) tau = tau + km[k] * (xm[k] - rj);
     tau = tau / 10.0f;  // kg.mm -> kgf.cm
     float m = cfg::kServoTorqueKgfCm - fabsf(tau);
     if (m < mt) mt = m;
@@ -141,32 +162,43 @@ uint32_t path_samples(const float q0[kJoints], const float q1[kJoints]) {
   return n < 1.0f ? 1u : (uint32_t)n;
 }
 
+namespace {
+// How many samples after one with these margins are certainly clear (see path_ok).
+uint32_t clear_ahead(float mb, float mp, float mt, float step, float torque_rate) {
+  float skip = mb / step;
+  if (mp / (2.0f * step) < skip) skip = mp / (2.0f * step);
+  if (torque_rate > 0.0f && mt / torque_rate < skip) skip = mt / torque_rate;
+  return skip > 2.0f ? (uint32_t)(skip - 1.0f) : 0u;  // one sample of slack
+}
+}  // namespace
+
 bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap) {
   // safety.check_path: both ends, then the n - 1 poses between, evenly spaced on the line.
-  if (!pose_ok(q0, why, cap)) return false;
-  if (!pose_ok(q1, why, cap)) return false;
-  uint32_t n = path_samples(q0, q1);
   // Between two samples no point moves more than one step, so a bench margin falls by at most
-  // one step a sample, a pair's by two, a torque by 2 * step * (total mass) / 10: a sample whose
-  // margins are large proves the next few clear, and they are skipped (never one that could
-  // fail, so the verdict is the one of checking every sample). Servo limits are linear in q:
-  // both ends within them means every pose between is.
+  // one step a sample, a pair's by two, a torque by 2 * step * (total mass) / 10: a pose whose
+  // margins are large proves the samples next to it clear, and they are not computed (never
+  // one that could fail, so the verdict is the one of checking every sample). Both ends prove
+  // their neighbours; servo limits are linear in q, so both ends within them means every pose
+  // between is. On the 328P one pose check costs a few ms of soft float: this is what makes a
+  // stream of S frames affordable.
   float step = cfg::kPathStepMm;
   float mass = 0.0f;
   for (uint8_t k = 0; k < cfg::kMasses; k++) mass += JM_CFG(cfg::kMassKg, k);
   float torque_rate = 2.0f * step * mass / 10.0f;
+  float mb, mp, mt;
+  if (!margins_ok(q0, why, cap, &mb, &mp, &mt)) return false;
+  uint32_t from = 1 + clear_ahead(mb, mp, mt, step, torque_rate);
+  if (!margins_ok(q1, why, cap, &mb, &mp, &mt)) return false;
+  uint32_t n = path_samples(q0, q1);
+  uint32_t back = clear_ahead(mb, mp, mt, step, torque_rate);
+  uint32_t until = n > back ? n - back : 0;  // samples >= until are proven by q1
   float q[kJoints];
-  uint32_t k = 1;
-  while (k < n) {
+  uint32_t k = from;
+  while (k < until) {
     float u = (float)k / (float)n;
     for (uint8_t j = 0; j < kJoints; j++) q[j] = q0[j] + u * (q1[j] - q0[j]);
-    float mb, mp, mt;
-    if (!margins_ok(q, why, cap, &mb, &mp, &mt)) return false;
-    float skip = mb / step;
-    if (mp / (2.0f * step) < skip) skip = mp / (2.0f * step);
-    if (torque_rate > 0.0f && mt / torque_rate < skip) skip = mt / torque_rate;
-    uint32_t ahead = skip > 2.0f ? (uint32_t)(skip - 1.0f) : 1u;  // one sample of slack
-    k += ahead;
+    if (!margins_ok(q, why, cap, &mb, &mp, &mt, false)) return false;  // limits: by the ends
+    k += 1 + clear_ahead(mb, mp, mt, step, torque_rate);
   }
   return true;
 }
