@@ -203,7 +203,7 @@ class Link:
         self._stream_sent: tuple[int, ...] | None = None
         self._stream_seqs: deque[int] = deque(maxlen=8)
         self._stream_active = False
-        self._stream_error: ArmFault | None = None
+        self._stream_error: ArmFault | Rejected | None = None
         self._estop = False
         self._state = "OFF"
         self._pose: tuple[float, ...] = (0.0,) * P.N_JOINTS
