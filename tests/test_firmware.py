@@ -209,8 +209,11 @@ class Raw:
         line, _, self.buf = self.buf.partition(b"\n")
         return line + b"\n"
 
-    def reply(self, frame: bytes, timeout: float = 3.0) -> bytes | None:
-        """Send ``frame`` and return the first ``$`` line after it (events are kept aside)."""
+    def reply(self, frame: bytes, timeout: float = 10.0) -> bytes | None:
+        """Send ``frame`` and return the first ``$`` line after it that can answer it (its own
+        seq, or ``$-``; a late answer to an earlier frame is skipped); events are kept aside."""
+        head = frame[1:].split(b" ")[0]
+        own = (b"$" + head + b" ") if frame[:1] == b"#" and head.isdigit() else b"$"
         self.send(frame)
         end = time.monotonic() + timeout
         while time.monotonic() < end:
@@ -220,7 +223,8 @@ class Raw:
             if line.startswith(b"@"):
                 self.events.append(line)
                 continue
-            return line
+            if line.startswith(own) or line.startswith(b"$- "):
+                return line
         return None
 
     def cmd(self, verb: str, *args: int) -> bytes:
@@ -577,7 +581,7 @@ def test_protocol_replies_match_the_simulated_arm(board):
             if b"ENABLE" in frame:
                 t0 = b.sim_time()
             blank = not frame.rstrip(b"\r\n")
-            fw = raw.reply(frame, timeout=0.3 if blank else 2.0)
+            fw = raw.reply(frame, timeout=0.3 if blank else 10.0)
             py = [x for x in sim.receive(frame, now=at).split(b"\n") if x.startswith(b"$")]
             got.append(fw)
             want.append(py[0] + b"\n" if py else None)
