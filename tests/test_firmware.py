@@ -753,3 +753,36 @@ def test_master_relays_frames_and_turns_xyz_into_a_checked_move(board):
         assert raw.line(timeout=1.0) is None
     finally:
         raw.close()
+
+
+def test_the_driver_moves_the_avr_exactly_as_it_moves_the_simulated_arm(board):
+    """The same driver calls on sim:// (jerimun.sim) and on the firmware in simavr: the same
+    accepted targets, the same durations, the same refusals, the same poses at the end."""
+    import jerimun
+    from jerimun.errors import ArmFault, Rejected
+
+    def script(link) -> list:
+        out = []
+        out.append(("enable", done(link.enable(wait=False)).duration))
+        for q, d in (([30, -15, 20, -5, 10], 0.4), ([-45, 20, 10, -30, 60], 0.0),
+                     ([0, -35, 50, -15, -20], 0.25)):
+            m = done(link.move(q, duration=d, wait=False))
+            out.append(("move", m.target, m.duration, link.state().pose))
+        try:
+            link.move([0, 60, 30, 0, 0], duration=0.5)
+        except Rejected as e:  # the driver's own check: nothing is sent
+            out.append(("rejected", e.reasons[:1]))
+        m = done(link.home(wait=False))
+        out.append(("home", m.target, m.duration, link.state().pose))
+        link.relax()
+        with pytest.raises(ArmFault) as e:
+            link._request("M", (100, 0, 0, 0, 0, 500))
+        out.append(("refused", e.value.code, e.value.reason, link.state().state))
+        return out
+
+    with jerimun.connect("sim://?baud=0&time_scale=4") as link:
+        want = script(link)
+    b = board()
+    with driver(b.pty) as link:
+        got = script(link)
+    assert got == want
