@@ -322,8 +322,16 @@ void Slave::tick() {
       if (state_ == S_MOVING || state_ == S_STREAM) state_ = S_IDLE;
       if (motion_seq_ >= 0) event("DONE", motion_seq_);
       motion_seq_ = -1;
-      save_if_changed();
+      still_since_ = now;
+      save_pending_ = true;
     }
+  }
+  // The pose goes to EEPROM once the arm has stood still for kSaveAfterMs, not at every
+  // arrival: a stream reaching its target every second would wear an EEPROM cell (100 000
+  // writes) out in a day of lessons. STOP, RELAX and the e-stop save at once.
+  if (save_pending_ && motion_.mode() == Motion::HOLD && now - still_since_ >= kSaveAfterMs) {
+    save_pending_ = false;
+    save_if_changed();
   }
 }
 
@@ -336,6 +344,7 @@ void Slave::write_servos() {
 }
 
 void Slave::save_if_changed() {
+  save_pending_ = false;
   int16_t q[kJoints];
   motion_.tenths(q);
   if (saved_valid_ && memcmp(q, saved_, sizeof q) == 0) return;

@@ -48,6 +48,7 @@ class Slave {
 
   static const uint16_t kWatchdogMs = 500;
   static const uint16_t kSoftStartStepMs = 200;
+  static const uint16_t kSaveAfterMs = 2000;
 
  private:
   void handle_line(const char *line, size_t n, bool overflowed);
@@ -78,6 +79,8 @@ class Slave {
   float sent_[kJoints] = {0, 0, 0, 0, 0};  // the setpoint the servos were last given
   int16_t saved_[kJoints];
   bool saved_valid_ = false;
+  bool save_pending_ = false;
+  uint32_t still_since_ = 0;
   uint32_t handled_ = 0;
 };
 
