@@ -5,6 +5,8 @@ headless Chromium (Playwright, ``executable_path=/usr/bin/chromium``, every non-
 request aborted), run all cells (Voila runs them itself), move the base slider with the
 keyboard, and check that (1) the plot's pixels changed and (2) the simulated arm received
 the new target: the panel's "arm reports" line shows what the sim answered on the link.
+Then bend the arm into the bench: the light turns red with the validator's reasons and the
+simulated arm keeps the last valid pose.
 
 Run alone:  .venv/bin/python -m pytest tests/test_browser.py
 Regenerate the README's screenshot (docs/img/panel.png) from the Lab run:
@@ -24,7 +26,7 @@ from pathlib import Path
 import browser_kit as bk
 import pytest
 
-SCREENSHOT = bk.ROOT / "docs" / "img" / "panel.png"
+SCREENSHOT = bk.ROOT / "docs" / "img" / "panel.png"  # and panel-refused.png beside it
 PRESSES = 3  # ArrowRight presses: the base turns by 3 degrees (one slider step each)
 
 
@@ -163,9 +165,37 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
 
             shot = tmp_path / f"panel-{kind}.png"
             panel.screenshot(path=str(shot))
+
+            # Now bend shoulder and elbow forward into the bench: red, reasons, nothing sent.
+            elbow, shoulder = (panel.locator("[role=slider]").nth(i) for i in (2, 1))
+            if kind == "notebook":
+                drag_handle(page, elbow, 60)
+            else:
+                elbow.click()
+                for _ in range(8):
+                    page.keyboard.press("PageUp")
+            for _ in range(20):  # five degrees a step, until the validator refuses
+                if "jerimun-light-bad" in panel.inner_html():
+                    break
+                if kind == "notebook":
+                    drag_handle(page, shoulder, slider_value(shoulder) + 5)
+                else:
+                    shoulder.click()
+                    page.keyboard.press("PageUp")
+                time.sleep(0.15)
+            light = panel.locator(".jerimun-light").inner_text()
+            assert "refused" in light and "bench" in light, light
+            keeps = [float(v) for v in re.findall(r"-?\d+\.\d", light.split("keeps", 1)[1])[:5]]
+            time.sleep(1.0)  # anything wrongly streamed would have arrived by now
+            assert bk.reported(page) == pytest.approx(
+                keeps, abs=0.11
+            )  # the arm kept the last valid
+            refused = tmp_path / f"panel-refused-{kind}.png"
+            panel.screenshot(path=str(refused))
             if kind == "lab" and os.environ.get("JERIMUN_UPDATE_SCREENSHOT") == "1":
                 SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(shot, SCREENSHOT)
+                shutil.copyfile(refused, SCREENSHOT.with_name("panel-refused.png"))
         except Exception:
             page.screenshot(path=str(tmp_path / f"failed-{kind}.png"))
             print(Path(server.log).read_text()[-4000:])
