@@ -98,7 +98,8 @@ class Board:
         self, tmp: Path, name: str, eeprom: Path | None = None, elf: str = "jerimun_slave.elf"
     ) -> None:
         self.log = tmp / f"{name}.log"
-        self.err = open(tmp / f"{name}.stderr", "w")  # noqa: SIM115 - closed in close()
+        self.err_path = tmp / f"{name}.stderr"
+        self.err = open(self.err_path, "w")  # noqa: SIM115 - closed in close()
         # -r: never faster than the wall clock, so the driver's keep-alive (200 ms of wall time)
         # always beats the firmware's 500 ms watchdog (simulated time); on a loaded machine the
         # simulation may run slower than real time, which only makes the keep-alive safer.
@@ -587,6 +588,16 @@ def test_protocol_replies_match_the_simulated_arm(board):
             want.append(py[0] + b"\n" if py else None)
     finally:
         raw.close()
+    # the stack's high-water mark over all of that (the harness paints the SRAM at start)
+    b.close()
+    import re
+
+    m = re.search(r"static RAM (\d+) bytes, stack at most (\d+) bytes, (\d+) bytes never touched",
+                  b.err_path.read_text())
+    assert m, b.err_path.read_text()[-500:]
+    static, stack, free = map(int, m.groups())
+    assert static + stack + free == 2048
+    assert free >= 256, f"only {free} bytes of the 2 KB SRAM were never touched (stack {stack})"
     for (_, frame), fw, py in zip(script, got, want, strict=True):
         if py is not None and b"COLLISION" in py:
             assert fw is not None and fw.split()[:3] == py.split()[:3], (frame, fw, py)
@@ -686,7 +697,9 @@ def test_emergency_stop_freezes_at_once_even_inside_a_frame(board):
     after = np.array([w for t, w in frames if t_bang + 0.021 < t < t_bang + 0.8])
     assert np.abs(before[-1] - before[-2]).max() > 3.0, "it was moving when the stop came"
     assert np.nanmax(np.abs(after - np.median(after, axis=0))) <= TOL_US, "frozen at once"
-    assert np.nanmax(np.abs(after[0] - before[-1])) <= np.abs(before[-1] - before[-2]).max() + 1.0
+    # at most the one frame of motion under way when the byte came (plus two pulses' jitter)
+    last_step = np.abs(before[-1] - before[-2]).max()
+    assert np.nanmax(np.abs(after[0] - before[-1])) <= last_step + TOL_US
     assert not np.isnan(after).any(), "pulses keep holding the arm"
     q_frozen = [int(v) / 10 for v in ping[3:8]]
     assert after[-1] == pytest.approx(expected_us(q_frozen), abs=TOL_US)

@@ -11,10 +11,10 @@
 #include "servo_driver.h"
 
 namespace {
-const uint16_t kRxSize = 256;  // a power of two: 22 ms of bytes at 115200 baud (2 S frames' checks)
+const uint8_t kRxSize = 128;  // a power of two: 11 ms of bytes at 115200 baud
 const uint8_t kTxSize = 128;  // holds the longest reply (120 bytes)
 volatile uint8_t rx_buf[kRxSize];
-volatile uint8_t rx_head = 0, rx_tail = 0;  // uint8_t: they wrap at 256 by themselves
+volatile uint8_t rx_head = 0, rx_tail = 0;
 volatile uint8_t tx_buf[kTxSize];
 volatile uint8_t tx_head = 0, tx_tail = 0;
 volatile bool lost_estop = false;

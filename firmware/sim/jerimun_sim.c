@@ -176,6 +176,9 @@ int main(int argc, char **argv) {
 	avr_init(avr);
 	avr_load_firmware(avr, &fw);
 	avr->sleep = sleep_skip;
+	/* paint the SRAM, so the exit can tell how deep the stack ever went */
+	for (int a = 0x100; a <= 0x8FF; a++)
+		avr->data[a] = 0xA5;
 	avr->frequency = F_CPU_HZ;
 	if (eeprom_path)
 		eeprom_io(eeprom_path, 0);
@@ -238,6 +241,16 @@ int main(int argc, char **argv) {
 	fflush(pulses);
 	if (eeprom_path)
 		eeprom_io(eeprom_path, 1);
+	/* the stack's high-water mark: the lowest painted byte overwritten above the static data
+	 * (.data and .bss, from the ELF) */
+	int bss_end = 0x100 + (int)fw.datasize + (int)fw.bsssize;
+	if (bss_end > 0x100 && bss_end < 0x8FF) {
+		int low = bss_end;
+		while (low <= 0x8FF && avr->data[low] == 0xA5)
+			low++;
+		fprintf(stderr, "jerimun_sim: static RAM %d bytes, stack at most %d bytes, "
+			"%d bytes never touched\n", bss_end - 0x100, 0x8FF - low + 1, low - bss_end);
+	}
 	if (state == cpu_Crashed)
 		fprintf(stderr, "jerimun_sim: the firmware crashed at cycle %llu\n",
 			(unsigned long long)avr->cycle);

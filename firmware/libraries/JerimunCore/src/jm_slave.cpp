@@ -139,19 +139,22 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
 
 void Slave::execute(const Command &c) {
   uint32_t now = p_.millis();
-  char words[100];
+  // The words of an OK reply are built in place, behind room for its "$<seq> OK " head, in
+  // the reply buffer itself: a 100-byte buffer on the stack was the deepest use of the 2 KB.
+  char *const words = reply_ + 8;
+  const size_t kWordsCap = sizeof reply_ - 8 - 5;
   size_t at = 0;
   switch (c.verb) {
     case V_HELLO: {
-      at = put_str(words, 0, sizeof words, "JERIMUN 1 5 ");
-      at = put_str(words, at, sizeof words, state_name(state_));
+      at = put_str(words, 0, kWordsCap, "JERIMUN 1 5 ");
+      at = put_str(words, at, kWordsCap, state_name(state_));
       for (uint8_t j = 0; j < kJoints; j++) {
-        at = put_str(words, at, sizeof words, " ");
-        at = put_int(words, at, sizeof words, JM_CFG(cfg::kLoTenths, j));
-        at = put_str(words, at, sizeof words, ":");
-        at = put_int(words, at, sizeof words, JM_CFG(cfg::kHiTenths, j));
-        at = put_str(words, at, sizeof words, ":");
-        at = put_int(words, at, sizeof words, JM_CFG(cfg::kVmaxWholeDps, j));
+        at = put_str(words, at, kWordsCap, " ");
+        at = put_int(words, at, kWordsCap, JM_CFG(cfg::kLoTenths, j));
+        at = put_str(words, at, kWordsCap, ":");
+        at = put_int(words, at, kWordsCap, JM_CFG(cfg::kHiTenths, j));
+        at = put_str(words, at, kWordsCap, ":");
+        at = put_int(words, at, kWordsCap, JM_CFG(cfg::kVmaxWholeDps, j));
       }
       reply_ok_words(c.seq, words);
       last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
@@ -159,15 +162,15 @@ void Slave::execute(const Command &c) {
       return;
     }
     case V_PING: {
-      at = put_str(words, 0, sizeof words, state_name(state_));
-      at = put_str(words, at, sizeof words, " ");
-      if (last_motion_seq_ < 0) at = put_str(words, at, sizeof words, "-");
-      else at = put_int(words, at, sizeof words, last_motion_seq_);
+      at = put_str(words, 0, kWordsCap, state_name(state_));
+      at = put_str(words, at, kWordsCap, " ");
+      if (last_motion_seq_ < 0) at = put_str(words, at, kWordsCap, "-");
+      else at = put_int(words, at, kWordsCap, last_motion_seq_);
       int16_t q[kJoints];
       motion_.tenths(q);
       for (uint8_t j = 0; j < kJoints; j++) {
-        at = put_str(words, at, sizeof words, " ");
-        at = put_int(words, at, sizeof words, q[j]);
+        at = put_str(words, at, kWordsCap, " ");
+        at = put_int(words, at, kWordsCap, q[j]);
       }
       reply_ok_words(c.seq, words);
       return;
@@ -184,10 +187,10 @@ void Slave::execute(const Command &c) {
       motion_.start_ease(target, T, p_.millis());  // now: the path check took its time
       state_ = S_MOVING;
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
-      at = put_int(words, 0, sizeof words, (int32_t)T);
+      at = put_int(words, 0, kWordsCap, (int32_t)T);
       for (uint8_t j = 0; j < kJoints; j++) {
-        at = put_str(words, at, sizeof words, " ");
-        at = put_int(words, at, sizeof words, target[j]);
+        at = put_str(words, at, kWordsCap, " ");
+        at = put_int(words, at, kWordsCap, target[j]);
       }
       reply_ok_words(c.seq, words);
       if (T == 0) tick();  // arrives at once: @DONE right after the reply
@@ -266,12 +269,12 @@ void Slave::execute(const Command &c) {
         }
       }
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
-      at = put_int(words, 0, sizeof words, (int32_t)T);
+      at = put_int(words, 0, kWordsCap, (int32_t)T);
       int16_t q[kJoints];
       motion_.tenths(q);
       for (uint8_t j = 0; j < kJoints; j++) {
-        at = put_str(words, at, sizeof words, " ");
-        at = put_int(words, at, sizeof words, q[j]);
+        at = put_str(words, at, kWordsCap, " ");
+        at = put_int(words, at, kWordsCap, q[j]);
       }
       reply_ok_words(c.seq, words);
       if (T == 0) {
@@ -354,6 +357,8 @@ void Slave::save_if_changed() {
 }
 
 void Slave::reply_ok_words(uint8_t seq, const char *words) {
+  // words may lie inside reply_ (at reply_ + 8): the head is at most 7 bytes, so the copy
+  // below only ever moves bytes towards the front, which put_str does safely
   size_t at = put_str(reply_, 0, sizeof reply_, "$");
   at = put_int(reply_, at, sizeof reply_, seq);
   at = put_str(reply_, at, sizeof reply_, " OK");
