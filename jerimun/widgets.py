@@ -546,7 +546,7 @@ class ArmPanel:
         try:
             import jerimun
 
-            link = jerimun.connect(url)
+            link = jerimun.connect(url, arm=self.arm)  # validate with this arm's geometry
         except Exception as exc:
             self.status.value = self._status_html(
                 RED, f"could not connect to {html.escape(url)}: {html.escape(str(exc))}"

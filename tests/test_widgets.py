@@ -371,3 +371,12 @@ def test_the_start_here_notebook_runs_cleanly_under_nbval(tmp_path):
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-2000:]
     ncode = sum(c["cell_type"] == "code" for c in json.loads(NOTEBOOK.read_text())["cells"])
     assert f"{ncode} passed" in proc.stdout
+
+
+def test_sim_the_link_validates_with_the_panels_own_arm():
+    arm = Arm(a2=120, a3=150)
+    panel = ArmPanel(arm=arm, poll=0.05)
+    try:
+        assert panel.link is not None and panel.link.arm is arm
+    finally:
+        panel.close()
