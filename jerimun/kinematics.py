@@ -30,9 +30,9 @@ from __future__ import annotations
 
 import json
 import math
+import os
 import struct
 from collections.abc import Sequence
-from importlib import resources
 from typing import Any, NamedTuple
 
 import numpy as np
@@ -74,7 +74,9 @@ class Lengths(NamedTuple):
 
 
 def _paper_lengths() -> Lengths:
-    data = json.loads(resources.files("jerimun").joinpath("data/arm.json").read_text())
+    # plain open() beside this file: importlib.resources would add ~5 ms to `import jerimun`
+    with open(os.path.join(os.path.dirname(__file__), "data", "arm.json"), encoding="utf-8") as f:
+        data = json.load(f)
     links = data["links_mm"]
     return Lengths(*(float(links[k]) for k in ("a1", "a2", "a3", "a4")))
 
