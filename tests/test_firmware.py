@@ -550,6 +550,12 @@ def test_protocol_replies_match_the_simulated_arm(board):
         (0.0, seal("#9  PING")),  # SYNTAX bad spacing
         (0.0, seal("#100 PING")),  # SYNTAX bad seq
         (0.0, seal("$1 OK")),  # SYNTAX no #
+        (0.0, seal("#99 M -900 -900 -900 -900 -900 -60000")),  # 41 bytes: LONG, no text
+        (0.0, seal("$5 FOO")),  # every $ or @ line: SYNTAX not a command
+        (0.0, seal("$x OK")),
+        (0.0, seal("@DONE 3")),
+        (0.0, seal("@ BAD")),
+        (0.0, seal("$1 OK ;")),
         (0.0, b"\n"),  # ignored
         (0.0, b"\r\n"),  # ignored
         (0.0, c(10, "ENABLE")),
@@ -562,6 +568,8 @@ def test_protocol_replies_match_the_simulated_arm(board):
         (1.3, c(16, "M", 0, 600, 300, 0, 0, 0)),  # COLLISION
         (1.3, c(17, "M", -1000, 0, 0, 0, 0, 0)),  # RANGE j1 -1000<-900
         (1.3, c(18, "M", 300, 0, 0, 0, 0, 0) .replace(b"\n", b"\r\n")),  # CR LF is fine
+        (1.3, seal("#18 M 300 0 0 0 0 0x")),  # a damaged copy: SYNTAX, and not remembered ...
+        (1.3, c(18, "M", 300, 0, 0, 0, 0, 0)),  # ... so the resend is the remembered reply
         (2.1, c(19, "PING")),
         (2.1, c(20, "STOP")),
         (2.1, c(21, "RELAX")),

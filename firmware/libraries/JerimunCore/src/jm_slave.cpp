@@ -83,14 +83,19 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     if (reply_len_) p_.write(reply_, reply_len_);
     return;
   }
-  last_seq_ = seq;
-  last_crc_ = crc;
-  reply_len_ = 0;
+  // "A frame answered with ERR is not remembered": only a frame executed (an OK reply, or a
+  // silent accepted S) replaces the remembered one, so a damaged copy that passed its CRC can
+  // never make the arm forget the frame it last ran (docs/protocol.md section 4)
   if (!ok) {
     reply_err(seq, e.code, e.text);
     return;
   }
+  refused_ = false;
   execute(c);
+  if (!refused_) {
+    last_seq_ = seq;
+    last_crc_ = crc;
+  }
 }
 
 // RANGE, then DISABLED, then BUSY, then COLLISION; true (and replied) when refused.
@@ -371,11 +376,12 @@ void Slave::reply_ok_words(uint8_t seq, const char *words) {
 }
 
 void Slave::reply_err(int8_t seq, const char *code, const char *text) {
-  // "$-" replies answer frames the arm does not remember: they must not overwrite the reply it
-  // remembers for the last accepted frame, so they are built apart
+  // An ERR reply answers a frame the arm does not remember (docs/protocol.md section 4): it
+  // must not overwrite the reply remembered for the last executed frame, so it is built apart
+  refused_ = true;
   char scratch[48];
-  char *buf = seq < 0 ? scratch : reply_;
-  size_t cap = seq < 0 ? sizeof scratch : sizeof reply_;
+  char *buf = scratch;
+  size_t cap = sizeof scratch;
   size_t at = put_str(buf, 0, cap, "$");
   if (seq < 0) at = put_str(buf, at, cap, "-");
   else at = put_int(buf, at, cap, seq);
@@ -387,7 +393,6 @@ void Slave::reply_err(int8_t seq, const char *code, const char *text) {
   }
   size_t n = seal(buf, at, cap);
   p_.write(buf, n);
-  if (seq >= 0) reply_len_ = (uint8_t)n;
 }
 
 void Slave::event(const char *name, int32_t num) {

@@ -69,6 +69,7 @@ class Slave {
   int8_t last_seq_ = -1;
   uint8_t last_crc_ = 0;
   uint8_t reply_len_ = 0;  // 0: the remembered frame had no reply (a successful S)
+  bool refused_ = false;   // the frame being executed was answered with ERR
   char reply_[kMaxReply + 1];
   int8_t motion_seq_ = -1;   // the running motion's seq, for @DONE; -1 none
   int8_t last_motion_seq_ = -1;  // PING's <mseq>
