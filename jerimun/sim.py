@@ -18,8 +18,10 @@ b'$1 OK JERIMUN 1 5 OFF '
 >>> out = sim.receive(encode_command(2, "ENABLE"), now=0.0)
 >>> out.splitlines()[0]
 b'$2 OK 1000 0 0 0 0 0*FC'
->>> sim.tick(now=0.6)        # 500 ms without a frame: the watchdog stops the soft start
-b'@WDT*0D\\n'
+>>> sim.tick(now=0.6)        # the watchdog never stops a soft start
+b''
+>>> sim.tick(now=1.0)        # all five joints attached: the soft start is done
+b'@DONE 2*46\\n'
 >>> parse_line(sim.receive(encode_command(3, "M", 300, 0, 0, 0, 0, 0), now=1.0)).words
 ('OK', '250', '300', '0', '0', '0', '0')
 """
@@ -41,6 +43,9 @@ from . import protocol as P
 
 HOME_POSE = (0, 0, 0, 0, 0)
 SOFT_START_MS_PER_JOINT = 200
+SOFT_START_S = SOFT_START_MS_PER_JOINT / 1000
+ACCEL_TIME_S = 0.25  # streaming and braking: from rest to full speed (firmware kAccelTimeS)
+SAVE_AFTER_S = 2.0  # the pose goes "to EEPROM" after standing still this long (kSaveAfterMs)
 REASON_CHARS = 24
 
 
@@ -106,20 +111,116 @@ class Executed:
     t: float
 
 
+def _follow_phases(v0: float, full: float) -> tuple[list[tuple[float, float, float, float]], float]:
+    """The firmware's FOLLOW profile (``jm::Motion::update``) in closed form, along a new line
+    (s from 0 to 1) entered at rate ``v0`` (1/s): accelerate at ``a`` = full / ACCEL_TIME_S up
+    to ``full``, then brake at ``a`` so as to stop on the target. Returns the phases
+    ``(tau0, s0, v0, acc)`` and the time the target is reached.
+
+    >>> phases, t = _follow_phases(0.0, 1.0)   # 1 s at full speed, 0.25 s to reach it
+    >>> round(t, 6)
+    1.25
+    """
+    if full <= 0:
+        return [], 0.0
+    a = full / ACCEL_TIME_S
+    if v0 * v0 >= 2 * a:  # too fast to stop on the target: brakes all the way, lands on it
+        return [(0.0, 0.0, v0, -a)], (v0 - math.sqrt(v0 * v0 - 2 * a)) / a
+    vp = math.sqrt(a + v0 * v0 / 2)  # the peak of a triangle profile
+    if vp <= full:
+        t1 = (vp - v0) / a
+        return [(0.0, 0.0, v0, a), (t1, (vp * vp - v0 * v0) / (2 * a), vp, -a)], t1 + vp / a
+    t1 = (full - v0) / a
+    s1 = (full * full - v0 * v0) / (2 * a)
+    s2 = 1.0 - full * full / (2 * a)
+    t2 = t1 + (s2 - s1) / full
+    return [(0.0, 0.0, v0, a), (t1, s1, full, 0.0), (t2, s2, full, -a)], t2 + full / a
+
+
 @dataclass
-class _Motion:
-    seq: int
+class _Line:
+    """A motion of the setpoint along the straight joint-space line ``q0`` -> ``q1`` (the line
+    the validator checked), as the firmware's ``jm::Motion`` runs it: one progress number s in
+    [0, 1], so every joint moves together and the setpoint never leaves the line.
+
+    ``ease`` (M, HOME): s = 3u^2 - 2u^3, u = tau / T. Otherwise FOLLOW (S): ``phases`` from
+    :func:`_follow_phases`. :meth:`brake` (the watchdog) lets the rate fall to 0 at the
+    acceleration limit. ``tau`` is motion time (wall clock x time scale) since ``t0``.
+    """
+
     t0: float
-    duration: float  # seconds of wall-clock time (already divided by the time scale)
+    scale: float
     q0: tuple[float, ...]
     q1: tuple[float, ...]
+    full: float  # the largest rate ds/dt with every joint within its vmax
+    ease: float | None = None  # T in seconds of motion time
+    phases: list[tuple[float, float, float, float]] = field(default_factory=list)
+    end: float = 0.0  # tau at which it arrives (or, braking, comes to rest)
+    braked_at: float | None = None
+    arrives: bool = True  # ends on q1 (False: a brake came to rest short of it)
+
+    @classmethod
+    def make(
+        cls, t0: float, scale: float, q0: Sequence[float], q1: Sequence[float],
+        limits: Sequence[JointLimit], ease: float | None = None, v0: float = 0.0,
+    ) -> _Line:
+        triples = zip(q0, q1, limits, strict=True)
+        longest = max(abs(b - a) / (lim.vmax * 10) for a, b, lim in triples)
+        full = 1.0 / longest if longest > 0 else 0.0
+        line = cls(t0, scale, tuple(q0), tuple(float(v) for v in q1), full, ease)
+        if ease is not None:
+            line.end = ease
+        else:
+            line.phases, line.end = _follow_phases(min(v0, 1.0) * full, full)
+        return line
+
+    def tau(self, t: float) -> float:
+        return min(max((t - self.t0) * self.scale, 0.0), self.end)
+
+    def progress(self, t: float) -> tuple[float, float]:
+        """(s, ds/dt) at wall-clock time ``t``."""
+        tau = self.tau(t)
+        if tau >= self.end and self.arrives:
+            return 1.0, 0.0
+        if self.ease is not None and (self.braked_at is None or tau < self.braked_at):
+            if self.ease <= 0:
+                return 1.0, 0.0
+            u = tau / self.ease
+            return u * u * (3 - 2 * u), 6 * u * (1 - u) / self.ease
+        for tau0, s0, v0, acc in reversed(self.phases):
+            if tau >= tau0:
+                d = tau - tau0
+                return min(s0 + v0 * d + acc * d * d / 2, 1.0), max(v0 + acc * d, 0.0)
+        return 0.0, 0.0
 
     def at(self, t: float) -> tuple[float, ...]:
-        if self.duration <= 0:
+        s, _ = self.progress(t)
+        if s >= 1.0:
             return self.q1
-        u = min(max((t - self.t0) / self.duration, 0.0), 1.0)
-        s = u * u * (3 - 2 * u)
         return tuple(a + (b - a) * s for a, b in zip(self.q0, self.q1, strict=True))
+
+    def fraction(self, t: float) -> float:
+        """The rate now as a fraction of full speed (what a new stream line carries over)."""
+        return min(self.progress(t)[1] / self.full, 1.0) if self.full > 0 else 0.0
+
+    def t_end(self) -> float:
+        return self.t0 + self.end / self.scale
+
+    def brake(self, t: float) -> None:
+        """From ``t`` on, the rate falls to 0 at the acceleration limit (never past ``q1``)."""
+        tau = self.tau(t)
+        s, v = self.progress(t)
+        if self.full <= 0 or v <= 0 or s >= 1.0:
+            self.end, self.arrives = tau, s >= 1.0
+            self.phases, self.braked_at = [(tau, s, 0.0, 0.0)], tau
+            return
+        a = self.full / ACCEL_TIME_S
+        self.phases, self.braked_at = [(tau, s, v, -a)], tau
+        if s + v * v / (2 * a) >= 1.0:  # it reaches the target while slowing
+            root = math.sqrt(max(v * v - 2 * a * (1 - s), 0.0))
+            self.end, self.arrives = tau + (v - root) / a, True
+        else:
+            self.end, self.arrives = tau + v / a, False
 
 
 @dataclass
@@ -130,6 +231,10 @@ class SimArm:
     ``time_scale`` > 1 makes motions run faster than real time (tests); the watchdog always
     runs in real time. ``validate=False`` checks joint limits only (no collision model).
     ``validator(q0_deg, q1_deg) -> (ok, reasons)`` replaces the library's validator.
+    ``stored_pose`` (tenths of a degree) is the pose kept in the arm's EEPROM, where the soft
+    start of ``ENABLE`` begins; None (the default) is a new board, which starts at home. Like
+    the firmware, the sim keeps the pose there on STOP, RELAX, ``!`` and after 2 s standing
+    still, so a RELAX then ENABLE starts where it was relaxed.
     """
 
     arm: Any = None
@@ -137,6 +242,7 @@ class SimArm:
     validate: bool = True
     validator: Callable[..., Any] | None = None
     limits: tuple[JointLimit, ...] = ()
+    stored_pose: tuple[int, ...] | None = None
     state: str = "OFF"
     setpoint: tuple[float, ...] = HOME_POSE
     executed: list[Executed] = field(default_factory=list)
@@ -158,72 +264,79 @@ class SimArm:
         self._overflow = False
         self._last: tuple[int, int] | None = None  # (seq, crc) of the last frame executed
         self._last_reply = b""
-        self._mseq: int | None = None
-        self._motion: _Motion | None = None
-        self._target: tuple[float, ...] | None = None  # stream target
-        self._stream_t = 0.0
+        self._mseq: int | None = None  # PING's <mseq>
+        self._done_seq: int | None = None  # the motion whose @DONE is due
+        self._path: _Line | None = None  # the setpoint's motion (may outlive MOVING: a brake)
+        self._soft_t0: float | None = None  # a soft start under way: when it began
+        self._attached = 0  # joints attached (a soft start stopped by '!' resumes on ENABLE)
+        self._attached_at_start = 0
+        self._save_at: float | None = None
         self._last_valid = 0.0
         self._now = 0.0
 
     # ---- time ---------------------------------------------------------------------------------
     def _pose_at(self, t: float) -> tuple[float, ...]:
-        if self.state == "MOVING" and self._motion is not None:
-            return self._motion.at(t)
-        if self.state == "STREAM" and self._target is not None:
-            dt = max(t - self._stream_t, 0.0) * self.time_scale
-            out = []
-            for cur, tgt, lim in zip(self.setpoint, self._target, self.limits, strict=True):
-                step = lim.vmax * 10 * dt
-                d = tgt - cur
-                out.append(tgt if abs(d) <= step else cur + math.copysign(step, d))
-            return tuple(out)
-        return self.setpoint
+        return self._path.at(t) if self._path is not None else self.setpoint
 
-    def _stream_reach_time(self) -> float:
-        assert self._target is not None
-        triples = zip(self.setpoint, self._target, self.limits, strict=True)
-        need = max(abs(b - a) / (lim.vmax * 10) for a, b, lim in triples)
-        return self._stream_t + need / self.time_scale
+    def _soft_end(self) -> float:
+        assert self._soft_t0 is not None
+        left = P.N_JOINTS - self._attached_at_start
+        return self._soft_t0 + left * SOFT_START_S / self.time_scale
 
     def tick(self, now: float | None = None) -> bytes:
         """Let time run to ``now``: finish motions (``@DONE``), fire the watchdog (``@WDT``)."""
         now = max(time.monotonic() if now is None else now, self._now)
         out = bytearray()
         while True:
-            if self.state == "MOVING" and self._motion is not None:
-                t_end = self._motion.t0 + self._motion.duration
-            elif self.state == "STREAM" and self._target is not None:
-                t_end = self._stream_reach_time()
-            else:
+            events = []
+            if self._soft_t0 is not None:
+                events.append((self._soft_end(), "soft"))
+            elif self._path is not None:
+                events.append((self._path.t_end(), "end"))
+            if self._soft_t0 is None and self.state in ("MOVING", "STREAM"):
+                events.append((self._last_valid + P.WATCHDOG_S, "wdt"))
+            if not events:
                 break
-            t_wdt = self._last_valid + P.WATCHDOG_S
-            if t_end <= t_wdt and t_end <= now:
+            t, what = min(events)
+            if t > now:
+                break
+            if what == "soft":  # every joint attached: a soft start has no motion of its own
+                self._soft_t0, self._attached = None, P.N_JOINTS
                 if self.state == "MOVING":
-                    assert self._motion is not None
-                    self.setpoint = self._motion.q1
-                    out += P.encode_event("DONE", self._motion.seq)
-                    self._motion = None
-                else:
-                    assert self._target is not None
-                    self.setpoint = self._target
-                self.state = "IDLE"
-            elif t_wdt < t_end and t_wdt <= now:
-                self._freeze(t_wdt)
+                    self.state = "IDLE"
+                    out += self._done()
+            elif what == "end":
+                assert self._path is not None
+                self.setpoint = self._path.at(t)
+                self._path = None
+                if self.state in ("MOVING", "STREAM"):
+                    self.state = "IDLE"
+                out += self._done()
+                self._save_at = t + SAVE_AFTER_S
+            else:  # "no valid frame for 500 ms": slow to a hold along the line, report @WDT
+                assert self._path is not None
+                self._path.brake(t)
+                self._done_seq = None
                 self.state = "IDLE"
                 out += P.encode_event("WDT")
-            else:
-                break
-        if self.state == "STREAM":  # keep the stream's setpoint current so speed limits hold
-            self.setpoint = self._pose_at(now)
-            self._stream_t = now
+        if self._path is None and self._save_at is not None and now >= self._save_at:
+            self._save()
+        self.setpoint = self._pose_at(now)
         self._now = max(self._now, now)
         return bytes(out)
 
-    def _freeze(self, t: float) -> None:
+    def _done(self) -> bytes:
+        seq, self._done_seq = self._done_seq, None
+        return b"" if seq is None else P.encode_event("DONE", seq)
+
+    def _hold(self, t: float) -> None:
         self.setpoint = self._pose_at(t)
-        self._motion = None
-        self._target = None
-        self._stream_t = t
+        self._path = None
+
+    def _save(self) -> None:
+        """Keep the pose "in EEPROM" (``stored_pose``), as the firmware does."""
+        self._save_at = None
+        self.stored_pose = tuple(P.to_tenths(v / 10) for v in self.setpoint)
 
     def pose(self, now: float | None = None) -> tuple[float, ...]:
         """The setpoint at ``now``, in tenths of a degree (as the motion in progress has it;
@@ -240,9 +353,17 @@ class SimArm:
             if b == 0x21:  # '!': emergency stop, as the byte arrives
                 self._buf.clear()
                 self._overflow = False
-                if self.state != "OFF":
-                    self._freeze(now)
+                if self.state not in ("OFF", "ESTOP"):
+                    self._hold(now)
+                    if self._soft_t0 is not None:  # paused: ENABLE attaches the joints still limp
+                        el = (now - self._soft_t0) * self.time_scale
+                        self._attached = min(
+                            P.N_JOINTS, self._attached_at_start + int(el // SOFT_START_S) + 1
+                        )
+                        self._soft_t0 = None
+                    self._done_seq = None
                     self.state = "ESTOP"
+                    self._save()
                 out += P.encode_event("ESTOP")
                 continue
             if b == 0x0A:
@@ -275,6 +396,10 @@ class SimArm:
                 self._last_valid = now
             # an error is never remembered (section 4): a damaged copy must not make the arm
             # forget the frame it last executed
+            if e.code == "LONG":  # "$- ERR LONG", no text (section 6)
+                return self._error(None, "LONG", "")
+            if e.crc_ok and not line.startswith(b"#"):
+                return self._error(None, "SYNTAX", "not a command")
             return self._error(e.seq if e.crc_ok else None, e.code, e.text)
         self._last_valid = now
         if f.kind != "#":
@@ -313,7 +438,7 @@ class SimArm:
     def _check_state(self, seq: int) -> bytes | None:
         if self.state in ("OFF", "ESTOP"):
             return self._error(seq, "DISABLED", self.state)
-        if self.state == "MOVING":
+        if self.state == "MOVING":  # a motion or a soft start
             return self._error(seq, "BUSY", "MOVING")
         return None
 
@@ -340,15 +465,44 @@ class SimArm:
     ) -> bytes:
         start = self._pose_at(now)
         self.setpoint = start
-        self._target = None
         self.state = "MOVING"
-        q1 = tuple(map(float, target))
-        self._motion = _Motion(seq, now, ms / 1000 / self.time_scale, start, q1)
-        self._mseq = seq
+        self._path = _Line.make(now, self.time_scale, start, target, self.limits, ease=ms / 1000)
+        self._mseq = self._done_seq = seq
         self.executed.append(
             Executed(seq, verb, tuple(P.to_tenths(v / 10) for v in start), target, ms, now)
         )
         return P.encode_reply(seq, True, ms, *target)
+
+    def _enable(self, seq: int, now: float) -> bytes:
+        if self.state in ("MOVING", "STREAM"):
+            return self._error(seq, "BUSY", self.state)
+        ms = 0
+        if self.state == "OFF":
+            # the soft start: from the pose kept in EEPROM (home on a new board, or when the
+            # stored pose is outside the limits or refused by the validator), joints attached
+            # one at a time, 200 ms apart; the setpoint does not move meanwhile
+            start = HOME_POSE
+            q = self.stored_pose
+            lims = self.limits
+            if q is not None and all(lo.lo <= v <= lo.hi for v, lo in zip(q, lims, strict=True)):
+                qd = tuple(v / 10 for v in q)
+                if self.validator is None or self.validator(qd, qd)[0]:
+                    start = tuple(q)
+            self._path = None
+            self.setpoint = tuple(map(float, start))
+            self._attached = 0
+        if self.state == "OFF" or (self.state == "ESTOP" and self._attached < P.N_JOINTS):
+            self._attached_at_start = self._attached
+            self._soft_t0 = now
+            ms = SOFT_START_MS_PER_JOINT * (P.N_JOINTS - self._attached)
+            self.state = "MOVING"
+        else:
+            self.state = "IDLE"  # from ESTOP (cleared) or IDLE: a brake under way goes on
+        self._mseq = self._done_seq = seq
+        pose = self._wire_pose(now)
+        self.executed.append(Executed(seq, "ENABLE", pose, pose, ms, now))
+        reply = P.encode_reply(seq, True, ms, *pose)
+        return reply + (self._done() if ms == 0 else b"")
 
     def _execute(self, f: P.Frame, now: float) -> bytes:
         seq, verb = f.seq, f.verb
@@ -358,23 +512,20 @@ class SimArm:
             return P.encode_reply(seq, True, self.state, mseq, *self._wire_pose(now))
         if verb == "STOP":
             if self.state in ("MOVING", "STREAM"):
-                self._freeze(now)
-                self.state = "IDLE"
+                self._hold(now)
+                self._done_seq = None  # the stopped motion gets no @DONE
+                if self._soft_t0 is None:  # a soft start goes on attaching: MOVING until then
+                    self.state = "IDLE"
+                self._save()
             return P.encode_reply(seq, True)
         if verb == "RELAX":
-            self._freeze(now)
+            self._hold(now)
+            self._soft_t0, self._attached, self._done_seq = None, 0, None
             self.state = "OFF"
+            self._save()
             return P.encode_reply(seq, True)
         if verb == "ENABLE":
-            if self.state in ("MOVING", "STREAM"):
-                return self._error(seq, "BUSY", self.state)
-            if self.state == "OFF":
-                self.setpoint = tuple(map(float, HOME_POSE))
-                return self._start_motion(
-                    seq, "ENABLE", HOME_POSE, SOFT_START_MS_PER_JOINT * P.N_JOINTS, now
-                )
-            self.state = "IDLE"
-            return self._start_motion(seq, "ENABLE", self._wire_pose(now), 0, now)
+            return self._enable(seq, now)
         if verb in ("M", "HOME"):
             if verb == "M":
                 target, ms = tuple(f.args[:-1]), f.args[-1]
@@ -397,9 +548,12 @@ class SimArm:
             bad = bad or self._check_path(seq, target, now)
             if bad:
                 return bad
-            self.setpoint = self._pose_at(now)
-            self._stream_t = now
-            self._target = tuple(map(float, target))
+            # a new line from the setpoint (the one just checked) at the speed it has now
+            start = self._pose_at(now)
+            v0 = self._path.fraction(now) if self._path is not None else 0.0
+            self.setpoint = start
+            self._path = _Line.make(now, self.time_scale, start, target, self.limits, v0=v0)
+            self._done_seq = None
             self.state = "STREAM"
             self.executed.append(Executed(seq, "S", self._wire_pose(now), target, 0, now))
             return b""

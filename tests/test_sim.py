@@ -160,14 +160,19 @@ def test_emergency_stop_is_handled_as_the_byte_arrives_even_mid_frame():
     assert sim.state == "IDLE" and sim.setpoint == frozen
 
 
-def test_watchdog_stops_a_motion_after_500_ms_without_a_valid_frame():
+def test_watchdog_slows_a_motion_to_a_hold_after_500_ms_without_a_valid_frame():
     sim = enabled(validate=False)
     sim.receive(cmd(7, "M", 600, 0, 0, 0, 0, 2000), now=1.0)
     sim.receive(b"#8 PING*00\n", now=1.3)  # a damaged frame does not count
     assert sim.tick(now=1.4999) == b""
     assert sim.tick(now=1.6) == P.encode_event("WDT")
     assert sim.state == "IDLE"
-    assert sim.setpoint[0] == pytest.approx(600 * 0.15625)  # frozen where it was at 1.5 s
+    # not frozen where it was at 1.5 s (u = 1/4, s = 0.15625, ds/dt = 6u(1-u)/T = 0.5625/s):
+    # it slows at the acceleration limit, full speed (3/s: 60 deg at 180 deg/s) per 0.25 s,
+    # so it comes to rest 0.5625^2 / (2 * 12) further on
+    assert sim.setpoint[0] == pytest.approx(600 * (0.15625 + 0.5625**2 / 24))
+    assert sim.tick(now=5.0) == b""  # no @DONE: the stopped motion never arrives
+    assert sim.setpoint[0] == pytest.approx(600 * (0.15625 + 0.5625**2 / 24))
     # with a PING every 200 ms the same motion completes
     sim = enabled(validate=False)
     sim.receive(cmd(7, "M", 600, 0, 0, 0, 0, 2000), now=1.0)
@@ -177,16 +182,162 @@ def test_watchdog_stops_a_motion_after_500_ms_without_a_valid_frame():
     assert P.encode_event("DONE", 7) in out and b"WDT" not in out
 
 
+def _samples(sim, t0, t1, dt=0.001, ping_every=None):
+    """The setpoint every ``dt`` from ``t0`` to ``t1``, time running (ticks), with a PING
+    every ``ping_every`` seconds if given."""
+    import numpy as np
+
+    ts = np.arange(t0, t1 + dt / 2, dt)
+    out, next_ping, seq = [], t0, 50
+    for t in ts:
+        if ping_every is not None and t >= next_ping:
+            sim.receive(cmd(seq, "PING"), now=t)
+            next_ping, seq = next_ping + ping_every, seq + 1
+        sim.tick(now=t)
+        out.append(sim.pose(now=t))
+    return ts, np.array(out)
+
+
+def test_watchdog_decelerates_along_the_checked_line_never_jumps():
+    import numpy as np
+
+    sim = enabled(validate=False)
+    target = np.array([600.0, -300.0, 200.0, 100.0, 0.0])
+    sim.receive(cmd(7, "M", *target.astype(int).tolist(), 1200), now=1.0)
+    ts, q = _samples(sim, 1.40, 1.90)  # the watchdog fires at 1.5
+    sim.tick(now=1.90)
+    assert sim.state == "IDLE"
+    s = q[:, 0] / target[0]
+    assert np.allclose(q, np.outer(s, target), atol=1e-6), "left the straight line"
+    v = np.diff(s) / 0.001
+    at = np.searchsorted(ts, 1.5)
+    u = 0.5 / 1.2
+    assert v[at] == pytest.approx(6 * u * (1 - u) / 1.2, rel=0.02)  # still in flight at 1.5
+    brake = v[at + 1 :]
+    assert np.all(np.diff(brake) <= 1e-9), "the speed only falls"
+    full = 1 / (600 / 1800)  # base: 60 deg at 180 deg/s
+    moving = brake[brake > 1e-9]
+    # it slows at the acceleration limit (full speed in 0.25 s): several ms, not one step
+    assert np.diff(moving).min() == pytest.approx(-full / 0.25 * 0.001, rel=0.05)
+    assert 0.05 < len(moving) * 0.001 <= 0.25
+    assert 0 < s[-1] < 1 and np.all(np.diff(s) >= 0)  # held short of the target
+
+
+def test_stream_follows_the_checked_straight_line_with_speed_and_acceleration_limits():
+    """Every joint together along the line from the setpoint where the S was checked to its
+    target (the firmware's rule), not each joint on its own at full speed."""
+    import numpy as np
+
+    sim = enabled(validate=False)
+    vmax = np.array([lim.vmax * 10 for lim in sim.limits])  # tenths per second
+    assert sim.receive(cmd(7, "S", 900, 300, -200, 0, 0), now=1.0) == b""
+    sim.receive(cmd(8, "PING"), now=1.2)
+    start = np.array(sim.pose(now=1.3))
+    q1 = np.array([-300.0, 600.0, 100.0, -100.0, 50.0])
+    assert sim.receive(cmd(9, "S", *q1.astype(int).tolist()), now=1.3) == b""  # a new target
+    ts, q = _samples(sim, 1.3, 2.3, ping_every=0.2)
+    sim.tick(now=2.3)
+    assert sim.state == "IDLE" and sim.setpoint == tuple(q1)
+    d = q1 - start
+    s = (q - start) @ d / (d @ d)
+    assert np.allclose(q, start + np.outer(s, d), atol=1e-6), "left the checked line"
+    assert np.all((s >= -1e-12) & (s <= 1 + 1e-12)) and np.all(np.diff(s) >= -1e-12)
+    v = np.diff(q, axis=0) / 0.001
+    assert np.all(np.abs(v) <= vmax * 1.001), "a joint beyond its speed limit"
+    assert (np.abs(v) / vmax).max() > 0.99, "the slowest joint sets the pace at full speed"
+    full = (np.abs(v) / vmax).max(axis=1) / (np.abs(d) / vmax).max() * np.abs(d).max()
+    acc = np.diff(np.abs(v).max(axis=1)) / 0.001
+    assert np.abs(acc).max() <= np.abs(d).max() / (np.abs(d) / vmax).max() / 0.25 * 1.01
+    assert full.size  # (the acceleration limit: full speed in no less than 0.25 s)
+    # from rest, the first S starts slowly: a quarter second to full speed
+    sim = enabled(validate=False)
+    sim.receive(cmd(7, "S", 900, 0, 0, 0, 0), now=1.0)
+    f = 1800 / 900  # full speed along this line, 1/s
+    assert sim.pose(now=1.1)[0] == pytest.approx(900 * (f / 0.25) * 0.1**2 / 2)
+
+
 def test_stream_newest_target_wins_at_the_speed_limit_without_replies():
     sim = enabled(validate=False)
     assert sim.receive(cmd(7, "S", 900, 0, 0, 0, 0), now=1.0) == b""
     assert sim.state == "STREAM"
-    assert sim.pose(now=1.25)[0] == pytest.approx(450)  # 180 deg/s for 0.25 s
+    # full speed 180 deg/s = 2 lines a second, reached in 0.25 s: s = 8 * 0.25^2 / 2
+    assert sim.pose(now=1.25)[0] == pytest.approx(225)
     assert sim.receive(cmd(8, "S", 0, 0, 0, 0, 0), now=1.25) == b""  # turn back
-    assert sim.pose(now=1.35)[0] == pytest.approx(270)
+    # a new line (225 -> 0, full speed 8/s) entered at full speed, braking at 32/s^2 all the way
+    assert sim.pose(now=1.35)[0] == pytest.approx(225 * (1 - (8 * 0.1 - 32 * 0.1**2 / 2)))
     sim.receive(cmd(9, "PING"), now=1.5)
     sim.tick(now=1.6)
     assert sim.state == "IDLE" and sim.setpoint == (0, 0, 0, 0, 0)
+
+
+def test_too_long_lines_get_exactly_err_long_without_a_text():
+    sim = SimArm(validate=False)
+    line41 = P.seal(b"#99 M -900 -900 -900 -900 -900 -60000")  # 41 bytes with its '\n'
+    assert len(line41) == 41
+    assert sim.receive(line41, now=0.0) == b"$- ERR LONG*A2\n"
+    assert sim.receive(b"#1 " + b"9" * 60 + b"\n", now=0.0) == b"$- ERR LONG*A2\n"
+    assert sim.receive(line41[:-1] + b"\r\n", now=0.0) == b"$- ERR LONG*A2\n"
+    line40 = P.seal(b"#99 M -900 -900 -900 -900 -900 60000")  # the widest frame is fine
+    assert sim.receive(line40, now=0.0).startswith(b"$99 ERR DISABLED OFF*")
+
+
+@pytest.mark.parametrize(
+    "body",
+    ["$1 OK", "$7 OK 0 300 0 0 0 0", "$5 FOO", "$x OK", "$- ERR LONG", "$7  OK", "@DONE 7",
+     "@WDT", "@ BAD", "$1 OK ;", "@DONE;7"],
+)
+def test_dollar_and_at_lines_are_always_syntax_not_a_command_and_never_a_repeat(body):
+    sim = enabled(validate=False)
+    frame = cmd(7, "M", 300, 0, 0, 0, 0, 0)
+    first = sim.receive(frame, now=1.0)
+    want = b"$- ERR SYNTAX not a command*%02X\n" % P.crc8(b"$- ERR SYNTAX not a command")
+    for _ in range(2):  # the same answer again: never taken for a repeat
+        assert sim.receive(P.seal(body), now=1.01) == want
+    assert sim.receive(frame, now=1.02) == first  # and #7 is still the frame remembered
+    assert [e.seq for e in sim.executed if e.verb == "M"] == [7]
+    # a damaged one is a CRC error first (the order of section 6)
+    assert lines(sim.receive(body.encode() + b"*00\n", now=1.03))[0].err_code in ("CRC", "SYNTAX")
+
+
+def test_soft_start_is_not_stopped_by_the_watchdog_and_stays_moving_after_stop():
+    sim = SimArm(validate=False)
+    sim.receive(cmd(1, "HELLO") + cmd(2, "ENABLE"), now=0.0)
+    assert sim.tick(now=0.7) == b""  # 700 ms of silence: no @WDT during a soft start
+    (r,) = lines(sim.receive(cmd(3, "M", 100, 0, 0, 0, 0, 0), now=0.7))
+    assert (r.err_code, r.err_text) == ("BUSY", "MOVING")
+    (r,) = lines(sim.receive(cmd(4, "HOME"), now=0.7))
+    assert (r.err_code, r.err_text) == ("BUSY", "MOVING")
+    (r,) = lines(sim.receive(cmd(5, "S", 100, 0, 0, 0, 0), now=0.7))
+    assert (r.err_code, r.err_text) == ("BUSY", "MOVING")
+    assert lines(sim.receive(cmd(6, "STOP"), now=0.8))[0].ok
+    assert lines(sim.receive(cmd(7, "PING"), now=0.8))[0].words[1] == "MOVING"
+    assert sim.tick(now=1.0) == b""  # every joint attached: IDLE, but no @DONE (stopped)
+    assert lines(sim.receive(cmd(8, "PING"), now=1.0))[0].words[1:3] == ("IDLE", "2")
+    # '!' during a soft start pauses it; ENABLE attaches the joints still limp
+    sim = SimArm(validate=False)
+    sim.receive(cmd(2, "ENABLE"), now=0.0)
+    sim.receive(b"!", now=0.45)  # base, shoulder, elbow attached
+    (r,) = lines(sim.receive(cmd(3, "ENABLE"), now=0.6))
+    assert r.words[:2] == ("OK", "400") and sim.state == "MOVING"
+    assert sim.tick(now=1.0) == P.encode_event("DONE", 3)
+
+
+def test_soft_start_begins_at_the_pose_kept_in_eeprom_or_home_on_a_new_board():
+    sim = SimArm(validate=False, stored_pose=(200, -100, 300, -200, 150))
+    (r,) = lines(sim.receive(cmd(2, "ENABLE"), now=0.0))
+    assert r.words == ("OK", "1000", "200", "-100", "300", "-200", "150")
+    assert sim.pose(now=0.5) == (200, -100, 300, -200, 150)  # nothing moves meanwhile
+    assert SimArm(validate=False, stored_pose=(200, 0, 700, 0, 0)).receive(
+        cmd(2, "ENABLE"), now=0.0
+    ).startswith(b"$2 OK 1000 0 0 0 0 0*")  # outside the limits: home
+    # RELAX keeps the pose, as the firmware's EEPROM does; the next ENABLE starts there
+    sim = enabled(validate=False)
+    sim.receive(cmd(7, "M", 300, -150, 0, 0, 0, 0), now=1.0)
+    sim.receive(cmd(8, "PING"), now=1.3)
+    sim.receive(cmd(9, "RELAX"), now=1.4)
+    assert sim.stored_pose == (300, -150, 0, 0, 0)
+    (r,) = lines(sim.receive(cmd(10, "ENABLE"), now=2.0))
+    assert r.words == ("OK", "1000", "300", "-150", "0", "0", "0")
 
 
 def test_too_long_bad_crc_and_wrong_head_get_seqless_errors():
