@@ -245,10 +245,10 @@ def test_stream_follows_the_checked_straight_line_with_speed_and_acceleration_li
     v = np.diff(q, axis=0) / 0.001
     assert np.all(np.abs(v) <= vmax * 1.001), "a joint beyond its speed limit"
     assert (np.abs(v) / vmax).max() > 0.99, "the slowest joint sets the pace at full speed"
-    full = (np.abs(v) / vmax).max(axis=1) / (np.abs(d) / vmax).max() * np.abs(d).max()
-    acc = np.diff(np.abs(v).max(axis=1)) / 0.001
-    assert np.abs(acc).max() <= np.abs(d).max() / (np.abs(d) / vmax).max() / 0.25 * 1.01
-    assert full.size  # (the acceleration limit: full speed in no less than 0.25 s)
+    # the acceleration limit: no joint goes from rest to its full speed in less than 0.25 s
+    j = int(np.argmax(np.abs(d) / vmax))  # the joint that sets the pace
+    acc = np.diff(v[:, j]) / 0.001
+    assert np.abs(acc).max() <= vmax[j] / 0.25 * 1.01
     # from rest, the first S starts slowly: a quarter second to full speed
     sim = enabled(validate=False)
     sim.receive(cmd(7, "S", 900, 0, 0, 0, 0), now=1.0)
