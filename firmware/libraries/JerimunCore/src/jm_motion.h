@@ -8,7 +8,9 @@
 //   FOLLOW  streaming ("S"): s runs toward 1 at no more than full speed (the slowest joint at
 //           its vmax) with an acceleration limit (full speed reached in kAccelTimeS), braking in
 //           time to stop on the target. A new target starts a new line from the current
-//           setpoint at the current speed, so a slider jump never becomes a servo jump.
+//           setpoint at the current speed, so a slider jump never becomes a servo position
+//           jump (the velocity does turn in one step where the direction changes: see
+//           docs/protocol.md, "Known limit").
 //   BRAKE   the watchdog's hold: the speed along the current line falls to 0 at the same
 //           acceleration limit; the setpoint never leaves the checked line, never passes the
 //           target.
