@@ -61,6 +61,8 @@ __all__ = [
     "dh_table",
     "fk_dh",
     "wrap180",
+    "as_pose",
+    "as_point",
 ]
 
 
@@ -136,7 +138,7 @@ def wrap180(deg: Any) -> Any:
 
 # ---- input checking -----------------------------------------------------------------------------
 def _describe(value: Any) -> str:
-    text = repr(value)
+    text = " ".join(repr(value).split())  # an array's repr spans lines
     return text if len(text) <= 60 else text[:57] + "..."
 
 
@@ -181,6 +183,54 @@ def _scalar_args(value: Any, width: int) -> list[float] | None:
         return list(map(float, value))
     except TypeError:
         return None
+
+
+def as_pose(q: Any, name: str = "q") -> list[float]:
+    """One pose, checked: five finite joint angles in degrees as floats, else InvalidInput.
+
+    For callers that take one pose from a user (the link, the panel), so that text, NaN or a
+    wrong length is refused by name before anything is computed or sent.
+
+    >>> as_pose((0, 10, 20.5, 0, 0))
+    [0.0, 10.0, 20.5, 0.0, 0.0]
+    >>> as_pose("0 0 0 0 0")
+    Traceback (most recent call last):
+    ...
+    jerimun.errors.InvalidInput: q must be 5 joint angles in degrees; got the text '0 0 0 0 0'
+    """
+    return _one(q, name, 5, "5 joint angles in degrees")
+
+
+def as_point(p: Any, name: str = "p") -> list[float]:
+    """One point, checked: x, y, z as finite floats in mm, else InvalidInput.
+
+    >>> as_point([200, 0, 150])
+    [200.0, 0.0, 150.0]
+    """
+    return _one(p, name, 3, "one point (x, y, z) in mm")
+
+
+def _one(value: Any, name: str, width: int, what: str) -> list[float]:
+    fast = _scalar_args(value, width)
+    if fast is not None:
+        return fast
+    if not isinstance(value, (str, bytes)):
+        try:
+            shape = np.shape(value)
+        except ValueError:  # ragged: _as_array explains it
+            shape = (width,)
+        if shape != (width,):
+            raise InvalidInput(f"{name} must be {what}, shape ({width},); "
+                               f"got {_describe(value)} of shape {shape}")
+    return _as_array(value, name, width, what).tolist()
+
+
+def _check_number(value: Any, name: str, what: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise InvalidInput(f"{name} must be {what} (a number); got {_describe(value)}")
+    if not math.isfinite(value):
+        raise InvalidInput(f"{name} must be {what}, finite; got {_describe(value)}")
+    return float(value)
 
 
 def _check_choice(value: Any, name: str, allowed: tuple[str, ...]) -> str:
@@ -435,9 +485,13 @@ def _triangle(k: Any, a2: float, a3: float) -> tuple[Any, Any, Any]:
     return area16, a2 * a2 + k * k - a3 * a3, a2 * a2 + a3 * a3 - k * k
 
 
-def _reach_error(p: Sequence[float], k: float, a2: float, a3: float) -> Unreachable:
+def _reach_error(
+    p: Sequence[float], k: float, a2: float, a3: float, reach: str = "front"
+) -> Unreachable:
     x, y, z = p
     where = f"({x:g}, {y:g}, {z:g}) mm"
+    if reach == "back":
+        where += " leaning back over the base"
     if k > a2 + a3:
         return Unreachable(
             f"point {where} is out of reach: the wrist would be {k:.3f} mm from the shoulder, "
@@ -461,7 +515,7 @@ def _ik_one(p: list[float], a: Lengths, elbow: str, reach: str, theta5: float) -
     h = z - a1
     k = math.hypot(w, h)  # eq. 1.3
     if k > a2 + a3 + _REACH_TOL_MM or k < abs(a2 - a3) - _REACH_TOL_MM:
-        raise _reach_error(p, k, a2, a3)
+        raise _reach_error(p, k, a2, a3, reach)
     alpha = math.atan2(h, w) * _RAD  # eq. 1.6 with atan2
     area16, num_g, num_b = _triangle(k, a2, a3)
     area4 = math.sqrt(area16) if area16 > 0.0 else 0.0
@@ -534,8 +588,7 @@ def ik(
     a = _lengths(lengths)
     _check_choice(elbow, "elbow", ELBOWS)
     _check_choice(reach, "reach", REACHES)
-    if type(theta5) not in (int, float) or not math.isfinite(theta5):
-        raise InvalidInput(f"theta5 must be a finite angle in degrees; got {_describe(theta5)}")
+    theta5 = _check_number(theta5, "theta5", "an angle in degrees")
     one = _scalar_args(p, 3)
     if one is not None:
         return _ik_one(one, a, elbow, reach, float(theta5))

@@ -34,6 +34,8 @@ from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from . import protocol as P
 from .errors import (
     ArmFault,
@@ -44,6 +46,7 @@ from .errors import (
     LinkLost,
     Rejected,
 )
+from .kinematics import as_pose
 
 DEFAULT_BAUD = 9600  # the HC-05's factory setting
 _S_FRAME = 34  # bytes of the widest stream frame
@@ -319,7 +322,7 @@ class Link:
         checked as it will be sent (rounded to 0.1 deg). ``wait=False`` returns once the arm
         accepted the motion; call ``.wait()`` on the returned :class:`Motion` later.
         """
-        wire = P.joints_to_wire(q)
+        wire = P.joints_to_wire(as_pose(q))
         ms = _duration_ms(duration)
         target = P.joints_from_wire(wire)
         with self._motion_lock:
@@ -342,7 +345,7 @@ class Link:
         solution nearest the current pose (``arm.ik(p, valid_only=True, near=current)``), then
         :meth:`move` checks and sends it. ``gripper`` (deg) defaults to the current one."""
         start = self._planned_pose()
-        theta5 = start[4] if gripper is None else float(gripper)
+        theta5 = start[4] if gripper is None else gripper  # checked by arm.ik
         q = self.arm.ik(p, valid_only=True, near=list(start), theta5=theta5, **ik_options)
         return self.move([float(v) for v in q], duration, wait=wait)
 
@@ -355,7 +358,7 @@ class Link:
         previous target is checked by the link thread just before the frame leaves, for the
         targets actually sent. A target refused there, or by the arm, is not sent, and the
         error is raised by the next ``stream()`` call."""
-        wire = P.joints_to_wire(q)
+        wire = P.joints_to_wire(as_pose(q))
         target = P.joints_from_wire(wire)
         self._raise_if_lost()
         with self._lock:
@@ -510,8 +513,12 @@ class Link:
             raise r.error
         assert r.reply is not None
         if r.reply.err_code:
+            hint = ""
+            if r.reply.err_code == "DISABLED":
+                hint = " (the arm starts disabled, a soft start: call link.enable() first)"
             raise ArmFault(
-                f"the arm refused {verb} #{r.seq}: {r.reply.err_code} {r.reply.err_text}".rstrip(),
+                f"the arm refused {verb} #{r.seq}: {r.reply.err_code} {r.reply.err_text}".rstrip()
+                + hint,
                 r.reply.err_code,
                 r.reply.err_text,
             )
@@ -885,7 +892,34 @@ class Link:
             self._q.put(it)
 
 
+def _check_settings(
+    *, baud: Any, timeout: Any, retries: Any, keepalive: Any, hello_timeout: Any
+) -> None:
+    """Refuse link settings that cannot work, by name, before any port is opened."""
+    def whole(value: Any) -> bool:
+        return isinstance(value, (int, np.integer)) and not isinstance(value, bool)
+
+    def seconds(value: Any) -> bool:
+        return (isinstance(value, (int, float, np.integer, np.floating))
+                and not isinstance(value, bool) and math.isfinite(value))
+
+    if not whole(baud) or baud <= 0:
+        raise InvalidInput(f"baud must be a positive whole number (9600, 115200 ...), got {baud!r}")
+    if not seconds(timeout) or timeout <= 0:
+        raise InvalidInput(f"timeout must be a number of seconds above 0, got {timeout!r}")
+    if not whole(retries) or retries < 0:
+        raise InvalidInput(f"retries must be a whole number, 0 or more, got {retries!r}")
+    if not seconds(keepalive) or keepalive < 0:
+        raise InvalidInput(f"keepalive must be a number of seconds, 0 or more, got {keepalive!r}")
+    if not seconds(hello_timeout) or hello_timeout <= 0:
+        raise InvalidInput(
+            f"hello_timeout must be a number of seconds above 0, got {hello_timeout!r}"
+        )
+
+
 def _duration_ms(duration: float) -> int:
+    if isinstance(duration, (str, bytes, bool)):
+        raise InvalidInput(f"duration must be a number of seconds, got {duration!r}")
     try:
         d = float(duration)
     except (TypeError, ValueError):
@@ -944,6 +978,8 @@ def connect(
     """
     if not isinstance(target, str) or not target:
         raise InvalidInput(f"target must be a port name or URL (a non-empty str), got {target!r}")
+    _check_settings(baud=baud, timeout=timeout, retries=retries, keepalive=keepalive,
+                    hello_timeout=hello_timeout)
     port = open_port(target, baud)
     endpoint = getattr(port, "endpoint", None)
     if arm is not None and endpoint is not None:  # sim://: the simulated arm is this arm

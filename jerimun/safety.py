@@ -691,13 +691,11 @@ def choose_ik(
         start, _ = validate_q(near, "near")
         if start is None:
             raise InvalidInput("near must be one pose of 5 joint angles in degrees, shape (5,)")
-    t5 = float(start[4] if theta5 is None else theta5)
-    try:
-        pt = None if isinstance(p, (str, bytes)) else np.asarray(p, dtype=float)
-    except (TypeError, ValueError):
-        pt = None
-    if pt is None or pt.shape != (3,):
-        raise InvalidInput(f"p must be one point (x, y, z) in mm, shape (3,); got {_text(p)}")
+    if theta5 is None:
+        t5 = float(start[4])
+    else:
+        t5 = kin._check_number(theta5, "theta5", "an angle in degrees")
+    pt = np.array(kin.as_point(p))  # text, NaN or a wrong shape refused by name
     m = model(arm)
     solutions: list[np.ndarray] = []
     rejected: list[tuple[str, list[float]]] = []

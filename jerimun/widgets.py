@@ -45,6 +45,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .errors import ArmFault, InvalidInput, JerimunError, LinkError, Rejected
+from .kinematics import as_point, as_pose
 from .plot import ArmPlot
 
 __all__ = ["ArmPanel", "PRESETS", "port_choices"]
@@ -444,10 +445,18 @@ class ArmPanel:
             self.q, self.result = q, result
             self.plot.update(q, ok=ok, redraw=False)
             self._redraw()
-            if ok:
-                self.light.value = self._light_html(GREEN, "valid — sent" if self.link else "valid")
-                if self.link is None or self._send(q):
+            if ok and self.link is None:
+                self.light.value = self._light_html(GREEN, "valid")
+                self.commanded = q.copy()
+            elif ok:
+                before = self.light.value
+                if self._send(q):
+                    self.light.value = self._light_html(GREEN, "valid — sent")
                     self.commanded = q.copy()
+                elif self.light.value == before:  # _send said why on the status line only
+                    self.light.value = self._light_html(
+                        GREY, "valid — not sent (see the link's status below)"
+                    )
             else:
                 reasons = list(getattr(result, "reasons", ()) or ())
                 kept = (
@@ -489,9 +498,7 @@ class ArmPanel:
         Switches to joint mode.  Angles outside a slider's range raise
         :class:`~jerimun.errors.InvalidInput` (no silent clamp).
         """
-        qa = np.asarray(q, dtype=float)
-        if qa.shape != (5,) or not np.all(np.isfinite(qa)):
-            raise InvalidInput(f"set_joints wants 5 finite angles in degrees; got {q!r}")
+        qa = np.array(as_pose(q))  # text, NaN or a wrong length refused by name
         for s, v, label in zip(self.joint_sliders, qa, JOINT_LABELS, strict=True):
             if not s.min <= v <= s.max:
                 raise InvalidInput(
@@ -506,9 +513,7 @@ class ArmPanel:
     def set_target(self, xyz: Sequence[float], elbow: str | None = None) -> Any:
         """Aim the tool at ``xyz`` (mm) through IK (XYZ mode). Returns the check result,
         or None when the point is out of reach (the light says so; nothing is sent)."""
-        p = np.asarray(xyz, dtype=float)
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
-            raise InvalidInput(f"set_target wants a point (x, y, z) in mm; got {xyz!r}")
+        p = np.array(as_point(xyz, "xyz"))
         for s, v, n in zip(self.xyz_sliders, p, "xyz", strict=True):
             if not s.min <= v <= s.max:
                 raise InvalidInput(

@@ -18,7 +18,7 @@ import ipywidgets as W
 import numpy as np
 import pytest
 
-from jerimun import Arm, InvalidInput, LinkLost, Rejected
+from jerimun import Arm, ArmFault, InvalidInput, LinkLost, Rejected
 from jerimun.plot import ArmPlot
 from jerimun.widgets import PRESETS, ArmPanel, port_choices
 
@@ -186,8 +186,8 @@ def test_the_presets_differ_and_unknown_names_are_refused(rec):
 @pytest.mark.parametrize(
     "q, words",
     [
-        ([0, 0, 0], "5 finite"),
-        ([0, 0, 0, 0, float("nan")], "5 finite"),
+        ([0, 0, 0], r"shape \(5,\)"),
+        ([0, 0, 0, 0, float("nan")], r"q\[4\] is nan"),
         ([0, 0, 75, 0, 0], "elbow"),
     ],
 )
@@ -200,7 +200,7 @@ def test_set_joints_refuses_bad_input_without_clamping(rec, q, words):
 
 def test_set_target_refuses_bad_input(rec):
     panel, _ = rec
-    with pytest.raises(InvalidInput, match="x, y, z"):
+    with pytest.raises(InvalidInput, match=r"xyz must be one point \(x, y, z\) in mm, shape \(3,"):
         panel.set_target([1, 2])
     with pytest.raises(InvalidInput, match="elbow"):
         panel.set_target([250, 0, 150], elbow="sideways")
@@ -224,7 +224,28 @@ def test_a_lost_link_is_shown_and_dropped():
     panel.set_joints(VALID)
     assert panel.link is None and link.closed
     assert "link lost" in panel.status.value and "went away" in panel.status.value
+    assert "not sent" in panel.light.value and "— sent" not in panel.light.value
+    assert panel.commanded is None or not np.allclose(panel.commanded, VALID)
     panel.set_joints([0, 0, 0, 0, 0])  # the panel goes on working offline
+    assert "not sent" not in panel.light.value and "sent" not in panel.light.value
+
+
+def test_an_arm_fault_leaves_the_pose_valid_but_not_sent():
+    link = RecordingLink()
+    panel = ArmPanel(link=link, poll=0)
+    link.fail = ArmFault("the arm refused S #4: BUSY MOVING", "BUSY", "MOVING")
+    panel.set_joints(VALID)
+    assert "valid — not sent" in panel.light.value
+    assert "BUSY" in panel.status.value
+
+
+@pytest.mark.parametrize("bad", ["0 0 0 0 0", [0, 0, float("nan"), 0, 0], [1, 2, 3], None])
+def test_set_joints_names_bad_input(bad):
+    panel = ArmPanel(link=False)
+    with pytest.raises(InvalidInput, match="q"):
+        panel.set_joints(bad)
+    with pytest.raises(InvalidInput, match="xyz"):
+        panel.set_target("x")
 
 
 def test_connecting_to_a_missing_port_reports_and_does_not_raise():
