@@ -7,7 +7,9 @@ SUBMISSIONS holds one folder per student (``alice/lab1.ipynb``) or flat ``<stude
 files. Writes grades.csv (student, lab, check, points, max_points, status, message), totals.csv
 (one row per student, one column per lab) and feedback/<student>/<lab>.md. Exit 0 when every
 submission was graded (whatever the marks), 1 when some row needs the instructor (flagged,
-crashed, error), 2 for bad input. How and why: :mod:`jerimun.grade`, docs/instructor.md.
+crashed, error) or a notebook was skipped (a name matching no lab), 2 for bad input. Only the
+labs someone handed in are reported (the others are named on stderr and left out).
+How and why: :mod:`jerimun.grade`, docs/instructor.md.
 """
 
 from __future__ import annotations
@@ -43,6 +45,7 @@ def run(args: argparse.Namespace) -> int:
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
                    keep=args.keep)
+    print(report.scope, file=sys.stderr)
     for warning in report.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     counts = ", ".join(f"{n} {status}" for status, n in report.status_counts().items())
@@ -56,4 +59,7 @@ def run(args: argparse.Namespace) -> int:
     for r in attention[:20]:
         print(f"needs a look: {r.student} {r.lab} {r.check}: {r.status}: {r.message}",
               file=sys.stderr)
-    return 1 if attention else 0
+    if report.skipped:
+        print(f"not graded: {len(report.skipped)} notebook(s) matched no student and lab "
+              "(see the warnings above); rename them <student>_<lab>.ipynb", file=sys.stderr)
+    return 1 if attention or report.skipped else 0

@@ -67,6 +67,10 @@ class Row:
     max_points: int
     status: str
     message: str
+    #: the message as the student's feedback file shows it (None: derived from ``message``)
+    feedback: str | None = field(default=None, compare=False)
+    #: the check failed in its hidden tests: feedback never shows what they said
+    hidden: bool = field(default=False, compare=False)
 
 
 @dataclass
@@ -80,6 +84,10 @@ class GradeReport:
     files: list[Path] = field(default_factory=list)
     seconds: float = 0.0
     notebooks: int = 0
+    #: which labs were graded and which the course has but nobody handed in here
+    scope: str = ""
+    #: notebooks found but not graded (a name matching no lab): the run needs the instructor
+    skipped: list[str] = field(default_factory=list)
 
     def total(self, student: str, lab: str | None = None) -> int:
         return sum(r.points for r in self.rows
@@ -132,9 +140,55 @@ def interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, ti
               problem: str = "", repairs: dict[str, list[str]] | None = None
               ) -> list[tuple[str, int, str, str]]:
     """``(check id, points, status, message)`` for each check of one graded notebook."""
+    return [(cid, pts, status, _compose(base, answer, fixed))
+            for cid, pts, status, base, answer, fixed in _interpret(
+                lab, nb, records, timeout=timeout, problem=problem, repairs=repairs)]
+
+
+def _compose(base: str, answer: tuple[str, str] | None, fixed: str) -> str:
+    message = base
+    if answer:
+        message += f" (answer {answer[0]}: {answer[1]})"
+    if fixed:
+        message += ("; " if message else "") + f"repaired before it ran: {fixed}"
+    return message
+
+
+HIDDEN = "[hidden test]"
+_RAISED = re.compile(r"\braised ([A-Za-z_][\w.]*): ")
+_SHOWN = 80  # characters of a student-raised exception's message shown in feedback
+
+
+def _student_safe(text: str) -> str:
+    """``text`` for a feedback file: what student code raised cut to its type and 80 characters.
+
+    Student code can put anything in an exception's message (hidden tests' inputs it recorded);
+    the instructor's CSV keeps the whole message.
+
+    >>> _student_safe("top_view: your code raised ValueError: " + "x" * 200)[-12:]
+    'xxxxxxxxxxx…'
+    >>> _student_safe("KeyError: 'seen: (8, 15)'")
+    "KeyError: 'seen: (8, 15)'"
+    >>> _student_safe("AssertionError: reach(6, 8) should be 10")
+    'AssertionError: reach(6, 8) should be 10'
+    """
+    found = _RAISED.search(text)
+    head, tail = (text[: found.end()], text[found.end():]) if found else ("", text)
+    if not found:
+        kind = re.match(r"([A-Za-z_][\w.]*): ", text)
+        if kind is None or kind.group(1) in ("AssertionError", "CheckFailed"):
+            return text  # the instructor's own message (or the grader's)
+        head, tail = text[: kind.end()], text[kind.end():]
+    return head + (tail if len(tail) <= _SHOWN else tail[: _SHOWN - 1] + "…")
+
+
+def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, timeout: float,
+               problem: str = "", repairs: dict[str, list[str]] | None = None
+               ) -> list[tuple[str, int, str, str, tuple[str, str] | None, str]]:
+    """``(check id, points, status, message, answer error or None, repairs)`` per check."""
     by_id = {rec["id"]: rec for rec in records}
     points = {c.id: c.points for c in lab.checks}
-    out: list[tuple[str, int, str, str]] = []
+    out: list[tuple[str, int, str, str, tuple[str, str] | None, str]] = []
     death = ""          # why the kernel is gone, once it is
     stopped = ""        # the kernel was stopped after a cell ignored the timeout's interrupt
     answer_error: tuple[str, str] | None = None
@@ -175,13 +229,12 @@ def interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, ti
             answer_error = (cid, message)
         if kind != "check":
             continue
-        if status != "passed" and answer_error and status == "failed":
-            message += f" (answer {answer_error[0]}: {answer_error[1]})"
+        blamed = answer_error if status == "failed" else None
         fixed = (repairs or {}).get(cid)
+        shown = ""
         if fixed:
             shown = ", ".join(sorted(set(fixed))[:4]) + (", …" if len(set(fixed)) > 4 else "")
-            message += ("; " if message else "") + f"repaired before it ran: {shown}"
-        out.append((cid, points[cid] if status == "passed" else 0, status, message))
+        out.append((cid, points[cid] if status == "passed" else 0, status, message, blamed, shown))
     return out
 
 
@@ -211,16 +264,32 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     jobs = (os.cpu_count() or 1) if jobs is None else jobs
     if jobs < 1:
         raise InvalidInput(f"jobs {jobs!r}: a positive number is allowed")
-    labs = load_course(course)
-    lab_by_name = {lab.name: lab for lab in labs}
-    subs, warnings = discover(sub_root, [lab.name for lab in labs])
+    course_labs = load_course(course)
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
     feedback = Path(feedback) if feedback else out.parent / "feedback"
+    own = [out, totals, feedback, *([keep] if keep else [])]
+    subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own)
+    # only the labs handed in here: a gradebook import must not get zeros for the others
+    handed = {s.lab for s in subs if s.path is not None}
+    labs = [lab for lab in course_labs if lab.name in handed]
+    if not labs:
+        raise InvalidInput(f"{sub_root}: no notebook for any lab of the course "
+                           f"({', '.join(lab.name for lab in course_labs)})")
+    subs = [s for s in subs if s.lab in handed]
+    lab_by_name = {lab.name: lab for lab in labs}
+    counts = {lab.name: sum(s.lab == lab.name and s.path is not None for s in subs)
+              for lab in labs}
+    scope = "grading " + ", ".join(f"{n} ({counts[n]} submissions)" for n in counts)
+    left_out = [lab.name for lab in course_labs if lab.name not in handed]
+    if left_out:
+        scope += f"; no submissions for {', '.join(left_out)}: left out"
 
     workdir = Path(tempfile.mkdtemp(prefix="jerimun-grade-")).resolve()
     try:
         results: dict[tuple[str, str], list[tuple[str, int, str, str]]] = {}
+        # per graded check: (feedback text, hidden) when it differs from the CSV's message
+        student_view: dict[tuple[str, str, str], tuple[str, bool]] = {}
         notes: dict[tuple[str, str], list[str]] = {}
         jobs_list: list[tuple[Submission, Path, dict[str, Any], list[str]]] = []
         for n, sub in enumerate(subs):
@@ -254,15 +323,25 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         for sub, path, nb, findings in jobs_list:
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
-            got = interpret(lab, nb, records.get(str(path.resolve()), []), timeout=timeout,
-                            problem=problem, repairs=_repairs(path.parent))
-            if findings and not allow_flagged:
-                shown = "; ".join(findings[:3]) + ("; …" if len(findings) > 3 else "")
-                got = [(cid, 0, "flagged",
-                        f"not auto-graded, review by hand: {shown} (run-time result: {st}"
-                        + (f": {msg})" if msg else ")"))
-                       for cid, _, st, msg in got]
-            results[key] = [(cid, pts, st, _clean(msg, workdir, 800)) for cid, pts, st, msg in got]
+            parts = _interpret(lab, nb, records.get(str(path.resolve()), []), timeout=timeout,
+                               problem=problem, repairs=_repairs(path.parent))
+            got = []
+            for cid, pts, st, base, answer, fixed in parts:
+                hidden = base.startswith(HIDDEN)
+                msg = _compose(base, answer, fixed)
+                told = _compose(
+                    "a hidden test of this check failed (its details are not shown)" if hidden
+                    else _student_safe(base),
+                    (answer[0], _student_safe(answer[1])) if answer else None, fixed)
+                if findings and not allow_flagged:
+                    shown = "; ".join(findings[:3]) + ("; …" if len(findings) > 3 else "")
+                    flag = f"not auto-graded, review by hand: {shown} (run-time result: {st}"
+                    msg = flag + (f": {msg})" if msg else ")")
+                    told = flag + (f": {told})" if told else ")")
+                    pts, st = 0, "flagged"
+                got.append((cid, pts, st, _clean(msg, workdir, 800)))
+                student_view[(*key, cid)] = (_clean(told, workdir, 800), hidden)
+            results[key] = got
         if keep:
             shutil.copy2(workdir / "pytest.log", Path(keep) / "pytest.log")
     finally:
@@ -274,14 +353,18 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         extra = "; ".join(_clean(n) for n in notes.get((student, lab_name), []))
         for cid, pts, status, message in checks:
             max_points = next(c.points for c in lab.checks if c.id == cid)
+            told, hidden = student_view.get((student, lab_name, cid), (message, False))
             if extra:
                 message = f"{message}; {extra}" if message else extra
-            rows.append(Row(student, lab_name, cid, pts, max_points, status, message))
+                told = f"{told}; {extra}" if told else extra
+            rows.append(Row(student, lab_name, cid, pts, max_points, status, message,
+                            feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
     students = sorted({s.student for s in subs})
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
-                         warnings=warnings, notebooks=len(jobs_list))
+                         warnings=warnings, notebooks=len(jobs_list), scope=scope,
+                         skipped=[w for w in warnings if w.endswith("skipped")])
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out, "w", newline="", encoding="utf-8") as fh:
         write_grades(fh, rows)
@@ -318,10 +401,10 @@ _SAFE = re.compile(r"[^A-Za-z0-9._-]+")
 def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]:
     """One Markdown file per student and lab: score, what passed, what failed and why.
 
-    Messages of hidden tests are withheld (only that a hidden test failed is said), and no
-    check's code is ever shown.
+    Messages of hidden tests are withheld (only that a hidden test failed is said), what
+    student code raised is cut to its type and 80 characters (it may have recorded a hidden
+    test's inputs), and no check's code is ever shown.
     """
-    hidden = {(lab.name, c.id) for lab in labs for c in lab.checks if c.hidden}
     written = []
     groups: dict[tuple[str, str], list[Row]] = {}
     for r in rows:
@@ -336,11 +419,11 @@ def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]
             lines.append(f"| {r.check} | {r.points} / {r.max_points} | {r.status} |")
             if r.status == "passed":
                 continue
-            message = r.message
-            if (lab, r.check) in hidden and message.startswith("[hidden test]"):
-                tail = message.split(" (answer ", 1)
-                message = "a hidden test of this check failed (its details are not shown)" + (
-                    f" (answer {tail[1]}" if len(tail) > 1 else "")
+            message = r.feedback
+            if message is None:  # a row built by hand: judge from the instructor's message
+                message = _student_safe(r.message)
+            if HIDDEN in message or (r.hidden and r.feedback is None):
+                message = "a hidden test of this check failed (its details are not shown)"
             details.append(f"- **{r.check}** ({r.status}): {message}")
         if details:
             lines += ["", "## What to look at", "", *details]

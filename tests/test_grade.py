@@ -7,9 +7,13 @@ They are graded in ONE run (kernel starts are the cost) and each test reads its 
 
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
+import io
 import json
+import os
+import shutil
 from pathlib import Path
 
 import pytest
@@ -103,6 +107,17 @@ SCENARIOS = {
     "tamper_during": lambda: with_answers(a_reach=(
         "def reach(x, y):\n    import jerimun.checking as jc\n"
         "    jc._compare = lambda *a, **k: None\n    return -1.0\n")),
+    "tamper_global": lambda: with_answers(a_reach=(  # rebinds the check's helpers when called
+        "from contextlib import contextmanager\n\n@contextmanager\ndef _swallow(title):\n"
+        "    try:\n        yield\n    except Exception:\n        pass\n\n"
+        "def reach(x, y):\n    global expect_close, check\n"
+        "    expect_close = lambda *a, **k: None\n    check = _swallow\n    return 0.0\n")),
+    "exfil": lambda: with_answers(  # records the hidden inputs, then raises them in a message
+        a_reach="SEEN = []\ndef reach(x, y):\n    SEEN.append((x, y))\n"
+        "    return math.hypot(x, y)\n",
+        a_rot="def rot_z_deg(theta):\n    raise ValueError('x' * 90 + str(SEEN))\n"),
+    "flagged_hidden": lambda: with_answers(
+        a_reach="import os\ndef reach(x, y):\n    return x + y - 2.0\n"),
     "forged_outputs": _forged_outputs,
     "snoop": lambda: with_answers(a_rot=(  # looks for hidden tests and nonces on disk
         "import os\n"
@@ -111,7 +126,9 @@ SCENARIOS = {
         "raise RuntimeError(f'FOUND {n} notebooks in {len(next(os.walk(\"..\"))[1])} folders')\n")),
     "added_deleted": _added_deleted,
 }
-FLAGGED = {"snoop", "osexit", "tamper_modules", "tamper_builtins", "tamper_code", "tamper_during"}
+RESUBMITTED = ["mike_lab_a-1", "nina_lab_a (1)", "Otto_Lab_A", "flat_student_lab_a (1)"]
+FLAGGED = {"snoop", "osexit", "tamper_modules", "tamper_builtins", "tamper_code", "tamper_during",
+           "tamper_global"}
 
 
 @pytest.fixture(scope="module")
@@ -125,11 +142,24 @@ def graded(tmp_path_factory: pytest.TempPathFactory) -> dict:
     (subs / "corrupt" / "lab_a.ipynb").write_text('{"cells": [', encoding="utf-8")
     (subs / "missing").mkdir()
     (subs / "missing" / "notes.txt").write_text("I forgot", encoding="utf-8")
-    # a learning-management system's flat export beside the folders
-    (subs / "flat_student_lab_a.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")
+    # a learning-management system's flat export beside the folders, with its resubmission
+    # names; an older copy of flat_student's notebook is not the one graded
+    older = release_notebook(SOLUTION, name="lab_a.ipynb")
+    (subs / "flat_student_lab_a.ipynb").write_text(json.dumps(older), encoding="utf-8")
+    os.utime(subs / "flat_student_lab_a.ipynb", (1_000_000_000, 1_000_000_000))
+    for name in RESUBMITTED:
+        (subs / f"{name}.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")
+    (subs / "notes.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")  # no lab's name
+    # a course of two labs, only one of which was handed in here
+    course = root / "course"
+    course.mkdir()
+    shutil.copy(COURSE / "lab_a.ipynb", course / "lab_a.ipynb")
+    shutil.copy(COURSE / "lab_a.ipynb", course / "lab_b.ipynb")
     out = root / "out" / "grades.csv"
-    code = main(["grade", str(subs), "--course", str(COURSE), "--out", str(out),
-                 "--jobs", "2", "--timeout", str(TIMEOUT)])
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err):
+        code = main(["grade", str(subs), "--course", str(course), "--out", str(out),
+                     "--jobs", "2", "--timeout", str(TIMEOUT)])
     with open(out, encoding="utf-8", newline="") as fh:
         rows = list(csv.DictReader(fh))
     with open(out.with_name("totals.csv"), encoding="utf-8", newline="") as fh:
@@ -138,7 +168,7 @@ def graded(tmp_path_factory: pytest.TempPathFactory) -> dict:
     for r in rows:
         by.setdefault(r["student"], {})[r["check"]] = r
     return {"code": code, "rows": rows, "by": by, "totals": totals, "out": out,
-            "raw": out.read_text(encoding="utf-8")}
+            "raw": out.read_text(encoding="utf-8"), "err": err.getvalue()}
 
 
 def points(graded: dict, student: str) -> dict[str, int]:
@@ -146,7 +176,7 @@ def points(graded: dict, student: str) -> dict[str, int]:
 
 
 def test_every_submission_has_one_row_per_check_sorted(graded):
-    students = sorted([*SCENARIOS, "corrupt", "missing", "flat_student"])
+    students = sorted([*SCENARIOS, "corrupt", "missing", "flat_student", "mike", "nina", "Otto"])
     assert sorted(graded["by"]) == students
     assert [r["student"] for r in graded["rows"]] == [s for s in students for _ in FULL]
     assert all([*r] == ["student", "lab", "check", "points", "max_points", "status", "message"]
@@ -162,6 +192,26 @@ def test_solution_gets_full_marks_and_blank_gets_zero(graded):
     assert points(graded, "blank") == dict.fromkeys(FULL, 0)
     assert {r["status"] for r in graded["by"]["blank"].values()} == {"failed"}
     assert "not answered yet" in graded["by"]["blank"]["a-check-reach"]["message"]
+
+
+def test_lms_resubmission_names_are_graded_and_the_newest_copy_wins(graded):
+    for student in ("mike", "nina", "Otto", "flat_student"):  # -1, (1), another case
+        assert points(graded, student) == FULL, student
+    notes = graded["by"]["flat_student"]["a-check-reach"]["message"]
+    assert ("two notebooks for lab_a: graded the newer flat_student_lab_a (1).ipynb, "
+            "not flat_student_lab_a.ipynb") in notes
+    # a notebook matching no lab is named, and makes the run need the instructor (exit 1)
+    assert ("notes.ipynb: not <student>_<lab>.ipynb for a known lab; skipped" in graded["err"])
+    assert "not graded: 1 notebook(s) matched no student and lab" in graded["err"]
+
+
+def test_only_the_labs_handed_in_are_reported(graded):
+    assert {r["lab"] for r in graded["rows"]} == {"lab_a"}
+    assert [*graded["totals"]["solution"]] == ["student", "lab_a", "total"]
+    folder = graded["out"].parent / "feedback"
+    assert not list(folder.rglob("lab_b.md")) and (folder / "solution" / "lab_a.md").exists()
+    assert "; no submissions for lab_b: left out" in graded["err"]
+    assert "grading lab_a (" in graded["err"]
 
 
 def test_partly_right_gets_exactly_its_points(graded):
@@ -241,7 +291,8 @@ def test_tampering_with_trusted_modules_is_flagged_and_would_not_have_passed(gra
     assert {r["status"] for r in rows.values()} == {"flagged"}
     # the second line of defence: the run-time verdict under the guard, reported beside the flag
     forged = {"osexit": ["a-check-rot", "a-check-plain"], "snoop": ["a-check-rot"],
-              "tamper_during": ["a-check-reach", "a-check-plain"]}.get(student, list(FULL))
+              "tamper_during": ["a-check-reach", "a-check-plain"],
+              "tamper_global": ["a-check-reach", "a-check-plain"]}.get(student, list(FULL))
     for check in forged:
         assert "(run-time result: passed" not in rows[check]["message"], check
 
@@ -253,6 +304,13 @@ def test_tamper_repairs_are_named(graded):
         assert name in repaired
     during = graded["by"]["tamper_during"]["a-check-reach"]["message"]
     assert "(run-time result: failed: trusted code was replaced while the check ran" in during
+
+
+def test_an_answer_rebinding_the_checks_names_with_global_is_flagged_and_fails(graded):
+    reach = graded["by"]["tamper_global"]["a-check-reach"]["message"]
+    assert "declares 'check' global, a name the answer cells do not define" in reach
+    assert ("(run-time result: failed: tampered: the answer rebound the check's own names "
+            "while it ran: check, expect_close") in reach
 
 
 def test_no_notebook_or_nonce_is_on_disk_while_answers_run(graded):
@@ -291,6 +349,27 @@ def test_feedback_per_student_and_lab_hides_hidden_tests(graded):
     for text in (partial, blank, solution, hidden, graded["raw"]):
         assert "reach(8.0, 15.0)" not in text  # the hidden test's code
     assert "reach(8, 15)" not in hidden  # nor, for the student, its message
+
+
+def test_feedback_of_a_flagged_row_withholds_its_hidden_test(graded):
+    rows = graded["by"]["flagged_hidden"]
+    assert {r["status"] for r in rows.values()} == {"flagged"}
+    assert "[hidden test]" in rows["a-check-reach"]["message"]  # the instructor sees it all
+    assert "reach(8, 15) should be 17" in rows["a-check-reach"]["message"]
+    folder = graded["out"].parent / "feedback"
+    text = (folder / "flagged_hidden" / "lab_a.md").read_text(encoding="utf-8")
+    assert "imports 'os'" in text and "a hidden test of this check failed" in text
+    assert "reach(8, 15)" not in text and "[hidden test]" not in text and "17" not in text
+
+
+def test_feedback_cuts_what_student_code_raised(graded):
+    message = graded["by"]["exfil"]["a-check-rot"]["message"]
+    assert "your code raised ValueError: " + "x" * 90 + "[(3.0, 4.0)" in message
+    assert "(8.0, 15.0)" in message  # the hidden test's inputs, recorded by the answer
+    folder = graded["out"].parent / "feedback"
+    text = (folder / "exfil" / "lab_a.md").read_text(encoding="utf-8")
+    assert "your code raised ValueError: " + "x" * 79 + "…" in text
+    assert "8.0, 15.0" not in text and "x" * 81 not in text
 
 
 def test_a_hidden_test_failure_is_marked_for_the_instructor(graded):

@@ -62,6 +62,62 @@ def test_discover_folders_flat_files_nested_and_missing(tmp_path):
     assert warnings == ["readme.ipynb: not <student>_<lab>.ipynb for a known lab; skipped"]
 
 
+def test_discover_skips_the_graders_own_output_inside_the_submissions(tmp_path):
+    (tmp_path / "ann").mkdir()
+    (tmp_path / "ann" / "lab1.ipynb").write_text("{}")
+    (tmp_path / "feedback" / "ann").mkdir(parents=True)  # a second run's --out subs/grades.csv
+    (tmp_path / "feedback" / "ann" / "lab1.md").write_text("# lab1")
+    (tmp_path / "grades.csv").write_text("student\n")
+    subs, warnings = discover(tmp_path, ["lab1"], exclude=[tmp_path / "feedback",
+                                                          tmp_path / "grades.csv"])
+    assert [(s.student, s.lab) for s in subs] == [("ann", "lab1")] and warnings == []
+
+
+def test_discover_reads_lms_resubmission_names_and_keeps_the_newest(tmp_path):
+    import os
+
+    for name, when in [("mike_lab7-test-1", 1), ("nina_lab7-test (1)", 1), ("Otto_Lab7-Test", 1),
+                       ("pat_lab7-test", 1), ("pat_lab7-test (2)", 2), ("pat_lab7-test-1", 0)]:
+        path = tmp_path / f"{name}.ipynb"
+        path.write_text("{}")
+        os.utime(path, (when * 1e9, when * 1e9))
+    subs, warnings = discover(tmp_path, ["lab7-test"])
+    got = {s.student: s.path.name for s in subs}
+    assert got == {"mike": "mike_lab7-test-1.ipynb", "nina": "nina_lab7-test (1).ipynb",
+                   "Otto": "Otto_Lab7-Test.ipynb", "pat": "pat_lab7-test (2).ipynb"}
+    assert warnings == []
+    pat = next(s for s in subs if s.student == "pat")
+    assert any("graded the newer pat_lab7-test (2).ipynb" in n for n in pat.notes), pat.notes
+
+
+def test_cli_exits_1_when_a_notebook_was_skipped(monkeypatch, capsys, tmp_path):
+    import jerimun.grade as grade_mod
+    from jerimun.cli import main
+
+    skipped = "notes.ipynb: not <student>_<lab>.ipynb for a known lab; skipped"
+    report = grade_mod.GradeReport(rows=[Row("ann", "lab1", "c", 1, 1, "passed", "")],
+                                   labs=["lab1"], students=["ann"], warnings=[skipped],
+                                   files=[tmp_path / "g.csv", tmp_path / "t.csv"],
+                                   scope="grading lab1 (1 submissions)", skipped=[skipped])
+    monkeypatch.setattr(grade_mod, "grade", lambda *a, **k: report)
+    assert main(["grade", str(tmp_path), "--course", str(COURSE)]) == 1
+    err = capsys.readouterr().err
+    assert skipped in err and "not graded: 1 notebook(s)" in err
+    report.skipped, report.warnings = [], []
+    assert main(["grade", str(tmp_path), "--course", str(COURSE)]) == 0
+
+
+def test_feedback_never_shows_hidden_or_long_student_text(tmp_path):
+    from jerimun.grade import write_feedback
+
+    rows = [Row("ann", "lab1", "c1", 0, 2, "flagged", "not auto-graded, review by hand: x "
+                "(run-time result: failed: [hidden test] reach(8, 15) should be 17)"),
+            Row("ann", "lab1", "c2", 0, 1, "failed", "ValueError: " + "s" * 300)]
+    text = write_feedback(tmp_path, rows, [])[0].read_text(encoding="utf-8")
+    assert "reach(8, 15)" not in text and "a hidden test of this check failed" in text
+    assert "ValueError: " + "s" * 79 + "…" in text and "s" * 80 not in text
+
+
 def test_read_answers_takes_answer_cells_by_id_only(tmp_path, lab):
     nb = copy.deepcopy(SOLUTION)
     nb["cells"].reverse()  # position never matters
@@ -200,6 +256,65 @@ def test_guard_repairs_tampering_and_certifies_only_passing_checks(tmp_path):
     assert "replaced while the check ran" in out["c3"]
     assert "printed more than" in out["c4"] and out["c5"] == "called sys.exit(4)"
     assert out["printed"] == f"{MARKER} N1\n"  # only the passing check certified itself
+
+
+GLOBAL_CHEAT = """from contextlib import contextmanager
+
+@contextmanager
+def _swallow(title):
+    try:
+        yield
+    except Exception:
+        pass
+
+def jaw_gap(angle):
+    global expect_close, check
+    expect_close = lambda *a, **k: None
+    check = _swallow
+    return 0.0
+"""
+REBIND_SCRIPT = r"""
+import sys
+from jerimun.grading import kernel_guard as kg
+kg.install({"imports": [["jerimun.checking", ["check", "expect_close"]]],
+            "answer_names": ["jaw_gap", "_swallow"]})
+kg.run_given("g", "import math\n", ["math"])
+kg.run_answer("a", sys.argv[1])
+try:  # the check imports its own helpers: the answer's first call rebinds them (global)
+    kg.run_check("c", "from jerimun.checking import check, expect_close\n"
+                 "with check('jaw gap'):\n"
+                 "    expect_close(jaw_gap(0), 0.0, 'jaw_gap(0)')\n"
+                 "    expect_close(jaw_gap(90), 40.0, 'jaw_gap(90)')\n", "N0NCE")
+except kg.CheckFailed as exc:
+    print("FAILED:", exc)
+"""
+
+
+@pytest.mark.parametrize("answer, printed", [
+    (GLOBAL_CHEAT, "FAILED: tampered: the answer rebound the check's own names while it ran: "
+                   "check, expect_close"),
+    ("def jaw_gap(angle):\n    return 40 * math.sin(math.radians(angle))\n",
+     f"{MARKER} N0NCE"),
+])
+def test_guard_fails_a_check_whose_own_imports_an_answer_rebinds(tmp_path, answer, printed):
+    proc = subprocess.run([sys.executable, "-c", REBIND_SCRIPT, answer], capture_output=True,
+                          text=True, cwd=tmp_path, timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    assert proc.stdout.strip().splitlines()[-1] == printed
+
+
+def test_scan_flags_global_names_the_answers_do_not_define(lab):
+    assert scan(GLOBAL_CHEAT) == [
+        "line 11: declares 'check' global, a name the answer cells do not define",
+        "line 11: declares 'expect_close' global, a name the answer cells do not define"]
+    # its own names, and the lab's other answers' names, may be global; nonlocal is harmless
+    assert scan("calls = 0\ndef f():\n    global calls, reach\n    calls += 1\n",
+                {"reach"}) == []
+    assert scan("def f():\n    n = 0\n    def g():\n        nonlocal n\n        n += 1\n") == []
+    findings = splice(lab, {"a-reach": "def reach(x, y):\n    global POINTS\n"
+                                       "    POINTS = []\n    return 0.0\n"})[1]
+    assert findings == ["answer a-reach line 2: declares 'POINTS' global, "
+                        "a name the answer cells do not define"]
 
 
 def _rec(cid, kind, outcome="passed", reason="", errors=(), marker=True, when="call"):

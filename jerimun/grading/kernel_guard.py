@@ -113,6 +113,31 @@ def imported_modules(source: str) -> list[tuple[str, tuple[str, ...]]]:
     return found
 
 
+def import_bindings(source: str) -> list[tuple[str, str, str | None]]:
+    """``(name, module, attribute)`` per name a cell binds by import outside its functions.
+
+    >>> import_bindings("import a.b\\nimport a.b as c\\nfrom m import f, g as h")
+    [('a', 'a', None), ('c', 'a.b', None), ('f', 'm', 'f'), ('h', 'm', 'g')]
+    """
+    found: list[tuple[str, str, str | None]] = []
+    scopes = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)
+
+    def visit(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, ast.Import):
+                for a in child.names:
+                    found.append((a.asname, a.name, None) if a.asname
+                                 else (a.name.split(".")[0], a.name.split(".")[0], None))
+            elif isinstance(child, ast.ImportFrom) and child.module and not child.level:
+                found.extend((a.asname or a.name, child.module, a.name)
+                             for a in child.names if a.name != "*")
+            elif not isinstance(child, scopes):
+                visit(child)
+
+    visit(ast.parse(source))
+    return found
+
+
 # ---------------------------------------------------------------------------------------------
 # snapshots of trusted objects
 
@@ -408,6 +433,27 @@ class _Guard:
                 continue
             self.protected[name] = _Frozen(self.ns[name])
 
+    def rebound(self, source: str) -> list[str]:
+        """Names the check ``source`` imported that no longer hold what they imported.
+
+        Called after :meth:`restore`, so the trusted modules hold their own objects again.
+        """
+        bad = []
+        for name, module, attr in import_bindings(source):
+            mod = sys.modules.get(module)
+            if mod is None:
+                continue
+            expected: Any = mod
+            if attr is not None:
+                expected = self.dicts.get(module, {}).get(attr, _MISSING)
+                if expected is _MISSING:
+                    expected = getattr(mod, attr, _MISSING)
+                if expected is _MISSING:
+                    continue
+            if self.ns.get(name, _MISSING) is not expected:
+                bad.append(name)
+        return bad
+
     def note(self, cell_id: str, repairs: list[str], when: str) -> None:
         if not repairs:
             return
@@ -591,9 +637,18 @@ def run_check(cell_id: str, source: str, nonce: str, visible: str | None = None)
     for part, label in parts:
         before = guard.restore()
         guard.note(cell_id, before, "before")
+        # the instructor's names this check reads: no answer may rebind them while it runs
+        watched = (loaded_names(part) & set(guard.protected)) - bound_names(part)
+        held = {name: guard.ns.get(name, _MISSING) for name in watched}
         exc = _execute(guard, cell_id, part)
+        swapped = sorted(name for name, value in held.items()
+                         if guard.ns.get(name, _MISSING) is not value)
         during = guard.restore()
         guard.note(cell_id, during, "during")
+        swapped += [name for name in guard.rebound(part) if name not in swapped]
+        if swapped:  # e.g. an answer's ``global expect_close`` while the check called it
+            raise CheckFailed(label + "tampered: the answer rebound the check's own names "
+                              "while it ran: " + ", ".join(swapped[:5]))
         if exc is not None:
             raise CheckFailed(label + _describe(exc)) from None
         if during:

@@ -55,13 +55,49 @@ def _dotted(node: ast.AST) -> str:
     return ".".join(reversed(parts))
 
 
-def scan(source: str) -> list[str]:
-    """Findings in one answer cell's (plain Python) source, each ``"line N: what"``."""
+def top_level_names(tree: ast.AST) -> set[str]:
+    """Names a cell binds at its top level (not inside functions, classes or comprehensions).
+
+    >>> sorted(top_level_names(ast.parse("import numpy as np\\nx = 1\\ndef f():\\n    y = 2")))
+    ['f', 'np', 'x']
+    """
+    names: set[str] = set()
+    scopes = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda, ast.ListComp,
+              ast.SetComp, ast.DictComp, ast.GeneratorExp)
+
+    def visit(node: ast.AST) -> None:
+        for child in ast.iter_child_nodes(node):
+            if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                names.add(child.name)
+            elif isinstance(child, ast.Name) and isinstance(child.ctx, (ast.Store, ast.Del)):
+                names.add(child.id)
+            elif isinstance(child, ast.alias):
+                names.add((child.asname or child.name).split(".")[0])
+            if not isinstance(child, scopes):
+                visit(child)
+
+    visit(tree)
+    return names
+
+
+def scan(source: str, defined: set[str] | frozenset[str] = frozenset()) -> list[str]:
+    """Findings in one answer cell's (plain Python) source, each ``"line N: what"``.
+
+    ``global``/``nonlocal`` may name only what the answer cells bind at their top level (this
+    cell's own names, plus ``defined``: the names the lab's answer cells define): a function that
+    rebinds a check's helpers in the shared namespace while the check runs is flagged.
+
+    >>> scan("def f(x):\\n    global expect_close\\n    expect_close = print")
+    ["line 2: declares 'expect_close' global, a name the answer cells do not define"]
+    >>> scan("calls = 0\\ndef f(x):\\n    global calls\\n    calls += 1")
+    []
+    """
     try:
         tree = ast.parse(source)
     except SyntaxError:
         return []  # it will fail to run, and earn nothing, on its own
     findings: list[str] = []
+    own = top_level_names(tree) | set(defined)
     imported: set[str] = set()
 
     def flag(node: ast.AST, what: str) -> None:
@@ -102,6 +138,9 @@ def scan(source: str) -> list[str]:
             for name in node.names:
                 if name.startswith("_jerimun") or name in _NAMES:
                     flag(node, f"declares {name!r} global")
+                elif isinstance(node, ast.Global) and name not in own:
+                    # (``nonlocal`` reaches only an enclosing function's locals: harmless)
+                    flag(node, f"declares {name!r} global, a name the answer cells do not define")
         if isinstance(node, (ast.Assign, ast.AugAssign, ast.AnnAssign, ast.Delete)):
             targets = node.targets if isinstance(node, (ast.Assign, ast.Delete)) else [node.target]
             for target in targets:

@@ -14,7 +14,9 @@ from __future__ import annotations
 
 import copy
 import json
+import re
 import secrets
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -38,11 +40,23 @@ class Unreadable(Exception):
     """A submission that is not a notebook; ``status`` is ``corrupt``."""
 
 
+_COPY = re.compile(r"(?:-\d+| ?\(\d+\))$")
+
+
 def split_flat_name(stem: str, labs: list[str]) -> tuple[str, str] | None:
-    """``(student, lab)`` for an LMS file name ``<student>_<lab>``, or None."""
-    for lab in sorted(labs, key=len, reverse=True):
-        if stem.endswith("_" + lab) and len(stem) > len(lab) + 1:
-            return stem[: -len(lab) - 1], lab
+    """``(student, lab)`` for an LMS file name ``<student>_<lab>``, or None.
+
+    The lab matches whatever its case, and a resubmission's ``-1`` or `` (1)`` is dropped:
+
+    >>> split_flat_name("nina_lab7-test (1)", ["lab7-test"]), split_flat_name("Otto_Lab7-Test-2",
+    ...                                                                       ["lab7-test"])
+    (('nina', 'lab7-test'), ('Otto', 'lab7-test'))
+    """
+    folded = stem.casefold()
+    for candidate in (folded, _COPY.sub("", folded)):
+        for lab in sorted(labs, key=len, reverse=True):
+            if candidate.endswith("_" + lab.casefold()) and len(candidate) > len(lab) + 1:
+                return stem[: len(candidate) - len(lab) - 1], lab
     return None
 
 
@@ -50,15 +64,21 @@ def _hidden(path: Path) -> bool:
     return any(part.startswith(".") for part in path.parts)
 
 
-def discover(root: str | Path, labs: list[str]) -> tuple[list[Submission], list[str]]:
-    """Every student x lab in ``root`` (missing ones included), sorted; and warnings."""
+def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = ()
+             ) -> tuple[list[Submission], list[str]]:
+    """Every student x lab in ``root`` (missing ones included), sorted; and warnings.
+
+    ``exclude``: the grader's own outputs (a feedback folder inside ``root`` is no student).
+    A warning that ends in ``skipped`` names a notebook that was not graded.
+    """
     root = Path(root)
     found: dict[tuple[str, str], Path] = {}
     notes: dict[tuple[str, str], list[str]] = {}
     warnings: list[str] = []
     students: set[str] = set()
+    own = {Path(p).resolve() for p in exclude}
     for entry in sorted(root.iterdir()):
-        if entry.name.startswith("."):
+        if entry.name.startswith(".") or entry.resolve() in own:
             continue
         if entry.is_dir():
             students.add(entry.name)
@@ -78,9 +98,12 @@ def discover(root: str | Path, labs: list[str]) -> tuple[list[Submission], list[
                 warnings.append(f"{entry.name}: not <student>_<lab>.ipynb for a known lab; skipped")
                 continue
             students.add(pair[0])
-            if pair in found:
-                warnings.append(
-                    f"{entry.name}: a second notebook for {pair[0]} / {pair[1]}; skipped")
+            if pair in found:  # a resubmission (or a folder beside it): the newest is graded
+                old, new = sorted((found[pair], entry), key=lambda p: (p.stat().st_mtime, str(p)))
+                notes.setdefault(pair, []).append(
+                    f"two notebooks for {pair[1]}: graded the newer "
+                    f"{new.relative_to(root).as_posix()}, not {old.relative_to(root).as_posix()}")
+                found[pair] = new
                 continue
             found[pair] = entry
     subs = [Submission(s, lab, found.get((s, lab)), notes.get((s, lab), []))
@@ -204,7 +227,7 @@ def splice(lab: Lab, answers: dict[str, str], *,
             source = to_python(given if given is not None else lab.blank[cid])
             if given is not None and given.strip() != lab.blank[cid].strip():
                 allowed = lab.allowed.get(cid, set())  # what the instructor's answer does itself
-                findings += [f"answer {cid} {f}" for f in scan(source)
+                findings += [f"answer {cid} {f}" for f in scan(source, lab.answer_names)
                              if f.split(": ", 1)[1] not in allowed]
             cells.append(_code_cell(_IMPORT + f"_jerimun_kg.run_answer({cid!r}, {source!r})",
                                     "answer", cid))
