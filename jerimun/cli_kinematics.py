@@ -80,11 +80,16 @@ def run_ik(args: argparse.Namespace) -> int:
     else:
         q = arm.ik(args.xyz, elbow=args.elbow, reach=args.reach)
         solutions = {f"{args.reach}/{args.elbow}": q}
+    # IK is geometry only; say which solutions the validator would refuse (limits, bench, ...)
+    verdicts = {name: arm.check(q) for name, q in solutions.items()}
     if args.json:
         print(json.dumps({"xyz_mm": args.xyz,
-                          "solutions_deg": {k: q.tolist() for k, q in solutions.items()}}))
+                          "solutions_deg": {k: q.tolist() for k, q in solutions.items()},
+                          "refused": {k: list(v.reasons) for k, v in verdicts.items() if not v}}))
         return 0
     for name, q in solutions.items():
         reach, elbow = name.split("/")
         print(f"{reach}, elbow {elbow}: {_solution_text(q)}")
+        if not verdicts[name]:
+            print("    refused by the validator: " + "; ".join(verdicts[name].reasons))
     return 0

@@ -58,3 +58,15 @@ def test_help_lists_the_commands():
     assert proc.returncode == 0
     for name in ("fk", "ik"):
         assert f"    {name} " in proc.stdout
+
+
+def test_ik_says_which_solutions_the_validator_refuses(capsys):
+    code, out, _ = run(capsys, "ik", "200", "0", "150", "--all")
+    lines = out.splitlines()
+    up = lines.index(next(x for x in lines if x.startswith("front, elbow up")))
+    down = lines.index(next(x for x in lines if x.startswith("front, elbow down")))
+    assert not lines[up + 1].startswith("    refused")  # elbow up is valid here
+    assert lines[down + 1].startswith("    refused by the validator: ")
+    code, out, _ = run(capsys, "ik", "200", "0", "150", "--all", "--json")
+    refused = json.loads(out)["refused"]
+    assert "front/down" in refused and "front/up" not in refused
