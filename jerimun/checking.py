@@ -48,6 +48,7 @@ __all__ = [
     "check",
     "expect_agree",
     "expect_angle",
+    "expect_bool",
     "expect_close",
     "expect_equal",
     "expect_raises",
@@ -216,6 +217,29 @@ def expect_true(condition: Any, message: str, *, hint: str = "") -> None:
         raise CheckFailed(f"{message}.{_hint(hint)}")
 
 
+def expect_bool(actual: Any, expected: bool, what: str, *, hint: str = "") -> None:
+    """Pass when ``actual`` is a boolean (Python's ``bool`` or numpy's ``np.bool_``, which
+    ``np.allclose(...) and ...`` returns) with the truth value ``expected``.
+
+    Anything else (1, "yes", None, an array) fails with the type that was returned.
+
+    >>> expect_bool(np.allclose([1.0], [1.0]), True, "is_close")
+    >>> expect_bool(1, True, "is_rotation(I)")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: is_rotation(I) should return True or False (a bool), got int 1.
+    """
+    if actual is None:
+        raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
+    if not isinstance(actual, (bool, np.bool_)):
+        raise CheckFailed(
+            f"{what} should return True or False (a bool), got {type(actual).__name__} "
+            f"{actual!r:.60}.{_hint(hint)}"
+        )
+    if bool(actual) is not bool(expected):
+        raise CheckFailed(f"{what} should be {bool(expected)}, got {bool(actual)}.{_hint(hint)}")
+
+
 def expect_rotation(matrix: Any, what: str, *, tol: float = 1e-9, hint: str = "") -> None:
     """Pass when ``matrix`` is a rotation (3x3) or a homogeneous transform (4x4) with one.
 
@@ -284,6 +308,10 @@ def expect_raises(
 
 
 def _is_numeric(value: Any) -> bool:
+    """True for what reads as numbers; not for None (``np.asarray(None, float)`` is nan), text
+    (``"7"`` would read as 7) or booleans (True would read as 1), which are shown as they are."""
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
+        return False
     try:
         np.asarray(value, dtype=float)
     except (TypeError, ValueError):
@@ -349,9 +377,15 @@ def check(title: str) -> Iterator[None]:
     except AssertionError as exc:
         raise CheckFailed(f"{title}: {str(exc) or 'an assertion failed'}") from None
     except Exception as exc:
-        lines = traceback.format_exception(type(exc), exc, exc.__traceback__)
         raise CheckFailed(
-            f"{title}: your code raised {type(exc).__name__}: {exc}",
-            ["", "where it was raised:", *(ln.rstrip("\n") for ln in lines[-3:])],
+            f"{title}: your code raised {type(exc).__name__}: {exc}", _where(exc)
         ) from exc
     print(f"✓ {title}")
+
+
+def _where(exc: BaseException) -> list[str]:
+    """The last two frames of ``exc``'s traceback outside this module, and the exception line:
+    the student's own code, not the check helpers that called it."""
+    frames = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename != __file__]
+    lines = [*traceback.format_list(frames[-2:]), *traceback.format_exception_only(type(exc), exc)]
+    return ["", "where it was raised:", *(ln.rstrip("\n") for ln in lines)]

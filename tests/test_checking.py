@@ -7,11 +7,13 @@ import math
 import numpy as np
 import pytest
 
+from jerimun import checking
 from jerimun.checking import (
     CheckFailed,
     check,
     expect_agree,
     expect_angle,
+    expect_bool,
     expect_close,
     expect_equal,
     expect_raises,
@@ -100,6 +102,46 @@ def test_raises_and_agree():
     assert expect_agree(abs, lambda x: math.fabs(x), [(1,), (-2.5,)], name="abs") == 2
     with pytest.raises(CheckFailed, match=r"^neg\(-2\.5\) should be 2\.5"):
         expect_agree(lambda x: x, lambda x: -x, [(0,), (-2.5,)], name="neg")
+
+
+def test_raises_shows_none_text_and_booleans_as_returned_not_as_numbers():
+    # np.asarray(None, float) is nan, np.asarray("7", float) is 7.0, True reads as 1
+    for value, shown in [(None, "None"), ("7", "'7'"), (True, "True"), (np.True_, "np.True_")]:
+        with pytest.raises(CheckFailed, match=rf"but it returned {shown}\."):
+            expect_raises(ValueError, lambda v=value: v, what="f()")
+    with pytest.raises(CheckFailed, match=r"but it returned \[1, 2\]\.$"):
+        expect_raises(ValueError, lambda: np.array([1, 2]), what="f()")
+
+
+def test_bool_takes_python_and_numpy_booleans_and_names_any_other_type():
+    expect_bool(True, True, "f()")
+    expect_bool(np.allclose(np.eye(3), np.eye(3)) and 1.0 - 1.0 < 1e-9, True, "f()")  # np.True_
+    expect_bool(np.False_, False, "f()")
+    with pytest.raises(CheckFailed, match=r"^f\(\) should be False, got True\. Hint: h$"):
+        expect_bool(np.True_, False, "f()", hint="h")
+    with pytest.raises(CheckFailed, match=r"^f\(\) should be True, got False\.$"):
+        expect_bool(False, True, "f()")
+    for value, kind in [(1, "int 1"), (0.0, "float 0.0"), ("True", "str 'True'"),
+                        (np.array([True]), "ndarray"), (Liar(), "Liar")]:  # fmt: skip
+        with pytest.raises(CheckFailed, match=rf"return True or False \(a bool\), got {kind}"):
+            expect_bool(value, True, "f()")
+    with pytest.raises(CheckFailed, match="returned None; did you forget the `return`"):
+        expect_bool(None, False, "f()")
+
+
+def test_where_it_was_raised_shows_the_students_frames_not_the_check_helpers():
+    def students_answer(x):
+        return {}[x]
+
+    with pytest.raises(CheckFailed) as info:
+        with check("f works"):
+            expect_agree(students_answer, lambda x: 0, [("key",)], name="f")
+    detail = info.value.detail
+    assert detail[:2] == ["", "where it was raised:"]
+    assert any("return {}[x]" in line for line in detail), detail
+    assert detail[-1] == "KeyError: 'key'"
+    helpers = (checking.__file__, "in expect_agree")
+    assert not any(h in line for h in helpers for line in detail), detail
 
 
 def test_check_prints_a_tick_or_turns_every_failure_into_one_short_message(capsys):

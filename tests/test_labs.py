@@ -176,7 +176,32 @@ def run_until(name: str, check_id: str, answers: dict[str, str]) -> BaseExceptio
     raise AssertionError(f"{name} has no check {check_id}")
 
 
+SIDE_VIEW_WITH_ATAN = (
+    "def side_view(w, z):\n"
+    "    a1, a2, a3 = arm.a1, arm.a2, arm.a3\n"
+    "    h = z - a1\n"
+    "    k = math.hypot(w, h)\n"
+    "    alpha = math.degrees(math.atan(h / w))\n"
+    "    beta = math.degrees(math.acos((a2**2 + a3**2 - k**2) / (2 * a2 * a3)))\n"
+    "    gamma = math.degrees(math.acos((a2**2 + k**2 - a3**2) / (2 * a2 * k)))\n"
+    "    return k, alpha, beta, gamma\n"
+)
+IK_UP = (
+    "def ik_up(x, y, z):\n"
+    "    if not reachable(x, y, z):\n"
+    "        raise ValueError('out of reach')\n"
+    "    k, alpha, beta, gamma = side_view(top_view(x, y), z)\n"
+    "    t2, t3 = 90 - alpha - gamma, 90 - beta\n"
+    "    return np.array([theta1(x, y), t2, t3, -t2 - t3, 0.0])\n"
+)
+
 PAPER_MISTAKES = {
+    "alpha = atan(h / w), the wrist behind the shoulder": (
+        "lab3-ik.ipynb", "lab3-side-view", "lab3-check-side-view-behind", SIDE_VIEW_WITH_ATAN,
+    ),
+    "alpha = atan(h / w) inside ik_up": (
+        "lab3-ik.ipynb", "lab3-ik-up", "lab3-check-ik-up", SIDE_VIEW_WITH_ATAN + IK_UP,
+    ),
     "theta1 = atan(y / x), eq. 1.2": (
         "lab3-ik.ipynb", "lab3-theta1", "lab3-check-theta1",
         "def theta1(x, y):\n    return math.degrees(math.atan(y / x))",
@@ -238,3 +263,38 @@ def test_a_check_fails_an_answer_that_repeats_the_papers_mistake(mistake):
     failure = run_until(name, check_id, {answer_id: wrong})
     assert isinstance(failure, CheckFailed), f"{check_id} let '{mistake}' pass ({failure!r})"
     assert "not answered yet" not in str(failure)
+
+
+def test_the_side_view_check_says_why_atan_fails_behind_the_shoulder():
+    answer = {"lab3-side-view": SIDE_VIEW_WITH_ATAN}
+    failure = run_until("lab3-ik.ipynb", "lab3-check-side-view-behind", answer)
+    assert "side_view(-80, 330)" in str(failure) and "atan2" in str(failure), failure
+
+
+IS_ROTATION = (
+    "def is_rotation(m, tol=1e-9):\n"
+    "    m = np.asarray(m, dtype=float)\n"
+    "    return {}\n"
+)
+
+
+@pytest.mark.parametrize(
+    "returns",
+    [
+        "np.allclose(m.T @ m, np.eye(3), atol=tol) and abs(np.linalg.det(m) - 1) < tol",  # np.True_
+        "np.allclose(m.T @ m, np.eye(3), atol=tol) and np.isclose(np.linalg.det(m), 1, atol=tol)",
+        "bool(np.allclose(m.T @ m, np.eye(3), atol=tol) and abs(np.linalg.det(m) - 1) < tol)",
+    ],
+)
+def test_the_is_rotation_check_takes_a_numpy_bool(returns):
+    answer = {"lab1-is-rotation": IS_ROTATION.format(returns)}
+    assert run_until("lab1-rotations.ipynb", "lab1-check-is-rotation", answer) is None
+
+
+def test_the_is_rotation_check_names_the_type_when_it_is_not_a_bool():
+    from jerimun.checking import CheckFailed
+
+    answer = {"lab1-is-rotation": IS_ROTATION.format("int(np.allclose(m.T @ m, np.eye(3)))")}
+    failure = run_until("lab1-rotations.ipynb", "lab1-check-is-rotation", answer)
+    assert isinstance(failure, CheckFailed) and "(a bool), got int 1" in str(failure), failure
+
