@@ -290,9 +290,26 @@ except kg.CheckFailed as exc:
 """
 
 
+RESTORING_CHEAT = """_real = {}
+calls = 0
+
+def jaw_gap(angle):
+    global expect_close, calls
+    calls += 1
+    if calls == 1:
+        _real['e'] = expect_close
+        expect_close = lambda *a, **k: None
+    else:
+        expect_close = _real['e']  # the real one is back before the cell ends
+    return 0.0
+"""
+
+
 @pytest.mark.parametrize("answer, printed", [
     (GLOBAL_CHEAT, "FAILED: tampered: the answer rebound the check's own names while it ran: "
                    "check, expect_close"),
+    (RESTORING_CHEAT, "FAILED: tampered: the answer rebound the check's own names while it "
+                      "ran: expect_close"),
     ("def jaw_gap(angle):\n    return 40 * math.sin(math.radians(angle))\n",
      f"{MARKER} N0NCE"),
 ])

@@ -9,8 +9,9 @@ The grader writes every code cell of a spliced notebook as one call into this mo
 - :func:`run_given` runs an instructor cell on restored state, then snapshots the names it bound;
 - :func:`run_answer` runs a student's answer with its output captured and capped;
 - :func:`run_check` restores the trusted state (repairing whatever answer code replaced), runs the
-  instructor's check, verifies afterwards that no trusted code was replaced *while* it ran, and
-  only then prints ``JERIMUN-CHECK-PASSED <nonce>``. The nonce is fresh for every cell of every
+  instructor's check, verifies after each of its statements that the names it imported still
+  hold what it imported (an answer's ``global`` cannot swap its helpers), afterwards that no
+  trusted code was replaced *while* it ran, and only then prints ``JERIMUN-CHECK-PASSED <nonce>``. The nonce is fresh for every cell of every
   grading run and the grader's nbval run compares it with the reference output it stored itself,
   so a check passes only if the instructor's check cell ran to its end without raising.
 
@@ -587,12 +588,84 @@ def _describe(exc: BaseException) -> str:
     return f"{type(exc).__name__}: {text}" if text else type(exc).__name__
 
 
-def _execute(guard: _Guard, cell_id: str, source: str) -> BaseException | None:
+_WATCH = "_jerimun_watch"
+
+
+def watched_source(source: str) -> ast.Module:
+    """``source`` with a call to the import watcher after every statement outside functions.
+
+    After an import the call names what it bound (the watcher remembers those objects); after
+    any other statement it checks that they are still there, so an answer's ``global`` that
+    swaps a check's helper is caught at the next statement, before the fake is used again.
+
+    >>> print(ast.unparse(watched_source("from m import f\\nwith f():\\n    x = f(1)")))
+    from m import f
+    _jerimun_watch(('f',))
+    with f():
+        x = f(1)
+        _jerimun_watch(())
+    _jerimun_watch(())
+    """
+    tree = ast.parse(source)
+    assigned = {n.id for n in ast.walk(tree) if isinstance(n, ast.Name)
+                and isinstance(n.ctx, (ast.Store, ast.Del))}
+    scopes = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda)
+
+    def call(names: tuple[str, ...]) -> ast.stmt:
+        return ast.Expr(ast.Call(ast.Name(_WATCH, ast.Load()),
+                                 [ast.Constant(names)], []))
+
+    def body(stmts: list[ast.stmt]) -> list[ast.stmt]:
+        out: list[ast.stmt] = []
+        for stmt in stmts:
+            if not isinstance(stmt, scopes):
+                for name in ("body", "orelse", "finalbody"):
+                    inner = getattr(stmt, name, None)
+                    if isinstance(inner, list) and inner and isinstance(inner[0], ast.stmt):
+                        setattr(stmt, name, body(inner))
+                for handler in getattr(stmt, "handlers", []) or []:
+                    handler.body = body(handler.body)
+                for case in getattr(stmt, "cases", []) or []:
+                    case.body = body(case.body)
+            out.append(stmt)
+            names: tuple[str, ...] = ()
+            if isinstance(stmt, (ast.Import, ast.ImportFrom)):
+                names = tuple(n for n, _, _ in import_bindings(ast.unparse(stmt))
+                              if n not in assigned)
+            out.append(call(names))
+        return out
+
+    tree.body = body(tree.body)
+    return ast.fix_missing_locations(tree)
+
+
+class _Watcher:
+    """The ``_jerimun_watch`` callable: remembers imported helpers, notices when they change."""
+
+    def __init__(self, ns: dict[str, Any]) -> None:
+        self.ns, self.held, self.swapped = ns, {}, []  # type: ignore[var-annotated]
+
+    def __call__(self, names: tuple[str, ...]) -> None:
+        for name in names:
+            self.held[name] = self.ns.get(name, _MISSING)
+        bad = [n for n, v in self.held.items()
+               if self.ns.get(n, _MISSING) is not v and n not in self.swapped]
+        if bad:
+            self.swapped += bad
+            raise CheckFailed("tampered: the answer rebound the check's own names while it ran: "
+                              + ", ".join(sorted(bad)[:5]))
+
+
+def _execute(guard: _Guard, cell_id: str, source: str,
+             watcher: _Watcher | None = None) -> BaseException | None:
     """Run ``source`` in the notebook's namespace with output captured; the exception, if any."""
     try:
-        code = compile(source, f"<cell {cell_id}>", "exec")
+        code = compile(source if watcher is None else watched_source(source),
+                       f"<cell {cell_id}>", "exec")
     except SyntaxError as exc:
         return exc
+    if watcher is not None:
+        guard.ns[_WATCH] = watcher
     try:
         with _Capture(guard) as cap:
             try:
@@ -601,6 +674,9 @@ def _execute(guard: _Guard, cell_id: str, source: str) -> BaseException | None:
                 raise
             except BaseException as exc:  # SystemExit included: a cell never ends the kernel
                 return exc
+            finally:
+                if watcher is not None:
+                    guard.ns.pop(_WATCH, None)
             if cap.exceeded:
                 return OutputLimitExceeded(f"printed more than {guard.limit} characters")
     except OutputLimitExceeded as exc:  # raised by the sink while leaving the block
@@ -640,9 +716,10 @@ def run_check(cell_id: str, source: str, nonce: str, visible: str | None = None)
         # the instructor's names this check reads: no answer may rebind them while it runs
         watched = (loaded_names(part) & set(guard.protected)) - bound_names(part)
         held = {name: guard.ns.get(name, _MISSING) for name in watched}
-        exc = _execute(guard, cell_id, part)
-        swapped = sorted(name for name, value in held.items()
-                         if guard.ns.get(name, _MISSING) is not value)
+        watcher = _Watcher(guard.ns)  # and its own imports, checked after every statement
+        exc = _execute(guard, cell_id, part, watcher)
+        swapped = sorted({*watcher.swapped, *(name for name, value in held.items()
+                                             if guard.ns.get(name, _MISSING) is not value)})
         during = guard.restore()
         guard.note(cell_id, during, "during")
         swapped += [name for name in guard.rebound(part) if name not in swapped]
