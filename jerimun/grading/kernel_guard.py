@@ -11,9 +11,10 @@ The grader writes every code cell of a spliced notebook as one call into this mo
 - :func:`run_check` restores the trusted state (repairing whatever answer code replaced), runs the
   instructor's check, verifies after each of its statements that the names it imported still
   hold what it imported (an answer's ``global`` cannot swap its helpers), afterwards that no
-  trusted code was replaced *while* it ran, and only then prints ``JERIMUN-CHECK-PASSED <nonce>``. The nonce is fresh for every cell of every
-  grading run and the grader's nbval run compares it with the reference output it stored itself,
-  so a check passes only if the instructor's check cell ran to its end without raising.
+  trusted code was replaced *while* it ran, and only then prints ``JERIMUN-CHECK-PASSED
+  <nonce>``. The nonce is fresh for every cell of every grading run and the grader's nbval run
+  compares it with the reference output it stored itself, so a check passes only if the
+  instructor's check cell ran to its end without raising.
 
 Each call works on source text the grader embedded as a literal; nothing is read from the
 student's notebook at run time. Repairs are written to ``_jerimun_guard.jsonl`` in the working
