@@ -298,3 +298,16 @@ def test_the_is_rotation_check_names_the_type_when_it_is_not_a_bool():
     failure = run_until("lab1-rotations.ipynb", "lab1-check-is-rotation", answer)
     assert isinstance(failure, CheckFailed) and "(a bool), got int 1" in str(failure), failure
 
+
+@pytest.mark.parametrize(
+    "returns, says",
+    [
+        ("bool(abs(np.linalg.det(m) - 1) <= tol)", "diag(2, 0.5, 1)"),  # the determinant alone
+        ("np.allclose(m.T @ m, np.eye(3), atol=tol)", "a mirror"),  # orthonormal alone
+    ],
+)
+def test_the_is_rotation_check_fails_half_of_the_test_visibly(returns, says):
+    answer = {"lab1-is-rotation": IS_ROTATION.format(returns)}
+    failure = run_until("lab1-rotations.ipynb", "lab1-check-is-rotation", answer)
+    assert failure is not None and says in str(failure), failure
+
