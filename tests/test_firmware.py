@@ -14,10 +14,7 @@ with the reason locally, and FAIL in CI (env CI set): the firmware is never sile
 
 from __future__ import annotations
 
-import fcntl
-import os
 import select
-import shutil
 import signal
 import subprocess
 import sys
@@ -27,10 +24,9 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from firmware_kit import BUILD, FIRMWARE, make_firmware, require
 
 ROOT = Path(__file__).resolve().parents[1]
-FIRMWARE = ROOT / "firmware"
-BUILD = FIRMWARE / "build"
 F_CPU = 16_000_000
 TOL_US = 8.0
 CHANNEL_PINS = ("D3", "D5", "D6", "D9", "D10")
@@ -45,35 +41,8 @@ FILES = (
 
 def require_toolchain() -> None:
     """Skip (locally) or fail (CI) when the AVR toolchain or simavr is missing."""
-    missing = [t for t in TOOLS if shutil.which(t) is None]
-    missing += [f for f in FILES if not os.path.exists(f)]
-    if missing:
-        msg = (
-            "firmware toolchain missing: " + ", ".join(missing) + ". Install it with "
-            "`apt-get install gcc-avr avr-libc arduino-core-avr libsimavr-dev libsimavrparts1 "
-            "libelf-dev g++ make` (.ci/run does)"
-        )
-        if os.environ.get("CI"):
-            pytest.fail(msg, pytrace=False)
-        pytest.skip(msg)
-
-
-def make_firmware(*targets: str) -> subprocess.CompletedProcess[str]:
-    """``make -C firmware <targets>`` under a lock (pytest-xdist workers share the tree)."""
-    BUILD.mkdir(exist_ok=True)
-    with open(BUILD / ".make.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        r = subprocess.run(
-            ["make", "-C", str(FIRMWARE), *targets, f"PYTHON={sys.executable}"],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-    if r.returncode != 0:
-        pytest.fail(
-            f"make -C firmware {' '.join(targets)} failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}"
-        )
-    return r
+    require(TOOLS, FILES, what="firmware toolchain", install="gcc-avr avr-libc arduino-core-avr "
+            "libsimavr-dev libsimavrparts1 libelf-dev g++ make")
 
 
 @pytest.fixture(scope="session")

@@ -13,43 +13,22 @@ Without g++ these tests skip locally and FAIL in CI (env CI set).
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from firmware_kit import FIRMWARE, make_firmware, require
 
 from jerimun import protocol as P
 
-ROOT = Path(__file__).resolve().parents[1]
-FIRMWARE = ROOT / "firmware"
 HOST = FIRMWARE / "build" / "host"
 
 
 @pytest.fixture(scope="module")
 def host_tools() -> Path:
-    missing = [t for t in ("make", "g++") if shutil.which(t) is None]
-    if missing:
-        msg = f"host firmware tests need {', '.join(missing)} (apt-get install g++ make)"
-        if os.environ.get("CI"):
-            pytest.fail(msg, pytrace=False)
-        pytest.skip(msg)
-    import fcntl
-
-    (FIRMWARE / "build").mkdir(exist_ok=True)
-    with open(FIRMWARE / "build" / ".make.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        r = subprocess.run(
-            ["make", "-C", str(FIRMWARE), "host", f"PYTHON={sys.executable}"],
-            capture_output=True,
-            text=True,
-            timeout=300,
-        )
-    if r.returncode != 0:
-        pytest.fail(f"make -C firmware host failed:\n{r.stdout[-3000:]}\n{r.stderr[-3000:]}")
+    require(("make", "g++"), what="host firmware tests' tools", install="g++ make")
+    make_firmware("host")
     return HOST
 
 

@@ -14,20 +14,16 @@ Without g++/make this module skips locally and FAILS in CI (env CI set).
 
 from __future__ import annotations
 
-import os
-import shutil
 import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from firmware_kit import FIRMWARE, make_firmware, require
 
 from jerimun import protocol as P
 from jerimun.sim import SimArm
 
-ROOT = Path(__file__).resolve().parents[1]
-FIRMWARE = ROOT / "firmware"
 LIB = FIRMWARE / "libraries" / "JerimunCore" / "src"
 
 DRIVER = r"""
@@ -85,20 +81,8 @@ int main(int argc, char **argv) {
 
 @pytest.fixture(scope="module")
 def replay(tmp_path_factory) -> Path:
-    missing = [t for t in ("make", "g++") if shutil.which(t) is None]
-    if missing:
-        msg = f"these tests need {', '.join(missing)} (apt-get install g++ make)"
-        if os.environ.get("CI"):
-            pytest.fail(msg, pytrace=False)
-        pytest.skip(msg)
-    import fcntl
-
-    (FIRMWARE / "build").mkdir(exist_ok=True)
-    with open(FIRMWARE / "build" / ".make.lock", "w") as lock:
-        fcntl.flock(lock, fcntl.LOCK_EX)
-        r = subprocess.run(["make", "-C", str(FIRMWARE), "config", f"PYTHON={sys.executable}"],
-                           capture_output=True, text=True, timeout=120)
-    assert r.returncode == 0, r.stdout + r.stderr
+    require(("make", "g++"), what="these tests' tools", install="g++ make")
+    make_firmware("config", timeout=120)
     d = tmp_path_factory.mktemp("replay")
     (d / "replay.cpp").write_text(DRIVER)
     srcs = [str(p) for p in sorted(LIB.glob("*.cpp")) if p.name != "jm_platform_avr.cpp"]
