@@ -51,6 +51,11 @@ from .kinematics import as_pose
 DEFAULT_BAUD = 9600  # the HC-05's factory setting
 _S_FRAME = 34  # bytes of the widest stream frame
 _LEAD_S = 0.004  # a frame may be written this long before the line is free (see Link._lead)
+OPEN_HINTS = (
+    "is the name right and the port free (no serial monitor holding it)? for Bluetooth: is the "
+    "module paired (Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the "
+    "'Outgoing' COM port; macOS: /dev/cu.<name>, not /dev/tty.<name>)?"
+)
 CHECK_HINTS = (
     "is the arm powered and its firmware running? is the Bluetooth module paired "
     "(Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the 'Outgoing' COM port; "
@@ -944,9 +949,12 @@ def open_port(target: str, baud: int = DEFAULT_BAUD) -> Any:
         port = serial.serial_for_url(target, baudrate=baud, timeout=0.005, do_not_open=True)
         port.open()
     except (serial.SerialException, OSError, ValueError) as exc:
+        if target.startswith("sim://"):  # the simulator's own options: no Bluetooth advice
+            raise ArmNotFound(f"cannot open {target!r}: {exc}") from None
+        # the port itself is missing or busy: its name and the pairing, not power or baud
         raise ArmNotFound(
             f"cannot open {target!r}: {exc}. `jerimun ports` lists the serial ports here; "
-            f"{CHECK_HINTS}"
+            f"{OPEN_HINTS}"
         ) from None
     return port
 

@@ -126,8 +126,9 @@ def test_the_arm_not_answering_is_arm_not_responding():
 def test_a_port_that_cannot_be_opened_is_arm_not_found():
     with pytest.raises(ArmNotFound, match="jerimun ports"):
         jerimun.connect("/dev/ttyNOSUCH0")
-    with pytest.raises(ArmNotFound):
+    with pytest.raises(ArmNotFound) as info:
         jerimun.connect("sim://?bogus=1")
+    assert "bogus" in str(info.value) and "paired" not in str(info.value)
 
 
 def test_nothing_answers_hello_is_arm_not_responding_with_advice():
