@@ -11,6 +11,17 @@ namespace jm {
 namespace {
 const char *const kStateNames[] = {"OFF", "IDLE", "MOVING", "STREAM", "ESTOP"};
 const int16_t kHome[kJoints] = {0, 0, 0, 0, 0};
+
+// Append " t1 t2 t3 t4 t5", the setpoint in tenths, to a reply's words (PING and motion replies).
+size_t put_pose(char *words, size_t at, size_t cap, const Motion &motion) {
+  int16_t q[kJoints];
+  motion.tenths(q);
+  for (uint8_t j = 0; j < kJoints; j++) {
+    at = put_str(words, at, cap, " ");
+    at = put_int(words, at, cap, q[j]);
+  }
+  return at;
+}
 }  // namespace
 
 const char *state_name(State s) { return s <= S_ESTOP ? kStateNames[s] : "?"; }
@@ -171,12 +182,7 @@ void Slave::execute(const Command &c) {
       at = put_str(words, at, kWordsCap, " ");
       if (last_motion_seq_ < 0) at = put_str(words, at, kWordsCap, "-");
       else at = put_int(words, at, kWordsCap, last_motion_seq_);
-      int16_t q[kJoints];
-      motion_.tenths(q);
-      for (uint8_t j = 0; j < kJoints; j++) {
-        at = put_str(words, at, kWordsCap, " ");
-        at = put_int(words, at, kWordsCap, q[j]);
-      }
+      at = put_pose(words, at, kWordsCap, motion_);
       reply_ok_words(c.seq, words);
       return;
     }
@@ -275,12 +281,7 @@ void Slave::execute(const Command &c) {
       }
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
       at = put_int(words, 0, kWordsCap, (int32_t)T);
-      int16_t q[kJoints];
-      motion_.tenths(q);
-      for (uint8_t j = 0; j < kJoints; j++) {
-        at = put_str(words, at, kWordsCap, " ");
-        at = put_int(words, at, kWordsCap, q[j]);
-      }
+      at = put_pose(words, at, kWordsCap, motion_);
       reply_ok_words(c.seq, words);
       if (T == 0) {
         motion_seq_ = -1;
