@@ -26,6 +26,7 @@ from .errors import (
     NoSafeSolution,
     Rejected,
     Unreachable,
+    WrongArm,
 )
 
 __version__ = "0.1.0"
@@ -53,6 +54,7 @@ __all__ = [
     "NoSafeSolution",
     "Rejected",
     "Unreachable",
+    "WrongArm",
     *_LAZY,
 ]
 

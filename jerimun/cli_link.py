@@ -180,9 +180,10 @@ def run_ports(args: argparse.Namespace) -> int:
             print(advice(cands, args.baud))
         return EXIT_OK if cands else EXIT_NO_ARM
     results = probe_all(cands, baud=args.baud, timeout=args.timeout)
-    for r in results:
+    for r in results:  # the arms by name and port (a name is at most 20 characters)
         mark = "ARM" if r.ok else "-  "
-        print(f"{mark} {r.candidate.device:28s} {r.candidate.kind:11s} {r.detail}")
+        print(f"{mark} {r.shown_name:20s} {r.candidate.device:28s} {r.candidate.kind:11s} "
+              f"{r.detail}")
     if any(r.ok for r in results):
         return EXIT_OK
     print(advice(cands, args.baud))

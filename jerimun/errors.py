@@ -62,6 +62,16 @@ class LinkLost(LinkError):
     """The port went away (cable pulled, Bluetooth out of range, arm powered off)."""
 
 
+class WrongArm(LinkError):
+    """Another arm answered than the one asked for by name (or one without a name, old
+    firmware); nothing but HELLO was sent to it. ``.wanted`` and ``.answered`` (None: no name)."""
+
+    def __init__(self, message: str, wanted: str = "", answered: str | None = None) -> None:
+        super().__init__(message)
+        self.wanted = wanted
+        self.answered = answered
+
+
 class ArmFault(LinkError):
     """The arm answered with an error; ``.code`` and ``.reason`` carry its words."""
 

@@ -1,6 +1,7 @@
 """Drive the arm from Python: ``jerimun.connect(target)`` and the :class:`Link` it returns.
 
-The link speaks protocol 1 (``docs/protocol.md``) over any pyserial port: a device
+The link speaks protocol 2 (``docs/protocol.md``; an arm with protocol 1 firmware, which has no
+name, too) over any pyserial port: a device
 (``/dev/rfcomm0``, ``COM5``, ``/dev/cu.HC-05``, a pty), any pyserial URL, or ``sim://`` for an
 in-process simulated arm. Every motion is checked by the validator *before* anything is sent
 (:class:`~jerimun.errors.Rejected`), acknowledged by the arm, retried with the same sequence
@@ -42,6 +43,7 @@ from .errors import (
     ArmNotFound,
     ArmNotResponding,
     InvalidInput,
+    WrongArm,
     LinkError,
     LinkLost,
     Rejected,
@@ -73,6 +75,7 @@ class ArmInfo:
     joints: int
     state: str
     limits: tuple[tuple[float, float, float], ...]  # (lo deg, hi deg, vmax deg/s) per joint
+    name: str | None = None  # the arm's name (protocol 2); None: protocol 1 firmware, no name
 
 
 @dataclass(frozen=True)
@@ -135,7 +138,7 @@ class Motion:
 @dataclass
 class _Request:
     verb: str
-    args: tuple[int, ...] = ()
+    args: tuple[int | str, ...] = ()  # integers, or NAME's one name
     timeout: float = 0.5
     retries: int = 3
     internal: bool = False  # a keepalive PING: nobody waits for it
@@ -266,22 +269,64 @@ class Link:
             for tok in w[5 : 5 + n]:
                 lo, hi, v = tok.split(":")
                 lims.append((int(lo) / 10, int(hi) / 10, float(v)))
+            # protocol 2 ends with the arm's name; protocol 1 firmware has none
+            rest = w[5 + n :]
+            if len(rest) != (1 if proto >= 2 else 0) or (rest and P.name_error(rest[0])):
+                raise ValueError("not a name")
+            arm_name = rest[0] if rest else None
         except (IndexError, ValueError):
             raise LinkError(
                 f"{self.name} answered HELLO with {' '.join(w)!r}, not a Jeri-Mun protocol reply"
             ) from None
-        if proto != P.PROTOCOL_VERSION:
+        if not P.OLDEST_PROTOCOL <= proto <= P.PROTOCOL_VERSION:
             raise LinkError(
-                f"the arm speaks protocol {proto}, this library protocol {P.PROTOCOL_VERSION}: "
-                "update the firmware or the jerimun package so they match"
+                f"the arm speaks protocol {proto}, this library protocols {P.OLDEST_PROTOCOL}.."
+                f"{P.PROTOCOL_VERSION}: update the firmware or the jerimun package so they match"
             )
         if n != P.N_JOINTS or len(lims) != n:
-            raise LinkError(f"the arm reports {n} joints; protocol 1 drives {P.N_JOINTS}")
-        self.info = ArmInfo(proto, n, state, tuple(lims))
+            raise LinkError(f"the arm reports {n} joints; protocol 2 drives {P.N_JOINTS}")
+        self.info = ArmInfo(proto, n, state, tuple(lims), arm_name)
         with self._lock:
             self._state = state
         self._compare_limits(lims)
         return self.info
+
+    @property
+    def arm_name(self) -> str | None:
+        """The name the arm gave in its HELLO (None: protocol 1 firmware, which has none).
+
+        >>> with connect("sim://?baud=0&name=arm-3") as link:
+        ...     link.arm_name
+        'arm-3'
+        """
+        return self.info.name if self.info is not None else None
+
+    def set_name(self, name: str) -> str:
+        """Give the arm a new name (kept in its EEPROM; HELLO reports it from then on).
+
+        Refused before anything is sent for a bad name (:class:`~jerimun.errors.InvalidInput`,
+        saying what is allowed) or an arm with protocol 1 firmware (no NAME command); by the
+        arm with ``BUSY`` while it moves. Returns the name the arm echoed.
+
+        >>> with connect("sim://?baud=0&name=arm-3") as link:
+        ...     link.set_name("arm-5"), link.hello().name
+        ('arm-5', 'arm-5')
+        """
+        P.check_name(name)
+        if self.info is not None and self.info.protocol < 2:
+            raise LinkError(
+                f"the arm on {self.name} runs protocol {self.info.protocol} firmware, which has "
+                "no name and no NAME command: flash the kit's firmware (make -C firmware) first"
+            )
+        r = self._request("NAME", (name,))
+        echoed = r.words[1]
+        if echoed != name:  # _absorb checks this; a belt to its braces
+            raise LinkError(f"the arm echoed the name {echoed!r}, not {name!r}")
+        with self._lock:
+            if self.info is not None:
+                self.info = ArmInfo(self.info.protocol, self.info.joints, self.info.state,
+                                    self.info.limits, echoed)
+        return echoed
 
     def ping(self) -> ArmState:
         """Ask the arm for its state and setpoint (one round trip)."""
@@ -496,7 +541,7 @@ class Link:
     def _request(
         self,
         verb: str,
-        args: tuple[int, ...] = (),
+        args: tuple[int | str, ...] = (),
         *,
         timeout: float | None = None,
         retries: int | None = None,
@@ -880,6 +925,9 @@ class Link:
                 if len(w) < 5 or w[4] not in P.STATES:
                     return False
                 self._state = w[4]
+            elif r.verb == "NAME":  # the arm echoes the name it keeps
+                if len(w) != 2 or w[1] != r.args[0]:
+                    return False
         return True
 
     def _estop_stop(self) -> None:
@@ -959,9 +1007,14 @@ def open_port(target: str, baud: int = DEFAULT_BAUD) -> Any:
     return port
 
 
+class NoNameWarning(UserWarning):
+    """The arm answered without a name (protocol 1 firmware): nothing tells which arm it is."""
+
+
 def connect(
-    target: str,
+    target: str | None = None,
     *,
+    name: str | None = None,
     arm: Any = None,
     baud: int = DEFAULT_BAUD,
     timeout: float = 0.5,
@@ -974,6 +1027,12 @@ def connect(
     ``target``: a serial port (``/dev/rfcomm0``, ``COM5``, ``/dev/cu.HC-05``, ``/dev/pts/3``),
     any pyserial URL (``socket://host:port``, ``rfc2217://...``) or ``sim://`` (an in-process
     simulated arm; see :mod:`jerimun.transports.protocol_sim` for its options).
+    ``name``: the arm you mean (``"arm-3"``, the name on your bench's label). An arm that
+    answers HELLO with another name, or with none (protocol 1 firmware), is refused with
+    :class:`~jerimun.errors.WrongArm` saying which arm answered, before anything but HELLO is
+    sent to it (not even the STOP below). Without ``target``, the serial ports that may lead to
+    an arm (:func:`jerimun.ports.find_arm`) are greeted one by one for the arm of that name.
+    Without ``name`` any arm is taken; one with no name is taken with a :class:`NoNameWarning`.
     ``arm``: the :class:`~jerimun.Arm` (geometry and calibration) whose validator checks every
     motion; default ``Arm()``. ``baud``: the serial speed, also used to pace the stream.
     ``timeout``/``retries``: per acknowledgement. ``hello_timeout``: how long to keep greeting
@@ -982,8 +1041,86 @@ def connect(
     On connecting the link flushes what the port held, sends HELLO (so the arm forgets the
     previous session's sequence numbers) and then PING; it never resends an old command, and
     an arm still moving for an earlier session is stopped where it is (STOP: it holds).
-    Raises ArmNotFound (cannot open), ArmNotResponding (no HELLO reply) or LinkError.
+    Raises ArmNotFound (cannot open, or no arm of that name found), ArmNotResponding (no HELLO
+    reply), WrongArm or LinkError.
+
+    >>> with connect("sim://?baud=0&name=arm-3", name="arm-3") as link:
+    ...     link.arm_name
+    'arm-3'
+    >>> connect("sim://?baud=0&name=arm-5", name="arm-3")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    jerimun.errors.WrongArm: asked for the arm named 'arm-3', but 'arm-5' answered on sim://...
     """
+    if name is not None:
+        P.check_name(name)
+    if target is None:
+        if name is None:
+            raise InvalidInput(
+                "connect() needs a port or URL (connect('/dev/rfcomm0'), connect('sim://')), "
+                "or the arm's name to look for (connect(name='arm-3')), or both"
+            )
+        from .ports import find_arm
+
+        target = find_arm(name, baud=baud, timeout=hello_timeout)
+    link = _greet(target, arm=arm, baud=baud, timeout=timeout, retries=retries,
+                  keepalive=keepalive, hello_timeout=hello_timeout)
+    try:
+        _check_arm_name(link, target, name)
+        if link.ping().state in ("MOVING", "STREAM"):
+            # still running an earlier session's motion: hold it here rather than let it go on
+            link._request("STOP")
+            link.ping()
+    except BaseException:
+        link.close()
+        raise
+    return link
+
+
+def _check_arm_name(link: Link, target: str, name: str | None) -> None:
+    """Refuse (WrongArm) an arm that is not the one named; warn about an arm with no name."""
+    got = link.arm_name
+    if name is None:
+        if got is None:
+            warnings.warn(
+                f"the arm on {target} runs protocol 1 firmware and has no name: nothing tells "
+                "it from the other arms in the room. Flash the kit's firmware (make -C firmware) "
+                f"and name it: jerimun name --port {target} arm-N",
+                NoNameWarning,
+                stacklevel=3,
+            )
+        return
+    if got == name:
+        return
+    if got is None:
+        raise WrongArm(
+            f"asked for the arm named {name!r}, but the arm on {target} has no name (protocol 1 "
+            "firmware), so it cannot be told from the others; nothing but HELLO was sent to it. "
+            f"Flash the kit's firmware and name it: jerimun name --port {target} {name}",
+            name,
+            None,
+        )
+    raise WrongArm(
+        f"asked for the arm named {name!r}, but {got!r} answered on {target}: not your arm, "
+        "nothing but HELLO was sent to it. Is this port (or Bluetooth pairing) the one of the "
+        "arm on your bench? `jerimun ports` lists the arms by name and port",
+        name,
+        got,
+    )
+
+
+def _greet(
+    target: str,
+    *,
+    arm: Any = None,
+    baud: int = DEFAULT_BAUD,
+    timeout: float = 0.5,
+    retries: int = 3,
+    keepalive: float = 0.2,
+    hello_timeout: float = 3.0,
+) -> Link:
+    """Open ``target`` and send HELLO, nothing else (the link's ``info`` says who answered):
+    what :func:`connect` does first, and all that :mod:`jerimun.ports` sends when it looks."""
     if not isinstance(target, str) or not target:
         raise InvalidInput(f"target must be a port name or URL (a non-empty str), got {target!r}")
     _check_settings(baud=baud, timeout=timeout, retries=retries, keepalive=keepalive,
@@ -994,7 +1131,8 @@ def connect(
         from .sim import SimArm
 
         old = endpoint.sim
-        endpoint.sim = SimArm(arm=arm, time_scale=old.time_scale, validate=old.validate)
+        endpoint.sim = SimArm(arm=arm, time_scale=old.time_scale, validate=old.validate,
+                              name=old.name, protocol=old.protocol)
     try:
         port.reset_input_buffer()
         port.write(b"\n")  # end any half line the arm holds from before
@@ -1013,10 +1151,6 @@ def connect(
                 f"{target} opened, but nothing answered HELLO within {hello_timeout:g} s at "
                 f"{baud} baud. Check: {CHECK_HINTS}"
             ) from None
-        if link.ping().state in ("MOVING", "STREAM"):
-            # still running an earlier session's motion: hold it here rather than let it go on
-            link._request("STOP")
-            link.ping()
     except BaseException:
         link.close()
         raise

@@ -1,4 +1,8 @@
-"""Finding the arm: list the serial ports that may lead to it and greet each with HELLO.
+"""Finding the arm: list the serial ports that may lead to it, greet each with HELLO, and
+tell the arms apart by the names they give (protocol 2; protocol 1 firmware has none).
+
+Greeting sends HELLO and nothing else: looking for your arm never moves, stops or enables
+anyone else's. :func:`find_arm` is what ``jerimun.connect(name="arm-3")`` uses without a port.
 
 Candidates come from ``serial.tools.list_ports``: USB serial adapters (an Uno's own USB port,
 CH340, FTDI, CP210x) and Bluetooth serial ports (Linux ``/dev/rfcomm*``, Windows COM ports whose
@@ -18,8 +22,9 @@ from __future__ import annotations
 
 import sys
 from dataclasses import dataclass
+from typing import Any
 
-from .errors import LinkError
+from .errors import ArmNotFound, LinkError
 
 _MAC_BUILTIN = ("Bluetooth-Incoming-Port", "debug-console", "wlan-debug")
 KNOWN_USB = {
@@ -79,34 +84,93 @@ def candidates(include_other: bool = False) -> list[Candidate]:
 class ProbeResult:
     candidate: Candidate
     ok: bool
-    detail: str  # "protocol 1, 5 joints, OFF" or why not
+    detail: str  # "Jeri-Mun, protocol 2, 5 joints, state OFF" or why not
+    name: str | None = None  # the arm's name; None: no arm, or protocol 1 firmware (no name)
+
+    @property
+    def shown_name(self) -> str:
+        """The name as ``jerimun ports`` prints it (``(no name)`` for protocol 1 firmware)."""
+        if not self.ok:
+            return "-"
+        return self.name if self.name is not None else "(no name)"
+
+
+def greet(device: str, *, baud: int = 9600, timeout: float = 2.5) -> Any:
+    """Greet ``device`` with HELLO (and nothing else); returns the arm's
+    :class:`~jerimun.link.ArmInfo` or raises LinkError saying why. ``timeout`` covers an Uno
+    that resets when its USB port opens (about 2 s).
+
+    >>> greet("sim://?baud=0&name=arm-3").name
+    'arm-3'
+    """
+    from .link import _greet
+
+    link = _greet(device, baud=baud, timeout=0.25, retries=1, hello_timeout=timeout)
+    try:
+        assert link.info is not None
+        return link.info
+    finally:
+        link.close()
+
+
+def summary(info: Any) -> str:
+    """One line about an arm, from its HELLO."""
+    return f"Jeri-Mun, protocol {info.protocol}, {info.joints} joints, state {info.state}"
 
 
 def probe(device: str, *, baud: int = 9600, timeout: float = 2.5) -> str:
-    """Greet ``device`` with HELLO; returns a one-line summary or raises LinkError saying why.
-    ``timeout`` covers an Uno that resets when its USB port opens (about 2 s)."""
-    from .link import connect
-
-    link = connect(device, baud=baud, timeout=0.25, retries=1, hello_timeout=timeout)
-    try:
-        info = link.info
-        assert info is not None
-        return f"Jeri-Mun, protocol {info.protocol}, {info.joints} joints, state {info.state}"
-    finally:
-        link.close()
+    """Greet ``device`` with HELLO; returns a one-line summary or raises LinkError saying why."""
+    return summary(greet(device, baud=baud, timeout=timeout))
 
 
 def probe_all(
     cands: list[Candidate], *, baud: int = 9600, timeout: float = 2.5
 ) -> list[ProbeResult]:
+    """Greet every candidate; the arms among them, with their names."""
     out = []
     for c in cands:
         try:
-            out.append(ProbeResult(c, True, probe(c.device, baud=baud, timeout=timeout)))
+            info = greet(c.device, baud=baud, timeout=timeout)
         except LinkError as e:
             first = str(e).split(". ")[0]
             out.append(ProbeResult(c, False, first))
+        else:
+            out.append(ProbeResult(c, True, summary(info), info.name))
     return out
+
+
+def find_arm(
+    name: str,
+    *,
+    baud: int = 9600,
+    timeout: float = 2.5,
+    cands: list[Candidate] | None = None,
+    include_other: bool = False,
+) -> str:
+    """The port of the arm named ``name``, found by greeting each candidate port with HELLO
+    (:func:`candidates`, unless ``cands`` is given). Raises ArmNotFound listing the arms that
+    did answer (by name and port) when none has that name, or when two have it."""
+    from .protocol import check_name
+
+    check_name(name)
+    if cands is None:
+        cands = candidates(include_other=include_other)
+    results = probe_all(cands, baud=baud, timeout=timeout)
+    hits = [r for r in results if r.ok and r.name == name]
+    if len(hits) == 1:
+        return hits[0].candidate.device
+    arms = [f"{r.shown_name} on {r.candidate.device}" for r in results if r.ok]
+    found = "; ".join(arms) if arms else "no arm at all"
+    if len(hits) > 1:
+        raise ArmNotFound(
+            f"{len(hits)} arms are named {name!r} ({found}): rename all but one "
+            "(jerimun name --port PORT NEW-NAME) before connecting by name"
+        )
+    raise ArmNotFound(
+        f"no arm named {name!r} answered on the {len(cands)} port(s) looked at; found: {found}. "
+        "Is your arm powered and its Bluetooth module paired with this computer? "
+        "`jerimun ports` lists the ports and arms"
+    )
 
 
 def advice(cands: list[Candidate], baud: int) -> str:

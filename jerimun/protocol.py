@@ -1,4 +1,4 @@
-"""The Jeri-Mun wire protocol, version 1: build and parse the text frames of ``docs/protocol.md``.
+"""The Jeri-Mun wire protocol, version 2: build and parse the text frames of ``docs/protocol.md``.
 
 Pure functions and small dataclasses, no I/O and no pyserial: the driver (:mod:`jerimun.link`)
 and the simulated arm (:mod:`jerimun.sim`) both use them; the firmware implements the same rules.
@@ -27,7 +27,8 @@ from dataclasses import dataclass
 
 from .errors import FrameError, InvalidInput
 
-PROTOCOL_VERSION = 1
+PROTOCOL_VERSION = 2  # 2: HELLO ends with the arm's name; the NAME command sets it
+OLDEST_PROTOCOL = 1  # the oldest firmware the driver still talks to (its arm has no name)
 N_JOINTS = 5
 MAX_FRAME = 40  # bytes of a command frame, '#' to '\n' inclusive
 MAX_REPLY = 120  # bytes of a reply or event line, '$'/'@' to '\n' inclusive
@@ -46,7 +47,16 @@ VERBS: dict[str, int] = {
     "STOP": 0,
     "RELAX": 0,
     "ENABLE": 0,
+    "NAME": 1,  # protocol 2: its one argument is a name (name_error says which), not an integer
 }
+#: verbs whose arguments are words, not integers
+TEXT_VERBS = frozenset({"NAME"})
+#: an arm's name: 1..20 of a-z 0-9 '-', starting with a letter or digit (an HC-05's AT+NAME
+#: takes it as it is, and the widest HELLO reply still fits in 120 bytes)
+NAME_MAX = 20
+_NAME_FIRST = frozenset("abcdefghijklmnopqrstuvwxyz0123456789")
+_NAME_CHARS = _NAME_FIRST | {"-"}
+NAME_RULE = f"1 to {NAME_MAX} characters: a-z, 0-9 and '-', starting with a letter or digit"
 #: the arm's states, as HELLO and PING report them
 STATES = ("OFF", "IDLE", "MOVING", "STREAM", "ESTOP")
 #: the error codes of ``$<seq> ERR <code> <text>``
@@ -90,13 +100,48 @@ def seal(body: str | bytes) -> bytes:
     return raw + b"*%02X\n" % crc8(raw)
 
 
+def name_error(name: object) -> str:
+    """Why ``name`` cannot be an arm's name, or ``""`` when it can (the firmware's rule too).
+
+    >>> name_error("arm-3")
+    ''
+    >>> name_error("Arm 3").split(";")[0]
+    "'Arm 3' has 'A', ' '"
+    >>> name_error("-arm")  # doctest: +ELLIPSIS
+    "'-arm' starts with '-'; an arm's name is 1 to 20 characters: a-z, 0-9 and '-', starting ..."
+    """
+    if not isinstance(name, str):
+        return f"an arm's name is a str ({NAME_RULE}), got {name!r}"
+    bad = sorted({c for c in name if c not in _NAME_CHARS}, key=name.index)
+    if bad:
+        return f"{name!r} has {', '.join(map(repr, bad))}; an arm's name is {NAME_RULE}"
+    if not 1 <= len(name) <= NAME_MAX:
+        return f"{name!r} is {len(name)} characters; an arm's name is {NAME_RULE}"
+    if name[0] not in _NAME_FIRST:
+        return f"{name!r} starts with {name[0]!r}; an arm's name is {NAME_RULE}"
+    return ""
+
+
+def check_name(name: object) -> str:
+    """``name`` if it is a valid arm name, else :class:`~jerimun.errors.InvalidInput` saying why.
+
+    >>> check_name("arm-3")
+    'arm-3'
+    """
+    why = name_error(name)
+    if why:
+        raise InvalidInput(why)
+    assert isinstance(name, str)
+    return name
+
+
 def _check_seq(seq: int) -> int:
     if isinstance(seq, bool) or not isinstance(seq, int) or not 0 <= seq <= MAX_SEQ:
         raise InvalidInput(f"sequence number must be an integer 0..{MAX_SEQ}, got {seq!r}")
     return seq
 
 
-def encode_command(seq: int, verb: str, *args: int) -> bytes:
+def encode_command(seq: int, verb: str, *args: int | str) -> bytes:
     """The command frame ``#<seq> <VERB> <args>*<crc>\\n``; refuses a frame the arm would refuse.
 
     >>> encode_command(3, "HOME")
@@ -104,20 +149,25 @@ def encode_command(seq: int, verb: str, *args: int) -> bytes:
     >>> encode_command(3, "FLY")  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
-    jerimun.errors.InvalidInput: unknown verb 'FLY'; protocol 1 has HELLO, PING, M, S, HOME, ...
+    jerimun.errors.InvalidInput: unknown verb 'FLY'; protocol 2 has HELLO, PING, M, S, HOME, ...
+    >>> encode_command(4, "NAME", "arm-3")
+    b'#4 NAME arm-3*0B\\n'
     """
     _check_seq(seq)
     if verb not in VERBS:
-        raise InvalidInput(f"unknown verb {verb!r}; protocol 1 has {', '.join(VERBS)}")
+        raise InvalidInput(f"unknown verb {verb!r}; protocol 2 has {', '.join(VERBS)}")
+    kind = "word" if verb in TEXT_VERBS else "integer"
     if len(args) != VERBS[verb]:
-        raise InvalidInput(f"{verb} takes {VERBS[verb]} integer arguments, got {len(args)}")
+        raise InvalidInput(f"{verb} takes {VERBS[verb]} {kind} arguments, got {len(args)}")
     for a in args:
-        if isinstance(a, bool) or not isinstance(a, int) or not -99999 <= a <= 99999:
+        if verb in TEXT_VERBS:
+            check_name(a)
+        elif isinstance(a, bool) or not isinstance(a, int) or not -99999 <= a <= 99999:
             raise InvalidInput(f"frame arguments are integers of at most 5 digits, got {a!r}")
     body = " ".join([f"#{seq}", verb, *map(str, args)])
     frame = seal(body)
     if len(frame) > MAX_FRAME:
-        raise InvalidInput(f"frame is {len(frame)} bytes, protocol 1 allows {MAX_FRAME}: {frame!r}")
+        raise InvalidInput(f"frame is {len(frame)} bytes, protocol 2 allows {MAX_FRAME}: {frame!r}")
     return frame
 
 
@@ -178,7 +228,7 @@ class Frame:
     """One parsed line. ``kind`` is ``'#'`` (command), ``'$'`` (reply) or ``'@'`` (event).
 
     ``seq`` is None for events and for ``$-`` replies. For commands ``verb`` and integer ``args``
-    are filled; for replies and events ``words`` holds the words after the head
+    are filled (``NAME``'s one word is in ``words``: ``('arm-3',)``); for replies and events ``words`` holds the words after the head
     (``('OK', '1500')``, ``('ERR', 'RANGE', 'j2', '1200>900')``, ``('DONE', '7')`` for ``@DONE 7``).
     """
 
@@ -291,6 +341,11 @@ def parse_line(line: bytes, *, max_len: int | None = None) -> Frame:
     argt = toks[2:]
     if len(argt) != VERBS[verb]:
         raise ParseError("SYNTAX", f"{verb} wants {VERBS[verb]} args", seq, True)
+    if verb in TEXT_VERBS:  # NAME <name>: the name is in words
+        text = argt[0].decode("ascii")
+        if name_error(text):
+            raise ParseError("SYNTAX", "bad name", seq, True)
+        return Frame("#", seq, verb=verb, words=(text,), crc=crc)
     args = tuple(_parse_int(t, f"arg {i + 1}", seq) for i, t in enumerate(argt))
     return Frame("#", seq, verb=verb, args=args, crc=crc)
 
@@ -314,7 +369,9 @@ def golden_frames() -> list[tuple[str, bytes]]:
     lim = "-900:900:180 -900:900:120 -900:600:120 -900:900:180 -900:900:180"  # default calibration
     return [
         ("HELLO", c(1, "HELLO")),
-        ("HELLO reply", encode_reply(1, True, "JERIMUN", PROTOCOL_VERSION, N_JOINTS, "OFF", lim)),
+        ("HELLO reply",
+         encode_reply(1, True, "JERIMUN", PROTOCOL_VERSION, N_JOINTS, "OFF", lim, "arm-3")),
+        ("HELLO reply, protocol 1", encode_reply(1, True, "JERIMUN", 1, N_JOINTS, "OFF", lim)),
         ("ENABLE", c(2, "ENABLE")),
         ("ENABLE reply", encode_reply(2, True, 1000, 0, 0, 0, 0, 0)),
         ("ENABLE done", encode_event("DONE", 2)),
@@ -331,6 +388,9 @@ def golden_frames() -> list[tuple[str, bytes]]:
         ("STOP reply", encode_reply(7, True)),
         ("RELAX", c(8, "RELAX")),
         ("RELAX reply", encode_reply(8, True)),
+        ("NAME", c(9, "NAME", "arm-3")),
+        ("NAME reply", encode_reply(9, True, "arm-3")),
+        ("bad name reply", encode_reply(9, False, "SYNTAX", "bad name")),
         ("bad CRC reply", encode_reply(None, False, "CRC", "want 30")),
         ("too long reply", encode_reply(None, False, "LONG")),
         ("unknown verb reply", encode_reply(9, False, "VERB", "JUMP")),

@@ -1,4 +1,4 @@
-"""The simulated arm: a Python twin of the firmware, speaking protocol 1 (``docs/protocol.md``).
+"""The simulated arm: a Python twin of the firmware, speaking protocol 2 (``docs/protocol.md``).
 
 :class:`SimArm` is the arm's logic as a pure state machine driven by an explicit clock: the same
 line parser, the same checks in the same order (length, CRC, syntax, repeat, verb, arguments,
@@ -12,9 +12,9 @@ pyserial handler (:mod:`jerimun.transports.protocol_sim`) and :func:`serve_pty` 
 are thin shells around it.
 
 >>> from jerimun.protocol import encode_command, parse_line
->>> sim = SimArm(validate=False)
->>> sim.receive(encode_command(1, "HELLO"), now=0.0)[:22]
-b'$1 OK JERIMUN 1 5 OFF '
+>>> sim = SimArm(validate=False, name="arm-3")
+>>> parse_line(sim.receive(encode_command(1, "HELLO"), now=0.0)).words[:4] + ("...", sim.name)
+('OK', 'JERIMUN', '2', '5', '...', 'arm-3')
 >>> out = sim.receive(encode_command(2, "ENABLE"), now=0.0)
 >>> out.splitlines()[0]
 b'$2 OK 1000 0 0 0 0 0*FC'
@@ -40,6 +40,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from . import protocol as P
+from .errors import InvalidInput
 
 HOME_POSE = (0, 0, 0, 0, 0)
 SOFT_START_MS_PER_JOINT = 200
@@ -223,6 +224,16 @@ class _Line:
             self.end, self.arrives = tau + v / a, False
 
 
+def default_name() -> str:
+    """A new board's name: ``jerimun-`` and 4 random hex digits (the firmware makes its own
+    once, from ADC noise and a timer, and keeps it in EEPROM).
+
+    >>> import re; bool(re.fullmatch(r"jerimun-[0-9a-f]{4}", default_name()))
+    True
+    """
+    return f"jerimun-{int.from_bytes(os.urandom(2), 'big'):04x}"
+
+
 @dataclass
 class SimArm:
     """The arm's firmware logic. Feed it bytes with :meth:`receive` and let time pass with
@@ -235,6 +246,10 @@ class SimArm:
     start of ``ENABLE`` begins; None (the default) is a new board, which starts at home. Like
     the firmware, the sim keeps the pose there on STOP, RELAX, ``!`` and after 2 s standing
     still, so a RELAX then ENABLE starts where it was relaxed.
+
+    ``name`` is the arm's name, kept "in EEPROM" too (HELLO ends with it, ``NAME`` sets it);
+    None (the default) is a new board's: ``jerimun-`` and 4 random hex digits, made once.
+    ``protocol=1`` makes it an arm with the old firmware: no name in HELLO, ``NAME`` unknown.
     """
 
     arm: Any = None
@@ -243,6 +258,8 @@ class SimArm:
     validator: Callable[..., Any] | None = None
     limits: tuple[JointLimit, ...] = ()
     stored_pose: tuple[int, ...] | None = None
+    name: str | None = None
+    protocol: int = P.PROTOCOL_VERSION
     state: str = "OFF"
     setpoint: tuple[float, ...] = HOME_POSE
     executed: list[Executed] = field(default_factory=list)
@@ -251,6 +268,13 @@ class SimArm:
     frames_ok: int = 0
 
     def __post_init__(self) -> None:
+        if self.protocol not in (P.OLDEST_PROTOCOL, P.PROTOCOL_VERSION):
+            raise InvalidInput(
+                f"protocol must be {P.OLDEST_PROTOCOL} or {P.PROTOCOL_VERSION}, got {self.protocol!r}"
+            )
+        if self.name is None:
+            self.name = default_name()
+        P.check_name(self.name)
         if not self.limits:
             self.limits = limits_from_calibration(self.arm)
         if self.validate and self.validator is None:
@@ -408,6 +432,8 @@ class SimArm:
         if f.verb == "HELLO":
             self._last, self._last_reply, self._mseq = None, b"", None
             return self._hello(f.seq)
+        if f.verb in P.TEXT_VERBS and self.protocol < 2:  # the old firmware has no NAME
+            return self._error(f.seq, "VERB", f.verb)
         if self._last == (f.seq, f.crc):
             return self._last_reply
         reply = self._execute(f, now)
@@ -422,9 +448,18 @@ class SimArm:
 
     def _hello(self, seq: int) -> bytes:
         lims = " ".join(lim.wire() for lim in self.limits)
+        named = (self.name,) if self.protocol >= 2 else ()  # protocol 1: no name
         return P.encode_reply(
-            seq, True, "JERIMUN", P.PROTOCOL_VERSION, P.N_JOINTS, self.state, lims
+            seq, True, "JERIMUN", self.protocol, P.N_JOINTS, self.state, lims, *named
         )
+
+    def _rename(self, seq: int, name: str) -> bytes:
+        """NAME: kept "in EEPROM" at once (the firmware writes it before replying); refused
+        while a motion runs, as the firmware does (its EEPROM write takes tens of ms)."""
+        if self.state in ("MOVING", "STREAM"):
+            return self._error(seq, "BUSY", self.state)
+        self.name = name
+        return P.encode_reply(seq, True, name)
 
     def _check_target(self, seq: int, target: Sequence[int], now: float) -> bytes | None:
         """RANGE, state and validator checks; None if the target may be executed."""
@@ -526,6 +561,8 @@ class SimArm:
             return P.encode_reply(seq, True)
         if verb == "ENABLE":
             return self._enable(seq, now)
+        if verb == "NAME":
+            return self._rename(seq, f.words[0])
         if verb in ("M", "HOME"):
             if verb == "M":
                 target, ms = tuple(f.args[:-1]), f.args[-1]

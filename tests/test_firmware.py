@@ -343,7 +343,7 @@ def test_hello_reports_the_calibration_and_nothing_moves_before_enable(board):
     with driver(b.pty) as link:
         info = link.info
         cal = load(None)
-        assert info.protocol == 1 and info.joints == 5 and info.state == "OFF"
+        assert info.protocol == 2 and info.joints == 5 and info.state == "OFF"
         assert [lo for lo, _, _ in info.limits] == pytest.approx(list(cal.joint_min_deg))
         assert [hi for _, hi, _ in info.limits] == pytest.approx(list(cal.joint_max_deg))
         assert [v for _, _, v in info.limits] == [180, 120, 120, 180, 180]

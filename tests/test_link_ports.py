@@ -58,8 +58,11 @@ def test_ports_finds_the_arm_among_the_candidates(monkeypatch, capsys, pty_arm):
     args = argparse.Namespace(baud=9600, timeout=0.5, all=False, no_probe=False)
     assert cli_link.run_ports(args) == 0
     out = capsys.readouterr().out
-    assert f"ARM {pty_arm}" in out and "protocol 1, 5 joints, state OFF" in out
-    assert "-   /dev/rfcomm7" in out and "cannot open" in out
+    assert "protocol 2, 5 joints, state OFF" in out
+    arm_line = next(line for line in out.splitlines() if pty_arm in line)
+    assert arm_line.startswith("ARM jerimun-") and "protocol 2, 5 joints, state OFF" in arm_line
+    rf_line = next(line for line in out.splitlines() if "/dev/rfcomm7" in line)
+    assert rf_line.split()[:3] == ["-", "-", "/dev/rfcomm7"] and "cannot open" in rf_line
 
 
 def test_no_arm_says_what_to_check(monkeypatch, capsys):

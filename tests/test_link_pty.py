@@ -52,7 +52,7 @@ def pty_arm():
 def test_the_driver_moves_the_arm_over_a_pty(pty_arm):
     assert pty_arm.path.startswith("/dev/")
     with jerimun.connect(pty_arm.path, timeout=0.2) as link:
-        assert link.info.protocol == 1
+        assert link.info.protocol == 2
         link.enable()
         m = link.move([30, -15, 20, -5, 0], 0.5)
         assert m.done and link.state().pose == (30, -15, 20, -5, 0)

@@ -69,7 +69,7 @@ def test_the_doc_table_is_what_the_code_generates():
 
 def test_the_doc_is_versioned_and_shows_the_frame_rate_sum():
     text = DOC.read_text(encoding="utf-8")
-    assert "protocol 1" in text.splitlines()[0]
+    assert "protocol 2" in text.splitlines()[0]
     assert "9600 / 10 = **960 bytes/s**" in text and "960 / 40 = 24 frames/s" in text
     assert P.frames_per_second(P.MAX_FRAME, 9600) >= 24
 

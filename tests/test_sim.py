@@ -34,11 +34,11 @@ def validator():
 
 
 def test_hello_reports_version_joints_state_and_the_calibration_limits():
-    sim = SimArm(validate=False)
+    sim = SimArm(validate=False, name="arm-3")
     (f,) = lines(sim.receive(cmd(1, "HELLO"), now=0.0))
-    assert f.words[:5] == ("OK", "JERIMUN", "1", "5", "OFF")
+    assert f.words[:5] == ("OK", "JERIMUN", "2", "5", "OFF")
     want = [f"{lim.lo}:{lim.hi}:{int(lim.vmax)}" for lim in limits_from_calibration()]
-    assert list(f.words[5:]) == want
+    assert list(f.words[5:]) == [*want, "arm-3"]  # protocol 2: the name comes last
     assert want[2] == "-900:600:120"  # the elbow's servo stops at 150 deg = joint +60
 
 

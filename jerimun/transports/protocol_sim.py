@@ -1,12 +1,14 @@
 """``sim://``: a pyserial port with the simulated arm (:class:`jerimun.sim.SimArm`) behind it.
 
     sim://[?baud=N][&drop=P][&corrupt=P][&delay_ms=MS][&seed=S][&time_scale=K][&validate=0]
+          [&name=arm-3][&protocol=1]
 
 ``baud``: bytes are paced at N baud, 8N1, both ways (default: the port's ``baudrate``; 0 = no
 pacing). ``drop``/``corrupt``: the probability that a byte is lost or altered, each way.
 ``delay_ms``: latency each way (an HC-05 adds about 50). ``seed``: makes faults repeatable.
 ``time_scale``: motions run K times faster than real time (tests). ``validate=0``: the arm checks
-joint limits only. The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as a
+joint limits only. ``name``: the arm's name (default: a new board's, ``jerimun-`` and 4 random
+hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as a
 pulled cable does.
 
 >>> import serial
@@ -27,9 +29,12 @@ import urllib.parse
 
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
+from jerimun.protocol import PROTOCOL_VERSION, name_error
 from jerimun.sim import Endpoint, SimArm
 
-_OPTIONS = ("baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate")
+_OPTIONS = (
+    "baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "name", "protocol"
+)
 
 
 class Serial(SerialBase):
@@ -56,7 +61,10 @@ class Serial(SerialBase):
         o = self._opts
         baud = int(o["baud"]) if "baud" in o else int(self._baudrate)
         sim = SimArm(
-            time_scale=float(o.get("time_scale", 1.0)), validate=o.get("validate", "1") != "0"
+            time_scale=float(o.get("time_scale", 1.0)),
+            validate=o.get("validate", "1") != "0",
+            name=o.get("name"),
+            protocol=int(o.get("protocol", PROTOCOL_VERSION)),
         )
         self.endpoint = Endpoint(
             sim,
@@ -88,6 +96,10 @@ class Serial(SerialBase):
             for k in ("delay_ms", "time_scale"):
                 if k in opts and not float(opts[k]) >= 0:
                     raise ValueError(f"{k} must be >= 0, got {opts[k]}")
+            if "name" in opts and name_error(opts["name"]):
+                raise ValueError(name_error(opts["name"]))
+            if opts.get("protocol", "2") not in ("1", "2"):
+                raise ValueError(f"protocol is 1 (the old firmware) or 2, got {opts['protocol']}")
         except ValueError as e:
             raise SerialException(f"bad sim:// URL {url!r}: {e}") from None
         self._opts = opts
