@@ -33,6 +33,8 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", type=int, default=None, help="the server's port (default: 8888)")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
     parser.add_argument("--dry-run", action="store_true", help="print the command; run nothing")
+    parser.add_argument("--name", metavar="ARM", help="the arm on your bench (e.g. arm-3): the "
+                        "panel refuses any other arm (sets JERIMUN_ARM_NAME for the notebooks)")
 
 
 def find_start_here(cwd: Path | None = None) -> Path:
@@ -81,8 +83,16 @@ def command(args: argparse.Namespace) -> list[str]:
 
 def run(args: argparse.Namespace) -> int:
     cmd = command(args)
+    env = None
+    shown = shlex.join(cmd)
+    name = getattr(args, "name", None)
+    if name is not None:  # the panel in the notebooks reads it (ArmPanel(name=None))
+        from .protocol import check_name
+
+        env = {**os.environ, "JERIMUN_ARM_NAME": check_name(name)}
+        shown = f"JERIMUN_ARM_NAME={name} {shown}"
     if args.dry_run:
-        print(shlex.join(cmd))
+        print(shown)
         return 0
-    print("jerimun lab:", shlex.join(cmd), file=sys.stderr)
-    return subprocess.call(cmd)
+    print("jerimun lab:", shown, file=sys.stderr)
+    return subprocess.call(cmd, env=env)

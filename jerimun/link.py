@@ -43,10 +43,10 @@ from .errors import (
     ArmNotFound,
     ArmNotResponding,
     InvalidInput,
-    WrongArm,
     LinkError,
     LinkLost,
     Rejected,
+    WrongArm,
 )
 from .kinematics import as_pose
 

@@ -228,8 +228,9 @@ class Frame:
     """One parsed line. ``kind`` is ``'#'`` (command), ``'$'`` (reply) or ``'@'`` (event).
 
     ``seq`` is None for events and for ``$-`` replies. For commands ``verb`` and integer ``args``
-    are filled (``NAME``'s one word is in ``words``: ``('arm-3',)``); for replies and events ``words`` holds the words after the head
-    (``('OK', '1500')``, ``('ERR', 'RANGE', 'j2', '1200>900')``, ``('DONE', '7')`` for ``@DONE 7``).
+    are filled (``NAME``'s one word is in ``words``: ``('arm-3',)``); for replies and events
+    ``words`` holds the words after the head (``('OK', '1500')``,
+    ``('ERR', 'RANGE', 'j2', '1200>900')``, ``('DONE', '7')`` for ``@DONE 7``).
     """
 
     kind: str

@@ -270,7 +270,8 @@ class SimArm:
     def __post_init__(self) -> None:
         if self.protocol not in (P.OLDEST_PROTOCOL, P.PROTOCOL_VERSION):
             raise InvalidInput(
-                f"protocol must be {P.OLDEST_PROTOCOL} or {P.PROTOCOL_VERSION}, got {self.protocol!r}"
+                f"protocol must be {P.OLDEST_PROTOCOL} (the old firmware, no name) or "
+                f"{P.PROTOCOL_VERSION}, got {self.protocol!r}"
             )
         if self.name is None:
             self.name = default_name()

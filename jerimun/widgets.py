@@ -84,6 +84,17 @@ def _joint_limits(arm: Any) -> tuple[tuple[float, float], ...]:
     return tuple((float(a), float(b)) for a, b in zip(lo[:5], hi[:5], strict=True))
 
 
+def _arm_name(name: str | None) -> str | None:
+    """The panel's arm name: ``name``, else ``$JERIMUN_ARM_NAME`` (set by ``jerimun lab
+    --name``), else None (any arm); checked by the protocol's rule."""
+    import os
+
+    from .protocol import check_name
+
+    name = name if name is not None else (os.environ.get("JERIMUN_ARM_NAME") or None)
+    return check_name(name) if name is not None else None
+
+
 def port_choices() -> list[str]:
     """``"sim://"`` first, then the serial ports that may lead to the arm (Bluetooth first).
 
@@ -170,7 +181,11 @@ class ArmPanel:
         workspace: bool = False,
         figsize: tuple[float, float] = (5.4, 4.4),
         poll: float = 0.2,
+        name: str | None = None,
     ) -> None:
+        # the arm's name (docs/protocol.md 3.1): a real port answering with another is refused;
+        # default $JERIMUN_ARM_NAME, which `jerimun lab --name arm-3` sets
+        self.arm_name = _arm_name(name)
         if arm is None:
             from .arm import Arm
 
@@ -551,7 +566,10 @@ class ArmPanel:
         try:
             import jerimun
 
-            link = jerimun.connect(url, arm=self.arm)  # validate with this arm's geometry
+            # validate with this arm's geometry; refuse another arm than the one named (the
+            # simulator moves nobody's arm: it needs no name)
+            name = None if url.startswith("sim://") else self.arm_name
+            link = jerimun.connect(url, arm=self.arm, name=name)
         except Exception as exc:
             self.status.value = self._status_html(
                 RED, f"could not connect to {html.escape(url)}: {html.escape(str(exc))}"

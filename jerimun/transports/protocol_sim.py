@@ -8,8 +8,8 @@ pacing). ``drop``/``corrupt``: the probability that a byte is lost or altered, e
 ``delay_ms``: latency each way (an HC-05 adds about 50). ``seed``: makes faults repeatable.
 ``time_scale``: motions run K times faster than real time (tests). ``validate=0``: the arm checks
 joint limits only. ``name``: the arm's name (default: a new board's, ``jerimun-`` and 4 random
-hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as a
-pulled cable does.
+hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). The simulated arm
+is ``port.sim``; ``port.unplug()`` makes the port fail as a pulled cable does.
 
 >>> import serial
 >>> from jerimun.transports import register
