@@ -544,12 +544,16 @@ def test_protocol_replies_match_the_simulated_arm(board):
         (2.1, c(21, "RELAX")),
         (2.1, c(22, "PING")),
         (2.1, c(23, "S", 0, 0, 0, 0, 0)),  # DISABLED OFF
+        (2.1, c(24, "NAME", "arm-3")),  # protocol 2: the echo of the name kept
+        (2.1, seal("#25 NAME Arm-3")),  # SYNTAX bad name
+        (2.1, seal("#26 NAME")),  # SYNTAX NAME wants 1 args
+        (2.1, c(27, "HELLO")),  # ... ends with the new name
     ]
     sim = SimArm()
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
+        sim.name = words(raw.hello())[-1]  # a new board's name, made by the firmware
         # the schedule runs on the simulated clock (however fast it goes), from the ENABLE on
         t0 = None
         got, want = [], []

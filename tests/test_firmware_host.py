@@ -98,6 +98,10 @@ def _valid_frame(rng: np.random.Generator) -> bytes:
     n = P.VERBS[verb]
     if verb == "M":
         args = [int(v) for v in rng.integers(-950, 950, 5)] + [int(rng.integers(0, 3000))]
+    elif verb in P.TEXT_VERBS:  # NAME <name>: a valid name, 1..20 of a-z 0-9 '-'
+        chars = "abcdefghijklmnopqrstuvwxyz0123456789-"
+        name = "".join(rng.choice(list(chars), int(rng.integers(1, 21))))
+        args = ["a" + name[1:] if name[0] == "-" else name]
     else:
         args = [int(v) for v in rng.integers(-950, 950, n)]
     return P.encode_command(seq, verb, *args)[:-1]  # without the '\n'

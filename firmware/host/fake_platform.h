@@ -51,4 +51,16 @@ struct FakePlatform : jm::Platform {
     std::memcpy(pose, q, sizeof pose);
     have_pose = true;
   }
+  std::string name;  // the arm's name "in EEPROM" (empty: a new board)
+  bool load_name(char out[jm::kNameMax + 1]) override {
+    if (name.empty() || name.size() > jm::kNameMax) return false;
+    std::memcpy(out, name.c_str(), name.size() + 1);
+    return true;
+  }
+  void save_name(const char *n) override {
+    if (std::strlen(n) > jm::kNameMax) abort();  // the slave never saves a bad name
+    if (!jm::name_ok(n, std::strlen(n))) abort();
+    name = n;
+  }
+  uint16_t name_seed() override { return 0xbeef; }
 };

@@ -6,6 +6,7 @@
 // `make -C firmware config`). Wiring, pairing, calibration: docs/hardware.md.
 #include <Arduino.h>
 
+#include "arm_name.h"
 #include "jm_config.h"
 #include "jm_motion.h"
 #include "jm_slave.h"
@@ -30,6 +31,9 @@ class UnoPlatform : public jm::Platform {
   void servo_freeze(bool on) override { ::servo_freeze(on); }
   bool load_pose(int16_t q[jm::kJoints]) override { return pose_load(q); }
   void save_pose(const int16_t q[jm::kJoints]) override { pose_save(q); }
+  bool load_name(char name[jm::kNameMax + 1]) override { return name_load(name); }
+  void save_name(const char *name) override { name_save(name); }
+  uint16_t name_seed() override { return ::name_seed(); }
 };
 
 static UnoPlatform platform;
@@ -39,7 +43,7 @@ void setup() {
   servo_begin();  // pins low, every channel detached: no pulse until ENABLE
   DDRB |= _BV(PB5);  // D13: the busy light
   link_begin(JM_BAUD);
-  arm.begin();    // @BOOT 1, state OFF
+  arm.begin();    // @BOOT 2, state OFF; the arm's name from EEPROM (a new board makes one)
 }
 
 void loop() {

@@ -9,9 +9,9 @@ namespace jm {
 
 namespace {
 
-const char *const kVerbNames[V_COUNT] = {"HELLO", "PING", "M", "S",
-                                         "HOME",  "STOP", "RELAX", "ENABLE"};
-const uint8_t kVerbArgs[V_COUNT] = {0, 0, kJoints + 1, kJoints, 0, 0, 0, 0};
+const char *const kVerbNames[V_COUNT] = {"HELLO", "PING",  "M",      "S",   "HOME",
+                                         "STOP",  "RELAX", "ENABLE", "NAME"};
+const uint8_t kVerbArgs[V_COUNT] = {0, 0, kJoints + 1, kJoints, 0, 0, 0, 0, 1};
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 int hex_value(char c) {
@@ -57,6 +57,13 @@ size_t seal(char *buf, size_t n, size_t cap) {
   buf[n++] = '\n';
   buf[n] = 0;
   return n;
+}
+
+bool name_ok(const char *s, size_t n) {
+  if (n < 1 || n > kNameMax || s[0] == '-') return false;
+  for (size_t i = 0; i < n; i++)
+    if (!((s[i] >= 'a' && s[i] <= 'z') || is_digit(s[i]) || s[i] == '-')) return false;
+  return true;
 }
 
 const char *verb_name(Verb v) { return v < V_COUNT ? kVerbNames[v] : "?"; }
@@ -137,6 +144,7 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
   if (nt < 2 || empty_token) return fail(err, seq, "SYNTAX", "bad spacing");
   int verb = -1;
   for (uint8_t v = 0; v < V_COUNT; v++) {
+    if (JM_PROTOCOL < 2 && v == V_NAME) continue;  // the old firmware has no NAME
     size_t vl = strlen(kVerbNames[v]);
     if (vl == len[1] && memcmp(kVerbNames[v], tok[1], vl) == 0) verb = v;
   }
@@ -159,6 +167,13 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
   out->seq = (uint8_t)seq;
   out->verb = (Verb)verb;
   out->nargs = want_args;
+  if (verb == V_NAME) {  // its one argument is a name, not a number
+    if (!name_ok(tok[2], len[2])) return fail(err, seq, "SYNTAX", "bad name");
+    memcpy(out->name, tok[2], len[2]);
+    out->name[len[2]] = 0;
+    out->nargs = 0;
+    return true;
+  }
   for (uint8_t a = 0; a < want_args; a++) {
     const char *t = tok[2 + a];
     uint8_t l = len[2 + a];

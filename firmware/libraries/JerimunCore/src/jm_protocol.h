@@ -1,4 +1,4 @@
-// jm_protocol: frames of docs/protocol.md (protocol 1), without any I/O.
+// jm_protocol: frames of docs/protocol.md (protocol 2), without any I/O.
 //
 //   #<seq> <VERB> <args>*<crc>\n   commands, <= 40 bytes from '#' to '\n'
 //   $<seq> OK ... / $<seq> ERR <code> <text>   replies;   @<NAME> ...   events
@@ -11,23 +11,38 @@
 #include <stddef.h>
 #include <stdint.h>
 
+// The protocol this build speaks: 2 (HELLO ends with the arm's name; NAME sets it), or 1 for
+// an arm with the old firmware (make -C firmware EXTRA_DEFS=-DJM_PROTOCOL=1): no name, no NAME.
+#ifndef JM_PROTOCOL
+#define JM_PROTOCOL 2
+#endif
+
 namespace jm {
 
+const uint8_t kNameMax = 20;    // an arm's name: 1..20 of a-z 0-9 '-', not starting with '-'
 const uint8_t kMaxFrame = 40;   // bytes of a command frame, '#' to '\n' inclusive
 const uint8_t kMaxReply = 120;  // bytes of a reply or event line
 const uint8_t kMaxSeq = 99;
 const uint8_t kJoints = 5;
 const uint8_t kMaxArgs = 6;
 
-enum Verb : uint8_t { V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_COUNT };
+enum Verb : uint8_t {
+  V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_NAME, V_COUNT
+};
 
 struct Command {
   uint8_t seq;
   uint8_t crc;
   Verb verb;
   uint8_t nargs;
-  int32_t args[kMaxArgs];
+  union {  // one or the other: sharing the bytes keeps the stack as it was (2 KB of SRAM)
+    int32_t args[kMaxArgs];
+    char name[kNameMax + 1];  // NAME's argument (protocol 2), NUL-terminated
+  };
 };
+
+// True when s[0..n) is a valid arm name (docs/protocol.md 3.1).
+bool name_ok(const char *s, size_t n);
 
 // An error reply: "$<seq> ERR <code> <text>" ($- when seq < 0).
 struct ParseError {

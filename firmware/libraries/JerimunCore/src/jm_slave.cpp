@@ -26,6 +26,13 @@ size_t put_pose(char *words, size_t at, size_t cap, const Motion &motion) {
 
 const char *state_name(State s) { return s <= S_ESTOP ? kStateNames[s] : "?"; }
 
+void default_name(uint16_t seed, char name[kNameMax + 1]) {
+  static const char hex[] = "0123456789abcdef";
+  size_t at = put_str(name, 0, kNameMax + 1, "jerimun-");
+  for (int8_t sh = 12; sh >= 0; sh -= 4) name[at++] = hex[(seed >> sh) & 15];
+  name[at] = 0;
+}
+
 void Slave::begin() {
   state_ = S_OFF;
   for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
@@ -34,7 +41,14 @@ void Slave::begin() {
   if (saved_valid_) memcpy(saved_, q, sizeof saved_);
   motion_.reset(saved_valid_ ? q : kHome);
   last_valid_ms_ = p_.millis();
-  event("BOOT", 1);
+#if JM_PROTOCOL >= 2
+  // the name kept in EEPROM; a new board (or a damaged record) makes its own once and keeps it
+  if (!p_.load_name(name_) || !name_ok(name_, strlen(name_))) {
+    default_name(p_.name_seed(), name_);
+    p_.save_name(name_);
+  }
+#endif
+  event("BOOT", JM_PROTOCOL);
 }
 
 void Slave::estop() {
@@ -158,11 +172,11 @@ void Slave::execute(const Command &c) {
   // The words of an OK reply are built in place, behind room for its "$<seq> OK " head, in
   // the reply buffer itself: a 100-byte buffer on the stack was the deepest use of the 2 KB.
   char *const words = reply_ + 8;
-  const size_t kWordsCap = sizeof reply_ - 8 - 5;
+  const size_t kWordsCap = sizeof reply_ - 8 - 4;  // the widest HELLO: 109 characters
   size_t at = 0;
   switch (c.verb) {
     case V_HELLO: {
-      at = put_str(words, 0, kWordsCap, "JERIMUN 1 5 ");
+      at = put_str(words, 0, kWordsCap, JM_PROTOCOL >= 2 ? "JERIMUN 2 5 " : "JERIMUN 1 5 ");
       at = put_str(words, at, kWordsCap, state_name(state_));
       for (uint8_t j = 0; j < kJoints; j++) {
         at = put_str(words, at, kWordsCap, " ");
@@ -172,6 +186,10 @@ void Slave::execute(const Command &c) {
         at = put_str(words, at, kWordsCap, ":");
         at = put_int(words, at, kWordsCap, JM_CFG(cfg::kVmaxWholeDps, j));
       }
+#if JM_PROTOCOL >= 2
+      at = put_str(words, at, kWordsCap, " ");  // protocol 2: the arm's name comes last
+      at = put_str(words, at, kWordsCap, name_);
+#endif
       reply_ok_words(c.seq, words);
       last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
       last_motion_seq_ = -1;
@@ -291,6 +309,17 @@ void Slave::execute(const Command &c) {
       }
       return;
     }
+    case V_NAME:
+      // written to EEPROM before the reply (a reset after OK keeps it); not while a motion
+      // runs: the write blocks for up to 80 ms (docs/protocol.md 3.1)
+      if (state_ == S_MOVING || state_ == S_STREAM) {
+        reply_err(c.seq, "BUSY", state_name(state_));
+        return;
+      }
+      memcpy(name_, c.name, sizeof name_);
+      p_.save_name(name_);
+      reply_ok_words(c.seq, name_);
+      return;
     default:
       reply_err(c.seq, "VERB", "?");
       return;

@@ -5,7 +5,8 @@
 // under AddressSanitizer/UBSan and fuzzed on the PC.
 //
 //   jm::Slave arm(platform);
-//   arm.begin();                        // @BOOT 1, state OFF, no pulses
+//   arm.begin();                        // @BOOT 2, state OFF, no pulses; the arm's name is
+//                                       // loaded (a new board makes and keeps its own)
 //   for each received byte: arm.on_byte(b);   ('!' included: the UART ISR has already frozen
 //                                              the servos, this sets state ESTOP)
 //   arm.tick();                         // often: motion, soft start, watchdog, EEPROM
@@ -32,7 +33,16 @@ class Platform {
   // The last pose kept in EEPROM (tenths of a degree); false when there is none.
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
+  // The arm's name (docs/protocol.md 3.1), kept in EEPROM: load it into name (NUL-terminated;
+  // false when there is none valid), save it (done when it returns: NAME replies after it),
+  // and 16 bits of noise for a new board's name. A platform without them has no stored name.
+  virtual bool load_name(char * /*name[kNameMax + 1]*/) { return false; }
+  virtual void save_name(const char * /*name*/) {}
+  virtual uint16_t name_seed() { return 0; }
 };
+
+// A new board's name: "jerimun-" and the seed as 4 lower-case hex digits.
+void default_name(uint16_t seed, char name[kNameMax + 1]);
 
 class Slave {
  public:
@@ -45,6 +55,7 @@ class Slave {
   State state() const { return state_; }
   const Motion &motion() const { return motion_; }
   uint32_t frames_handled() const { return handled_; }
+  const char *name() const { return name_; }
 
   static const uint16_t kWatchdogMs = 500;
   static const uint16_t kSoftStartStepMs = 200;
@@ -70,7 +81,8 @@ class Slave {
   uint8_t last_crc_ = 0;
   uint8_t reply_len_ = 0;  // 0: the remembered frame had no reply (a successful S)
   bool refused_ = false;   // the frame being executed was answered with ERR
-  char reply_[kMaxReply + 1];
+  char reply_[kMaxReply + 2];  // + NUL, + 1: the words are built at reply_ + 8 (see execute)
+  char name_[kNameMax + 1] = {0};
   int8_t motion_seq_ = -1;   // the running motion's seq, for @DONE; -1 none
   int8_t last_motion_seq_ = -1;  // PING's <mseq>
   uint32_t last_valid_ms_ = 0;

@@ -1,0 +1,63 @@
+// arm_name.cpp: see arm_name.h.
+#include "arm_name.h"
+
+#include <avr/eeprom.h>
+#include <avr/io.h>
+#include <string.h>
+
+namespace {
+const uint8_t kMagic0 = 'N', kMagic1 = 'M';
+uint8_t *addr(uint16_t at) { return (uint8_t *)(uintptr_t)(kNameAddr + at); }
+}  // namespace
+
+bool name_load(char name[jm::kNameMax + 1]) {
+  uint8_t head[3];
+  eeprom_read_block(head, addr(0), 3);
+  if (head[0] != kMagic0 || head[1] != kMagic1 || head[2] < 1 || head[2] > jm::kNameMax)
+    return false;
+  uint8_t n = head[2];
+  char buf[3 + jm::kNameMax];
+  memcpy(buf, head, 3);
+  eeprom_read_block(buf + 3, addr(3), n);
+  if (jm::crc8(buf, 3 + n) != eeprom_read_byte(addr(3 + n))) return false;
+  if (!jm::name_ok(buf + 3, n)) return false;
+  memcpy(name, buf + 3, n);
+  name[n] = 0;
+  return true;
+}
+
+void name_save(const char *name) {
+  uint8_t n = (uint8_t)strlen(name);
+  if (n > jm::kNameMax) n = jm::kNameMax;
+  char buf[3 + jm::kNameMax];
+  buf[0] = (char)kMagic0;
+  buf[1] = (char)kMagic1;
+  buf[2] = (char)n;
+  memcpy(buf + 3, name, n);
+  // only changed bytes are written; the CRC goes last, so a reset mid-write leaves a record
+  // that fails its check (and the board makes a default name again at the next power-up)
+  for (uint8_t i = 0; i < 3 + n; i++) eeprom_update_byte(addr(i), (uint8_t)buf[i]);
+  eeprom_update_byte(addr(3 + n), jm::crc8(buf, 3 + n));
+}
+
+uint16_t name_seed() {
+  uint8_t admux = ADMUX, adcsra = ADCSRA;
+  uint16_t h = 0xACE1;
+  // channels 0..5 (the analog pins; unconnected ones float), 8 (temperature, 1.1 V reference),
+  // 14 (the 1.1 V bandgap, AVcc reference): 4 rounds, only the noisy low bits matter
+  static const uint8_t kMux[] = {0, 1, 2, 3, 4, 5, 0xC8, 0x4E};
+  ADCSRA = _BV(ADEN) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);  // 125 kHz ADC clock
+  for (uint8_t round = 0; round < 4; round++) {
+    for (uint8_t k = 0; k < sizeof kMux; k++) {
+      ADMUX = (kMux[k] & 0xC0 ? kMux[k] : (uint8_t)(_BV(REFS0) | kMux[k]));
+      ADCSRA |= _BV(ADSC);
+      while (ADCSRA & _BV(ADSC)) {
+      }
+      uint16_t v = ADC;
+      h = (uint16_t)((h << 5) | (h >> 11)) ^ v ^ ((uint16_t)TCNT0 << 8) ^ TCNT1;
+    }
+  }
+  ADMUX = admux;
+  ADCSRA = adcsra;
+  return h;
+}

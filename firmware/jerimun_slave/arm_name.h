@@ -1,0 +1,20 @@
+// arm_name: the arm's name in the last 64 bytes of the ATmega328P's EEPROM (docs/protocol.md
+// section 3.1), apart from the pose (which lives below 0x3C0).
+//
+//   0x3C0 'N' 'M'   magic
+//   0x3C2 <len>     1..20
+//   0x3C3 <name>    len bytes, a-z 0-9 '-'
+//   then  <crc>     CRC-8 (the protocol's) of magic, len and name
+#pragma once
+#include <stdint.h>
+
+#include "jm_protocol.h"
+
+const uint16_t kNameAddr = 0x3C0;  // .. 0x3FF
+
+bool name_load(char name[jm::kNameMax + 1]);  // false: none kept, or the record is damaged
+void name_save(const char *name);             // blocking: about 3.4 ms a changed byte
+// 16 bits of noise for a new board's name: the low bits of ADC readings (the analog pins, the
+// internal temperature sensor and the bandgap) mixed with Timer0/Timer1 counts between them.
+// The 328P has no serial number plain code can read, so this is "unique enough", not unique.
+uint16_t name_seed();
