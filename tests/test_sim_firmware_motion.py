@@ -112,7 +112,9 @@ def run_both(exe: Path, script: list[tuple[int, bytes]], end_ms: int, stored=Non
             w = line.split()
             fs.append(w[1])
             fq.append([float(v) for v in w[2:]])
-    sim = SimArm(validate=False, stored_pose=tuple(stored) if stored else None, **kw)
+    # the host platform's name seed is 0xbeef (firmware/host/fake_platform.h): a new board
+    sim = SimArm(validate=False, stored_pose=tuple(stored) if stored else None,
+                 name="jerimun-beef", **kw)
     sim.receive(b"", now=0.0)
     todo = {}
     for ms, f in script:
