@@ -160,7 +160,7 @@ def main() -> None:
     ap.add_argument("--quick", action="store_true", help="fewer repeats")
     args = ap.parse_args()
     n, seconds = (20, 1.0) if args.quick else (60, 3.0)
-    print("Link (protocol 1) against the serial line's capacity, simulated arm")
+    print("Link (protocol 2) against the serial line's capacity, simulated arm")
     print(f"  (load average {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores)")
     for baud in (9600, 115200):
         bench_round_trip(baud, n)

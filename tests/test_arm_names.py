@@ -272,6 +272,18 @@ def test_send_with_name_moves_the_right_arm_and_refuses_the_wrong_one(pty_arms, 
     assert main(["send", "--angles", "0", "0", "0", "0", "0"]) == cli_link.EXIT_BAD_INPUT
 
 
+def test_send_with_only_a_name_finds_the_arm_among_the_ports(pty_arms, monkeypatch, capsys):
+    arms = [pty_arms(name="arm-2"), pty_arms(name="arm-3")]
+    monkeypatch.setattr("serial.tools.list_ports.comports",
+                        lambda: [fake_port(a.path) for a in arms])
+    argv = ["send", "--name", "arm-3", "--timeout", "0.3", "--enable", "--home"]
+    assert main(argv) == cli_link.EXIT_OK
+    assert arms[1].sim.state == "IDLE" and [e.verb for e in arms[1].sim.executed][-1] == "HOME"
+    assert arms[0].verbs() == ["HELLO"] and arms[0].sim.state == "OFF"  # only looked at
+    assert main([*argv[:2], "arm-9", *argv[3:]]) == cli_link.EXIT_NO_ARM
+    assert "no arm named 'arm-9'" in capsys.readouterr().err
+
+
 def test_jerimun_name_sets_the_name_and_prints_the_hc05_commands(pty_arms, capsys):
     a = pty_arms()
     assert main(["name", "--port", a.path]) == 0

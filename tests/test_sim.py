@@ -1,4 +1,4 @@
-"""The simulated arm: protocol 1 behaviour frame by frame, on an explicit clock."""
+"""The simulated arm: protocol 2 behaviour frame by frame, on an explicit clock."""
 
 from __future__ import annotations
 
