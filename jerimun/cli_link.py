@@ -206,6 +206,7 @@ def run_ports(args: argparse.Namespace) -> int:
         mark = "ARM" if r.ok else "-  "
         print(f"{mark} {r.shown_name:20s} {r.candidate.device:28s} {r.candidate.kind:11s} "
               f"{r.detail}")
+    _warn_same_names(results)
     if any(r.ok for r in results):
         return EXIT_OK
     print(advice(cands, args.baud))
@@ -318,3 +319,15 @@ def _add_sim_name_options(p: argparse.ArgumentParser) -> None:
                    "board's, jerimun- and 4 random hex digits)")
     p.add_argument("--protocol", type=int, choices=(1, 2), default=2,
                    help="1: behave as an arm with the old firmware (no name)")
+
+
+def _warn_same_names(results: list) -> None:
+    """Two arms with one name cannot be told apart: say so under the list."""
+    by_name: dict[str, list[str]] = {}
+    for r in results:
+        if r.ok and r.name is not None:
+            by_name.setdefault(r.name, []).append(r.candidate.device)
+    for name, devices in by_name.items():
+        if len(devices) > 1:
+            print(f"warning: {len(devices)} arms are named {name!r} ({', '.join(devices)}): "
+                  "rename all but one (jerimun name --port PORT NEW-NAME)")

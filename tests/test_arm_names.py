@@ -248,12 +248,16 @@ def test_ports_lists_several_arms_by_name_and_connect_finds_one(pty_arms, monkey
         jerimun.connect()
 
 
-def test_two_arms_with_one_name_are_not_guessed_between(pty_arms, monkeypatch):
+def test_two_arms_with_one_name_are_not_guessed_between(pty_arms, monkeypatch, capsys):
     arms = [pty_arms(name="arm-1"), pty_arms(name="arm-1")]
     monkeypatch.setattr("serial.tools.list_ports.comports",
                         lambda: [fake_port(a.path) for a in arms])
     with pytest.raises(ArmNotFound, match="2 arms are named 'arm-1'"):
         jerimun.connect(name="arm-1", timeout=0.3, hello_timeout=0.5)
+    args = argparse.Namespace(baud=9600, timeout=0.5, all=False, no_probe=False)
+    assert cli_link.run_ports(args) == 0
+    warning = next(ln for ln in capsys.readouterr().out.splitlines() if ln.startswith("warning"))
+    assert "2 arms are named 'arm-1'" in warning and all(a.path in warning for a in arms)
 
 
 # ---- the command line -------------------------------------------------------------------------
