@@ -3,6 +3,7 @@
 
 #include <avr/eeprom.h>
 #include <avr/io.h>
+#include <avr/wdt.h>
 #include <string.h>
 
 namespace {
@@ -36,7 +37,12 @@ void name_save(const char *name) {
   memcpy(buf + 3, name, n);
   // only changed bytes are written; the CRC goes last, so a reset mid-write leaves a record
   // that fails its check (and the board makes a default name again at the next power-up)
-  for (uint8_t i = 0; i < 3 + n; i++) eeprom_update_byte(addr(i), (uint8_t)buf[i]);
+  // (up to 24 bytes x 3.4 ms: the hardware watchdog, if one is running, is fed at each byte)
+  for (uint8_t i = 0; i < 3 + n; i++) {
+    wdt_reset();
+    eeprom_update_byte(addr(i), (uint8_t)buf[i]);
+  }
+  wdt_reset();
   eeprom_update_byte(addr(3 + n), jm::crc8(buf, 3 + n));
 }
 
