@@ -10,9 +10,11 @@ from __future__ import annotations
 import argparse
 import sys
 import threading
+import time
 import warnings
 
 import pytest
+import serial
 from serial.tools import list_ports_common
 
 import jerimun
@@ -68,7 +70,8 @@ def pty_arms():
     made: list[PtyArm] = []
 
     def make(**kw) -> PtyArm:
-        a = PtyArm(SimArm(validate=False, time_scale=20, **kw))
+        kw.setdefault("time_scale", 20)
+        a = PtyArm(SimArm(validate=False, **kw))
         made.append(a)
         return a
 
@@ -172,20 +175,34 @@ def test_the_wrong_arm_is_refused_with_nothing_but_hello_sent(pty_arms):
         assert link.arm_name == "arm-5"
 
 
-def test_a_moving_neighbour_is_not_even_stopped(pty_arms):
-    neighbour = pty_arms(name="arm-5")
-    with jerimun.connect(neighbour.path, name="arm-5", timeout=0.3) as own:
-        own.enable()
-        own.move([20, 0, 0, 0, 0], 30.0, wait=False)  # a long move (time_scale 20: 1.5 s)
-        neighbour.received.clear()
-        with pytest.raises(WrongArm):
-            jerimun.connect(neighbour.path, name="arm-3", timeout=0.3)
-        # own keepalives go on; the stranger sent HELLO only (perhaps twice: two readers on
-        # one pty share the replies, which an HC-05, one connection at a time, never does)
-        stranger = [v for v in neighbour.verbs() if v != "PING"]
-        assert stranger and set(stranger) == {"HELLO"}
-        assert neighbour.sim.state == "MOVING"  # not stopped by the stranger
-        own.stop()
+def test_a_moving_neighbour_is_not_even_stopped(pty_arms, monkeypatch):
+    # the neighbour's own laptop is not in this test (an HC-05 takes one connection at a time;
+    # two readers on one pty would steal each other's replies), so its motion must outlast
+    # the silence after its sender left: the simulated arm's watchdog waits 10 min here
+    monkeypatch.setattr(P, "WATCHDOG_S", 600.0)
+    neighbour = pty_arms(name="arm-5", time_scale=1)
+    with serial.Serial(neighbour.path, timeout=5) as s:
+
+        def ask(seq: int, verb: str, *args: int) -> tuple[str, ...]:
+            s.write(P.encode_command(seq, verb, *args))
+            while True:
+                line = s.readline()
+                assert line, f"no reply to {verb}"
+                if line.startswith(b"$%d " % seq):
+                    return P.parse_line(line).words
+
+        assert ask(1, "ENABLE")[0] == "OK"
+        time.sleep(1.2)  # the soft start: 200 ms a joint
+        assert ask(2, "M", 200, 0, 0, 0, 0, 60000)[0] == "OK"  # a minute's move
+    assert neighbour.sim.state == "MOVING"
+    neighbour.received.clear()
+    with pytest.raises(WrongArm, match="'arm-5' answered"):
+        jerimun.connect(neighbour.path, name="arm-3", timeout=0.3)
+    assert neighbour.verbs() == ["HELLO"]  # no PING, and above all no STOP
+    assert neighbour.sim.state == "MOVING"  # still the neighbour's motion, not stopped
+    # while connect() without a name (or with the right one) stops an earlier session's motion
+    jerimun.connect(neighbour.path, name="arm-5", timeout=0.3).close()
+    assert "STOP" in neighbour.verbs() and neighbour.sim.state == "IDLE"
 
 
 def test_old_firmware_connects_with_a_warning_or_is_refused_when_a_name_is_asked(pty_arms):
