@@ -12,6 +12,7 @@ import sys
 import threading
 import time
 import warnings
+from pathlib import Path
 
 import pytest
 import serial
@@ -368,3 +369,26 @@ def test_the_panel_and_lab_pass_the_name_on(pty_arms, monkeypatch, capsys):
 def test_find_arm_refuses_a_bad_name_before_looking():
     with pytest.raises(InvalidInput):
         ports.find_arm("ARM", cands=[])
+
+
+def test_jerimun_sim_serves_a_named_arm_on_a_pty(tmp_path):
+    import os
+    import subprocess
+
+    env = {**os.environ, "PYTHONPATH": str(Path(__file__).parents[1])}
+    cmd = [sys.executable, "-m", "jerimun.cli", "sim", "--name", "arm-6"]
+    bad = subprocess.run([*cmd[:-1], "Arm 6"], capture_output=True, text=True, env=env,
+                         timeout=60)
+    assert bad.returncode == cli_link.EXIT_BAD_INPUT and "'Arm 6' has 'A', ' '" in bad.stderr
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True, env=env)
+    try:
+        first = proc.stdout.readline()
+        assert "protocol 2, named 'arm-6'" in first, first
+        path = first.rsplit(" on ", 1)[1].strip()
+        with jerimun.connect(path, name="arm-6", timeout=0.5) as link:
+            assert link.arm_name == "arm-6"
+        with pytest.raises(WrongArm, match="'arm-6' answered"):
+            jerimun.connect(path, name="arm-3", timeout=0.5)
+    finally:
+        proc.terminate()
+        proc.wait(10)
