@@ -27,9 +27,11 @@ size_t put_pose(char *words, size_t at, size_t cap, const Motion &motion) {
 const char *state_name(State s) { return s <= S_ESTOP ? kStateNames[s] : "?"; }
 
 void default_name(uint16_t seed, char name[kNameMax + 1]) {
-  static const char hex[] = "0123456789abcdef";
   size_t at = put_str(name, 0, kNameMax + 1, "jerimun-");
-  for (int8_t sh = 12; sh >= 0; sh -= 4) name[at++] = hex[(seed >> sh) & 15];
+  for (int8_t sh = 12; sh >= 0; sh -= 4) {  // (no hex table: string constants cost SRAM here)
+    uint8_t v = (seed >> sh) & 15;
+    name[at++] = (char)(v < 10 ? '0' + v : 'a' + v - 10);
+  }
   name[at] = 0;
 }
 
@@ -176,7 +178,11 @@ void Slave::execute(const Command &c) {
   size_t at = 0;
   switch (c.verb) {
     case V_HELLO: {
-      at = put_str(words, 0, kWordsCap, JM_PROTOCOL >= 2 ? "JERIMUN 2 5 " : "JERIMUN 1 5 ");
+#if JM_PROTOCOL >= 2
+      at = put_str(words, 0, kWordsCap, "JERIMUN 2 5 ");
+#else
+      at = put_str(words, 0, kWordsCap, "JERIMUN 1 5 ");
+#endif
       at = put_str(words, at, kWordsCap, state_name(state_));
       for (uint8_t j = 0; j < kJoints; j++) {
         at = put_str(words, at, kWordsCap, " ");
