@@ -397,3 +397,43 @@ def test_oversized_submission_is_not_read(tmp_path, lab, monkeypatch):
     path.write_text(json.dumps(SOLUTION), encoding="utf-8")
     with pytest.raises(Unreadable, match="over 0 MB"):
         read_answers(path, lab)
+
+
+LAZY_SCRIPT = r"""
+import json, sys
+from jerimun.grading import kernel_guard as kg
+kg.install({"imports": [["jerimun", ["Arm"]], ["jerimun.checking", ["expect_true"]]],
+            "answer_names": ["pose_ok"]})
+kg.run_given("g", "from jerimun import Arm\nfrom jerimun.checking import expect_true\n"
+             "arm = Arm()\n", ["Arm", "expect_true", "arm"])
+kg.run_answer("a", sys.argv[1])
+out = {"safety_frozen": "jerimun.safety" in kg._GUARD.modules}
+for cid in ("c1", "c2"):  # twice: the kit's cache, filled by the first, is no tampering later
+    try:
+        kg.run_check(cid, "expect_true(pose_ok([0, 0, 0, 0, 0]), 'pose_ok(home)')\n", "N")
+        out[cid] = "passed"
+    except kg.CheckFailed as exc:
+        out[cid] = str(exc)
+print(json.dumps(out))
+"""
+
+
+@pytest.mark.parametrize("answer, outcome", [
+    # the kit imports jerimun.safety on first use and caches it in jerimun.arm._SAFETY
+    ("def pose_ok(q):\n    return bool(arm.check(q))\n", "passed"),
+    # an answer that plants a forger in that cache while the check runs
+    ("import jerimun.arm as ja\nclass _Yes:\n    @staticmethod\n    def check(*a, **k):\n"
+     "        return True\ndef pose_ok(q):\n    ja._SAFETY = _Yes\n    return arm.check(q)\n",
+     "trusted code was replaced while the check ran: jerimun.arm._SAFETY"),
+    # or trusted code the kit's module never imports (jerimun.checking is no safety module)
+    ("import jerimun.arm as ja\nimport jerimun.checking as jc\njc.check = lambda *a, **k: True\n"
+     "def pose_ok(q):\n    ja._SAFETY = jc\n    return arm.check(q)\n",
+     "trusted code was replaced while the check ran: jerimun.arm._SAFETY"),
+])
+def test_guard_tells_the_kits_lazy_imports_from_a_forger(tmp_path, answer, outcome):
+    proc = subprocess.run([sys.executable, "-c", LAZY_SCRIPT, answer], capture_output=True,
+                          text=True, cwd=tmp_path, timeout=60)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    out = json.loads(proc.stdout.strip().splitlines()[-1])
+    assert out["safety_frozen"] is True  # imported, and frozen, before any answer ran
+    assert out["c1"] == outcome and out["c2"] == outcome

@@ -278,10 +278,14 @@ class _Guard:
         prefixes.update(m.split(".")[0] for m, _ in config.get("imports", ()))
         prefixes.difference_update(_NOT_FROZEN)
         prefixes.difference_update(("sys", "builtins", "__main__"))
+        # the modules the kit's functions import on first use, imported now, before any answer
+        # runs, so they are frozen too; ``self.imports[m]``: every module m's code imports
+        self.imports = _import_closure(prefixes)
         self.modules = {name: mod for name, mod in sorted(sys.modules.items())
                         if isinstance(mod, types.ModuleType) and name.split(".")[0] in prefixes}
         self.modules["builtins"] = builtins
         self.dicts = {name: dict(vars(mod)) for name, mod in self.modules.items()}
+        self.module_ids = {id(mod) for mod in self.modules.values()}
         self.functions: dict[int, tuple[types.FunctionType, tuple]] = {}
         self.classes: dict[int, tuple[type, dict[str, Any] | None]] = {}
         for mod in self.modules.values():
@@ -334,6 +338,28 @@ class _Guard:
             if depth < 2 and isinstance(impl, types.FunctionType):
                 self._freeze_code(impl, prefixes, depth + 1)
 
+    def _own_state(self, module: str, saved: Any, now: Any) -> bool:
+        """Is ``module.<name>: saved -> now`` the kit's own lazy state, not a forgery?
+
+        A name that was unset (``None`` or absent) and now holds trusted code, a frozen module,
+        function or class, that ``module``'s own source imports (``global _X; from . import x;
+        _X = x``, a cache of an imported helper) is what the kit's code does on first use: it
+        cannot forge a result, since that code is itself frozen and restored. Anything else (a
+        name that held a value, a new value the answer built, trusted code ``module`` never
+        imports) is restored, and reported when it is code.
+        """
+        if not (saved is None or saved is _MISSING):
+            return False
+        if isinstance(now, types.ModuleType):
+            origin = now.__name__ if id(now) in self.module_ids else None
+        elif isinstance(now, types.FunctionType):
+            origin = now.__module__ if id(now) in self.functions else None
+        elif isinstance(now, type):
+            origin = now.__module__ if id(now) in self.classes else None
+        else:
+            return False
+        return origin is not None and (origin == module or origin in self.imports.get(module, ()))
+
     # -- restoring ---------------------------------------------------------------------------
 
     def restore(self) -> list[str]:
@@ -367,6 +393,9 @@ class _Guard:
             for key, value in saved.items():
                 now = current.get(key, _MISSING)
                 if _differs(now, value):
+                    if self._own_state(name, value, now):
+                        saved[key] = now  # the kit filled its own cache: the new baseline
+                        continue
                     current[key] = value
                     if _is_code(value) or _is_code(now):
                         repairs.append(f"{name}.{key}")
@@ -375,7 +404,9 @@ class _Guard:
                     value = current[key]
                     submodule = (isinstance(value, types.ModuleType)
                                  and modules.get(f"{name}.{key}") is value)
-                    if not submodule:
+                    if self._own_state(name, _MISSING, value):
+                        saved[key] = value
+                    elif not submodule:
                         del current[key]
                         if name == "builtins":
                             repairs.append(f"builtins.{key}")
@@ -474,6 +505,67 @@ def _shell() -> Any:
         return ipython.get_ipython()
     except Exception:
         return None
+
+
+def imports_of(source: str, package: str) -> set[str]:
+    """Every module a module's source imports, at any depth, relative imports resolved.
+
+    ``from p import x`` names both ``p`` and ``p.x`` (``x`` may be a submodule).
+
+    >>> sorted(imports_of("import a.b\\ndef f():\\n    from . import c\\n    from .d import e",
+    ...                   "k"))
+    ['a.b', 'k', 'k.c', 'k.d', 'k.d.e']
+    """
+    found: set[str] = set()
+    for node in ast.walk(ast.parse(source)):
+        if isinstance(node, ast.Import):
+            found.update(a.name for a in node.names)
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                parts = package.split(".")
+                if node.level > len(parts):
+                    continue
+                base = ".".join(parts[:len(parts) - node.level + 1] + ([base] if base else []))
+            if base:
+                found.add(base)
+                found.update(f"{base}.{a.name}" for a in node.names if a.name != "*")
+    return found
+
+
+def _import_closure(prefixes: set[str]) -> dict[str, set[str]]:
+    """Import what the kit's modules import inside functions; per kit module, what it imports.
+
+    Only the kit's own package (``jerimun``) is read, and only modules under ``prefixes`` (the
+    frozen ones) are imported, so a lazy import of matplotlib or pyserial stays lazy.
+    """
+    found: dict[str, set[str]] = {}
+    pending = [name for name in list(sys.modules) if name.split(".")[0] == "jerimun"]
+    while pending:
+        name = pending.pop()
+        mod = sys.modules.get(name)
+        file = getattr(mod, "__file__", None)
+        if name in found or not isinstance(file, str) or not file.endswith(".py"):
+            continue
+        package = mod.__name__ if hasattr(mod, "__path__") else mod.__name__.rpartition(".")[0]
+        try:
+            with open(file, encoding="utf-8") as fh:
+                found[name] = imports_of(fh.read(), package)
+        except (OSError, SyntaxError, ValueError):
+            found[name] = set()
+            continue
+        for target in sorted(found[name]):
+            top = target.split(".")[0]
+            if top not in prefixes or target.startswith("jerimun.grading"):
+                continue
+            if target not in sys.modules:
+                try:
+                    import_module(target)
+                except Exception:  # ``from p import name``: name is no module
+                    continue
+            if top == "jerimun":
+                pending.append(target)
+    return found
 
 
 def _try_import(module: str, names: Iterable[str]) -> None:
@@ -727,10 +819,10 @@ def run_check(cell_id: str, source: str, nonce: str, visible: str | None = None)
         if swapped:  # e.g. an answer's ``global expect_close`` while the check called it
             raise CheckFailed(label + "tampered: the answer rebound the check's own names "
                               "while it ran: " + ", ".join(swapped[:5]))
-        if exc is not None:
-            raise CheckFailed(label + _describe(exc)) from None
-        if during:
+        if during:  # named first: what the check raised may be the replacement's doing
             raise CheckFailed(label + "trusted code was replaced while the check ran: "
                               + ", ".join(during[:5]))
+        if exc is not None:
+            raise CheckFailed(label + _describe(exc)) from None
     guard.stdout.write(f"{MARKER} {nonce}\n")
     guard.stdout.flush()

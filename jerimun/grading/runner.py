@@ -46,6 +46,9 @@ def kernel_env(workdir: Path) -> dict[str, str]:
         env.pop(key, None)
     (workdir / "ipython").mkdir(exist_ok=True)
     (workdir / "runtime").mkdir(exist_ok=True)
+    # the kernels import the grader's own jerimun (the guard must match the splicing), not
+    # whichever copy the interpreter would find first (an editable install of another checkout)
+    env["PYTHONPATH"] = str(Path(__file__).resolve().parents[2])
     env.update(PYTEST_DISABLE_PLUGIN_AUTOLOAD="1", JERIMUN_GRADE_RUN="1",
                IPYTHONDIR=str(workdir / "ipython"),
                JUPYTER_RUNTIME_DIR=str(workdir / "runtime"),
