@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 
 __all__ = [
+    "Cases",
     "CheckFailed",
     "check",
     "expect_agree",
@@ -165,6 +166,10 @@ _EXACT_TYPES = (int, bool, str, bytes, type(None))
 def _same(actual: Any, expected: Any) -> bool:
     """Equal with the same builtin types all the way down, so no ``__eq__`` of the student's is
     ever called (a returned object whose ``__eq__`` always says True does not pass)."""
+    if type(expected) is int and isinstance(actual, np.integer):
+        return int(actual) == expected  # numpy's integers are integers
+    if type(expected) is bool and isinstance(actual, np.bool_):
+        return bool(actual) is expected
     if type(actual) is not type(expected):
         return False
     if isinstance(expected, (tuple, list)):
@@ -183,8 +188,10 @@ def _exact_kind(expected: Any) -> bool:
 def expect_equal(actual: Any, expected: Any, what: str, *, hint: str = "") -> None:
     """Pass when ``actual`` equals ``expected`` exactly, with the same types: for integers,
     strings, bytes, booleans and tuples or lists of them (use :func:`expect_close` for floats).
+    numpy's integers count as integers and ``np.bool_`` as a bool; floats never do.
 
     >>> expect_equal(2 + 2, 4, "2 + 2")
+    >>> expect_equal((np.int64(10), np.uint8(244)), (10, 244), "numpy integers")
     >>> expect_equal((1, "a"), (1, "a"), "pair")
     >>> expect_equal(244.0, 244, "crc8(b'123456789')")
     Traceback (most recent call last):
@@ -343,13 +350,64 @@ def expect_agree(
     jerimun.checking.CheckFailed: identity(-3) should be -3 (within 1e-06), got 3.
     """
     name = name or getattr(func, "__name__", "your function")
-    count = 0
+    count, failures = 0, []
     for case in cases:
         call = f"{name}({', '.join(_arg(a) for a in case)})"
         expected = reference(*case)
-        _compare(func(*case), expected, call, tol, "°" if angles else unit, hint, angles)
+        try:
+            _compare(func(*case), expected, call, tol, "°" if angles else unit, "", angles)
+        except CheckFailed as exc:
+            failures.append(str(exc))
         count += 1
+    _report(failures, count, hint)
     return count
+
+
+def _report(failures: list[str], count: int, hint: str) -> None:
+    """Raise one CheckFailed listing every failing case (at most 8 of them, then a count)."""
+    if not failures:
+        return
+    if len(failures) == 1:
+        raise CheckFailed(f"{failures[0]}{_hint(hint)}")
+    shown = "; ".join(failures[:8]) + ("; ..." if len(failures) > 8 else "")
+    raise CheckFailed(f"{len(failures)} of {count} cases fail: {shown}{_hint(hint)}")
+
+
+class Cases:
+    """Collects the failures of several cases, so a check lists every failing case, not the first.
+
+    Each ``with cases.case(label):`` block is one case; a :class:`CheckFailed` inside it is kept
+    and the next case runs. Leaving the ``with Cases()`` block raises one CheckFailed naming every
+    failing case. Anything else the student's code raises stops the check as usual.
+
+    >>> with check("square"), Cases() as cases:
+    ...     for x, want in ((2, 4), (3, 9), (-1, 1)):
+    ...         with cases.case():
+    ...             expect_close(x * abs(x), want, f"square({x})")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: square: square(-1) should be 1 (within 1e-06), got -1.
+    """
+
+    def __init__(self, hint: str = "") -> None:
+        self.hint = hint
+        self.failures: list[str] = []
+        self.count = 0
+
+    def __enter__(self) -> Cases:
+        return self
+
+    @contextmanager
+    def case(self, label: str = "") -> Iterator[None]:
+        self.count += 1
+        try:
+            yield
+        except CheckFailed as exc:
+            self.failures.append(f"{label}: {exc}" if label else str(exc))
+
+    def __exit__(self, kind: Any, exc: Any, tb: Any) -> None:
+        if kind is None:
+            _report(self.failures, self.count, self.hint)
 
 
 def _arg(value: Any) -> str:
@@ -360,16 +418,135 @@ def _arg(value: Any) -> str:
     return repr(value)
 
 
+def _label(obj: Any) -> str:
+    module = getattr(obj, "__module__", None) or ""
+    name = getattr(obj, "__qualname__", None) or getattr(obj, "__name__", None) or repr(obj)
+    return f"{module}.{name}" if module else name
+
+
+def _unwrap(obj: Any) -> Any:
+    for _ in range(8):  # functools.partial, a bound method, a numpy dispatcher, a decorator
+        inner = getattr(obj, "func", None) or getattr(obj, "__func__", None) or getattr(
+            obj, "_implementation", None) or getattr(obj, "__wrapped__", None)
+        if inner is None or inner is obj:
+            return obj
+        obj = inner
+    return obj
+
+
+def _codes(obj: Any) -> set[Any]:
+    """The code objects of a function and of every function defined inside it."""
+    code = getattr(_unwrap(obj), "__code__", None)
+    found: set[Any] = set()
+    stack = [code] if code is not None else []
+    while stack:
+        c = stack.pop()
+        if c in found:
+            continue
+        found.add(c)
+        stack.extend(k for k in c.co_consts if hasattr(k, "co_code"))
+    return found
+
+
+class _Tripwire:
+    """A profile hook noting when a banned function runs *inside* a student's answer.
+
+    A call of the banned function counts only when the answer's own code is on the stack above
+    it, so the check itself may still call the kit's reference to compare with.
+    """
+
+    def __init__(self, answers: dict[str, Any], banned: dict[str, tuple[Any, ...]]) -> None:
+        self.found: list[str] = []
+        self.answer_codes: dict[Any, str] = {}
+        for name, obj in answers.items():
+            for code in _codes(obj):
+                self.answer_codes.setdefault(code, name)
+        self.by_code: dict[Any, tuple[str, set[str]]] = {}
+        self.by_id: dict[int, tuple[str, set[str]]] = {}
+        for name, objs in banned.items():
+            for obj in objs:
+                target = _unwrap(obj)
+                code = getattr(target, "__code__", None)
+                entry = (self.by_code if code is not None else self.by_id).setdefault(
+                    code if code is not None else id(obj), (_label(obj), set()))
+                entry[1].add(name)
+                # the answer *is* the banned function (rot_y = kin.rot_y, a partial of it)
+                if _unwrap(answers.get(name)) is target or (
+                        code is not None and code in _codes(answers.get(name))):
+                    self._note(name, _label(obj))
+
+    def _note(self, name: str, label: str) -> None:
+        text = f"{name} uses {label}"
+        if text not in self.found:
+            self.found.append(text)
+
+    def __call__(self, frame: Any, event: str, arg: Any) -> None:
+        if event == "call":
+            hit = self.by_code.get(frame.f_code)
+            up = frame.f_back
+        elif event == "c_call":
+            hit = self.by_id.get(id(arg))
+            up = frame
+        else:
+            return
+        if hit is None:
+            return
+        label, names = hit
+        while up is not None:
+            name = self.answer_codes.get(up.f_code)
+            if name in names:
+                self._note(name, label)
+                return
+            up = up.f_back
+
+
+def _banned(forbid: dict[str, Any], ns: dict[str, Any]) -> tuple[dict, dict]:
+    answers = {name: ns.get(name) for name in forbid}
+    banned = {name: tuple(v) if isinstance(v, (tuple, list)) else (v,)
+              for name, v in forbid.items()}
+    return answers, banned
+
+
 @contextmanager
-def check(title: str) -> Iterator[None]:
+def check(title: str, *, forbid: dict[str, Any] | None = None) -> Iterator[None]:
     """One graded check: prints ``✓ title`` when the block passes, raises CheckFailed otherwise.
 
     A student's ``NotImplementedError`` becomes "not answered yet", and any other exception from
     their code becomes a short message with their own traceback beneath it.
+
+    ``forbid`` maps an answer's name to what it may not call (a function, or a tuple of them):
+    the check fails, saying so, when the answer is that function or calls it, directly or through
+    a helper, while the block runs; the check itself may still call it to compare with.
+
+    >>> import math
+    >>> def hyp(a, b):
+    ...     return math.hypot(a, b)
+    >>> with check("hyp by hand", forbid={"hyp": math.hypot}):
+    ...     expect_close(hyp(3, 4), math.hypot(3, 4), "hyp(3, 4)")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: hyp by hand: hyp uses math.hypot, which this exercise does not \
+allow (write it yourself), so it earns nothing here
     """
+    wire = None
+    if forbid:
+        import sys
+
+        caller = sys._getframe(2)  # the cell's frame (this generator <- contextmanager <- cell)
+        wire = _Tripwire(*_banned(forbid, caller.f_globals))
+        previous = sys.getprofile()
+        sys.setprofile(wire)
     try:
-        yield
+        try:
+            yield
+        finally:
+            if wire is not None:
+                sys.setprofile(previous)
+        if wire is not None and wire.found:
+            raise CheckFailed(_forbidden(wire.found))
     except CheckFailed as exc:
+        if wire is not None and wire.found and not str(exc).startswith(_forbidden(wire.found)):
+            raise CheckFailed(f"{title}: {_forbidden(wire.found)}") from None
         raise CheckFailed(f"{title}: {exc}", exc.detail) from None
     except NotImplementedError as exc:
         why = str(exc) or "the answer cell still raises NotImplementedError"
@@ -377,10 +554,49 @@ def check(title: str) -> Iterator[None]:
     except AssertionError as exc:
         raise CheckFailed(f"{title}: {str(exc) or 'an assertion failed'}") from None
     except Exception as exc:
+        if wire is not None and wire.found:
+            raise CheckFailed(f"{title}: {_forbidden(wire.found)}") from None
         raise CheckFailed(
-            f"{title}: your code raised {type(exc).__name__}: {exc}", _where(exc)
+            f"{title}: your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}", _where(exc)
         ) from exc
     print(f"✓ {title}")
+
+
+def _library(filename: str) -> bool:
+    import os
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    return (filename.startswith(here) or "site-packages" in filename or "/lib/python" in filename
+            or filename.startswith("<frozen"))
+
+
+def _raised_at(exc: BaseException) -> str:
+    """Where the student's code raised: their innermost line, and the check's call that led there.
+
+    Inside the grader, cells have no source on disk, so only names and line numbers appear (never
+    a line of a hidden test).
+    """
+    frames = [f for f in traceback.extract_tb(exc.__traceback__) if f.filename != __file__]
+    if not frames:
+        return ""
+    theirs = [f for f in frames[1:] if not _library(f.filename)]
+    parts = []
+    if theirs:
+        f = theirs[-1]
+        parts.append(f"in {f.name}, line {f.lineno}" + (f": {f.line.strip()}" if f.line else ""))
+        if _library(frames[-1].filename) and frames[-1] is not f:
+            parts.append(f"inside {frames[-1].name}")
+    call = frames[0]
+    if call.line:
+        parts.append(f"from the check's call {call.line.strip()[:100]}")
+    elif not theirs:
+        parts.append(f"at line {call.lineno} of the check")
+    return " (" + ", ".join(parts) + ")" if parts else ""
+
+
+def _forbidden(found: list[str]) -> str:
+    return (", ".join(found) + ", which this exercise does not allow (write it yourself), so it "
+            "earns nothing here")
 
 
 def _where(exc: BaseException) -> list[str]:

@@ -66,9 +66,16 @@ def test_angles_compare_modulo_360():
 
 def test_equal_is_exact_in_value_and_type_and_cannot_be_fooled_by_eq():
     expect_equal((1, "a", b"x", True), (1, "a", b"x", True), "t")
-    for wrong in (Liar(), (Liar(),) * 2, 244.0, np.int64(244), (244,)):
+    for wrong in (Liar(), (Liar(),) * 2, 244.0, np.float64(244), np.int64(245), (244,),
+                  np.bool_(True), True):
         with pytest.raises(CheckFailed, match="should be"):
             expect_equal(wrong, 244 if not isinstance(wrong, tuple) else (244, 244), "crc")
+    # numpy's integers are integers, numpy's bool a bool: right answers written with numpy
+    expect_equal(np.int64(244), 244, "crc")
+    expect_equal((np.uint8(244), np.int32(-5)), (244, -5), "wire")
+    expect_equal(np.bool_(True), True, "ok")
+    with pytest.raises(CheckFailed, match="should be"):
+        expect_equal(np.int64(1), True, "ok")
     with pytest.raises(TypeError, match="use expect_close"):
         expect_equal(1.0, 1.0, "x")  # an instructor's mistake, not a student's
 
@@ -162,8 +169,81 @@ def test_check_prints_a_tick_or_turns_every_failure_into_one_short_message(capsy
     with pytest.raises(CheckFailed) as info:
         with check("f works"):
             {}["key"]  # noqa: B018 - the student's bug
-    assert str(info.value) == "f works: your code raised KeyError: 'key'"
+    # the message names the line of the check (or the student's function) that raised
+    assert str(info.value) == ("f works: your code raised KeyError: 'key' (from the check's call "
+                               "{}[\"key\"]  # noqa: B018 - the student's bug)")
     shown = info.value._render_traceback_()  # what Jupyter shows instead of a traceback
-    assert shown[0] == "✗ f works: your code raised KeyError: 'key'"
+    assert shown[0].startswith("✗ f works: your code raised KeyError: 'key' (")
     assert any("KeyError" in line for line in shown[1:])
     assert capsys.readouterr().out == ""  # no tick for a failure
+
+
+def test_an_exception_names_the_students_line_and_the_checks_call():
+    def helper(x):
+        return [1, 2][x]
+
+    def answer(x):
+        return helper(x) + 1
+
+    with pytest.raises(CheckFailed) as info:
+        with check("answer"):
+            expect_close(answer(5), 1, "answer(5)")
+    text = str(info.value)
+    assert text.startswith("answer: your code raised IndexError: list index out of range "
+                           "(in helper")
+    assert "return [1, 2][x]" in text
+    assert 'from the check\'s call expect_close(answer(5), 1, "answer(5)")' in text
+
+
+def test_expect_agree_and_cases_list_every_failing_case():
+    from jerimun.checking import Cases
+
+    with pytest.raises(CheckFailed) as info:
+        expect_agree(lambda x: 0.0, abs, [(1,), (0,), (-3,)], name="absolute")
+    text = str(info.value)
+    assert text.startswith("2 of 3 cases fail: ")
+    assert "absolute(1)" in text and "absolute(-3)" in text
+    assert "absolute(0)" not in text
+    with pytest.raises(CheckFailed) as info:
+        with check("parity"), Cases() as cases:
+            for n in range(4):
+                with cases.case(f"n = {n}"):
+                    expect_equal(n % 2, 0, f"parity({n})")
+    assert str(info.value).startswith("parity: 2 of 4 cases fail: n = 1: parity(1) should be 0")
+    assert "n = 3: parity(3)" in str(info.value)
+    with check("all even"), Cases() as cases:  # nothing fails: no message
+        with cases.case():
+            expect_equal(2 % 2, 0, "parity(2)")
+
+
+def test_forbid_fails_an_answer_that_is_or_calls_the_reference_but_not_the_check_itself():
+    import functools
+    import math
+
+    def own(x):
+        return math.sqrt(x * x)
+
+    def wrapper(x):
+        return math.hypot(x, 0)
+
+    def deep(x):
+        return (lambda y: math.hypot(y, 0))(x)
+
+    ns = {}
+    for label, fn, ok in (("own", own, True), ("wrapper", wrapper, False), ("deep", deep, False),
+                          ("alias", math.hypot, False),
+                          ("partial", functools.partial(math.hypot, 0), False)):
+        ns["length"] = fn
+        src = ("with check('length', forbid={'length': math.hypot}):\n"
+               "    expect_close(length(3), math.hypot(3, 0), 'length(3)')\n")
+        try:
+            exec(src, {"check": check, "expect_close": expect_close, "math": math, **ns})
+        except CheckFailed as exc:
+            assert not ok, (label, exc)
+            assert "length uses math.hypot, which this exercise does not allow" in str(exc)
+        else:
+            assert ok, label
+    # the profile hook is gone afterwards
+    import sys
+
+    assert sys.getprofile() is None
