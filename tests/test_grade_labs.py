@@ -1,8 +1,9 @@
-"""Every real lab of the course, end to end: solutions full marks, released blanks 0, same bytes
-serial and in parallel.
+"""Every real lab of the course, end to end, graded as an instructor would grade it.
 
-The six solution notebooks are handed in as one student's submission (and the six released
-blank labs as another's) and graded in one run, as an instructor would grade them.
+The six solution notebooks are handed in as one student's submission (full marks, serial and in
+parallel), the six released blank labs as another's (zero), right answers written another way as
+a third's (full marks), and each answer that calls what it was asked to write as one more (it
+loses exactly its own check's points, and the feedback says why): one batched parallel run.
 """
 
 from __future__ import annotations
@@ -29,18 +30,50 @@ def test_there_are_six_labs_and_each_is_released():
     assert len(SOLUTIONS) == 6 and set(LABS) == {p.name for p in SOLUTIONS}
 
 
+def _with_answer(course: Path, answers: dict[str, str]) -> dict:
+    nb = json.loads(course.read_text(encoding="utf-8"))
+    for c in nb["cells"]:
+        cid = c["metadata"]["jerimun"]["id"]
+        if cid in answers:
+            c["source"] = answers[cid]
+    return nb
+
+
 @pytest.fixture(scope="module")
 def graded(tmp_path_factory):
+    """One batched parallel run of every submission below, and a serial run of the solutions.
+
+    Students: "solution" (the six solution notebooks), "blank" (the six released labs),
+    "right" (per lab, every right variant of test_lab_checks.py at once) and one "shortcutNN"
+    per shortcut answer of test_lab_checks.py (it loses exactly its own check's points).
+    """
+    from test_lab_checks import SHORTCUTS, VARIANTS
+
     tmp = tmp_path_factory.mktemp("labs")
-    for student in ("solution", "blank"):
-        (tmp / "subs" / student).mkdir(parents=True)
+
+    def hand_in(student: str, name: str, data: bytes) -> None:
+        (tmp / "subs" / student).mkdir(parents=True, exist_ok=True)
+        (tmp / "subs" / student / name).write_bytes(data)
+
     for course in SOLUTIONS:
-        (tmp / "subs" / "solution" / course.name).write_bytes(course.read_bytes())
+        hand_in("solution", course.name, course.read_bytes())
+        (tmp / "alone" / "solution").mkdir(parents=True, exist_ok=True)
+        (tmp / "alone" / "solution" / course.name).write_bytes(course.read_bytes())
         # the released lab as a student gets it (labs/ is what they are handed)
-        (tmp / "subs" / "blank" / course.name).write_bytes(LABS[course.name].read_bytes())
+        hand_in("blank", course.name, LABS[course.name].read_bytes())
+    right: dict[str, dict[str, str]] = {course.name: {} for course in SOLUTIONS}
+    for name, answer_id, rights, _ in VARIANTS.values():
+        right.setdefault(name, {})[answer_id] = next(iter(rights.values()))
+    for name, answers in right.items():
+        hand_in("right", name, json.dumps(_with_answer(ROOT / "solutions" / name,
+                                                       answers)).encode())
+    for i, (check_id, label, _) in enumerate(SHORTCUTS):
+        name, answer_id, _, wrong = VARIANTS[check_id]
+        nb = _with_answer(ROOT / "solutions" / name, {answer_id: wrong[label]})
+        hand_in(f"shortcut{i:02d}", name, json.dumps(nb).encode())
     parallel = grade(tmp / "subs", ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2,
                      timeout=60)
-    serial = grade(tmp / "subs", ROOT / "solutions", tmp / "again" / "grades.csv", jobs=1,
+    serial = grade(tmp / "alone", ROOT / "solutions", tmp / "again" / "grades.csv", jobs=1,
                    timeout=60)
     return tmp, parallel, serial
 
@@ -65,11 +98,9 @@ def test_every_released_blank_lab_gets_zero(graded):
     assert all("not answered yet" in r.message for r in blank), [r.message for r in blank]
 
 
-def test_serial_and_parallel_runs_write_the_same_bytes(graded):
-    tmp, parallel, serial = graded
-    for name in ("grades.csv", "totals.csv"):
-        assert (tmp / "out" / name).read_bytes() == (tmp / "again" / name).read_bytes(), name
-    assert parallel.rows == serial.rows
+def test_serial_and_parallel_runs_give_the_solutions_the_same_rows(graded):
+    _, parallel, serial = graded
+    assert [r for r in parallel.rows if r.student == "solution"] == serial.rows
 
 
 def test_the_released_labs_are_what_release_makes_of_the_solutions():
@@ -77,3 +108,31 @@ def test_the_released_labs_are_what_release_makes_of_the_solutions():
         solution = json.loads(course.read_text(encoding="utf-8"))
         released = release_notebook(solution, name=course.name)
         assert json.loads(LABS[course.name].read_text(encoding="utf-8")) == released, course.name
+
+
+# ---- the variants of test_lab_checks.py, graded as submissions ---------------------------------
+def test_right_answers_written_another_way_keep_every_point_when_graded(graded):
+    _, report, _ = graded
+    rows = [r for r in report.rows if r.student == "right"]
+    assert rows and all(r.status == "passed" for r in rows), [
+        (r.check, r.message) for r in rows if r.status != "passed"]
+
+
+def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(graded):
+    from test_lab_checks import SHORTCUTS, VARIANTS
+
+    tmp, report, _ = graded
+    for i, (check_id, _, says) in enumerate(SHORTCUTS):
+        student = f"shortcut{i:02d}"
+        name = VARIANTS[check_id][0]
+        rows = [r for r in report.rows if r.student == student and r.lab == Path(name).stem]
+        failed = [r for r in rows if r.status != "passed"]
+        assert [r.check for r in failed] == [check_id], (student, [(r.check, r.message)
+                                                                   for r in failed])
+        row = failed[0]
+        assert row.points == 0 and says in row.message, row.message
+        lab_max = sum(r.max_points for r in rows)
+        assert report.total(student, Path(name).stem) == lab_max - row.max_points
+        feedback = (tmp / "out" / "feedback" / student / f"{Path(name).stem}.md").read_text(
+            encoding="utf-8")
+        assert "does not allow (write it yourself)" in feedback, feedback

@@ -97,6 +97,45 @@ CRC = ("def crc8(data):\n    crc = {init}\n    for byte in data:\n        crc ^=
 FRAME = ("def frame(seq, verb, *args):\n    body = ' '.join([f'#{{seq}}', verb, *(str(a) for a in args)])\n"
          "    return f'{{body}}*{{{crc}}}\\n'\n")
 
+LINKS = ("def links(q):\n    t1, t2, t3, t4, t5 = q\n    M10 = {m10}\n    M21 = {m21}\n"
+         "    M32 = kin.trans(0, 0, arm.a3) @ kin.rot_y(t4)\n    M43 = {m43}\n    return M10, M21, M32, M43\n")
+M10 = "kin.trans(0, 0, arm.a1) @ kin.rot_z(t1) @ kin.rot_y(t2)"
+M21 = "kin.trans(0, 0, arm.a2) @ kin.rot_y(90 + t3)"
+M43 = "kin.trans(0, 0, arm.a4) @ kin.rot_z(t5)"
+DH = ("def dh_link(theta, d, a, alpha):\n    return {link}\n\ndef fk_from_dh(q):\n    M = np.eye(4)\n"
+      "    for theta, row in zip(q, kin.dh_table()):\n        M = M @ dh_link({theta}, row['d'], row['a'], row['alpha'])\n    return M\n")
+DH_LINK = "kin.rot_z(theta) @ kin.trans(0, 0, d) @ kin.trans(a, 0, 0) @ kin.rot_x(alpha)"
+SVF = ("def side_view(w, z):\n    a1, a2, a3 = arm.a1, arm.a2, arm.a3\n    h = {h}\n    k = math.hypot(w, h)\n"
+       "    alpha = math.degrees(math.atan2(h, w))\n    beta = {beta}\n    gamma = {gamma}\n    return k, alpha, beta, gamma\n")
+BETA = "math.degrees(math.acos((a2**2 + a3**2 - k**2) / (2 * a2 * a3)))"
+GAMMA = "math.degrees(math.acos((a2**2 + k**2 - a3**2) / (2 * a2 * k)))"
+REACHABLE = "def reachable(x, y, z):\n    k = {k}\n    return {test}\n"
+K = "math.hypot(top_view(x, y), z - arm.a1)"
+ALL = ("def all_solutions(p):\n    found = []\n    for reach in {reaches}:\n        for elbow in {elbows}:\n"
+       "            try:\n                q = kin.ik(p, elbow=elbow, reach=reach)\n            except Unreachable:\n"
+       "                continue\n            if {new}:\n                found.append(q)\n    return found\n")
+NEW = "not any(np.allclose((q - s + 180) % 360 - 180, 0, atol=1e-9) for s in found)"
+JAC = ("def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    J = np.zeros((3, 4))\n    for i in range(4):\n"
+       "        d = np.zeros(5)\n        d[i] = h\n        J[:, i] = {col}\n    return J\n")
+CENTRAL = "(kin.fk(q + d)[:3, 3] - kin.fk(q - d)[:3, 3]) / (2 * h)"
+DLS = ("def dls_ik(p, q0, lam=1.0, steps=100):\n    q = np.array(q0, dtype=float)\n    for _ in range({steps}):\n"
+       "        e = {e}\n        J = jacobian(q)\n        q[:4] += {step}\n    return q\n")
+E_OK = "np.asarray(p, dtype=float) - kin.fk(q)[:3, 3]"
+STEP = "J.T @ np.linalg.solve(J @ J.T + lam**2 * np.eye(3), e)"
+BM = "def bench_margin(q):\n    pts = arm.joint_positions(q)\n    return {expr}\n"
+PS = ("def point_segment_distance(p, a, b):\n    p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))\n"
+      "    ab = b - a\n    t = {t}\n    return float(np.linalg.norm(p - (a + t * ab)))\n")
+FR = ("def first_refused(q0, q1, n=200):\n    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)\n"
+      "    for k in range({count}):\n        s = k / {div}\n        if not arm.check(q0 + s * (q1 - q0)):\n"
+      "            return {ret}\n    return None\n")
+PL = "def payload_lever_cm(q):\n    x, y, z = arm.fk(q)[:3, 3]\n    return {expr}\n"
+PR = ("def parse_reply(line):\n    text = line.decode('ascii').rstrip('\\r\\n')\n    body, _, crc = text.rpartition('*')\n"
+      "{test}    seq, *words = body[1:].split(' ')\n    return {ret}\n")
+PR_TEST = "    if int(crc, 16) != crc8(body.encode()):\n        raise ValueError('bad CRC')\n"
+EASED = ("def eased(q0, q1, u):\n    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)\n"
+         "    s = {s}\n    return {ret}\n")
+GO = "def go_to(link, p, duration=0.5):\n{body}"
+
 # check id -> (lab, answer id, right answers, wrong answers)
 VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
     "lab1-check-rot-yz": (L1, "lab1-rot-yz", {
@@ -264,6 +303,179 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
         "no newline": "def frame(seq, verb, *args):\n    body = ' '.join([f'#{seq}', verb, *(str(a) for a in args)])\n"
                       "    return f'{body}*{crc8(body.encode()):02X}'\n",
         "the protocol's encode_command": "def frame(seq, verb, *args):\n    return P.encode_command(seq, verb, *args).decode()\n",
+    }),
+    "lab2-check-links": (L2, "lab2-links", {
+        "the lengths as numbers": LINKS.format(m10="kin.trans(0, 0, 63) @ kin.rot_z(t1) @ kin.rot_y(t2)", m21="kin.trans(0, 0, 145) @ kin.rot_y(90 + t3)", m43="kin.trans(0, 0, 110) @ kin.rot_z(t5)"),
+        "np.dot": LINKS.format(m10="np.dot(np.dot(kin.trans(0, 0, arm.a1), kin.rot_z(t1)), kin.rot_y(t2))", m21=M21, m43=M43),
+    }, {
+        "the translation last": LINKS.format(m10="kin.rot_z(t1) @ kin.rot_y(t2) @ kin.trans(0, 0, arm.a1)", m21=M21, m43=M43),
+        "the elbow's 90° offset left out": LINKS.format(m10=M10, m21="kin.trans(0, 0, arm.a2) @ kin.rot_y(t3)", m43=M43),
+        "the gripper's turn left out": LINKS.format(m10=M10, m21=M21, m43="kin.trans(0, 0, arm.a4)"),
+        "kin.link_matrices": "def links(q):\n    return tuple(kin.link_matrices(q))\n",
+    }),
+    "lab2-check-tool-position": (L2, "lab2-tool-position", {
+        "np.linalg.multi_dot": "def tool_position(q):\n    return np.linalg.multi_dot(links(q))[:3, 3]\n",
+        "functools.reduce": "import functools\ndef tool_position(q):\n    return list(functools.reduce(np.matmul, links(q))[:3, 3])\n",
+    }, {
+        "the order reversed": "def tool_position(q):\n    M10, M21, M32, M43 = links(q)\n    return (M43 @ M32 @ M21 @ M10)[:3, 3]\n",
+        "the last row": "def tool_position(q):\n    M10, M21, M32, M43 = links(q)\n    return (M10 @ M21 @ M32 @ M43)[3, :3]\n",
+        "the wrist, not the tool": "def tool_position(q):\n    M10, M21, M32, M43 = links(q)\n    return (M10 @ M21 @ M32)[:3, 3]\n",
+        "kin.fk": "def tool_position(q):\n    return kin.fk(q)[:3, 3]\n",
+    }),
+    "lab2-check-joint-points": (L2, "lab2-joint-points", {
+        "a list of arrays": "def joint_points(q):\n    points, M = [np.zeros(3)], np.eye(4)\n    for link in links(q):\n        M = M @ link\n        points.append(M[:3, 3].copy())\n    return points\n",
+        "products by index": "def joint_points(q):\n    ms = links(q)\n    return np.array([np.zeros(3)] + [np.linalg.multi_dot([np.eye(4), *ms[:i + 1]])[:3, 3] for i in range(4)])\n",
+    }, {
+        "no base point": "def joint_points(q):\n    points, M = [], np.eye(4)\n    for link in links(q):\n        M = M @ link\n        points.append(M[:3, 3])\n    return np.array(points)\n",
+        "each link alone": "def joint_points(q):\n    return np.array([np.zeros(3)] + [link[:3, 3] for link in links(q)])\n",
+        "the product in the wrong order": "def joint_points(q):\n    points, M = [np.zeros(3)], np.eye(4)\n    for link in links(q):\n        M = link @ M\n        points.append(M[:3, 3])\n    return np.array(points)\n",
+        "kin.joint_positions": "def joint_points(q):\n    return kin.joint_positions(q)\n",
+    }),
+    "lab2-check-dh": (L2, "lab2-dh", {
+        "one translation": DH.format(link="kin.rot_z(theta) @ kin.trans(a, 0, d) @ kin.rot_x(alpha)", theta="theta + row['offset']"),
+        "np.dot": DH.format(link="np.dot(np.dot(np.dot(kin.rot_z(theta), kin.trans(0, 0, d)), kin.trans(a, 0, 0)), kin.rot_x(alpha))", theta="row['offset'] + theta"),
+    }, {
+        "the offsets left out": DH.format(link=DH_LINK, theta="theta"),
+        "rot_x first": DH.format(link="kin.rot_x(alpha) @ kin.trans(a, 0, 0) @ kin.trans(0, 0, d) @ kin.rot_z(theta)", theta="theta + row['offset']"),
+        "d and a swapped": DH.format(link="kin.rot_z(theta) @ kin.trans(0, 0, a) @ kin.trans(d, 0, 0) @ kin.rot_x(alpha)", theta="theta + row['offset']"),
+        "kin.fk": DH.format(link=DH_LINK, theta="theta + row['offset']") + "fk_from_dh = kin.fk\n",
+    }),
+    "lab3-check-atan-counterexample": (L3, "lab3-atan-counterexample", {
+        "behind and right": "def atan_counterexample():\n    return (-100.0, -50.0)\n",
+        "integers": "def atan_counterexample():\n    return [-1, 1]\n",
+    }, {
+        "in front": "def atan_counterexample():\n    return (100.0, 50.0)\n",
+        "on the y axis": "def atan_counterexample():\n    return (0.0, 100.0)\n",
+        "in front, below the x axis": "def atan_counterexample():\n    return (100.0, -50.0)\n",
+    }),
+    "lab3-check-top-view": (L3, "lab3-top-view", {
+        "np.hypot": "def top_view(x, y):\n    return float(np.hypot(x, y)) - arm.a4\n",
+        "math.sqrt": "def top_view(x, y):\n    return math.sqrt(x * x + y * y) - 110\n",
+    }, {
+        "a4 left out": "def top_view(x, y):\n    return math.hypot(x, y)\n",
+        "abs of the result": "def top_view(x, y):\n    return abs(math.hypot(x, y) - arm.a4)\n",
+        "x + y": "def top_view(x, y):\n    return x + y - arm.a4\n",
+        "a3 for a4": "def top_view(x, y):\n    return math.hypot(x, y) - arm.a3\n",
+    }),
+    "lab3-check-side-view": (L3, "lab3-side-view", {
+        "numpy": SVF.format(h="z - a1", beta="np.degrees(np.arccos((a2**2 + a3**2 - k**2) / (2 * a2 * a3)))", gamma="np.degrees(np.arccos((a2**2 + k**2 - a3**2) / (2 * a2 * k)))"),
+        "gamma from the sum of angles": SVF.format(h="z - a1", beta=BETA, gamma="180 - beta - math.degrees(math.acos((a3**2 + k**2 - a2**2) / (2 * a3 * k)))"),
+    }, {
+        "beta and gamma swapped": SVF.format(h="z - a1", beta=GAMMA, gamma=BETA),
+        "radians": SVF.format(h="z - a1", beta="math.acos((a2**2 + a3**2 - k**2) / (2 * a2 * a3))", gamma="math.acos((a2**2 + k**2 - a3**2) / (2 * a2 * k))"),
+        "h = z (a1 left out)": SVF.format(h="z", beta=BETA, gamma=GAMMA),
+        "a2 and a3 swapped in gamma": SVF.format(h="z - a1", beta=BETA, gamma="math.degrees(math.acos((a3**2 + k**2 - a2**2) / (2 * a3 * k)))"),
+    }),
+    "lab3-check-reachable": (L3, "lab3-reachable", {
+        "squares, numpy's bool": REACHABLE.format(k=K, test="np.logical_and((arm.a2 - arm.a3)**2 <= k * k, k * k <= (arm.a2 + arm.a3)**2)"),
+        "two ifs": "def reachable(x, y, z):\n    k = math.hypot(top_view(x, y), z - arm.a1)\n    if k > arm.a2 + arm.a3:\n        return False\n    if k < abs(arm.a2 - arm.a3):\n        return False\n    return True\n",
+    }, {
+        "the upper bound alone": REACHABLE.format(k=K, test="k <= arm.a2 + arm.a3"),
+        "a4 left out": REACHABLE.format(k="math.hypot(math.hypot(x, y), z - arm.a1)", test="abs(arm.a2 - arm.a3) <= k <= arm.a2 + arm.a3"),
+        "a1 left out": REACHABLE.format(k="math.hypot(top_view(x, y), z)", test="abs(arm.a2 - arm.a3) <= k <= arm.a2 + arm.a3"),
+        "a constant True": "def reachable(x, y, z):\n    return True\n",
+    }),
+    "lab4-check-all-solutions": (L4, "lab4-all-solutions", {
+        "elbow outer, kin.wrap180": ALL.format(reaches="('back', 'front')", elbows="('down', 'up')", new="all(np.abs(kin.wrap180(q - s)).max() > 1e-9 for s in found)").replace("for reach in ('back', 'front'):\n        for elbow in ('down', 'up'):", "for elbow in ('down', 'up'):\n        for reach in ('back', 'front'):"),
+        "tuples rounded": ALL.format(reaches="['front', 'back']", elbows="['up', 'down']", new="tuple(np.round(kin.wrap180(q), 6)) not in {tuple(np.round(kin.wrap180(s), 6)) for s in found}"),
+    }, {
+        "elbow up only": ALL.format(reaches="('front', 'back')", elbows="('up',)", new=NEW),
+        "front only": ALL.format(reaches="('front',)", elbows="('up', 'down')", new=NEW),
+        "the first one only": "def all_solutions(p):\n    try:\n        return [kin.ik(p)]\n    except Unreachable:\n        return []\n",
+        "kin.ik_all": "def all_solutions(p):\n    return kin.ik_all(p)\n",
+    }),
+    "lab4-check-position-error": (L4, "lab4-position-error", {
+        "math.dist": "import math\ndef position_error(ik_function, q):\n    p = kin.fk(q)[:3, 3]\n    return math.dist(kin.fk(ik_function(p))[:3, 3], p)\n",
+        "sum of squares": "def position_error(ik_function, q):\n    p = kin.fk(q)[:3, 3]\n    d = kin.fk(ik_function(p))[:3, 3] - p\n    return float(np.sqrt(d @ d))\n",
+    }, {
+        "ik_function ignored": "def position_error(ik_function, q):\n    p = kin.fk(q)[:3, 3]\n    return float(np.linalg.norm(kin.fk(kin.ik(p))[:3, 3] - p))\n",
+        "squared": "def position_error(ik_function, q):\n    p = kin.fk(q)[:3, 3]\n    d = kin.fk(ik_function(p))[:3, 3] - p\n    return float(d @ d)\n",
+        "the angles compared": "def position_error(ik_function, q):\n    return float(np.linalg.norm(ik_function(kin.fk(q)[:3, 3]) - np.asarray(q)))\n",
+        "a constant 0": "def position_error(ik_function, q):\n    return 0.0\n",
+    }),
+    "lab4-check-jacobian": (L4, "lab4-jacobian", {
+        "np.eye steps": "def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    return np.column_stack([(kin.fk(q + h * e)[:3, 3] - kin.fk(q - h * e)[:3, 3]) / (2 * h) for e in np.eye(5)[:4]])\n",
+        "forward differences": JAC.format(col="(kin.fk(q + d)[:3, 3] - kin.fk(q)[:3, 3]) / h"),
+    }, {
+        "divided by h, not 2h": JAC.format(col="(kin.fk(q + d)[:3, 3] - kin.fk(q - d)[:3, 3]) / h"),
+        "per radian": JAC.format(col=CENTRAL + " * 180 / np.pi"),
+        "transposed": "def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    return np.array([(kin.fk(q + h * e)[:3, 3] - kin.fk(q - h * e)[:3, 3]) / (2 * h) for e in np.eye(5)[:4]])\n",
+        "the next joint": JAC.format(col=CENTRAL).replace("d[i] = h", "d[i + 1] = h"),
+    }),
+    "lab4-check-dls": (L4, "lab4-dls", {
+        "np.linalg.inv": DLS.format(steps="steps", e=E_OK, step="J.T @ np.linalg.inv(J @ J.T + lam**2 * np.eye(3)) @ e"),
+        "stops when close": DLS.format(steps="steps", e=E_OK, step=STEP).replace("        J = jacobian(q)\n", "        if np.linalg.norm(e) < 1e-12:\n            break\n        J = jacobian(q)\n"),
+    }, {
+        "the error's sign flipped": DLS.format(steps="steps", e="kin.fk(q)[:3, 3] - np.asarray(p, dtype=float)", step=STEP),
+        "five steps": DLS.format(steps="5", e=E_OK, step=STEP),
+        "the transpose alone, no damping": DLS.format(steps="steps", e=E_OK, step="1e-6 * J.T @ e"),
+        "kin.ik": "def dls_ik(p, q0, lam=1.0, steps=100):\n    return kin.ik(p)\n",
+    }),
+    "lab5-check-bench-margin": (L5, "lab5-bench-margin", {
+        "a loop": "def bench_margin(q):\n    pts = arm.joint_positions(q)\n    best = float('inf')\n    for a, b, r in CAPSULES.values():\n        best = min(best, pts[a][2] - r - CLEARANCE, pts[b][2] - r - CLEARANCE)\n    return best\n",
+        "numpy": BM.format(expr="float(np.min([min(pts[a, 2], pts[b, 2]) - r for a, b, r in CAPSULES.values()]) - CLEARANCE)"),
+    }, {
+        "no clearance": BM.format(expr="min(min(pts[a][2], pts[b][2]) - r for a, b, r in CAPSULES.values())"),
+        "no radius": BM.format(expr="min(min(pts[a][2], pts[b][2]) - CLEARANCE for a, b, r in CAPSULES.values())"),
+        "the higher end": BM.format(expr="min(max(pts[a][2], pts[b][2]) - r - CLEARANCE for a, b, r in CAPSULES.values())"),
+        "the kit's margins": "def bench_margin(q):\n    return min(v for k, v in arm.check(q).margins.items() if k.endswith('above the bench'))\n",
+    }),
+    "lab5-check-point-segment": (L5, "lab5-point-segment", {
+        "branches": "def point_segment_distance(p, a, b):\n    p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))\n    ab = b - a\n    t = np.dot(p - a, ab) / np.dot(ab, ab)\n"
+                    "    if t <= 0:\n        return float(np.linalg.norm(p - a))\n    if t >= 1:\n        return float(np.linalg.norm(p - b))\n    return float(np.linalg.norm(p - (a + t * ab)))\n",
+        "min and max": PS.format(t="max(0.0, min(1.0, float((p - a) @ ab / (ab @ ab))))"),
+    }, {
+        "not clamped (the whole line)": PS.format(t="np.dot(p - a, ab) / np.dot(ab, ab)"),
+        "not divided by |ab|²": PS.format(t="np.clip(np.dot(p - a, ab), 0.0, 1.0)"),
+        "clamped to [-1, 1]": PS.format(t="np.clip(np.dot(p - a, ab) / np.dot(ab, ab), -1.0, 1.0)"),
+        "the nearer end": "def point_segment_distance(p, a, b):\n    p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))\n    return float(min(np.linalg.norm(p - a), np.linalg.norm(p - b)))\n",
+    }),
+    "lab5-check-first-refused": (L5, "lab5-first-refused", {
+        "a loop": FR.format(count="n + 1", div="n", ret="s"),
+        "np.argmax": "def first_refused(q0, q1, n=200):\n    q0, q1 = np.asarray(q0, dtype=float), np.asarray(q1, dtype=float)\n    s = np.linspace(0, 1, n + 1)\n"
+                     "    bad = ~arm.check(q0 + s[:, None] * (q1 - q0)).ok\n    return float(s[np.argmax(bad)]) if bad.any() else None\n",
+    }, {
+        "only the target": "def first_refused(q0, q1, n=200):\n    return None if arm.check(q1) else 1.0\n",
+        "the step number": FR.format(count="n + 1", div="n", ret="k"),
+        "the last valid pose": FR.format(count="n + 1", div="n", ret="s - 1 / n"),
+        "ten steps, n ignored": FR.format(count="11", div="10", ret="s"),
+    }),
+    "lab5-check-payload-lever": (L5, "lab5-payload-lever", {
+        "math.hypot": "import math\ndef payload_lever_cm(q):\n    x, y, _ = arm.fk(q)[:3, 3]\n    return math.hypot(x, y) / 10\n",
+        "the norm of the first two": "def payload_lever_cm(q):\n    return np.linalg.norm(arm.fk(q)[:2, 3]) / 10\n",
+    }, {
+        "in mm": PL.format(expr="float(np.hypot(x, y))"),
+        "with the height": PL.format(expr="float(np.linalg.norm([x, y, z])) / 10"),
+        "the wrist, not the tool": "def payload_lever_cm(q):\n    x, y, _ = arm.joint_positions(q)[3]\n    return float(np.hypot(x, y)) / 10\n",
+        "from statics": "def payload_lever_cm(q):\n    t1, t0 = statics.gravity_torque(arm, q, payload=1.0)[1], statics.gravity_torque(arm, q)[1]\n    return abs(t1 - t0)\n",
+    }),
+    "lab6-check-parse-reply": (L6, "lab6-parse-reply", {
+        "partition and a list": PR.format(test=PR_TEST, ret="int(seq), list(words)"),
+        "a regex": "import re\ndef parse_reply(line):\n    m = re.fullmatch(rb'(\\$(\\d+) ([^*]*))\\*([0-9A-F]{2})\\r?\\n?', line)\n"
+                   "    if not m or int(m.group(4), 16) != crc8(m.group(1)):\n        raise ValueError('damaged')\n    return int(m.group(2)), m.group(3).decode().split(' ')\n",
+    }, {
+        "the CRC not checked": PR.format(test="", ret="int(seq), words"),
+        "the sequence number as text": PR.format(test=PR_TEST, ret="seq, words"),
+        "the CRC over the body without '$'": PR.format(test=PR_TEST.replace("crc8(body.encode())", "crc8(body[1:].encode())"), ret="int(seq), words"),
+        "the CRC kept in the words": "def parse_reply(line):\n    text = line.decode('ascii').rstrip('\\r\\n')\n    body, _, crc = text.rpartition('*')\n"
+                                     "    if int(crc, 16) != crc8(body.encode()):\n        raise ValueError('bad CRC')\n    seq, *words = text[1:].split(' ')\n    return int(seq), words\n",
+    }),
+    "lab6-check-eased": (L6, "lab6-eased", {
+        "a list": "def eased(q0, q1, u):\n    s = u * u * (3 - 2 * u)\n    return [a + (b - a) * s for a, b in zip(q0, q1)]\n",
+        "np.polyval": EASED.format(s="np.polyval([-2, 3, 0, 0], u)", ret="q0 + s * (q1 - q0)"),
+    }, {
+        "linear": EASED.format(s="u", ret="q0 + (q1 - q0) * s"),
+        "u squared": EASED.format(s="u**2", ret="q0 + (q1 - q0) * s"),
+        "q0 and q1 swapped": EASED.format(s="3 * u**2 - 2 * u**3", ret="q1 + (q0 - q1) * s"),
+        "3u - 2u²": EASED.format(s="3 * u - 2 * u**2", ret="q0 + (q1 - q0) * s"),
+    }),
+    "lab6-check-go-to": (L6, "lab6-go-to", {
+        "no near pose": GO.format(body="    link.move(arm.ik(p, valid_only=True), duration=duration)\n    return link.state().pose\n"),
+        "the pose read once": GO.format(body="    q = arm.ik(p, valid_only=True, near=link.state().pose)\n    link.move(q, duration=duration)\n    pose = link.state().pose\n    return pose\n"),
+    }, {
+        "the commanded pose returned": GO.format(body="    q = arm.ik(p, valid_only=True)\n    link.move(q, duration=duration)\n    return q\n"),
+        "never moves": GO.format(body="    arm.ik(p, valid_only=True)\n    return link.state().pose\n"),
+        "Unreachable swallowed": GO.format(body="    try:\n        link.move(arm.ik(p, valid_only=True), duration=duration)\n    except Exception:\n        pass\n    return link.state().pose\n"),
     }),
 }  # fmt: skip
 
