@@ -65,9 +65,12 @@ class CheckFailed(AssertionError):
     code raised something unexpected).
     """
 
-    def __init__(self, message: str, detail: Sequence[str] = ()) -> None:
+    def __init__(self, message: str, detail: Sequence[str] = (), title: str | None = None) -> None:
         super().__init__(message)
         self.detail = list(detail)
+        #: the title of the :func:`check` that failed: the property it tests, which the grader
+        #: may show for a hidden check (never its message, code or data)
+        self.title = title
 
     def _render_traceback_(self) -> list[str]:  # IPython shows this instead of a traceback
         return ["✗ " + str(self), *self.detail]
@@ -546,19 +549,19 @@ allow (write it yourself), so it earns nothing here
             raise CheckFailed(_forbidden(wire.found))
     except CheckFailed as exc:
         if wire is not None and wire.found and not str(exc).startswith(_forbidden(wire.found)):
-            raise CheckFailed(f"{title}: {_forbidden(wire.found)}") from None
-        raise CheckFailed(f"{title}: {exc}", exc.detail) from None
+            raise CheckFailed(f"{title}: {_forbidden(wire.found)}", title=title) from None
+        raise CheckFailed(f"{title}: {exc}", exc.detail, title=title) from None
     except NotImplementedError as exc:
         why = str(exc) or "the answer cell still raises NotImplementedError"
-        raise CheckFailed(f"{title}: not answered yet ({why})") from None
+        raise CheckFailed(f"{title}: not answered yet ({why})", title=title) from None
     except AssertionError as exc:
-        raise CheckFailed(f"{title}: {str(exc) or 'an assertion failed'}") from None
+        raise CheckFailed(f"{title}: {str(exc) or 'an assertion failed'}", title=title) from None
     except Exception as exc:
         if wire is not None and wire.found:
-            raise CheckFailed(f"{title}: {_forbidden(wire.found)}") from None
+            raise CheckFailed(f"{title}: {_forbidden(wire.found)}", title=title) from None
         raise CheckFailed(
-            f"{title}: your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}", _where(exc)
-        ) from exc
+            f"{title}: your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}", _where(exc),
+            title=title) from exc
     print(f"✓ {title}")
 
 

@@ -155,6 +155,8 @@ def _compose(base: str, answer: tuple[str, str] | None, fixed: str) -> str:
 
 
 HIDDEN = "[hidden test]"
+# the title of the hidden check that failed (kernel_guard.run_check): a property, shown to students
+_PROPERTY = re.compile(r"^\[hidden test\] \[property: ([^\]]*)\] ")
 _RAISED = re.compile(r"\braised ([A-Za-z_][\w.]*): ")
 _SHOWN = 80  # characters of a student-raised exception's message shown in feedback
 
@@ -329,9 +331,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             for cid, pts, st, base, answer, fixed in parts:
                 hidden = base.startswith(HIDDEN)
                 msg = _compose(base, answer, fixed)
+                prop = _PROPERTY.match(base) if hidden else None
                 told = _compose(
-                    "a hidden test of this check failed (its details are not shown)" if hidden
-                    else _student_safe(base),
+                    ("a hidden test of this check failed"
+                     + (f": {prop.group(1)}" if prop else "") + " (its details are not shown)")
+                    if hidden else _student_safe(base),
                     (answer[0], _student_safe(answer[1])) if answer else None, fixed)
                 if findings and not allow_flagged:
                     shown = "; ".join(findings[:3]) + ("; …" if len(findings) > 3 else "")

@@ -163,6 +163,7 @@ def test_check_prints_a_tick_or_turns_every_failure_into_one_short_message(capsy
         with check("f works"):
             stub(1)
     assert str(info.value) == "f works: not answered yet (lab9-f: use atan2)"
+    assert info.value.title == "f works"  # what the grader may show of a failing hidden check
     with pytest.raises(CheckFailed, match="^f works: an assertion failed$"):
         with check("f works"):
             raise AssertionError

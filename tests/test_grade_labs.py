@@ -71,6 +71,11 @@ def graded(tmp_path_factory):
         name, answer_id, _, wrong = VARIANTS[check_id]
         nb = _with_answer(ROOT / "solutions" / name, {answer_id: wrong[label]})
         hand_in(f"shortcut{i:02d}", name, json.dumps(nb).encode())
+    # right in every visible case, wrong on the negative y axis, which only a hidden case tests
+    hidden_only = ("def theta1(x, y):\n"
+                   "    return 90.0 if x == 0 else math.degrees(math.atan2(y, x))\n")
+    nb = _with_answer(ROOT / "solutions" / "lab3-ik.ipynb", {"lab3-theta1": hidden_only})
+    hand_in("hidden", "lab3-ik.ipynb", json.dumps(nb).encode())
     parallel = grade(tmp / "subs", ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2,
                      timeout=60)
     serial = grade(tmp / "alone", ROOT / "solutions", tmp / "again" / "grades.csv", jobs=1,
@@ -136,3 +141,14 @@ def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(grade
         feedback = (tmp / "out" / "feedback" / student / f"{Path(name).stem}.md").read_text(
             encoding="utf-8")
         assert "does not allow (write it yourself)" in feedback, feedback
+
+
+def test_a_failing_hidden_case_names_its_property_but_not_its_data(graded):
+    tmp, report, _ = graded
+    failed = [r for r in report.rows if r.student == "hidden" and r.status != "passed"]
+    assert [r.check for r in failed] == ["lab3-check-theta1"]
+    assert "theta1(0, -50)" in failed[0].message  # the instructor's CSV has it all
+    feedback = (tmp / "out" / "feedback" / "hidden" / "lab3-ik.md").read_text(encoding="utf-8")
+    assert ("a hidden test of this check failed: theta1 at angles all round the base, and on the "
+            "negative y axis (its details are not shown)") in feedback
+    assert "-50" not in feedback and "-90" not in feedback

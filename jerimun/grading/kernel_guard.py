@@ -823,6 +823,9 @@ def run_check(cell_id: str, source: str, nonce: str, visible: str | None = None)
             raise CheckFailed(label + "trusted code was replaced while the check ran: "
                               + ", ".join(during[:5]))
         if exc is not None:
+            title = getattr(exc, "title", None) if label else None
+            if isinstance(title, str) and title.strip():  # the property the hidden check tests
+                label += f"[property: {' '.join(title.split())[:80].replace(']', ')')}] "
             raise CheckFailed(label + _describe(exc)) from None
     guard.stdout.write(f"{MARKER} {nonce}\n")
     guard.stdout.flush()
