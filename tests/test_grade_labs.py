@@ -145,7 +145,8 @@ def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(grade
 
 def test_a_failing_hidden_case_names_its_property_but_not_its_data(graded):
     tmp, report, _ = graded
-    failed = [r for r in report.rows if r.student == "hidden" and r.status != "passed"]
+    failed = [r for r in report.rows
+              if r.student == "hidden" and r.lab == "lab3-ik" and r.status != "passed"]
     assert [r.check for r in failed] == ["lab3-check-theta1"]
     assert "theta1(0, -50)" in failed[0].message  # the instructor's CSV has it all
     feedback = (tmp / "out" / "feedback" / "hidden" / "lab3-ik.md").read_text(encoding="utf-8")
