@@ -375,3 +375,23 @@ def test_released_notebooks_are_valid_nbformat(tmp_path):
     nbformat.validate(nbformat.from_dict(student))
     for path in sorted((ROOT / "labs").glob("*.ipynb")):
         nbformat.validate(nbformat.read(path, as_version=nbformat.NO_CONVERT))
+
+
+def test_the_released_labs_keep_every_checks_forbidden_calls():
+    """What an answer may not call is declared in the solution's check cell (check(forbid=...)):
+    the student's copy of the check carries the same declaration, so they see it when they run
+    it."""
+    import re
+
+    root = Path(__file__).resolve().parents[1]
+    declared = 0
+    for solution in sorted((root / "solutions").glob("lab*.ipynb")):
+        ours = json.loads(solution.read_text(encoding="utf-8"))
+        theirs = json.loads((root / "labs" / solution.name).read_text(encoding="utf-8"))
+        released = {c["metadata"]["jerimun"]["id"]: "".join(c["source"]) for c in theirs["cells"]}
+        for c in ours["cells"]:
+            src = "".join(c["source"]).split("### BEGIN HIDDEN TESTS")[0]
+            for forbid in re.findall(r"forbid=\{[^}]*\}", src):
+                declared += 1
+                assert forbid in released[c["metadata"]["jerimun"]["id"]], (solution.name, forbid)
+    assert declared >= 20
