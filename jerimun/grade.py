@@ -121,6 +121,9 @@ def _error_text(rec: dict[str, Any]) -> str:
     return ""
 
 
+RUNNING = "#running"  # key suffix in _repairs: the function a timed-out cell was running
+
+
 def _repairs(folder: Path) -> dict[str, list[str]]:
     found: dict[str, list[str]] = {}
     path = folder / NOTES
@@ -131,6 +134,8 @@ def _repairs(folder: Path) -> dict[str, list[str]]:
             rec = json.loads(line)
             if rec.get("when") == "before":
                 found.setdefault(str(rec["cell"]), []).extend(str(r) for r in rec["repairs"])
+            elif rec.get("when") == "timeout":  # what the cell was running when interrupted
+                found.setdefault(f"{rec['cell']}{RUNNING}", []).append(str(rec["running"]))
         except (ValueError, KeyError, TypeError, AttributeError):
             continue
     return found
@@ -217,6 +222,9 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
                     status, message = "crashed", death or "the kernel was not running"
             elif "Timeout" in reason or "timed out" in reason:
                 status, message = "timeout", f"ran past the {timeout:g} s cell timeout"
+                running = (repairs or {}).get(f"{cid}{RUNNING}")
+                if running:
+                    message += f" while running {running[-1]}"
                 if "Failed to interrupt" in reason or "waiting for output" in reason:
                     stopped = stopped or (f"the kernel was stopped after {where} ran past the "
                                           f"{timeout:g} s cell timeout")

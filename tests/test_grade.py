@@ -229,6 +229,8 @@ def test_infinite_loops_time_out_without_stopping_the_batch(graded):
     loop = graded["by"]["loop"]
     assert loop["a-check-reach"]["status"] == loop["a-check-plain"]["status"] == "timeout"
     assert f"{TIMEOUT:g} s" in loop["a-check-reach"]["message"]
+    # the message names the student's function that was running when the timeout struck
+    assert "while running reach (cell a-reach, line 2)" in loop["a-check-reach"]["message"]
     assert points(graded, "loop") == {"a-check-reach": 0, "a-check-rot": 3, "a-check-plain": 0}
     # a loop that swallows the interrupt: the kernel is stopped, nothing after it scores
     hard = graded["by"]["hardloop"]

@@ -487,6 +487,18 @@ class _Guard:
                 bad.append(name)
         return bad
 
+    def note_running(self, cell_id: str, exc: BaseException) -> None:
+        """Record the notebook function that was running when a cell was interrupted."""
+        running = running_function(exc)
+        if not running:
+            return
+        try:
+            with open(NOTES, "a", encoding="utf-8") as fh:
+                fh.write(json.dumps({"cell": cell_id, "when": "timeout", "running": running})
+                         + "\n")
+        except OSError:
+            pass
+
     def note(self, cell_id: str, repairs: list[str], when: str) -> None:
         if not repairs:
             return
@@ -495,6 +507,28 @@ class _Guard:
                 fh.write(json.dumps({"cell": cell_id, "when": when, "repairs": repairs}) + "\n")
         except OSError:
             pass
+
+
+def running_function(exc: BaseException) -> str:
+    """The innermost function of the notebook's own cells in ``exc``'s traceback, and where.
+
+    >>> def f():
+    ...     raise KeyboardInterrupt
+    >>> code = compile("def spin(n):\\n    f()\\nspin(1)", "<cell lab9-spin>", "exec")
+    >>> try:
+    ...     exec(code, {"f": f})
+    ... except KeyboardInterrupt as exc:
+    ...     print(running_function(exc))
+    spin (cell lab9-spin, line 2)
+    """
+    tb, found = exc.__traceback__, ""
+    while tb is not None:
+        code = tb.tb_frame.f_code
+        if code.co_filename.startswith("<cell ") and code.co_name != "<module>":
+            cell = code.co_filename[len("<cell "):].rstrip(">")
+            found = f"{code.co_name} (cell {cell}, line {tb.tb_lineno})"
+        tb = tb.tb_next
+    return found
 
 
 def _shell() -> Any:
@@ -763,7 +797,8 @@ def _execute(guard: _Guard, cell_id: str, source: str,
         with _Capture(guard) as cap:
             try:
                 exec(code, guard.ns)
-            except KeyboardInterrupt:
+            except KeyboardInterrupt as exc:  # the cell timeout's interrupt: say what was running
+                guard.note_running(cell_id, exc)
                 raise
             except BaseException as exc:  # SystemExit included: a cell never ends the kernel
                 return exc
