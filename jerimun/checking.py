@@ -372,8 +372,15 @@ def _report(failures: list[str], count: int, hint: str) -> None:
         return
     if len(failures) == 1:
         raise CheckFailed(f"{failures[0]}{_hint(hint)}")
-    shown = "; ".join(failures[:8]) + ("; ..." if len(failures) > 8 else "")
-    raise CheckFailed(f"{len(failures)} of {count} cases fail: {shown}{_hint(hint)}")
+    # each case's own hint once, at the end, not repeated after every case
+    bases, hints = [], [hint] if hint else []
+    for text in failures:
+        base, _, own = text.partition(" Hint: ")
+        bases.append(base.rstrip("."))
+        if own and own not in hints:
+            hints.append(own)
+    shown = "; ".join(bases[:8]) + ("; ..." if len(bases) > 8 else "")
+    raise CheckFailed(f"{len(failures)} of {count} cases fail: {shown}{_hint('; '.join(hints))}")
 
 
 class Cases:
