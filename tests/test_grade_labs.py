@@ -1,4 +1,10 @@
-"""A real lab of the course, end to end: solution full marks, released blank 0, same bytes twice."""
+"""Every real lab of the course, end to end, graded as an instructor would grade it.
+
+The six solution notebooks are handed in as one student's submission (full marks, serial and in
+parallel), the six released blank labs as another's (zero), right answers written another way as
+a third's (full marks), and each answer that calls what it was asked to write as one more (it
+loses exactly its own check's points, and the feedback says why): one batched parallel run.
+"""
 
 from __future__ import annotations
 
@@ -10,29 +16,140 @@ import pytest
 from jerimun.grade import grade
 from jerimun.release import release_notebook
 
-SOLUTIONS = sorted((Path(__file__).parents[1] / "solutions").glob("*.ipynb"))
+ROOT = Path(__file__).parents[1]
+SOLUTIONS = sorted((ROOT / "solutions").glob("*.ipynb"))
+LABS = {p.name: p for p in (ROOT / "labs").glob("*.ipynb")}
 
 
-@pytest.mark.skipif(not SOLUTIONS, reason="no solution notebooks in solutions/")
-def test_first_real_lab_solution_full_marks_blank_zero(tmp_path):
-    course = SOLUTIONS[0]
-    solution = json.loads(course.read_text(encoding="utf-8"))
-    blank = release_notebook(solution, name=course.name)
-    for student, nb in (("solution", solution), ("blank", blank)):
-        (tmp_path / "subs" / student).mkdir(parents=True)
-        (tmp_path / "subs" / student / course.name).write_text(json.dumps(nb), encoding="utf-8")
-    report = grade(tmp_path / "subs", course, tmp_path / "out" / "grades.csv", jobs=2,
+def _checks(path: Path) -> list[dict]:
+    nb = json.loads(path.read_text(encoding="utf-8"))
+    return [c for c in nb["cells"] if c["metadata"]["jerimun"]["role"] == "check"]
+
+
+def test_there_are_six_labs_and_each_is_released():
+    assert len(SOLUTIONS) == 6 and set(LABS) == {p.name for p in SOLUTIONS}
+
+
+def _with_answer(course: Path, answers: dict[str, str]) -> dict:
+    nb = json.loads(course.read_text(encoding="utf-8"))
+    for c in nb["cells"]:
+        cid = c["metadata"]["jerimun"]["id"]
+        if cid in answers:
+            c["source"] = answers[cid]
+    return nb
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    """One batched parallel run of every submission below, and a serial run of the solutions.
+
+    Students: "solution" (the six solution notebooks), "blank" (the six released labs),
+    "right" (per lab, every right variant of test_lab_checks.py at once) and one "shortcutNN"
+    per shortcut answer of test_lab_checks.py (it loses exactly its own check's points).
+    """
+    from test_lab_checks import SHORTCUTS, VARIANTS
+
+    tmp = tmp_path_factory.mktemp("labs")
+
+    def hand_in(student: str, name: str, data: bytes) -> None:
+        (tmp / "subs" / student).mkdir(parents=True, exist_ok=True)
+        (tmp / "subs" / student / name).write_bytes(data)
+
+    for course in SOLUTIONS:
+        hand_in("solution", course.name, course.read_bytes())
+        (tmp / "alone" / "solution").mkdir(parents=True, exist_ok=True)
+        (tmp / "alone" / "solution" / course.name).write_bytes(course.read_bytes())
+        # the released lab as a student gets it (labs/ is what they are handed)
+        hand_in("blank", course.name, LABS[course.name].read_bytes())
+    right: dict[str, dict[str, str]] = {course.name: {} for course in SOLUTIONS}
+    for name, answer_id, rights, _ in VARIANTS.values():
+        right.setdefault(name, {})[answer_id] = next(iter(rights.values()))
+    for name, answers in right.items():
+        hand_in("right", name, json.dumps(_with_answer(ROOT / "solutions" / name,
+                                                       answers)).encode())
+    for i, (check_id, label, _) in enumerate(SHORTCUTS):
+        name, answer_id, _, wrong = VARIANTS[check_id]
+        nb = _with_answer(ROOT / "solutions" / name, {answer_id: wrong[label]})
+        hand_in(f"shortcut{i:02d}", name, json.dumps(nb).encode())
+    # right in every visible case, wrong on the negative y axis, which only a hidden case tests
+    hidden_only = ("def theta1(x, y):\n"
+                   "    return 90.0 if x == 0 else math.degrees(math.atan2(y, x))\n")
+    nb = _with_answer(ROOT / "solutions" / "lab3-ik.ipynb", {"lab3-theta1": hidden_only})
+    hand_in("hidden", "lab3-ik.ipynb", json.dumps(nb).encode())
+    parallel = grade(tmp / "subs", ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2,
+                     timeout=60)
+    serial = grade(tmp / "alone", ROOT / "solutions", tmp / "again" / "grades.csv", jobs=1,
                    timeout=60)
-    checks = [c for c in solution["cells"] if c["metadata"]["jerimun"]["role"] == "check"]
-    maximum = sum(c["metadata"]["jerimun"]["points"] for c in checks)
-    assert maximum > 0 and len(report.rows) == 2 * len(checks)
-    assert report.total("solution") == maximum, [r for r in report.rows if r.status != "passed"]
-    assert report.total("blank") == 0
-    assert {r.status for r in report.rows if r.student == "blank"} == {"failed"}
-    # deterministic: a second run, serial this time, writes the same bytes
-    again = grade(tmp_path / "subs", course, tmp_path / "again" / "grades.csv", jobs=1,
-                  timeout=60)
-    for name in ("grades.csv", "totals.csv"):
-        first = (tmp_path / "out" / name).read_bytes()
-        assert first == (tmp_path / "again" / name).read_bytes(), name
-    assert again.rows == report.rows
+    return tmp, parallel, serial
+
+
+def test_every_solution_gets_full_marks_serial_and_in_parallel(graded):
+    _, parallel, serial = graded
+    maximum = sum(c["metadata"]["jerimun"]["points"] for p in SOLUTIONS for c in _checks(p))
+    assert maximum == 73
+    for report in (parallel, serial):
+        assert report.total("solution") == maximum, [
+            (r.lab, r.check, r.message) for r in report.rows
+            if r.student == "solution" and r.status != "passed"]
+        assert len([r for r in report.rows if r.student == "solution"]) == sum(
+            len(_checks(p)) for p in SOLUTIONS)
+
+
+def test_every_released_blank_lab_gets_zero(graded):
+    _, parallel, _ = graded
+    blank = [r for r in parallel.rows if r.student == "blank"]
+    assert {r.lab for r in blank} == {p.stem for p in SOLUTIONS}
+    assert parallel.total("blank") == 0 and {r.status for r in blank} == {"failed"}
+    assert all("not answered yet" in r.message for r in blank), [r.message for r in blank]
+
+
+def test_serial_and_parallel_runs_give_the_solutions_the_same_rows(graded):
+    _, parallel, serial = graded
+    assert [r for r in parallel.rows if r.student == "solution"] == serial.rows
+
+
+def test_the_released_labs_are_what_release_makes_of_the_solutions():
+    for course in SOLUTIONS:
+        solution = json.loads(course.read_text(encoding="utf-8"))
+        released = release_notebook(solution, name=course.name)
+        assert json.loads(LABS[course.name].read_text(encoding="utf-8")) == released, course.name
+
+
+# ---- the variants of test_lab_checks.py, graded as submissions ---------------------------------
+def test_right_answers_written_another_way_keep_every_point_when_graded(graded):
+    _, report, _ = graded
+    rows = [r for r in report.rows if r.student == "right"]
+    assert rows and all(r.status == "passed" for r in rows), [
+        (r.check, r.message) for r in rows if r.status != "passed"]
+
+
+def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(graded):
+    from test_lab_checks import SHORTCUTS, VARIANTS
+
+    tmp, report, _ = graded
+    for i, (check_id, _, says) in enumerate(SHORTCUTS):
+        student = f"shortcut{i:02d}"
+        name = VARIANTS[check_id][0]
+        rows = [r for r in report.rows if r.student == student and r.lab == Path(name).stem]
+        failed = [r for r in rows if r.status != "passed"]
+        assert [r.check for r in failed] == [check_id], (student, [(r.check, r.message)
+                                                                   for r in failed])
+        row = failed[0]
+        assert row.points == 0 and says in row.message, row.message
+        lab_max = sum(r.max_points for r in rows)
+        assert report.total(student, Path(name).stem) == lab_max - row.max_points
+        feedback = (tmp / "out" / "feedback" / student / f"{Path(name).stem}.md").read_text(
+            encoding="utf-8")
+        assert "does not allow (write it yourself)" in feedback, feedback
+
+
+def test_a_failing_hidden_case_names_its_property_but_not_its_data(graded):
+    tmp, report, _ = graded
+    failed = [r for r in report.rows
+              if r.student == "hidden" and r.lab == "lab3-ik" and r.status != "passed"]
+    assert [r.check for r in failed] == ["lab3-check-theta1"]
+    assert "theta1(0, -50)" in failed[0].message  # the instructor's CSV has it all
+    feedback = (tmp / "out" / "feedback" / "hidden" / "lab3-ik.md").read_text(encoding="utf-8")
+    assert ("a hidden test of this check failed: theta1 at angles all round the base, and on the "
+            "negative y axis (its details are not shown)") in feedback
+    assert "-50" not in feedback and "-90" not in feedback
