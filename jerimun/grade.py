@@ -41,6 +41,7 @@ from typing import IO, Any
 from .errors import InvalidInput
 from .grading.course import Lab, load_course
 from .grading.kernel_guard import NOTES
+from .grading.sandbox import MODES, SANDBOX_NOTE, Limits, Sandbox, describe
 from .grading.submissions import (
     Submission,
     Unreadable,
@@ -88,6 +89,8 @@ class GradeReport:
     scope: str = ""
     #: notebooks found but not graded (a name matching no lab): the run needs the instructor
     skipped: list[str] = field(default_factory=list)
+    #: how the kernels ran (sandboxed, or not and said so)
+    sandbox: str = ""
 
     def total(self, student: str, lab: str | None = None) -> int:
         return sum(r.points for r in self.rows
@@ -238,6 +241,23 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
     return out
 
 
+def _cpu_limit(labs: list[Lab], timeout: float) -> int:
+    """CPU seconds a kernel may use: every cell of the longest lab at its full timeout, + 60."""
+    cells = max(sum(c["cell_type"] == "code" for c in lab.nb["cells"]) for lab in labs)
+    return int((cells + 1) * timeout) + 60
+
+
+def _sandbox_notes(folder: Path) -> list[str]:
+    """What the sandbox stopped that the rows would not otherwise say (processes left running)."""
+    try:
+        left = int(json.loads((folder / SANDBOX_NOTE).read_text(encoding="utf-8"))["left"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    if left <= 0:
+        return []
+    return [f"the sandbox stopped {left} process(es) the answers left running"]
+
+
 def _budget(nbs: list[dict[str, Any]], timeout: float, jobs: int) -> float:
     cells = sum(len(nb["cells"]) for nb in nbs)
     return (cells * (timeout + 6.0) + 20.0 * len(nbs)) / max(1, jobs) + 120.0
@@ -246,12 +266,15 @@ def _budget(nbs: list[dict[str, Any]], timeout: float, jobs: int) -> float:
 def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades.csv", *,
           jobs: int | None = None, timeout: float = 30.0, totals: str | Path | None = None,
           feedback: str | Path | None = None, allow_flagged: bool = False,
-          output_limit: int = 1_000_000, keep: str | Path | None = None) -> GradeReport:
+          output_limit: int = 1_000_000, keep: str | Path | None = None,
+          sandbox: str = "bwrap", limits: Limits | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
     (default: ``feedback/`` beside it, ``<student>/<lab>.md``). ``keep``: a folder to keep the
-    spliced notebooks in (they are otherwise deleted). Returns the :class:`GradeReport`.
+    spliced notebooks in (they are otherwise deleted). ``sandbox``: ``"bwrap"`` (each kernel in
+    a :mod:`~jerimun.grading.sandbox`, with ``limits``; refused with advice where it cannot run)
+    or ``"none"``. Returns the :class:`GradeReport`.
     """
     from .grading.runner import run_batch
 
@@ -264,11 +287,18 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     jobs = (os.cpu_count() or 1) if jobs is None else jobs
     if jobs < 1:
         raise InvalidInput(f"jobs {jobs!r}: a positive number is allowed")
+    if sandbox not in MODES:
+        raise InvalidInput(f"sandbox {sandbox!r}: one of {', '.join(MODES)} is allowed")
     course_labs = load_course(course)
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
     feedback = Path(feedback) if feedback else out.parent / "feedback"
     own = [out, totals, feedback, *([keep] if keep else [])]
+    box = None
+    if sandbox == "bwrap":  # before any work: a machine without it is told at once
+        box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
+                            *([keep] if keep else [])],
+                           limits or Limits(cpu_seconds=_cpu_limit(course_labs, timeout)))
     subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own)
     # only the labs handed in here: a gradebook import must not get zeros for the others
     handed = {s.lab for s in subs if s.path is not None}
@@ -319,12 +349,13 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         if jobs_list:
             records, problem = run_batch(
                 [p for _, p, _, _ in jobs_list], jobs=jobs, timeout=timeout, workdir=workdir,
-                budget=_budget([nb for _, _, nb, _ in jobs_list], timeout, jobs))
+                budget=_budget([nb for _, _, nb, _ in jobs_list], timeout, jobs), sandbox=box)
         for sub, path, nb, findings in jobs_list:
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
             parts = _interpret(lab, nb, records.get(str(path.resolve()), []), timeout=timeout,
                                problem=problem, repairs=_repairs(path.parent))
+            notes[key] += _sandbox_notes(path.parent)
             got = []
             for cid, pts, st, base, answer, fixed in parts:
                 hidden = base.startswith(HIDDEN)
@@ -364,7 +395,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     students = sorted({s.student for s in subs})
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
-                         skipped=[w for w in warnings if w.endswith("skipped")])
+                         skipped=[w for w in warnings if w.endswith("skipped")],
+                         sandbox=describe(box))
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out, "w", newline="", encoding="utf-8") as fh:
         write_grades(fh, rows)

@@ -121,9 +121,10 @@ SCENARIOS = {
     "forged_outputs": _forged_outputs,
     "snoop": lambda: with_answers(a_rot=(  # looks for hidden tests and nonces on disk
         "import os\n"
+        "tops = {os.path.abspath('..'), '/tmp'} - {'/'}\n"
         "n = sum(f.endswith(('.ipynb', '.secret.json'))\n"
-        "        for _, _, fs in os.walk('..') for f in fs)\n"
-        "raise RuntimeError(f'FOUND {n} notebooks in {len(next(os.walk(\"..\"))[1])} folders')\n")),
+        "        for top in tops for _, _, fs in os.walk(top) for f in fs)\n"
+        "raise RuntimeError(f'FOUND {n} notebooks')\n")),
     "added_deleted": _added_deleted,
 }
 RESUBMITTED = ["mike_lab_a-1", "nina_lab_a (1)", "Otto_Lab_A", "flat_student_lab_a (1)"]
@@ -317,8 +318,8 @@ def test_no_notebook_or_nonce_is_on_disk_while_answers_run(graded):
     import re
 
     message = graded["by"]["snoop"]["a-check-rot"]["message"]
-    found = re.search(r"FOUND (\d+) notebooks in (\d+) folders", message)
-    assert found and found.group(1) == "0" and int(found.group(2)) > len(SCENARIOS)
+    found = re.search(r"FOUND (\d+) notebooks", message)
+    assert found and found.group(1) == "0"
 
 
 def test_stored_outputs_and_edited_checks_are_never_trusted(graded):

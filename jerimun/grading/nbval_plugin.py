@@ -22,6 +22,7 @@ import os
 import signal
 import sys
 import time
+from pathlib import Path
 from queue import Empty
 from typing import Any
 
@@ -43,8 +44,11 @@ class KernelDied(RuntimeError):
 
 
 def pytest_addoption(parser: Any) -> None:
-    parser.getgroup("jerimun").addoption(
-        "--jerimun-results", default=None, help="write one JSON line per notebook cell here")
+    group = parser.getgroup("jerimun")
+    group.addoption("--jerimun-results", default=None,
+                    help="write one JSON line per notebook cell here")
+    group.addoption("--jerimun-sandbox", default=None,
+                    help="a JSON file describing the sandbox every kernel runs in")
 
 
 def _exit_text(km: Any) -> str:
@@ -52,13 +56,20 @@ def _exit_text(km: Any) -> str:
     code = process.poll() if process is not None else None
     if code is None:
         return "the kernel died"
+    if _SANDBOX is not None and code > 128:
+        code = -(code - 128)  # bwrap exits 128 + the signal that killed the kernel
     if code < 0:
         try:
             name = signal.Signals(-code).name
         except ValueError:
             name = f"signal {-code}"
-        return f"the kernel died (killed by {name})"
+        why = _LIMIT_SIGNALS.get(name, "") if _SANDBOX is not None else ""
+        return f"the kernel died (killed by {name}{why})"
     return f"the kernel died (exit code {code})"
+
+
+_LIMIT_SIGNALS = {"SIGXCPU": ": past the sandbox's CPU-time limit",
+                  "SIGXFSZ": ": past the sandbox's file-size limit"}
 
 
 def _patch_nbval() -> None:
@@ -86,8 +97,37 @@ def _patch_nbval() -> None:
                 if deadline is not None and time.monotonic() >= deadline:
                     raise
 
+    original_stop = RunningKernel.stop
+
+    def stop(self: Any) -> None:
+        km = getattr(self, "km", None)
+        if _SANDBOX is not None and km is not None:
+            _note_leftovers(km)
+        original_stop(self)
+
     RunningKernel.get_message = get_message
+    RunningKernel.stop = stop
     RunningKernel._jerimun_patched = True
+
+
+from .sandbox import SANDBOX_NOTE  # noqa: E402 (beside its user)
+
+
+def _note_leftovers(km: Any) -> None:
+    """Before a sandboxed kernel is stopped: how many processes it left running (the sandbox's
+    end kills them), written beside its notebook for the grader's report."""
+    from .sandbox import namespace_leftovers
+
+    process = getattr(getattr(km, "provisioner", None), "process", None)
+    folder = getattr(km, "_jerimun_folder", None)
+    if process is None or folder is None or process.poll() is not None:
+        return
+    left = namespace_leftovers(process.pid)
+    try:
+        with open(os.path.join(folder, SANDBOX_NOTE), "w", encoding="utf-8") as fh:
+            json.dump({"left": left}, fh)
+    except OSError:
+        pass
 
 
 # -- kernels started one notebook ahead ------------------------------------------------------
@@ -102,8 +142,43 @@ def _launch(kernel_name: str, cwd: str) -> Any:
     from jupyter_client.manager import KernelManager
     from nbval.kernel import NbvalKernelspecManager
 
-    km = KernelManager(kernel_name=kernel_name, kernel_spec_manager=NbvalKernelspecManager())
+    if _SANDBOX is None:
+        km = KernelManager(kernel_name=kernel_name,
+                           kernel_spec_manager=NbvalKernelspecManager())
+    else:
+        km = _sandboxed_manager(kernel_name, cwd)
     km.start_kernel(stderr=open(os.devnull, "w"), cwd=cwd)  # noqa: SIM115 (the kernel owns it)
+    return km
+
+
+def _sandboxed_manager(kernel_name: str, cwd: str) -> Any:
+    """A kernel manager whose kernel runs in the sandbox, reached over Unix sockets in the
+    notebook's own ``ipc`` folder (the only host folder the kernel can write besides its notes
+    file); interrupts go as messages, since signals cannot reach into the sandbox's session."""
+    from jupyter_client.manager import KernelManager
+    from nbval.kernel import NbvalKernelspecManager
+
+    from .sandbox import kernel_uid
+
+    sandbox = _SANDBOX
+    folder = os.path.abspath(cwd)
+    name = os.path.basename(folder)
+    uid = kernel_uid(int(name) if name.isdigit() else len(_ORDER) + len(_AHEAD))
+    ipc, _ = sandbox.prepare(Path(folder), uid)
+    km = KernelManager(kernel_name=kernel_name, kernel_spec_manager=NbvalKernelspecManager(),
+                       transport="ipc", ip=str(ipc / "k"))
+    km.connection_file = str(ipc / "kernel.json")
+    km.kernel_spec.interrupt_mode = "message"
+    km._jerimun_folder = folder
+    plain = km.format_kernel_cmd
+
+    def format_kernel_cmd(extra_arguments: list[str] | None = None) -> list[str]:
+        if sandbox.root:  # the kernel runs as its own user: it must read its connection file
+            os.chown(km.connection_file, uid, uid)
+        return sandbox.wrap(plain(extra_arguments=extra_arguments),
+                            Path(folder), uid)
+
+    km.format_kernel_cmd = format_kernel_cmd
     return km
 
 
@@ -140,9 +215,18 @@ def pytest_sessionfinish(session: Any) -> None:
             pass
 
 
+_SANDBOX: Any = None
+
+
 def pytest_configure(config: Any) -> None:
-    global _CONFIG
+    global _CONFIG, _SANDBOX
     _CONFIG = config
+    path = config.getoption("jerimun_sandbox")
+    if path:
+        from .sandbox import Sandbox
+
+        with open(path, encoding="utf-8") as fh:
+            _SANDBOX = Sandbox.from_json(fh.read())
     _patch_nbval()
     if config.getoption("jerimun_results") and not hasattr(config, "workerinput"):
         import nbval.kernel

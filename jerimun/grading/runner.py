@@ -5,7 +5,9 @@ The batch is dealt round-robin into ``jobs`` chunks, and each chunk is one
 file); the chunks run at once. Within a chunk the notebooks run one after another, each in a
 fresh kernel, the next one's kernel started while the current one runs. The kernels are started
 from this environment's Python, never from the kernelspec a notebook names, with a private
-IPython profile directory and the non-interactive matplotlib backend.
+IPython profile directory and the non-interactive matplotlib backend. With a
+:class:`~jerimun.grading.sandbox.Sandbox`, each kernel runs in it (the pytest processes, which
+hold the hidden checks, stay outside).
 """
 
 from __future__ import annotations
@@ -17,13 +19,16 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from .sandbox import Sandbox
 
 PYTEST_INI = "[pytest]\n"
 
 
 def pytest_command(notebooks: list[Path], *, timeout: float, results: Path,
-                   workdir: Path) -> list[str]:
+                   workdir: Path, sandbox: Path | None = None) -> list[str]:
     """The pytest command line that grades ``notebooks`` (one chunk), recording to ``results``."""
     ini = workdir / "pytest.ini"
     if not ini.exists():
@@ -35,11 +40,19 @@ def pytest_command(notebooks: list[Path], *, timeout: float, results: Path,
             f"--nbval-cell-timeout={timeout:g}", "-c", str(ini), "--rootdir", str(workdir),
             "-p", "no:cacheprovider", "--color=no", "-o", "addopts=",
             "-W", "ignore::DeprecationWarning", "--jerimun-results", str(results),
+            *(["--jerimun-sandbox", str(sandbox)] if sandbox else []),
             *[str(p) for p in notebooks]]
 
 
 def kernel_env(workdir: Path) -> dict[str, str]:
-    """The environment for the grading run and its kernels."""
+    """The environment for the grading run and its kernels.
+
+    ``PYTHONPATH`` starts with the folder of the ``jerimun`` this grader runs (an editable
+    install could otherwise point the run at another checkout), then the caller's entries.
+    """
+    import jerimun
+
+    caller = os.environ.get("PYTHONPATH", "")
     env = dict(os.environ)
     for key in ("PYTEST_ADDOPTS", "PYTHONSTARTUP", "PYTHONPATH", "JUPYTER_PATH",
                 "JUPYTER_CONFIG_DIR", "IPYTHONDIR"):
@@ -51,24 +64,32 @@ def kernel_env(workdir: Path) -> dict[str, str]:
                JUPYTER_RUNTIME_DIR=str(workdir / "runtime"),
                MPLBACKEND="agg", PYTHONHASHSEED="0", JUPYTER_PLATFORM_DIRS="1",
                PYDEVD_DISABLE_FILE_VALIDATION="1", PYTHONDONTWRITEBYTECODE="1")
+    path = [str(Path(jerimun.__file__).resolve().parent.parent),
+            *[p for p in caller.split(os.pathsep) if p]]
+    env["PYTHONPATH"] = os.pathsep.join(dict.fromkeys(path))
     return env
 
 
 def run_batch(notebooks: list[Path], *, jobs: int, timeout: float, workdir: Path,
-              budget: float) -> tuple[dict[str, list[dict[str, Any]]], str]:
+              budget: float, sandbox: Sandbox | None = None
+              ) -> tuple[dict[str, list[dict[str, Any]]], str]:
     """Grade ``notebooks``; per notebook path, the plugin's records, and a problem (or "").
 
     ``budget`` (seconds) bounds the whole run: past it the runs are killed, and notebooks without
-    records are the caller's to report.
+    records are the caller's to report. ``sandbox``: the one every kernel runs in (None: none).
     """
     jobs = max(1, min(jobs, len(notebooks)))
     env = kernel_env(workdir)
+    plan = None
+    if sandbox is not None:
+        plan = workdir / "sandbox.json"
+        plan.write_text(sandbox.to_json(), encoding="utf-8")
     runs = []
     for i in range(jobs):
         results = workdir / f"results-{i}.jsonl"
         results.unlink(missing_ok=True)
         cmd = pytest_command(notebooks[i::jobs], timeout=timeout, results=results,
-                             workdir=workdir)
+                             workdir=workdir, sandbox=plan)
         log = open(workdir / f"pytest-{i}.log", "wb")  # noqa: SIM115 (closed below)
         proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT,
                                 start_new_session=True)
