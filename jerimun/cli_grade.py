@@ -5,11 +5,14 @@
 
 SUBMISSIONS holds one folder per student (``alice/lab1.ipynb``) or flat ``<student>_<lab>.ipynb``
 files. Writes grades.csv (student, lab, check, points, max_points, status, message), totals.csv
-(one row per student, one column per lab) and feedback/<student>/<lab>.md. Exit 0 when every
-submission was graded (whatever the marks), 1 when some row needs the instructor (flagged,
-crashed, error) or a notebook was skipped (a name matching no lab), 2 for bad input. Only the
-labs someone handed in are reported (the others are named on stderr and left out).
-How and why: :mod:`jerimun.grade`, docs/instructor.md.
+(one row per student, one column per lab) and feedback/<student>/<lab>.md. Only the labs someone
+handed in are reported (the others are named on stderr and left out). Every kernel runs in a
+bubblewrap sandbox unless ``--sandbox none``. How and why: :mod:`jerimun.grade`,
+docs/instructor.md.
+
+Exit status (see :data:`EXIT_CODES`): 0 every submission graded and no row needs a look
+(whatever the marks); 1 some row needs a look (flagged, timeout, crashed, error) or a notebook was
+skipped (a name matching no lab); 2 bad input, or the sandbox cannot run here.
 """
 
 from __future__ import annotations
@@ -17,8 +20,19 @@ from __future__ import annotations
 import argparse
 import sys
 
+#: the rows an instructor must look at: the mark is not the answer's own
+NEEDS_A_LOOK = ("flagged", "timeout", "crashed", "error")
+EXIT_CODES = {
+    0: "every submission graded, no row needs a look (whatever the marks)",
+    1: "some row needs a look (" + ", ".join(NEEDS_A_LOOK) + ") or a notebook was skipped",
+    2: "bad input, or the sandbox cannot run on this machine (the message says what to do)",
+}
+EPILOG = "exit status:\n" + "\n".join(f"  {code}  {text}" for code, text in EXIT_CODES.items())
+
 
 def configure(parser: argparse.ArgumentParser) -> None:
+    parser.formatter_class = argparse.RawDescriptionHelpFormatter
+    parser.epilog = EPILOG
     parser.add_argument("submissions", help="folder of submissions: one folder per student, "
                         "or <student>_<lab>.ipynb files")
     parser.add_argument("--course", required=True,
@@ -37,6 +51,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         "(default: such a lab scores 0 and is marked flagged)")
     parser.add_argument("--keep", default=None, metavar="DIR",
                         help="keep the spliced notebooks and the pytest log in DIR")
+    parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
+                        help="run each kernel in a bubblewrap sandbox (default), or 'none': "
+                        "student code runs with your rights (said in the summary)")
+    parser.add_argument("--memory", type=int, default=None, metavar="MB",
+                        help="sandbox: address space of a kernel's process (default 4096 MB)")
+    parser.add_argument("--processes", type=int, default=None, metavar="N",
+                        help="sandbox: processes and threads a kernel may have (default 256)")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -44,18 +65,19 @@ def run(args: argparse.Namespace) -> int:
 
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
-                   keep=args.keep)
+                   keep=args.keep, sandbox=args.sandbox, limits=_limits(args))
     print(report.scope, file=sys.stderr)
     for warning in report.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     counts = ", ".join(f"{n} {status}" for status, n in report.status_counts().items())
     per = report.seconds / report.notebooks if report.notebooks else 0.0
+    attention = [r for r in report.rows if r.status in NEEDS_A_LOOK]
     print(f"graded {report.notebooks} notebooks of {len(report.students)} students in "
-          f"{len(report.labs)} labs in {report.seconds:.1f} s ({per:.2f} s per notebook): {counts}")
+          f"{len(report.labs)} labs in {report.seconds:.1f} s ({per:.2f} s per notebook): "
+          f"{counts}; {len(attention)} rows need a look; {report.sandbox}")
     for path in report.files[:2]:
         print(f"wrote {path}")
     print(f"wrote {len(report.files) - 2} feedback files")
-    attention = [r for r in report.rows if r.status in ("flagged", "crashed", "error")]
     for r in attention[:20]:
         print(f"needs a look: {r.student} {r.lab} {r.check}: {r.status}: {r.message}",
               file=sys.stderr)
@@ -63,3 +85,18 @@ def run(args: argparse.Namespace) -> int:
         print(f"not graded: {len(report.skipped)} notebook(s) matched no student and lab "
               "(see the warnings above); rename them <student>_<lab>.ipynb", file=sys.stderr)
     return 1 if attention or report.skipped else 0
+
+
+def _limits(args: argparse.Namespace) -> object:
+    if args.memory is None and args.processes is None:
+        return None
+    import dataclasses
+
+    from .grading.sandbox import Limits
+
+    changes = {}
+    if args.memory is not None:
+        changes["memory_bytes"] = args.memory << 20 if args.memory > 0 else args.memory
+    if args.processes is not None:
+        changes["processes"] = args.processes
+    return dataclasses.replace(Limits(), **changes)
