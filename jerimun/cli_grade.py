@@ -10,9 +10,17 @@ handed in are reported (the others are named on stderr and left out). Every kern
 bubblewrap sandbox unless ``--sandbox none``. How and why: :mod:`jerimun.grade`,
 docs/instructor.md.
 
+    jerimun grade submissions/ --course solutions/ --out grades.csv --scheduler tcp://lab01:8786
+    jerimun grade submissions/ --course solutions/ --out grades.csv --scheduler local:4 --resume
+
+Results are journaled as they arrive (``grades.csv.journal.jsonl``): ``--resume`` regrades only
+what a stopped run did not finish. Progress goes to stderr: a bar on a terminal, a line per tenth
+of the batch otherwise.
+
 Exit status (see :data:`EXIT_CODES`): 0 every submission graded and no row needs a look
 (whatever the marks); 1 some row needs a look (flagged, timeout, crashed, error) or a notebook was
-skipped (a name matching no lab); 2 bad input, or the sandbox cannot run here.
+skipped (a name matching no lab); 2 bad input, or the sandbox cannot run here; 3 the run stopped
+before the end (the dask scheduler was lost): what finished is written, rerun with ``--resume``.
 """
 
 from __future__ import annotations
@@ -26,6 +34,8 @@ EXIT_CODES = {
     0: "every submission graded, no row needs a look (whatever the marks)",
     1: "some row needs a look (" + ", ".join(NEEDS_A_LOOK) + ") or a notebook was skipped",
     2: "bad input, or the sandbox cannot run on this machine (the message says what to do)",
+    3: "stopped before the end (the dask scheduler was lost): finished rows are written, "
+       "the rest are error rows; run again with --resume",
 }
 EPILOG = "exit status:\n" + "\n".join(f"  {code}  {text}" for code, text in EXIT_CODES.items())
 
@@ -54,6 +64,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
                         help="run each kernel in a bubblewrap sandbox (default), or 'none': "
                         "student code runs with your rights (said in the summary)")
+    parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                        help="grade on the workers of a dask scheduler (tcp://host:8786), or "
+                        "local:N to start N local worker processes")
+    parser.add_argument("--resume", action="store_true",
+                        help="keep the results a stopped run journaled; grade only the rest")
+    parser.add_argument("--no-progress", action="store_true",
+                        help="no progress bar or progress lines on stderr")
     parser.add_argument("--memory", type=int, default=None, metavar="MB",
                         help="sandbox: address space of a kernel's process (default 4096 MB)")
     parser.add_argument("--processes", type=int, default=None, metavar="N",
@@ -65,7 +82,9 @@ def run(args: argparse.Namespace) -> int:
 
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
-                   keep=args.keep, sandbox=args.sandbox, limits=_limits(args))
+                   keep=args.keep, sandbox=args.sandbox, limits=_limits(args),
+                   scheduler=args.scheduler, resume=args.resume,
+                   progress=None if args.no_progress else sys.stderr)
     print(report.scope, file=sys.stderr)
     for warning in report.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -74,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
     attention = [r for r in report.rows if r.status in NEEDS_A_LOOK]
     print(f"graded {report.notebooks} notebooks of {len(report.students)} students in "
           f"{len(report.labs)} labs in {report.seconds:.1f} s ({per:.2f} s per notebook): "
-          f"{counts}; {len(attention)} rows need a look; {report.sandbox}")
+          f"{counts}; {len(attention)} rows need a look; {report.sandbox}"
+          + (f"; {report.resumed} taken from the journal (--resume)" if report.resumed else ""))
     for path in report.files[:2]:
         print(f"wrote {path}")
     print(f"wrote {len(report.files) - 2} feedback files")
@@ -84,6 +104,11 @@ def run(args: argparse.Namespace) -> int:
     if report.skipped:
         print(f"not graded: {len(report.skipped)} notebook(s) matched no student and lab "
               "(see the warnings above); rename them <student>_<lab>.ipynb", file=sys.stderr)
+    if report.interrupted:
+        print(f"stopped: {report.interrupted}; the rows finished are written, the others are "
+              "error rows: run the same command with --resume to grade only those",
+              file=sys.stderr)
+        return 3
     return 1 if attention or report.skipped else 0
 
 

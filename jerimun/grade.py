@@ -34,13 +34,16 @@ import shutil
 import tempfile
 import time
 from collections.abc import Iterable
-from dataclasses import dataclass, field
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
 from .errors import InvalidInput
 from .grading.course import Lab, load_course
+from .grading.distributed import SchedulerLost, parse_scheduler, run_distributed
+from .grading.journal import Journal, job_key
 from .grading.kernel_guard import NOTES
+from .grading.progress import Progress
 from .grading.sandbox import MODES, SANDBOX_NOTE, Limits, Sandbox, describe
 from .grading.submissions import (
     Submission,
@@ -91,6 +94,10 @@ class GradeReport:
     skipped: list[str] = field(default_factory=list)
     #: how the kernels ran (sandboxed, or not and said so)
     sandbox: str = ""
+    #: notebooks whose results came from a stopped run's journal (--resume)
+    resumed: int = 0
+    #: why the run stopped before every notebook was graded ("" when it did not)
+    interrupted: str = ""
 
     def total(self, student: str, lab: str | None = None) -> int:
         return sum(r.points for r in self.rows
@@ -258,6 +265,86 @@ def _sandbox_notes(folder: Path) -> list[str]:
     return [f"the sandbox stopped {left} process(es) the answers left running"]
 
 
+@dataclass
+class _Job:
+    """One notebook to run: whose, where its spliced copy goes, and its journal key."""
+
+    sub: Submission
+    path: Path
+    nb: dict[str, Any]
+    findings: list[str]
+    key: str
+
+
+def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool, jobs: int,
+         timeout: float, box: Sandbox | None, scheduler: str | None, progress: IO[str] | None,
+         limits: Limits | None) -> tuple[dict[str, dict[str, Any]], str, int]:
+    """Run what the journal does not hold; ``(results by job key, why it stopped, resumed)``.
+
+    Each result (``records``, ``problem``, ``repairs``, ``notes``) is journaled as it arrives.
+    """
+    from .grading.runner import run_batch
+
+    outcome: dict[str, dict[str, Any]] = {}
+    prior = journal.load() if resume else {}
+    journal.start(resume)
+    todo = []
+    for job in jobs_list:
+        if job.key in prior and job.key not in outcome:
+            outcome[job.key] = prior[job.key]
+        else:
+            todo.append(job)
+    resumed = len(jobs_list) - len(todo)
+    bar = Progress(len(jobs_list), done=resumed, stream=progress) if progress else None
+
+    def arrived(job: _Job, result: dict[str, Any]) -> None:
+        if job.key in outcome:
+            return  # never counted twice
+        outcome[job.key] = result
+        journal.append(job.key, result)
+        if bar is not None:
+            bar.update()
+
+    interrupted = ""
+    try:
+        if todo and scheduler:
+            payloads = [(job, {"nb": job.nb, "lab": job.sub.lab, "folder": job.path.parent.name,
+                               "workdir": str(workdir), "timeout": timeout,
+                               "sandbox": "bwrap" if box else "none",
+                               "limits": asdict(limits) if limits else None})
+                        for job in todo]
+            try:
+                run_distributed(payloads, scheduler, on_result=arrived)
+            except SchedulerLost as exc:
+                interrupted = str(exc)
+        elif todo:
+            by_path = {str(job.path.resolve()): job for job in todo}
+            for job in todo:
+                job.path.parent.mkdir()
+                write_spliced(job.nb, job.path)
+
+            def done(path: Path, records: list[dict[str, Any]]) -> None:
+                folder = path.parent
+                arrived(by_path[str(path.resolve())], {
+                    "records": records, "problem": "", "repairs": _repairs(folder),
+                    "notes": _sandbox_notes(folder)})
+
+            records, problem = run_batch(
+                [job.path for job in todo], jobs=jobs, timeout=timeout, workdir=workdir,
+                budget=_budget([job.nb for job in todo], timeout, jobs), sandbox=box,
+                on_done=done)
+            for job in todo:  # a run stopped by its budget: what it has, and why
+                if job.key not in outcome:
+                    folder = job.path.parent
+                    outcome[job.key] = {"records": records.get(str(job.path.resolve()), []),
+                                        "problem": problem, "repairs": _repairs(folder),
+                                        "notes": _sandbox_notes(folder)}
+    finally:
+        if bar is not None:
+            bar.close()
+    return outcome, interrupted, resumed
+
+
 def _budget(nbs: list[dict[str, Any]], timeout: float, jobs: int) -> float:
     cells = sum(len(nb["cells"]) for nb in nbs)
     return (cells * (timeout + 6.0) + 20.0 * len(nbs)) / max(1, jobs) + 120.0
@@ -267,16 +354,21 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           jobs: int | None = None, timeout: float = 30.0, totals: str | Path | None = None,
           feedback: str | Path | None = None, allow_flagged: bool = False,
           output_limit: int = 1_000_000, keep: str | Path | None = None,
-          sandbox: str = "bwrap", limits: Limits | None = None) -> GradeReport:
+          sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
+          resume: bool = False, progress: IO[str] | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
     (default: ``feedback/`` beside it, ``<student>/<lab>.md``). ``keep``: a folder to keep the
     spliced notebooks in (they are otherwise deleted). ``sandbox``: ``"bwrap"`` (each kernel in
     a :mod:`~jerimun.grading.sandbox`, with ``limits``; refused with advice where it cannot run)
-    or ``"none"``. Returns the :class:`GradeReport`.
+    or ``"none"``. ``scheduler``: a dask scheduler's address or ``local:N`` to grade on dask
+    workers (:mod:`~jerimun.grading.distributed`) instead of ``jobs`` local processes.
+    ``resume``: reuse the results a stopped run wrote to ``<out>.journal.jsonl``.
+    ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
+    Returns the :class:`GradeReport`; a run stopped by a lost scheduler still writes every file
+    (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
     """
-    from .grading.runner import run_batch
 
     started = time.monotonic()
     sub_root = Path(submissions)
@@ -289,6 +381,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         raise InvalidInput(f"jobs {jobs!r}: a positive number is allowed")
     if sandbox not in MODES:
         raise InvalidInput(f"sandbox {sandbox!r}: one of {', '.join(MODES)} is allowed")
+    if scheduler is not None:
+        parse_scheduler(scheduler)
     course_labs = load_course(course)
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
@@ -316,12 +410,16 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         scope += f"; no submissions for {', '.join(left_out)}: left out"
 
     workdir = Path(tempfile.mkdtemp(prefix="jerimun-grade-")).resolve()
+    journal = Journal(Journal.beside(out), workdir)
+    interrupted = ""
     try:
         results: dict[tuple[str, str], list[tuple[str, int, str, str]]] = {}
         # per graded check: (feedback text, hidden) when it differs from the CSV's message
         student_view: dict[tuple[str, str, str], tuple[str, bool]] = {}
         notes: dict[tuple[str, str], list[str]] = {}
-        jobs_list: list[tuple[Submission, Path, dict[str, Any], list[str]]] = []
+        jobs_list: list[_Job] = []
+        settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
+                    "limits": asdict(box.limits) if box else None}
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
@@ -337,25 +435,26 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             notes[key] += extra
             nb, findings = splice(lab, answers, output_limit=output_limit)
             folder = workdir / f"{n:05d}"
-            folder.mkdir()
             path = folder / f"{sub.lab}.ipynb"
-            write_spliced(nb, path)
             if keep:
                 kept = Path(keep) / folder.name / path.name
                 kept.parent.mkdir(parents=True, exist_ok=True)
                 kept.write_text(json.dumps(nb, indent=1), encoding="utf-8")
-            jobs_list.append((sub, path, nb, findings))
-        records, problem = ({}, "")
-        if jobs_list:
-            records, problem = run_batch(
-                [p for _, p, _, _ in jobs_list], jobs=jobs, timeout=timeout, workdir=workdir,
-                budget=_budget([nb for _, _, nb, _ in jobs_list], timeout, jobs), sandbox=box)
-        for sub, path, nb, findings in jobs_list:
+            jobs_list.append(_Job(sub, path, nb, findings,
+                                  job_key(sub.student, sub.lab, answers, lab.nb, settings)))
+        outcome, interrupted, resumed = _run(jobs_list, journal, workdir, resume=resume, jobs=jobs,
+                                    timeout=timeout, box=box, scheduler=scheduler,
+                                    progress=progress, limits=box.limits if box else None)
+        for job in jobs_list:
+            sub, path, nb, findings = job.sub, job.path, job.nb, job.findings
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
-            parts = _interpret(lab, nb, records.get(str(path.resolve()), []), timeout=timeout,
-                               problem=problem, repairs=_repairs(path.parent))
-            notes[key] += _sandbox_notes(path.parent)
+            done = outcome.get(job.key) or {
+                "records": [], "repairs": {}, "notes": [],
+                "problem": f"not graded: {interrupted}; run again with --resume"}
+            parts = _interpret(lab, nb, done["records"], timeout=timeout,
+                               problem=done["problem"], repairs=done["repairs"])
+            notes[key] += done["notes"]
             got = []
             for cid, pts, st, base, answer, fixed in parts:
                 hidden = base.startswith(HIDDEN)
@@ -373,7 +472,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 got.append((cid, pts, st, _clean(msg, workdir, 800)))
                 student_view[(*key, cid)] = (_clean(told, workdir, 800), hidden)
             results[key] = got
-        if keep:
+        if keep and (workdir / "pytest.log").exists():
             shutil.copy2(workdir / "pytest.log", Path(keep) / "pytest.log")
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
@@ -404,6 +503,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         write_totals(fh, rows, report.labs, students)
     report.files = [out, totals, *write_feedback(feedback, rows, labs)]
     report.seconds = time.monotonic() - started
+    report.resumed = resumed
+    if interrupted:
+        report.interrupted = interrupted
+    else:
+        journal.finish()
     return report
 
 

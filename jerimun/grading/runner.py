@@ -18,6 +18,7 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -70,13 +71,20 @@ def kernel_env(workdir: Path) -> dict[str, str]:
     return env
 
 
+#: called with a notebook's path and its records once they are complete
+OnDone = Callable[[Path, list[dict[str, Any]]], None]
+
+
 def run_batch(notebooks: list[Path], *, jobs: int, timeout: float, workdir: Path,
-              budget: float, sandbox: Sandbox | None = None
-              ) -> tuple[dict[str, list[dict[str, Any]]], str]:
+              budget: float, sandbox: Sandbox | None = None, on_done: OnDone | None = None,
+              die_with_parent: bool = False) -> tuple[dict[str, list[dict[str, Any]]], str]:
     """Grade ``notebooks``; per notebook path, the plugin's records, and a problem (or "").
 
     ``budget`` (seconds) bounds the whole run: past it the runs are killed, and notebooks without
     records are the caller's to report. ``sandbox``: the one every kernel runs in (None: none).
+    ``on_done(path, records)`` is called as each notebook finishes (its chunk moved on to the next
+    notebook, or ended normally), from this thread. ``die_with_parent``: the pytest processes
+    are killed if this thread's process dies (a dask worker lost mid-run).
     """
     jobs = max(1, min(jobs, len(notebooks)))
     env = kernel_env(workdir)
@@ -85,41 +93,120 @@ def run_batch(notebooks: list[Path], *, jobs: int, timeout: float, workdir: Path
         plan = workdir / "sandbox.json"
         plan.write_text(sandbox.to_json(), encoding="utf-8")
     runs = []
-    for i in range(jobs):
-        results = workdir / f"results-{i}.jsonl"
-        results.unlink(missing_ok=True)
-        cmd = pytest_command(notebooks[i::jobs], timeout=timeout, results=results,
-                             workdir=workdir, sandbox=plan)
-        log = open(workdir / f"pytest-{i}.log", "wb")  # noqa: SIM115 (closed below)
-        proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=log, stderr=subprocess.STDOUT,
-                                start_new_session=True)
-        runs.append((proc, log, results))
-    deadline = time.monotonic() + budget
-    problems = []
-    for proc, log, _ in runs:
-        try:
-            code = proc.wait(timeout=max(1.0, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            code = None
-            problems.append(f"the grading run passed its {budget:.0f} s budget and was stopped")
-        log.close()
-        if code not in (0, 1, None):  # 1: some cells failed, the normal case
-            text = Path(log.name).read_text(encoding="utf-8", errors="replace")
-            tail = text.strip().splitlines()[-3:]
-            problems.append(f"pytest exited with code {code}: " + " / ".join(tail))
+    chunks = [notebooks[i::jobs] for i in range(jobs)]
+    try:
+        for i, chunk in enumerate(chunks):
+            results = workdir / f"results-{i}.jsonl"
+            results.unlink(missing_ok=True)
+            cmd = pytest_command(chunk, timeout=timeout, results=results, workdir=workdir,
+                                 sandbox=plan)
+            log = open(workdir / f"pytest-{i}.log", "wb")  # noqa: SIM115 (closed below)
+            proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=log,
+                                    stderr=subprocess.STDOUT, start_new_session=True,
+                                    preexec_fn=_die_with_parent if die_with_parent else None)
+            runs.append((proc, log, results))
+        deadline = time.monotonic() + budget
+        problems = []
+        watch = [_Chunk(chunk, results) for chunk, (_, _, results)
+                 in zip(chunks, runs, strict=True)]
+        waiting = list(range(len(runs)))
+        while waiting:
+            for i in list(waiting):
+                proc, log, _ = runs[i]
+                code = proc.poll()
+                if code is None and time.monotonic() > deadline:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                    proc.wait()
+                    problems.append(f"the grading run passed its {budget:.0f} s budget and was "
+                                    "stopped")
+                    code = -1
+                if code is not None:
+                    waiting.remove(i)
+                    log.close()
+                    if code not in (0, 1, -1):  # 1: some cells failed, the normal case
+                        text = Path(log.name).read_text(encoding="utf-8", errors="replace")
+                        tail = text.strip().splitlines()[-3:]
+                        problems.append(f"pytest exited with code {code}: " + " / ".join(tail))
+                if on_done is not None:
+                    for path, recs in watch[i].finished(ended=code in (0, 1)):
+                        on_done(path, recs)
+            if waiting:
+                time.sleep(0.2)
+    finally:
+        for proc, log, _ in runs:  # interrupted (Ctrl-C): no pytest or kernel outlives us
+            if proc.poll() is None:
+                try:
+                    os.killpg(proc.pid, signal.SIGKILL)
+                except OSError:
+                    pass
+                proc.wait()
+            log.close()
     with open(workdir / "pytest.log", "wb") as merged:
         for _, log, _ in runs:
             merged.write(Path(log.name).read_bytes())
     records: dict[str, list[dict[str, Any]]] = {}
     for _, _, results in runs:
-        if not results.exists():
-            continue
-        for line in results.read_text(encoding="utf-8").splitlines():
-            try:
-                rec = json.loads(line)
-            except ValueError:
-                continue
+        for rec in _read(results):
             records.setdefault(str(Path(rec["file"]).resolve()), []).append(rec)
     return records, "; ".join(dict.fromkeys(problems))
+
+
+def _read(results: Path, start: int = 0) -> list[dict[str, Any]]:
+    try:
+        with open(results, "rb") as fh:
+            fh.seek(start)
+            data = fh.read()
+    except OSError:
+        return []
+    out = []
+    for line in data.decode("utf-8", errors="replace").splitlines():
+        try:
+            out.append(json.loads(line))
+        except ValueError:
+            continue
+    return out
+
+
+class _Chunk:
+    """One pytest process's notebooks, in order: which are finished, from its results file."""
+
+    def __init__(self, notebooks: list[Path], results: Path) -> None:
+        self.order = [str(p.resolve()) for p in notebooks]
+        self.results = results
+        self.offset = 0
+        self.records: dict[str, list[dict[str, Any]]] = {}
+        self.reported = 0
+
+    def finished(self, ended: bool) -> list[tuple[Path, list[dict[str, Any]]]]:
+        try:
+            size = self.results.stat().st_size
+        except OSError:
+            size = 0
+        if size > self.offset:
+            with open(self.results, "rb") as fh:
+                fh.seek(self.offset)
+                data = fh.read(size - self.offset)
+            complete = data[: data.rfind(b"\n") + 1]  # a line still being written waits
+            self.offset += len(complete)
+            for line in complete.decode("utf-8", errors="replace").splitlines():
+                try:
+                    rec = json.loads(line)
+                except ValueError:
+                    continue
+                self.records.setdefault(str(Path(rec["file"]).resolve()), []).append(rec)
+        # a notebook is finished once a later one of the chunk has records (or the run ended)
+        last = max((i for i, p in enumerate(self.order) if p in self.records), default=-1)
+        upto = len(self.order) if ended else last
+        out = [(Path(p), self.records.get(p, [])) for p in self.order[self.reported:upto]]
+        self.reported = max(self.reported, upto)
+        return out
+
+
+def _die_with_parent() -> None:
+    """In the child, before exec: SIGKILL when the parent's thread dies (Linux prctl)."""
+    try:
+        import ctypes
+
+        ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
+    except (OSError, AttributeError):
+        pass

@@ -1,0 +1,168 @@
+"""Grade across machines with dask.distributed: one task per notebook, the same runner inside.
+
+``jerimun grade ... --scheduler tcp://host:8786`` sends each spliced notebook to the workers of a
+running dask scheduler; ``--scheduler local:N`` starts a local cluster of N worker processes
+(loopback only). A task carries only what a run needs (the spliced notebook, its timeout, the
+sandbox mode and limits) and returns the raw results (the plugin's records, the guard's repairs,
+the sandbox's notes); the grader interprets them exactly as it does a local run's, so the CSV,
+totals and feedback are the same bytes.
+
+Faults: dask reruns the tasks of a lost worker elsewhere and delivers each task's result once,
+so a notebook is never counted twice; a notebook's timeout is its own (its own pytest and kernel
+on the worker); a lost scheduler raises :class:`SchedulerLost` after the results that arrived.
+
+>>> parse_scheduler("local:2"), parse_scheduler("tcp://10.0.0.5:8786")
+(('local', 2), ('address', 'tcp://10.0.0.5:8786'))
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from collections.abc import Callable, Iterable
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidInput, JerimunError
+
+__all__ = ["SchedulerLost", "grade_on_worker", "parse_scheduler", "run_distributed"]
+
+
+class SchedulerLost(JerimunError, ConnectionError):
+    """The dask scheduler went away mid-run (the results that arrived are kept)."""
+
+
+def parse_scheduler(text: str) -> tuple[str, Any]:
+    """``("local", N)`` for ``local:N``, ``("address", text)`` for a scheduler address."""
+    if text.startswith("local:"):
+        try:
+            n = int(text.split(":", 1)[1])
+        except ValueError:
+            n = 0
+        if n < 1:
+            raise InvalidInput(f"scheduler {text!r}: local:N with N a positive number of worker "
+                               "processes is allowed")
+        return "local", n
+    if "://" not in text and ":" not in text:
+        raise InvalidInput(f"scheduler {text!r}: an address like tcp://host:8786, or local:N, "
+                           "is allowed")
+    return "address", text
+
+
+def grade_on_worker(payload: dict[str, Any]) -> dict[str, Any]:
+    """Run on a dask worker: grade one spliced notebook with the local runner, in the sandbox.
+
+    ``payload``: ``nb`` (the spliced notebook, check code and nonces included), ``lab``,
+    ``folder`` (its folder name in the grader's scratch folder), ``workdir`` (that folder's path
+    on the grader), ``timeout``, ``sandbox`` ("bwrap" or "none") and ``limits``.
+    """
+    from ..grade import _budget, _repairs, _sandbox_notes
+    from .journal import swap
+    from .runner import run_batch
+    from .sandbox import Limits, Sandbox
+    from .submissions import write_spliced
+
+    workdir = Path(tempfile.mkdtemp(prefix="jerimun-grade-")).resolve()
+    try:
+        box = None
+        if payload["sandbox"] == "bwrap":
+            box = Sandbox.plan([workdir], Limits(**payload["limits"]))
+        folder = workdir / payload["folder"]
+        folder.mkdir()
+        path = folder / f"{payload['lab']}.ipynb"
+        write_spliced(payload["nb"], path)
+        records, problem = run_batch(
+            [path], jobs=1, timeout=payload["timeout"], workdir=workdir,
+            budget=_budget([payload["nb"]], payload["timeout"], 1), sandbox=box,
+            die_with_parent=True)
+        result = {"records": records.get(str(path.resolve()), []), "problem": problem,
+                  "repairs": _repairs(folder), "notes": _sandbox_notes(folder)}
+        # the grader strips its own scratch path from messages: give it that one
+        return swap(result, str(workdir), payload["workdir"])
+    finally:
+        shutil.rmtree(workdir, ignore_errors=True)
+
+
+def run_distributed(payloads: Iterable[tuple[Any, dict[str, Any]]], scheduler: str, *,
+                    on_result: Callable[[Any, dict[str, Any]], None]) -> None:
+    """Send every ``(tag, payload)`` to the workers; ``on_result(tag, result)`` as each arrives.
+
+    Raises :class:`SchedulerLost` if the scheduler goes away (results already delivered stay
+    delivered), or :class:`~jerimun.errors.InvalidInput` if it cannot be reached at all.
+    """
+    import dask
+    from distributed import Client, LocalCluster, as_completed
+
+    kind, where = parse_scheduler(scheduler)
+    items = list(payloads)
+    cluster = None
+    with dask.config.set({"distributed.scheduler.allowed-failures": 3,
+                          "distributed.comm.timeouts.connect": "20s",
+                          "distributed.worker.daemon": False,
+                          "distributed.admin.system-monitor.gil.enabled": False,
+                          "distributed.logging.distributed": "error"}):
+        try:
+            if kind == "local":
+                cluster = LocalCluster(n_workers=where, threads_per_worker=1, processes=True,
+                                       host="127.0.0.1", dashboard_address=None,
+                                       worker_dashboard_address=None, silence_logs=40)
+                client = Client(cluster)
+            else:
+                client = Client(where, timeout="20s")
+        except (OSError, TimeoutError) as exc:
+            if cluster is not None:
+                cluster.close()
+            raise InvalidInput(f"scheduler {scheduler}: cannot connect ({exc}); start one with "
+                               "`dask scheduler` and workers with `dask worker ADDRESS`, or use "
+                               "--scheduler local:N") from None
+        try:
+            _submit_all(client, items, on_result, scheduler, as_completed)
+        finally:
+            try:
+                client.close(timeout=10)
+            except Exception:
+                pass
+            if cluster is not None:
+                cluster.close(timeout=10)
+
+
+def _submit_all(client: Any, items: list[tuple[Any, dict[str, Any]]],
+                on_result: Callable[[Any, dict[str, Any]], None], scheduler: str,
+                as_completed: Any) -> None:
+    from distributed import KilledWorker
+
+    futures = {}
+    for i, (tag, payload) in enumerate(items):
+        fut = client.submit(grade_on_worker, payload, key=f"jerimun-grade-{i}-{id(items)}",
+                            pure=False)
+        futures[fut] = tag
+    done = 0
+    try:
+        for fut in as_completed(futures):
+            tag = futures[fut]
+            try:
+                result = fut.result()
+            except KilledWorker:
+                result = {"records": [], "repairs": {}, "notes": [], "problem":
+                          "not graded: every dask worker that ran it died (it may crash its "
+                          "worker)"}
+            except Exception as exc:
+                if _is_lost(exc):
+                    raise
+                result = {"records": [], "repairs": {}, "notes": [],
+                          "problem": f"not graded: the worker failed ({type(exc).__name__})"}
+            on_result(tag, result)
+            done += 1
+    except Exception as exc:
+        if _is_lost(exc):
+            raise SchedulerLost(f"the dask scheduler {scheduler} was lost after {done} of "
+                                f"{len(items)} notebooks") from None
+        raise
+
+
+def _is_lost(exc: BaseException) -> bool:
+    from concurrent.futures import CancelledError
+
+    names = {type(exc).__name__ for exc in (exc,)}
+    return isinstance(exc, (CancelledError, OSError, TimeoutError)) or bool(
+        names & {"CommClosedError", "FutureCancelledError"})
