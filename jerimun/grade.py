@@ -295,6 +295,9 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
         else:
             todo.append(job)
     resumed = len(jobs_list) - len(todo)
+    if progress is not None and resume:
+        print(f"resuming: {resumed} of {len(jobs_list)} notebooks taken from {journal.path.name}, "
+              f"{len(todo)} to grade", file=progress, flush=True)
     bar = Progress(len(jobs_list), done=resumed, stream=progress) if progress else None
 
     def arrived(job: _Job, result: dict[str, Any]) -> None:

@@ -196,7 +196,7 @@ class _Chunk:
                 self.records.setdefault(str(Path(rec["file"]).resolve()), []).append(rec)
         # a notebook is finished once a later one of the chunk has records (or the run ended)
         last = max((i for i, p in enumerate(self.order) if p in self.records), default=-1)
-        upto = len(self.order) if ended else last
+        upto = len(self.order) if ended else max(last, 0)
         out = [(Path(p), self.records.get(p, [])) for p in self.order[self.reported:upto]]
         self.reported = max(self.reported, upto)
         return out

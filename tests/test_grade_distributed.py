@@ -1,0 +1,212 @@
+"""Grading on dask.distributed (loopback only): the same bytes as a local run, faults, --resume.
+
+Clusters are started in the test on 127.0.0.1: ``--scheduler local:2`` (two worker processes)
+and, for a scheduler lost mid-run, a ``dask scheduler`` and a ``dask worker`` process.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import io
+import json
+import os
+import re
+import signal
+import subprocess
+import sys
+import threading
+import time
+from pathlib import Path
+
+import pytest
+
+from jerimun.cli import main
+from jerimun.grading.progress import Progress
+from jerimun.grading.sandbox import availability
+from jerimun.release import release_notebook
+
+COURSE = Path(__file__).parent / "fixtures" / "grading" / "solutions"
+SOLUTION = json.loads((COURSE / "lab_a.ipynb").read_text(encoding="utf-8"))
+SANDBOX = ["--sandbox", "bwrap" if availability() is None or os.environ.get("CI") else "none"]
+
+
+def _answer(nb: dict, cid: str, source: str) -> dict:
+    nb = copy.deepcopy(nb)
+    for cell in nb["cells"]:
+        if cell["metadata"]["jerimun"]["id"] == cid:
+            cell["source"] = source
+    return nb
+
+
+def make_batch(root: Path, n: int) -> Path:
+    """``n`` students: the solution, the blank lab, a wrong rotation and a loop, in turn."""
+    pool = [SOLUTION, release_notebook(SOLUTION, name="lab_a.ipynb"),
+            _answer(SOLUTION, "a-rot", "def rot_z_deg(theta):\n    return np.eye(4)\n"),
+            _answer(SOLUTION, "a-reach", "def reach(x, y):\n    while True:\n        pass\n")]
+    subs = root / "subs"
+    for i in range(n):
+        (subs / f"s{i:02d}").mkdir(parents=True)
+        (subs / f"s{i:02d}" / "lab_a.ipynb").write_text(json.dumps(pool[i % len(pool)]),
+                                                        encoding="utf-8")
+    return subs
+
+
+def grade(subs: Path, out: Path, *extra: str) -> tuple[int, str, str, dict[str, bytes]]:
+    o, e = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(o), contextlib.redirect_stderr(e):
+        code = main(["grade", str(subs), "--course", str(COURSE), "--out", str(out),
+                     "--timeout", "3", *SANDBOX, *extra])
+    files = {p.relative_to(out.parent).as_posix(): p.read_bytes()
+             for p in sorted(out.parent.rglob("*")) if p.is_file()}
+    return code, o.getvalue(), e.getvalue(), files
+
+
+def progress_counts(err: str) -> list[int]:
+    return [int(m) for m in re.findall(r"^graded (\d+)/\d+ notebooks", err, re.M)]
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    root = tmp_path_factory.mktemp("ref")
+    subs = make_batch(root, 6)
+    code, out, err, files = grade(subs, root / "jobs" / "grades.csv", "--jobs", "2")
+    return {"root": root, "subs": subs, "code": code, "out": out, "err": err, "files": files}
+
+
+def test_local_cluster_writes_the_same_bytes_as_jobs_2(reference, tmp_path):
+    code, out, err, files = grade(reference["subs"], tmp_path / "grades.csv",
+                                  "--scheduler", "local:2")
+    assert files == reference["files"]  # grades.csv, totals.csv, every feedback file
+    assert code == reference["code"] == 1  # the loops' timeouts need a look
+    assert b"s03,lab_a,a-check-reach,0,2,timeout" in files["grades.csv"]  # its own timeout
+    assert b"s00,lab_a,a-check-rot,3,3,passed" in files["grades.csv"]
+    assert progress_counts(err) == list(range(1, 7))
+    assert "grades.csv.journal.jsonl" not in files  # a finished run removes its journal
+
+
+def test_progress_lines_in_a_local_run(reference):
+    assert progress_counts(reference["err"]) == list(range(1, 7))
+    assert re.search(r"graded 6/6 notebooks \(100 %\), [\d.]+ per s, done in \d+ s",
+                     reference["err"])
+
+
+def test_progress_bar_on_a_terminal():
+    class Terminal(io.StringIO):
+        def isatty(self) -> bool:
+            return True
+
+    screen = Terminal()
+    bar = Progress(40, done=10, stream=screen)
+    for _ in range(30):
+        bar.update()
+    bar.close()
+    shown = screen.getvalue()
+    assert "40/40" in shown and "grading" in shown and "nb/s" in shown
+    assert "graded " not in shown  # the bar, not log lines
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for task in os.listdir(f"/proc/{pid}/task"):
+        with open(f"/proc/{pid}/task/{task}/children", encoding="ascii") as fh:
+            out += [int(x) for x in fh.read().split()]
+    return out
+
+
+def _workers() -> list[int]:
+    found = []
+    for child in _children(os.getpid()):
+        try:
+            cmd = Path(f"/proc/{child}/cmdline").read_bytes()
+        except OSError:
+            continue
+        if b"spawn_main" in cmd:
+            found.append(child)
+    return found
+
+
+def test_a_worker_killed_mid_batch_every_notebook_is_graded_once(reference, tmp_path):
+    out = tmp_path / "grades.csv"
+    journal = out.with_name("grades.csv.journal.jsonl")
+    killed: list[int] = []
+
+    def killer() -> None:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and not killed:
+            lines = journal.read_text().count("\n") if journal.exists() else 0
+            workers = _workers()
+            if lines >= 1 and workers:
+                os.kill(workers[0], signal.SIGKILL)
+                killed.append(workers[0])
+                return
+            time.sleep(0.1)
+
+    thread = threading.Thread(target=killer, daemon=True)
+    thread.start()
+    code, said, err, files = grade(reference["subs"], out, "--scheduler", "local:2")
+    thread.join(5)
+    assert killed, "no worker was killed (the batch ended first?)"
+    assert files == reference["files"]
+    assert progress_counts(err) == list(range(1, 7))  # each notebook counted exactly once
+    assert "graded 6 notebooks of 6 students" in said
+
+
+def _start_cluster(tmp: Path) -> tuple[subprocess.Popen, subprocess.Popen, str]:
+    info = tmp / "scheduler.json"
+    env = dict(os.environ, DASK_DISTRIBUTED__WORKER__DAEMON="False")
+    scheduler = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
+         "--port", "0", "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(info)],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not info.exists() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    address = json.loads(info.read_text())["address"]
+    worker = subprocess.Popen(
+        [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
+         "--nworkers", "1", "--host", "127.0.0.1", "--no-dashboard"],
+        env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
+    return scheduler, worker, address
+
+
+def test_scheduler_lost_writes_what_finished_and_resume_regrades_only_the_rest(reference,
+                                                                            tmp_path):
+    scheduler, worker, address = _start_cluster(tmp_path)
+    out = tmp_path / "out" / "grades.csv"
+    journal = out.with_name("grades.csv.journal.jsonl")
+
+    def kill_scheduler() -> None:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline:
+            if journal.exists() and journal.read_text().count("\n") >= 2:
+                break
+            time.sleep(0.1)
+        os.killpg(scheduler.pid, signal.SIGKILL)
+
+    thread = threading.Thread(target=kill_scheduler, daemon=True)
+    thread.start()
+    try:
+        code, said, err, files = grade(reference["subs"], out, "--scheduler", address)
+    finally:
+        thread.join(5)
+        for proc in (scheduler, worker):
+            with contextlib.suppress(OSError):
+                os.killpg(proc.pid, signal.SIGKILL)
+            proc.wait()
+    assert code == 3
+    assert f"stopped: the dask scheduler {address} was lost after" in err
+    assert "run the same command with --resume" in err
+    finished = journal.read_text().count("\n")
+    assert 2 <= finished < 6
+    rows = files["grades.csv"].decode().splitlines()[1:]
+    assert len(rows) == 18  # every check of every student: finished ones, the rest error rows
+    assert sum("run again with --resume" in r for r in rows) == 3 * (6 - finished)
+    # resume on another cluster: only the unfinished notebooks run, the bytes are a full run's
+    code, said, err, files = grade(reference["subs"], out, "--scheduler", "local:2", "--resume")
+    assert f"resuming: {finished} of 6 notebooks taken from grades.csv.journal.jsonl, " \
+           f"{6 - finished} to grade" in err
+    assert progress_counts(err) == list(range(finished + 1, 7))
+    assert f"; {finished} taken from the journal (--resume)" in said
+    assert code == reference["code"]
+    assert files == reference["files"]
