@@ -28,6 +28,7 @@ from jerimun.release import release_notebook
 
 COURSE = Path(__file__).parent / "fixtures" / "grading" / "solutions"
 SOLUTION = json.loads((COURSE / "lab_a.ipynb").read_text(encoding="utf-8"))
+N = 4  # the solution, the blank lab, a wrong rotation and a loop
 SANDBOX = ["--sandbox", "bwrap" if availability() is None or os.environ.get("CI") else "none"]
 
 
@@ -69,7 +70,7 @@ def progress_counts(err: str) -> list[int]:
 @pytest.fixture(scope="module")
 def reference(tmp_path_factory: pytest.TempPathFactory) -> dict:
     root = tmp_path_factory.mktemp("ref")
-    subs = make_batch(root, 6)
+    subs = make_batch(root, N)
     code, out, err, files = grade(subs, root / "jobs" / "grades.csv", "--jobs", "2")
     return {"root": root, "subs": subs, "code": code, "out": out, "err": err, "files": files}
 
@@ -81,13 +82,13 @@ def test_local_cluster_writes_the_same_bytes_as_jobs_2(reference, tmp_path):
     assert code == reference["code"] == 1  # the loops' timeouts need a look
     assert b"s03,lab_a,a-check-reach,0,2,timeout" in files["grades.csv"]  # its own timeout
     assert b"s00,lab_a,a-check-rot,3,3,passed" in files["grades.csv"]
-    assert progress_counts(err) == list(range(1, 7))
+    assert progress_counts(err) == list(range(1, N + 1))
     assert "grades.csv.journal.jsonl" not in files  # a finished run removes its journal
 
 
 def test_progress_lines_in_a_local_run(reference):
-    assert progress_counts(reference["err"]) == list(range(1, 7))
-    assert re.search(r"graded 6/6 notebooks \(100 %\), [\d.]+ per s, done in \d+ s",
+    assert progress_counts(reference["err"]) == list(range(1, N + 1))
+    assert re.search(rf"graded {N}/{N} notebooks \(100 %\), [\d.]+ per s, done in \d+ s",
                      reference["err"])
 
 
@@ -148,8 +149,8 @@ def test_a_worker_killed_mid_batch_every_notebook_is_graded_once(reference, tmp_
     thread.join(5)
     assert killed, "no worker was killed (the batch ended first?)"
     assert files == reference["files"]
-    assert progress_counts(err) == list(range(1, 7))  # each notebook counted exactly once
-    assert "graded 6 notebooks of 6 students" in said
+    assert progress_counts(err) == list(range(1, N + 1))  # each notebook counted exactly once
+    assert f"graded {N} notebooks of {N} students" in said
 
 
 def _start_cluster(tmp: Path) -> tuple[subprocess.Popen, subprocess.Popen, str]:
@@ -198,15 +199,15 @@ def test_scheduler_lost_writes_what_finished_and_resume_regrades_only_the_rest(r
     assert f"stopped: the dask scheduler {address} was lost after" in err
     assert "run the same command with --resume" in err
     finished = journal.read_text().count("\n")
-    assert 2 <= finished < 6
+    assert 2 <= finished < N
     rows = files["grades.csv"].decode().splitlines()[1:]
-    assert len(rows) == 18  # every check of every student: finished ones, the rest error rows
-    assert sum("run again with --resume" in r for r in rows) == 3 * (6 - finished)
+    assert len(rows) == 3 * N  # every check of every student: finished ones, the rest error rows
+    assert sum("run again with --resume" in r for r in rows) == 3 * (N - finished)
     # resume on another cluster: only the unfinished notebooks run, the bytes are a full run's
     code, said, err, files = grade(reference["subs"], out, "--scheduler", "local:2", "--resume")
-    assert f"resuming: {finished} of 6 notebooks taken from grades.csv.journal.jsonl, " \
-           f"{6 - finished} to grade" in err
-    assert progress_counts(err) == list(range(finished + 1, 7))
+    assert f"resuming: {finished} of {N} notebooks taken from grades.csv.journal.jsonl, " \
+           f"{N - finished} to grade" in err
+    assert progress_counts(err) == list(range(finished + 1, N + 1))
     assert f"; {finished} taken from the journal (--resume)" in said
     assert code == reference["code"]
     assert files == reference["files"]

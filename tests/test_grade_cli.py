@@ -1,0 +1,61 @@
+"""``jerimun grade``'s summary and exit status, from reports built here (no kernels run)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+import jerimun.grade as grade_mod
+from jerimun.cli import main
+from jerimun.cli_grade import EXIT_CODES, NEEDS_A_LOOK
+from jerimun.grade import GradeReport, Row
+
+COURSE = Path(__file__).parent / "fixtures" / "grading" / "solutions"
+
+
+def report(tmp_path: Path, *statuses: str, interrupted: str = "") -> GradeReport:
+    rows = [Row("ann", "lab1", f"c{i}", 1 if s == "passed" else 0, 1, s, "why")
+            for i, s in enumerate(statuses)]
+    return GradeReport(rows=rows, labs=["lab1"], students=["ann"],
+                       files=[tmp_path / "g.csv", tmp_path / "t.csv"], notebooks=1,
+                       scope="grading lab1 (1 submissions)", sandbox="each kernel sandboxed",
+                       interrupted=interrupted)
+
+
+@pytest.mark.parametrize("statuses, code, needing", [
+    (("passed", "failed", "missing", "corrupt"), 0, 0),   # low marks need no look
+    (("passed", "timeout"), 1, 1),
+    (("flagged", "crashed", "error", "failed"), 1, 3),
+])
+def test_summary_counts_rows_that_need_a_look_and_the_exit_status_says_so(
+        monkeypatch, capsys, tmp_path, statuses, code, needing):
+    monkeypatch.setattr(grade_mod, "grade", lambda *a, **k: report(tmp_path, *statuses))
+    assert main(["grade", str(tmp_path), "--course", str(COURSE)]) == code
+    out, err = capsys.readouterr()
+    assert f"; {needing} rows need a look; each kernel sandboxed" in out
+    assert err.count("needs a look: ") == needing
+
+
+def test_an_interrupted_run_exits_3_and_says_to_resume(monkeypatch, capsys, tmp_path):
+    lost = "the dask scheduler tcp://127.0.0.1:1 was lost after 2 of 5 notebooks"
+    monkeypatch.setattr(grade_mod, "grade",
+                        lambda *a, **k: report(tmp_path, "passed", interrupted=lost))
+    assert main(["grade", str(tmp_path), "--course", str(COURSE)]) == 3
+    assert f"stopped: {lost}" in capsys.readouterr().err
+
+
+def test_help_lists_every_exit_code(capsys):
+    with pytest.raises(SystemExit):
+        main(["grade", "--help"])
+    shown = " ".join(capsys.readouterr().out.split())
+    for code, text in EXIT_CODES.items():
+        assert f"{code} {' '.join(text.split())}" in shown
+    assert set(NEEDS_A_LOOK) == {"flagged", "timeout", "crashed", "error"}
+
+
+@pytest.mark.parametrize("bad, said", [("local:0", "local:N"), ("lab01", "tcp://host:8786")])
+def test_a_bad_scheduler_is_refused_before_any_work(capsys, tmp_path, bad, said):
+    (tmp_path / "ann").mkdir()
+    assert main(["grade", str(tmp_path), "--course", str(COURSE), "--scheduler", bad]) == 2
+    assert said in capsys.readouterr().err
