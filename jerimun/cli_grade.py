@@ -7,7 +7,7 @@ SUBMISSIONS holds one folder per student (``alice/lab1.ipynb``) or flat ``<stude
 files. Writes grades.csv (student, lab, check, points, max_points, status, message), totals.csv
 (one row per student, one column per lab) and feedback/<student>/<lab>.md. Only the labs someone
 handed in are reported (the others are named on stderr and left out). Every kernel runs in a
-bubblewrap sandbox unless ``--sandbox none``. How and why: :mod:`jerimun.grade`,
+bubblewrap sandbox unless ``--sandbox none``. How and why: :mod:`jerimun.grading`,
 docs/instructor.md.
 
     jerimun grade submissions/ --course solutions/ --out grades.csv --scheduler tcp://lab01:8786

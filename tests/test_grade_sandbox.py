@@ -301,3 +301,22 @@ def test_the_kernel_sees_only_the_jerimun_package_of_a_checkout():
     assert not [p for p in box.readable if Path(p) == Path(os.path.expanduser("~"))]
     if sys.prefix != sys.base_prefix:
         assert sys.prefix in box.readable
+
+
+def test_a_kit_checked_out_under_tmp_is_still_importable_in_the_sandbox(tmp_path):
+    """The scratch /tmp is mounted first, so an environment or checkout under /tmp (CI) shows."""
+    import subprocess
+
+    kit = tmp_path / "checkout"
+    shutil.copytree(Path(__file__).resolve().parents[1] / "jerimun", kit / "jerimun",
+                    ignore=shutil.ignore_patterns("__pycache__"))
+    subs = tmp_path / "subs" / "ann"
+    subs.mkdir(parents=True)
+    shutil.copy(COURSE / "lab_a.ipynb", subs / "lab_a.ipynb")
+    out = tmp_path / "out" / "grades.csv"
+    done = subprocess.run(
+        [sys.executable, "-m", "jerimun.cli", "grade", str(subs.parent), "--course", str(COURSE),
+         "--out", str(out), "--no-progress"], cwd=tmp_path, capture_output=True, text=True,
+        env=dict(os.environ, PYTHONPATH=str(kit)), timeout=300)
+    assert done.returncode == 0, done.stderr
+    assert "3 passed; 0 rows need a look; each kernel sandboxed" in done.stdout, done.stdout

@@ -1,11 +1,24 @@
-"""The autograder's parts (``jerimun grade`` and :mod:`jerimun.grade` are the entry points).
+"""The autograder, in one package (``jerimun grade`` is its command; :mod:`jerimun.grade` keeps
+the old import path of its entry points).
 
+The run, in order:
+
+- :mod:`jerimun.grading.batch`: :func:`~jerimun.grading.batch.grade`, one class's batch from
+  the submissions folder to the written files.
 - :mod:`jerimun.grading.course`: the instructor's solution notebooks, their answer and check cells.
 - :mod:`jerimun.grading.submissions`: finding, reading and splicing the students' notebooks.
 - :mod:`jerimun.grading.scan`: a static look at answer code for reaches into the grader or kernel.
-- :mod:`jerimun.grading.kernel_guard`: runs inside the grading kernel; restores trusted state
-  before every instructor cell and certifies that a check cell ran to its end.
+- :mod:`jerimun.grading.runner`: runs a batch of spliced notebooks with pytest + nbval.
 - :mod:`jerimun.grading.nbval_plugin`: a pytest plugin beside nbval; records each cell's result
   under the course's stable cell id and notices a kernel that died.
-- :mod:`jerimun.grading.runner`: runs a batch of spliced notebooks with pytest + nbval.
+- :mod:`jerimun.grading.sandbox`: each kernel in a bubblewrap sandbox, with limits.
+- :mod:`jerimun.grading.kernel_guard`: runs inside the grading kernel; restores trusted state
+  before every instructor cell and certifies that a check cell ran to its end.
+- :mod:`jerimun.grading.distributed`: the same runs on dask.distributed workers.
+- :mod:`jerimun.grading.journal`, :mod:`jerimun.grading.progress`: results kept as they arrive
+  (``--resume``), and a progress bar or log lines.
+- :mod:`jerimun.grading.results`: records to rows, and rows to grades.csv, totals.csv, feedback.
+
+The check helpers a lab's check cells call (``check``, ``expect_close``, ...) are
+:mod:`jerimun.checking`, imported by released labs as ``from jerimun.checking import ...``.
 """

@@ -56,7 +56,7 @@ def grade_on_worker(payload: dict[str, Any]) -> dict[str, Any]:
     ``folder`` (its folder name in the grader's scratch folder), ``workdir`` (that folder's path
     on the grader), ``timeout``, ``sandbox`` ("bwrap" or "none") and ``limits``.
     """
-    from ..grade import _budget, _repairs, _sandbox_notes
+    from .batch import _budget, _repairs, _sandbox_notes
     from .journal import swap
     from .runner import run_batch
     from .sandbox import Limits, Sandbox

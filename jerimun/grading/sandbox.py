@@ -270,12 +270,13 @@ class Sandbox:
         cmd += ["--perms", "0755", "--dir", "/etc"]
         for name in _ETC:
             cmd += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
-        made = {"/", "/usr", "/etc", "/tmp"}
+        # the scratch tmpfs first: an environment or checkout under /tmp is bound on top of it
+        cmd += ["--proc", "/proc", "--dev", "/dev",
+                "--perms", "1777", "--size", str(self.limits.scratch_bytes), "--tmpfs", "/tmp"]
+        made = {"/", "/usr", "/etc", "/tmp", "/proc", "/dev"}
         for path in self.readable:
             cmd += [*_parents(path, made), "--ro-bind", path, path]
-        cmd += ["--proc", "/proc", "--dev", "/dev",
-                "--perms", "1777", "--size", str(self.limits.scratch_bytes), "--tmpfs", "/tmp",
-                *_parents(str(ipc), made), "--bind", str(ipc), str(ipc),
+        cmd += [*_parents(str(ipc), made), "--bind", str(ipc), str(ipc),
                 "--bind", str(folder / NOTES), f"/tmp/{NOTES}"]
         mpl = "/tmp/.config/matplotlib"
         if self.fontlist:
