@@ -140,7 +140,7 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
         if todo and scheduler:
             payloads = [(job, {"nb": job.nb, "lab": job.sub.lab, "folder": job.path.parent.name,
                                "workdir": str(workdir), "timeout": timeout,
-                               "sandbox": "bwrap" if box else "none",
+                               "sandbox": "bwrap" if limits else "none",
                                "limits": asdict(limits) if limits else None})
                         for job in todo]
             try:
@@ -219,10 +219,13 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     feedback = Path(feedback) if feedback else out.parent / "feedback"
     own = [out, totals, feedback, *([keep] if keep else [])]
     box = None
-    if sandbox == "bwrap":  # before any work: a machine without it is told at once
-        box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
-                            *([keep] if keep else [])],
-                           limits or Limits(cpu_seconds=_cpu_limit(course_labs, timeout)))
+    lims = None
+    remote = scheduler is not None and parse_scheduler(scheduler)[0] == "address"
+    if sandbox == "bwrap":
+        lims = limits or Limits(cpu_seconds=_cpu_limit(course_labs, timeout))
+        if not remote:  # before any work: a machine without it is told at once
+            box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
+                                *([keep] if keep else [])], lims)
     subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own)
     # only the labs handed in here: a gradebook import must not get zeros for the others
     handed = {s.lab for s in subs if s.path is not None}
@@ -249,7 +252,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         notes: dict[tuple[str, str], list[str]] = {}
         jobs_list: list[_Job] = []
         settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
-                    "limits": asdict(box.limits) if box else None}
+                    "limits": asdict(lims) if lims else None}
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
@@ -274,7 +277,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                                   job_key(sub.student, sub.lab, answers, lab.nb, settings)))
         outcome, interrupted, resumed = _run(jobs_list, journal, workdir, resume=resume, jobs=jobs,
                                     timeout=timeout, box=box, scheduler=scheduler,
-                                    progress=progress, limits=box.limits if box else None)
+                                    progress=progress, limits=lims)
         for job in jobs_list:
             sub, path, nb, findings = job.sub, job.path, job.nb, job.findings
             lab = lab_by_name[sub.lab]
@@ -325,7 +328,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
                          skipped=[w for w in warnings if w.endswith("skipped")],
-                         sandbox=describe(box))
+                         sandbox=describe(box) if not (remote and lims) else
+                         "each kernel sandboxed (bubblewrap) on the dask workers")
     write_outputs(report, out, totals, feedback, labs)
     report.seconds = time.monotonic() - started
     report.resumed = resumed

@@ -1,9 +1,10 @@
 """Grade across machines with dask.distributed: one task per notebook, the same runner inside.
 
-``jerimun grade ... --scheduler tcp://host:8786`` sends each spliced notebook to the workers of a
+``jerimun grade ... --scheduler tcp://host:8786`` sends the spliced notebooks to the workers of a
 running dask scheduler; ``--scheduler local:N`` starts a local cluster of N worker processes
-(loopback only). A task carries only what a run needs (the spliced notebook, its timeout, the
-sandbox mode and limits) and returns the raw results (the plugin's records, the guard's repairs,
+(loopback only). A task (a few notebooks, so one pytest start serves several) carries only what
+a run needs (the spliced notebooks, the timeout, the sandbox mode and limits) and returns the
+raw results (the plugin's records, the guard's repairs,
 the sandbox's notes); the grader interprets them exactly as it does a local run's, so the CSV,
 totals and feedback are the same bytes.
 
@@ -49,12 +50,14 @@ def parse_scheduler(text: str) -> tuple[str, Any]:
     return "address", text
 
 
-def grade_on_worker(payload: dict[str, Any]) -> dict[str, Any]:
-    """Run on a dask worker: grade one spliced notebook with the local runner, in the sandbox.
+def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """Run on a dask worker: grade a few spliced notebooks with the local runner, in the sandbox
+    (one pytest process for them, each notebook in its own kernel with its own timeouts).
 
-    ``payload``: ``nb`` (the spliced notebook, check code and nonces included), ``lab``,
+    Each payload: ``nb`` (the spliced notebook, check code and nonces included), ``lab``,
     ``folder`` (its folder name in the grader's scratch folder), ``workdir`` (that folder's path
-    on the grader), ``timeout``, ``sandbox`` ("bwrap" or "none") and ``limits``.
+    on the grader), ``timeout``, ``sandbox`` ("bwrap" or "none") and ``limits`` (the last four
+    the same for all). Returns one result per payload, in order.
     """
     from .batch import _budget, _repairs, _sandbox_notes
     from .journal import swap
@@ -62,25 +65,39 @@ def grade_on_worker(payload: dict[str, Any]) -> dict[str, Any]:
     from .sandbox import Limits, Sandbox
     from .submissions import write_spliced
 
+    first = payloads[0]
     workdir = Path(tempfile.mkdtemp(prefix="jerimun-grade-")).resolve()
     try:
         box = None
-        if payload["sandbox"] == "bwrap":
-            box = Sandbox.plan([workdir], Limits(**payload["limits"]))
-        folder = workdir / payload["folder"]
-        folder.mkdir()
-        path = folder / f"{payload['lab']}.ipynb"
-        write_spliced(payload["nb"], path)
+        if first["sandbox"] == "bwrap":
+            box = Sandbox.plan([workdir], Limits(**first["limits"]))
+        paths = []
+        for payload in payloads:
+            folder = workdir / payload["folder"]
+            folder.mkdir()
+            paths.append(folder / f"{payload['lab']}.ipynb")
+            write_spliced(payload["nb"], paths[-1])
         records, problem = run_batch(
-            [path], jobs=1, timeout=payload["timeout"], workdir=workdir,
-            budget=_budget([payload["nb"]], payload["timeout"], 1), sandbox=box,
+            paths, jobs=1, timeout=first["timeout"], workdir=workdir,
+            budget=_budget([p["nb"] for p in payloads], first["timeout"], 1), sandbox=box,
             die_with_parent=True)
-        result = {"records": records.get(str(path.resolve()), []), "problem": problem,
-                  "repairs": _repairs(folder), "notes": _sandbox_notes(folder)}
+        results = [{"records": records.get(str(path.resolve()), []), "problem": problem,
+                    "repairs": _repairs(path.parent), "notes": _sandbox_notes(path.parent)}
+                   for path in paths]
         # the grader strips its own scratch path from messages: give it that one
-        return swap(result, str(workdir), payload["workdir"])
+        return swap(results, str(workdir), first["workdir"])
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
+
+
+def group_size(notebooks: int, workers: int) -> int:
+    """Notebooks per task: one pytest start serves a few, while every worker still gets at least
+    four tasks (so a lost worker or a slow notebook holds back little).
+
+    >>> group_size(40, 2), group_size(4, 2), group_size(2100, 64)
+    (5, 1, 8)
+    """
+    return max(1, min(8, notebooks // (4 * max(1, workers))))
 
 
 def run_distributed(payloads: Iterable[tuple[Any, dict[str, Any]]], scheduler: str, *,
@@ -103,9 +120,12 @@ def run_distributed(payloads: Iterable[tuple[Any, dict[str, Any]]], scheduler: s
                           "distributed.logging.distributed": "error"}):
         try:
             if kind == "local":
+                # loopback only; the scheduler's HTTP routes on a free port, no dashboard
                 cluster = LocalCluster(n_workers=where, threads_per_worker=1, processes=True,
                                        host="127.0.0.1", dashboard_address=None,
-                                       worker_dashboard_address=None, silence_logs=40)
+                                       worker_dashboard_address=None, silence_logs=40,
+                                       scheduler_kwargs={"dashboard": False,
+                                                         "dashboard_address": "127.0.0.1:0"})
                 client = Client(cluster)
             else:
                 client = Client(where, timeout="20s")
@@ -131,28 +151,37 @@ def _submit_all(client: Any, items: list[tuple[Any, dict[str, Any]]],
                 as_completed: Any) -> None:
     from distributed import KilledWorker
 
+    try:
+        workers = sum(client.nthreads().values())
+    except Exception:
+        workers = 1
+    size = group_size(len(items), workers)
     futures = {}
-    for i, (tag, payload) in enumerate(items):
-        fut = client.submit(grade_on_worker, payload, key=f"jerimun-grade-{i}-{id(items)}",
-                            pure=False)
-        futures[fut] = tag
+    for i in range(0, len(items), size):
+        group = items[i:i + size]
+        fut = client.submit(grade_on_worker, [payload for _, payload in group],
+                            key=f"jerimun-grade-{i}-{id(items)}", pure=False)
+        futures[fut] = [tag for tag, _ in group]
     done = 0
     try:
         for fut in as_completed(futures):
-            tag = futures[fut]
+            tags = futures[fut]
             try:
-                result = fut.result()
+                results = fut.result()
             except KilledWorker:
-                result = {"records": [], "repairs": {}, "notes": [], "problem":
-                          "not graded: every dask worker that ran it died (it may crash its "
-                          "worker)"}
+                results = [{"records": [], "repairs": {}, "notes": [], "problem":
+                            "not graded: every dask worker that ran it died (it may crash its "
+                            "worker)"}] * len(tags)
             except Exception as exc:
                 if _is_lost(exc):
                     raise
-                result = {"records": [], "repairs": {}, "notes": [],
-                          "problem": f"not graded: the worker failed ({type(exc).__name__})"}
-            on_result(tag, result)
-            done += 1
+                said = " ".join(str(exc).split())[:300]
+                results = [{"records": [], "repairs": {}, "notes": [],
+                            "problem": f"not graded: the worker failed: {type(exc).__name__}: "
+                                       f"{said}"}] * len(tags)
+            for tag, result in zip(tags, results, strict=True):
+                on_result(tag, result)
+            done += len(tags)
     except Exception as exc:
         if _is_lost(exc):
             raise SchedulerLost(f"the dask scheduler {scheduler} was lost after {done} of "
