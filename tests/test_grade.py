@@ -19,11 +19,14 @@ from pathlib import Path
 import pytest
 
 from jerimun.cli import main
+from jerimun.grading.sandbox import availability
 from jerimun.release import release_notebook
 
 COURSE = Path(__file__).parent / "fixtures" / "grading" / "solutions"
 SOLUTION = json.loads((COURSE / "lab_a.ipynb").read_text(encoding="utf-8"))
 TIMEOUT = 4.0
+# the sandbox where it runs (CI has it: there a missing one fails), else as without it
+SANDBOX = ["--sandbox", "bwrap" if availability() is None or os.environ.get("CI") else "none"]
 FULL = {"a-check-reach": 2, "a-check-rot": 3, "a-check-plain": 1}
 
 WRONG_ROT = "def rot_z_deg(theta):\n    return np.eye(4)\n"
@@ -160,7 +163,7 @@ def graded(tmp_path_factory: pytest.TempPathFactory) -> dict:
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
         code = main(["grade", str(subs), "--course", str(course), "--out", str(out),
-                     "--jobs", "2", "--timeout", str(TIMEOUT)])
+                     "--jobs", "2", "--timeout", str(TIMEOUT), *SANDBOX])
     with open(out, encoding="utf-8", newline="") as fh:
         rows = list(csv.DictReader(fh))
     with open(out.with_name("totals.csv"), encoding="utf-8", newline="") as fh:
