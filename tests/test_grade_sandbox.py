@@ -85,6 +85,9 @@ def attacks(root: Path, port: int) -> dict[str, str]:
         "signal_parent": ("import os, signal\nos.kill(os.getppid(), signal.SIGKILL)\n"
                           f"os.kill({os.getpid()}, signal.SIGUSR1)"),
         "signal_grader": f"import os, signal\nos.kill({os.getpid()}, signal.SIGUSR1)",
+        "fill_sockets": ("import glob\n"
+                         "for d in glob.glob('/tmp/jerimun-grade-*/*/ipc'):\n"
+                         f"    open(d + '/{TOKEN}', 'w').write('x' * 1000)"),
     }
 
 
@@ -220,6 +223,8 @@ def test_the_batch_finished_and_the_honest_keep_full_marks(hostile):
     # the parent is the sandbox's init (root's, when run as root); the test's pid is not there
     ("signal_parent", "PermissionError" if os.geteuid() == 0 else "ProcessLookupError"),
     ("signal_grader", "ProcessLookupError"),  # the grader's processes are not in its namespace
+    # its socket folder is on the host's disk: run as root, it is locked once the sockets exist
+    *([("fill_sockets", "PermissionError")] if os.geteuid() == 0 else []),
 ])
 def test_the_hostile_row_says_what_was_stopped(hostile, student, said):
     message = hostile["by"][student]["a-check-reach"]["message"]

@@ -196,6 +196,8 @@ def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python",
         kc.stop_channels()
         km.shutdown_kernel()
         raise
+    if _SANDBOX is not None:  # its sockets are made: no more files in the socket folder
+        _SANDBOX.lock(Path(cwd))
     if cwd in _ORDER:
         following = _ORDER[_ORDER.index(cwd) + 1:]
         if following and following[0] not in _AHEAD:

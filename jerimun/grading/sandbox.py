@@ -247,12 +247,18 @@ class Sandbox:
         ipc.mkdir(exist_ok=True)
         notes = folder / NOTES
         notes.touch()
-        if self.root:
-            for path in (ipc, notes):
-                os.chown(path, uid, uid)
-        ipc.chmod(0o700)
+        if self.root:  # the socket folder stays root's: see lock()
+            os.chown(ipc, 0, uid)
+            os.chown(notes, uid, uid)
+        ipc.chmod(0o770 if self.root else 0o700)
         notes.chmod(0o600)
         return ipc, notes
+
+    def lock(self, folder: Path) -> None:
+        """Once the kernel has made its sockets: run as root, it may write no more files to the
+        host's disk there (only its notes file, within the file-size limit)."""
+        if self.root:
+            (folder / "ipc").chmod(0o550)
 
     def wrap(self, kernel_cmd: list[str], folder: Path, uid: int) -> list[str]:
         """``kernel_cmd`` run in the sandbox (the connection file is in ``folder``/ipc)."""
