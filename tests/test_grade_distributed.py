@@ -160,10 +160,17 @@ def _start_cluster(tmp: Path) -> tuple[subprocess.Popen, subprocess.Popen, str]:
         [sys.executable, "-m", "distributed.cli.dask_scheduler", "--host", "127.0.0.1",
          "--port", "0", "--dashboard-address", "127.0.0.1:0", "--scheduler-file", str(info)],
         env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, start_new_session=True)
-    deadline = time.monotonic() + 60
-    while not info.exists() and time.monotonic() < deadline:
-        time.sleep(0.1)
-    address = json.loads(info.read_text())["address"]
+    deadline = time.monotonic() + 120
+    address = None
+    while address is None and time.monotonic() < deadline:
+        try:  # the file appears before it is whole
+            address = json.loads(info.read_text())["address"]
+        except (OSError, ValueError, KeyError):
+            time.sleep(0.1)
+    if address is None:
+        os.killpg(scheduler.pid, signal.SIGKILL)
+        scheduler.wait()
+        raise AssertionError("the dask scheduler did not start within 120 s")
     worker = subprocess.Popen(
         [sys.executable, "-m", "distributed.cli.dask_worker", address, "--nthreads", "1",
          "--nworkers", "1", "--host", "127.0.0.1", "--no-dashboard"],
