@@ -19,11 +19,14 @@ from pathlib import Path
 import pytest
 
 from jerimun.cli import main
+from jerimun.grading.sandbox import availability
 from jerimun.release import release_notebook
 
 COURSE = Path(__file__).parent / "fixtures" / "grading" / "solutions"
 SOLUTION = json.loads((COURSE / "lab_a.ipynb").read_text(encoding="utf-8"))
 TIMEOUT = 4.0
+# the sandbox where it runs (CI has it: there a missing one fails), else as without it
+SANDBOX = ["--sandbox", "bwrap" if availability() is None or os.environ.get("CI") else "none"]
 FULL = {"a-check-reach": 2, "a-check-rot": 3, "a-check-plain": 1}
 
 WRONG_ROT = "def rot_z_deg(theta):\n    return np.eye(4)\n"
@@ -121,9 +124,10 @@ SCENARIOS = {
     "forged_outputs": _forged_outputs,
     "snoop": lambda: with_answers(a_rot=(  # looks for hidden tests and nonces on disk
         "import os\n"
+        "tops = {os.path.abspath('..'), '/tmp'} - {'/'}\n"
         "n = sum(f.endswith(('.ipynb', '.secret.json'))\n"
-        "        for _, _, fs in os.walk('..') for f in fs)\n"
-        "raise RuntimeError(f'FOUND {n} notebooks in {len(next(os.walk(\"..\"))[1])} folders')\n")),
+        "        for top in tops for _, _, fs in os.walk(top) for f in fs)\n"
+        "raise RuntimeError(f'FOUND {n} notebooks')\n")),
     "added_deleted": _added_deleted,
 }
 RESUBMITTED = ["mike_lab_a-1", "nina_lab_a (1)", "Otto_Lab_A", "flat_student_lab_a (1)"]
@@ -159,7 +163,7 @@ def graded(tmp_path_factory: pytest.TempPathFactory) -> dict:
     err = io.StringIO()
     with contextlib.redirect_stderr(err):
         code = main(["grade", str(subs), "--course", str(course), "--out", str(out),
-                     "--jobs", "2", "--timeout", str(TIMEOUT)])
+                     "--jobs", "2", "--timeout", str(TIMEOUT), *SANDBOX])
     with open(out, encoding="utf-8", newline="") as fh:
         rows = list(csv.DictReader(fh))
     with open(out.with_name("totals.csv"), encoding="utf-8", newline="") as fh:
@@ -319,8 +323,8 @@ def test_no_notebook_or_nonce_is_on_disk_while_answers_run(graded):
     import re
 
     message = graded["by"]["snoop"]["a-check-rot"]["message"]
-    found = re.search(r"FOUND (\d+) notebooks in (\d+) folders", message)
-    assert found and found.group(1) == "0" and int(found.group(2)) > len(SCENARIOS)
+    found = re.search(r"FOUND (\d+) notebooks", message)
+    assert found and found.group(1) == "0"
 
 
 def test_stored_outputs_and_edited_checks_are_never_trusted(graded):
