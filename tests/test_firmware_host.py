@@ -213,13 +213,19 @@ def test_malformed_frames_are_answered_by_the_rules(host_tools):
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_random_byte_streams_never_break_the_slave(host_tools, seed):
-    """Random bytes (e-stops, CRs, NULs, high bytes included) and random well-formed motions:
-    every output line is a sealed reply or event of at most 120 bytes, every pulse width stays
-    within its joint's calibrated range (the fake board aborts otherwise), ASan stays quiet."""
+    """Random bytes (e-stops, CRs, NULs, high bytes included), random well-formed motions and
+    e-stops in every state followed by ENABLE: the driver is frozen exactly in ESTOP, every
+    attached servo holds the pose the arm reports, ENABLE always recovers; every output line
+    is a sealed reply or event of at most 120 bytes, every pulse width stays within its
+    joint's calibrated range (the fake board aborts otherwise), ASan stays quiet."""
     out = run(host_tools / "fuzz_frames", "random", "100000", str(seed), data=b"").decode()
-    assert "100000 frames" in out and "all sealed" in out
+    assert "100000 frames" in out and "all sealed" in out and "every pose true" in out, out
     writes = int(out.split(",")[2].split()[0])
     assert writes > 100, out  # the motions did run
+    # '!' in every state (OFF after a RELAX included), each followed by an ENABLE that must
+    # unfreeze the driver and attach every joint, with the pulses at the reported pose
+    estops, recoveries = (int(out.split(",")[k].split()[0]) for k in (4, 5))
+    assert estops > 1000 and recoveries > 1000, out
 
 
 def test_master_ik_is_the_papers_elbow_up_solution(host_tools):

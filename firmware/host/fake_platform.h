@@ -43,6 +43,7 @@ struct FakePlatform : jm::Platform {
     on[j] = o;
   }
   void servo_freeze(bool f) override { frozen = f; }
+  bool servo_frozen() override { return frozen; }
   bool load_pose(int16_t q[jm::kJoints]) override {
     if (have_pose) std::memcpy(q, pose, sizeof pose);
     return have_pose;

@@ -48,6 +48,48 @@ static void enable(FakePlatform &p, jm::Slave &s) {
   p.out.clear();
 }
 
+// Re-ENABLE without a reset (begin() is a power-up; the driver's state must survive a '!'):
+// HELLO (forget the last seq), ENABLE, the soft start's second, HELLO.
+static void reenable(FakePlatform &p, jm::Slave &s) {
+  char crc[8];
+  for (const char *body : {"#0 HELLO", "#0 ENABLE", "#0 HELLO"}) {
+    feed(s, body);
+    std::snprintf(crc, sizeof crc, "*%02X\n", jm::crc8(body, std::strlen(body)));
+    feed(s, crc);
+    if (std::strcmp(body, "#0 ENABLE") == 0)
+      for (int k = 0; k < 30; k++) {
+        p.now += 50;
+        s.tick();
+      }
+  }
+}
+
+// What the arm reports must be what its servos do: the driver is frozen exactly in ESTOP, and
+// every attached servo's width is the reported setpoint's (PING's pose), within rounding.
+static bool truthful(FakePlatform &p, jm::Slave &s, const char **why) {
+  bool estop = s.state() == jm::S_ESTOP;
+  if (p.frozen != estop) {
+    *why = p.frozen ? "the driver is frozen outside ESTOP" : "ESTOP but the driver is free";
+    return false;
+  }
+  if (s.state() == jm::S_OFF) return true;
+  for (uint8_t j = 0; j < jm::kJoints; j++) {
+    if (!p.on[j]) continue;
+    int want = jm::joint_pulse_us(j, s.motion().q(j));
+    if (std::abs((int)p.us[j] - want) > 1) {
+      *why = "a servo's width is not the reported pose";
+      return false;
+    }
+  }
+  return true;
+}
+
+static const char *hex2(uint8_t v) {
+  static char b[3];
+  std::snprintf(b, sizeof b, "%02X", v);
+  return b;
+}
+
 static bool sealed(const std::string &line) {
   // "<body>*HH" with a correct CRC, at most 119 bytes before the '\n'
   if (line.size() < 4 || line.size() + 1 > jm::kMaxReply) return false;
@@ -94,7 +136,7 @@ int main(int argc, char **argv) {
     jm::Slave s(p);
     enable(p, s);
     static const char alphabet[] = "#$@*! -0123456789ABCDEFMSPINGHOELRXYZabcdef\r:<>=,/._";
-    long lines = 0;
+    long lines = 0, estops = 0, recoveries = 0;
     for (long i = 0; i < n; i++) {
       std::string f;
       int len = (int)(rnd() % 56);
@@ -131,7 +173,39 @@ int main(int argc, char **argv) {
         p.now += rnd() % 120;
         s.tick();
       }
-      if (s.state() == jm::S_ESTOP || s.state() == jm::S_OFF) enable(p, s);
+      const char *why = nullptr;
+      if (!truthful(p, s, &why)) {
+        std::fprintf(stderr, "frame %ld (%s): %s\n", i, jm::state_name(s.state()), why);
+        return 1;
+      }
+      if (rnd() % 16 == 0) {  // an e-stop in whatever state this is (OFF, IDLE, mid-move, ...)
+        feed(s, "!");
+        estops++;
+        if (!truthful(p, s, &why)) {
+          std::fprintf(stderr, "after '!' (%s): %s\n", jm::state_name(s.state()), why);
+          return 1;
+        }
+      }
+      if (rnd() % 64 == 0) feed(s, "#1 RELAX*" + std::string(hex2(jm::crc8("#1 RELAX", 8))) +
+                                    "\n");  // to OFF, where a '!' may come next
+      if (s.state() == jm::S_ESTOP || s.state() == jm::S_OFF) {
+        if (s.state() == jm::S_OFF && rnd() % 2) {
+          feed(s, "!");  // '!' in OFF, then ENABLE: the servos must follow again
+          estops++;
+        }
+        reenable(p, s);
+        if (s.state() != jm::S_IDLE || !truthful(p, s, &why)) {
+          std::fprintf(stderr, "ENABLE did not recover (%s): %s\n", jm::state_name(s.state()),
+                       why ? why : "not IDLE");
+          return 1;
+        }
+        for (uint8_t j = 0; j < jm::kJoints; j++)
+          if (!p.on[j]) {
+            std::fprintf(stderr, "ENABLE left joint %d limp\n", j + 1);
+            return 1;
+          }
+        recoveries++;
+      }
       size_t at = 0;
       while (at < p.out.size()) {
         size_t nl = p.out.find('\n', at);
@@ -150,8 +224,9 @@ int main(int argc, char **argv) {
       }
       p.out.clear();
     }
-    std::printf("random: %ld frames, %ld output lines, %ld servo writes, all sealed\n", n, lines,
-                p.sets);
+    std::printf("random: %ld frames, %ld output lines, %ld servo writes, all sealed, "
+                "%ld e-stops, %ld recoveries, every pose true\n", n, lines, p.sets, estops,
+                recoveries);
     return 0;
   }
   std::fprintf(stderr, "usage: fuzz_frames replay < frames | fuzz_frames random N SEED\n");

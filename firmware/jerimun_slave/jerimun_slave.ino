@@ -28,6 +28,7 @@ class UnoPlatform : public jm::Platform {
     else servo_detach(JM_CFG(jm::cfg::kChannel, joint));
   }
   void servo_freeze(bool on) override { ::servo_freeze(on); }
+  bool servo_frozen() override { return ::servo_frozen(); }
   bool load_pose(int16_t q[jm::kJoints]) override { return pose_load(q); }
   void save_pose(const int16_t q[jm::kJoints]) override { pose_save(q); }
 };

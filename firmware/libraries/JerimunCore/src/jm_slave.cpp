@@ -48,6 +48,11 @@ void Slave::estop() {
     motion_seq_ = -1;
     state_ = S_ESTOP;
     save_if_changed();
+  } else if (state_ == S_OFF) {
+    // OFF: every servo is limp already, there is nothing to freeze. Left frozen, the driver
+    // would ignore every width the next ENABLE sets while the arm reports them as done
+    // (docs/protocol.md: "'!' in OFF is reported and changes nothing").
+    p_.servo_freeze(false);
   }
   event("ESTOP", -1);  // every '!' is reported, as the simulated arm does (state OFF stays OFF)
 }
@@ -133,8 +138,9 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
       return true;
     }
   }
-  if (state_ == S_OFF || state_ == S_ESTOP) {
-    reply_err(c.seq, "DISABLED", state_name(state_));
+  if (state_ == S_OFF || state_ == S_ESTOP || p_.servo_frozen()) {
+    // (frozen in another state: a '!' is queued behind this frame; it cannot move a servo)
+    reply_err(c.seq, "DISABLED", p_.servo_frozen() ? "ESTOP" : state_name(state_));
     return true;
   }
   if (state_ == S_MOVING || soft_starting_) {
@@ -245,6 +251,11 @@ void Slave::execute(const Command &c) {
         return;
       }
       uint32_t T = 0;
+      if (state_ == S_OFF && p_.servo_frozen()) {
+        // a '!' right behind this frame froze the driver already: no width could be set
+        reply_err(c.seq, "DISABLED", "ESTOP");
+        return;
+      }
       if (state_ == S_OFF) {
         // Soft start: the pose kept in EEPROM (the home pose on a new board), the servos
         // attached one at a time, base first, 200 ms apart.
@@ -261,7 +272,10 @@ void Slave::execute(const Command &c) {
         memcpy(start, usable ? q : kHome, sizeof start);
         motion_.reset(start);
         for (uint8_t j = 0; j < kJoints; j++) {
-          p_.servo_set(j, joint_pulse_us(j, start[j]));
+          if (!p_.servo_set(j, joint_pulse_us(j, start[j]))) {  // never "OK" for an unset servo
+            reply_err(c.seq, "DISABLED", "ESTOP");
+            return;
+          }
           sent_[j] = start[j];
         }
         soft_starting_ = true;

@@ -29,6 +29,9 @@ class Platform {
   virtual bool servo_set(uint8_t joint, uint16_t us) = 0;
   virtual void servo_power(uint8_t joint, bool on) = 0;
   virtual void servo_freeze(bool on) = 0;
+  // True while the driver is frozen: on the AVR the UART interrupt freezes it as a '!' arrives,
+  // before the '!' is handled here in its turn (the lines ahead of it in the queue run first).
+  virtual bool servo_frozen() { return false; }
   // The last pose kept in EEPROM (tenths of a degree); false when there is none.
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
