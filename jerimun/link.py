@@ -755,6 +755,21 @@ class Link:
                     m._finish()
                     self._done[seq] = m
                     self._trim_done()
+            elif name == "HALT" and len(f.words) > 1 and f.words[1].isdigit():
+                # the arm's own path check, run as the motion went, refused a stretch ahead:
+                # it stopped on the stretch it had proven (only a PC that skipped the
+                # validator can send such a path; docs/protocol.md, @HALT)
+                seq = int(f.words[1])
+                m = self._motions.pop(seq, None)
+                if m is not None:
+                    why = "the arm's own path check refused the path ahead; it stopped short"
+                    m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}",
+                                       "COLLISION", why))
+                    self._done[seq] = m
+                    self._trim_done()
+                self._planned = None
+                self._pose_known = False
+                self._state = "IDLE" if not self._motions else self._state
             elif name in ("WDT", "ESTOP", "BOOT"):
                 code = {"WDT": "WDT", "ESTOP": "ESTOP", "BOOT": "BOOT"}[name]
                 why = {

@@ -14,15 +14,10 @@ import time
 
 import numpy as np
 import pytest
-from test_firmware import (  # noqa: F401, F811 - board and firmware are fixtures
-    TOL_US,
-    Raw,
-    board,
-    expected_us,
-    firmware,
-    settled,
-    words,
-)
+import test_firmware as tf
+from test_firmware import TOL_US, Raw, expected_us, settled, words
+
+board, firmware = tf.board, tf.firmware  # the fixtures of test_firmware.py
 
 
 def _pose(ping_words: tuple[str, ...]) -> list[float]:
@@ -73,7 +68,7 @@ def _reported_pose_is_held(b, raw: Raw) -> None:
     assert _held(b) == pytest.approx(expected_us(_pose(ping)), abs=TOL_US), ping
 
 
-def test_an_estop_in_every_state_is_recoverable_and_never_leaves_the_pose_untrue(board):  # noqa: F811
+def test_an_estop_in_every_state_is_recoverable_and_never_leaves_the_pose_untrue(board):
     b = board()
     raw = Raw(b.pty)
     try:

@@ -29,6 +29,10 @@ class UnoPlatform : public jm::Platform {
   }
   void servo_freeze(bool on) override { ::servo_freeze(on); }
   bool servo_frozen() override { return ::servo_frozen(); }
+  void busy(bool on) override {
+    if (on) PORTB |= _BV(PB5);
+    else PORTB &= ~_BV(PB5);
+  }
   bool load_pose(int16_t q[jm::kJoints]) override { return pose_load(q); }
   void save_pose(const int16_t q[jm::kJoints]) override { pose_save(q); }
 };

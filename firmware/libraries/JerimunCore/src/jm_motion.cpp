@@ -23,6 +23,7 @@ void Motion::reset(const int16_t q[kJoints]) {
   }
   s_ = 1.0f;
   sdot_ = 0.0f;
+  limit_ = 1.0f;
   mode_ = HOLD;
 }
 
@@ -48,6 +49,7 @@ void Motion::new_line(const int16_t target[kJoints]) {
   }
   full_ = longest > 0.0f ? 1.0f / longest : 0.0f;
   s_ = longest > 0.0f ? 0.0f : 1.0f;
+  limit_ = 1.0f;
 }
 
 void Motion::place() {
@@ -94,6 +96,15 @@ bool Motion::update(uint32_t now_ms) {
   if (mode_ == HOLD) return false;
   if (mode_ == EASE) {
     uint32_t el = now_ms - t0_;
+    float u = T_ == 0 || el >= T_ ? 1.0f : (float)el / (float)T_;
+    if (s_ < 1.0f && u * u * (3.0f - 2.0f * u) > limit_) {
+      // not proven that far yet: the profile's clock waits (the setpoint stays where it is)
+      t0_ += now_ms - last_;
+      last_ = now_ms;
+      sdot_ = 0.0f;
+      return false;
+    }
+    last_ = now_ms;
     if (T_ == 0 || el >= T_ || s_ >= 1.0f) {
       s_ = 1.0f;
       place();
@@ -101,7 +112,6 @@ bool Motion::update(uint32_t now_ms) {
       hold();
       return true;
     }
-    float u = (float)el / (float)T_;
     s_ = u * u * (3.0f - 2.0f * u);
     sdot_ = 6.0f * u * (1.0f - u) * 1000.0f / (float)T_;
     place();
@@ -132,6 +142,10 @@ bool Motion::update(uint32_t now_ms) {
   else sdot_ = want;
   if (sdot_ < 0.0f) sdot_ = 0.0f;
   s_ += sdot_ * dt;
+  if (s_ > limit_) {  // at the edge of the proven stretch: stop there until more is proven
+    s_ = limit_;
+    sdot_ = 0.0f;
+  }
   bool done = false;
   if (s_ >= 1.0f || (mode_ == FOLLOW && 1.0f - s_ <= 1e-6f)) {
     s_ = 1.0f;  // never past the target

@@ -43,6 +43,13 @@ class Motion {
   // (the mode is then HOLD), or a BRAKE comes to rest.
   bool update(uint32_t now_ms);
 
+  // The progress s the setpoint may reach on this line: the stretch the path check has proven
+  // so far (jm_validate PathCheck). An EASE waits at the edge (its clock paused) and a FOLLOW
+  // or BRAKE stops there until the check proves more; a new line or reset() lifts it to 1.
+  void set_limit(float s) { limit_ = s; }
+  float limit() const { return limit_; }
+  float s() const { return s_; }
+
   Mode mode() const { return mode_; }
   float q(uint8_t j) const { return q_[j]; }
   void set_q(uint8_t j, float v) { q_[j] = v; }
@@ -61,6 +68,7 @@ class Motion {
   float s_ = 1.0f;     // progress along the line
   float sdot_ = 0.0f;  // its rate, 1/s
   float full_ = 0.0f;  // the largest sdot_ with every joint within its vmax
+  float limit_ = 1.0f;  // see set_limit
   uint32_t t0_ = 0, T_ = 0, last_ = 0;
   Mode mode_ = HOLD;
 };

@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "jm_config.h"
-#include "jm_validate.h"
 
 namespace jm {
 
@@ -44,6 +43,7 @@ void Slave::estop() {
     // frozen at the setpoint the servos were last given
     for (uint8_t j = 0; j < kJoints; j++) motion_.set_q(j, sent_[j]);
     motion_.hold();
+    check_.cancel();
     soft_starting_ = false;  // paused: ENABLE attaches the joints still limp
     motion_seq_ = -1;
     state_ = S_ESTOP;
@@ -112,6 +112,9 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     last_seq_ = seq;
     last_crc_ = crc;
   }
+  // the watchdog measures the link's silence, not the arm's own work on this frame: it counts
+  // from the end of its handling (the path check's share of it is bounded, see kUpfrontEvals)
+  last_valid_ms_ = p_.millis();
 }
 
 // RANGE, then DISABLED, then BUSY, then COLLISION; true (and replied) when refused.
@@ -152,11 +155,34 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
     q0[j] = motion_.q(j);
     q1[j] = (float)raw[j];
   }
-  if (!pose_ok(q1, why, sizeof why) || !path_ok(q0, q1, why, sizeof why)) {
+  // both ends and the first poses between now; the rest as the motion runs (check_ahead)
+  // (into pending_: a refused target leaves the motion under way and its check as they are)
+  if (!pose_ok(q1, why, sizeof why) || !pending_.begin(q0, q1, why, sizeof why) ||
+      pending_.run(kUpfrontEvals, why, sizeof why) < 0) {
     reply_err(c.seq, "COLLISION", why);
     return true;
   }
   return false;
+}
+
+// Run the path check of the motion under way a little further, and let the setpoint go only
+// as far as it has proven. A pose that fails (only a PC without the validator can send such a
+// path) stops the motion at once on the proven stretch: @HALT <seq>.
+void Slave::check_ahead() {
+  if (!check_.active()) return;
+  char why[24];
+  p_.busy(true);
+  int8_t r = check_.run(kTickEvals, why, sizeof why);
+  p_.busy(false);
+  if (r < 0) {
+    motion_.hold();
+    state_ = S_IDLE;
+    event("HALT", check_seq_);
+    motion_seq_ = -1;
+    save_if_changed();
+    return;
+  }
+  motion_.set_limit(check_.proven());
 }
 
 void Slave::execute(const Command &c) {
@@ -202,6 +228,9 @@ void Slave::execute(const Command &c) {
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)raw[j];
       uint32_t T = motion_.ease_duration(target, (uint32_t)ms, c.verb == V_HOME ? 0.5f : 1.0f);
       motion_.start_ease(target, T, p_.millis());  // now: the path check took its time
+      check_ = pending_;
+      motion_.set_limit(check_.proven());
+      check_seq_ = (int8_t)c.seq;
       state_ = S_MOVING;
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
       at = put_int(words, 0, kWordsCap, (int32_t)T);
@@ -218,6 +247,9 @@ void Slave::execute(const Command &c) {
       int16_t target[kJoints];
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)c.args[j];
       motion_.follow(target, p_.millis());
+      check_ = pending_;
+      motion_.set_limit(check_.proven());
+      check_seq_ = -1;
       state_ = S_STREAM;
       motion_seq_ = -1;
       reply_len_ = 0;  // no reply on success, and none to repeat
@@ -226,6 +258,7 @@ void Slave::execute(const Command &c) {
     case V_STOP:
       if (state_ == S_MOVING || state_ == S_STREAM) {
         motion_.hold();
+        check_.cancel();
         motion_seq_ = -1;  // "the stopped motion gets no @DONE"
         // a soft start is not a motion of the setpoint: the joints still limp get attached
         // on schedule, and the state stays MOVING until they are
@@ -239,6 +272,7 @@ void Slave::execute(const Command &c) {
       attached_ = 0;
       p_.servo_freeze(false);
       motion_.hold();
+      check_.cancel();
       soft_starting_ = false;
       motion_seq_ = -1;
       state_ = S_OFF;
@@ -337,6 +371,9 @@ void Slave::tick() {
       state_ = S_IDLE;
       event("WDT", -1);
     }
+  }
+  if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {
+    check_ahead();
   }
   if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {
     bool arrived = motion_.update(now);

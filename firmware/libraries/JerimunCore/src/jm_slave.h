@@ -15,6 +15,7 @@
 
 #include "jm_motion.h"
 #include "jm_protocol.h"
+#include "jm_validate.h"
 
 namespace jm {
 
@@ -32,6 +33,8 @@ class Platform {
   // True while the driver is frozen: on the AVR the UART interrupt freezes it as a '!' arrives,
   // before the '!' is handled here in its turn (the lines ahead of it in the queue run first).
   virtual bool servo_frozen() { return false; }
+  // High while the slave checks a path between frames (the sketch lights D13, as for a line).
+  virtual void busy(bool on) { (void)on; }
   // The last pose kept in EEPROM (tenths of a degree); false when there is none.
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
@@ -52,6 +55,10 @@ class Slave {
   static const uint16_t kWatchdogMs = 500;
   static const uint16_t kSoftStartStepMs = 200;
   static const uint16_t kSaveAfterMs = 2000;
+  // The path check's share of one frame's handling: both ends and this many poses between;
+  // the rest is checked as the motion runs, kTickEvals poses per tick, ahead of the setpoint.
+  static const uint8_t kUpfrontEvals = 6;
+  static const uint8_t kTickEvals = 1;
 
  private:
   void handle_line(const char *line, size_t n, bool overflowed);
@@ -64,8 +71,13 @@ class Slave {
   void write_servos();
   void save_if_changed();
 
+  void check_ahead();
+
   Platform &p_;
   LineAssembler la_;
+  PathCheck check_;         // the running motion's path, checked ahead of the setpoint
+  PathCheck pending_;       // a new motion's, until it is accepted
+  int8_t check_seq_ = -1;   // its seq (for @HALT), -1 a stream
   Motion motion_;
   State state_ = S_OFF;
   // sequence memory (docs/protocol.md section 4)

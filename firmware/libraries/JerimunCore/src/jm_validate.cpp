@@ -172,35 +172,70 @@ uint32_t clear_ahead(float mb, float mp, float mt, float step, float torque_rate
 }
 }  // namespace
 
-bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap) {
-  // safety.check_path: both ends, then the n - 1 poses between, evenly spaced on the line.
-  // Between two samples no point moves more than one step, so a bench margin falls by at most
-  // one step a sample, a pair's by two, a torque by 2 * step * (total mass) / 10: a pose whose
-  // margins are large proves the samples next to it clear, and they are not computed (never
-  // one that could fail, so the verdict is the one of checking every sample). Both ends prove
-  // their neighbours; servo limits are linear in q, so both ends within them means every pose
-  // between is. On the 328P one pose check costs a few ms of soft float: this is what makes a
-  // stream of S frames affordable.
-  float step = cfg::kPathStepMm;
+namespace {
+float torque_rate() {
   float mass = 0.0f;
   for (uint8_t k = 0; k < cfg::kMasses; k++) mass += JM_CFG(cfg::kMassKg, k);
-  float torque_rate = 2.0f * step * mass / 10.0f;
+  return 2.0f * cfg::kPathStepMm * mass / 10.0f;
+}
+}  // namespace
+
+// safety.check_path: both ends, then the n - 1 poses between, evenly spaced on the line.
+// Between two samples no point moves more than one step, so a bench margin falls by at most
+// one step a sample, a pair's by two, a torque by 2 * step * (total mass) / 10: a pose whose
+// margins are large proves the samples next to it clear, and they are not computed (never
+// one that could fail, so the verdict is the one of checking every sample). Both ends prove
+// their neighbours; servo limits are linear in q, so both ends within them means every pose
+// between is. On the 328P one pose evaluation costs about 4 ms of soft float.
+bool PathCheck::begin(const float q0[kJoints], const float q1[kJoints], char *why,
+                      size_t cap) {
+  active_ = false;
+  float step = cfg::kPathStepMm, tr = torque_rate();
   float mb, mp, mt;
   if (!margins_ok(q0, why, cap, &mb, &mp, &mt)) return false;
-  uint32_t from = 1 + clear_ahead(mb, mp, mt, step, torque_rate);
+  uint32_t from = 1 + clear_ahead(mb, mp, mt, step, tr);
   if (!margins_ok(q1, why, cap, &mb, &mp, &mt)) return false;
-  uint32_t n = path_samples(q0, q1);
-  uint32_t back = clear_ahead(mb, mp, mt, step, torque_rate);
-  uint32_t until = n > back ? n - back : 0;  // samples >= until are proven by q1
-  float q[kJoints];
-  uint32_t k = from;
-  while (k < until) {
-    float u = (float)k / (float)n;
-    for (uint8_t j = 0; j < kJoints; j++) q[j] = q0[j] + u * (q1[j] - q0[j]);
-    if (!margins_ok(q, why, cap, &mb, &mp, &mt, false)) return false;  // limits: by the ends
-    k += 1 + clear_ahead(mb, mp, mt, step, torque_rate);
+  n_ = path_samples(q0, q1);
+  uint32_t back = clear_ahead(mb, mp, mt, step, tr);
+  until_ = n_ > back ? n_ - back : 0;  // samples >= until are proven by q1
+  k_ = from;
+  for (uint8_t j = 0; j < kJoints; j++) {
+    q0_[j] = q0[j];
+    q1_[j] = q1[j];
   }
+  active_ = k_ < until_;
   return true;
+}
+
+int8_t PathCheck::run(uint16_t evals, char *why, size_t cap) {
+  float step = cfg::kPathStepMm, tr = torque_rate();
+  float q[kJoints], mb, mp, mt;
+  while (active_ && evals > 0) {
+    evals--;
+    float u = (float)k_ / (float)n_;
+    for (uint8_t j = 0; j < kJoints; j++) q[j] = q0_[j] + u * (q1_[j] - q0_[j]);
+    if (!margins_ok(q, why, cap, &mb, &mp, &mt, false)) {  // limits: by the ends
+      active_ = false;
+      return -1;
+    }
+    k_ += 1 + clear_ahead(mb, mp, mt, step, tr);
+    if (k_ >= until_) active_ = false;
+  }
+  return active_ ? 0 : 1;
+}
+
+float PathCheck::proven() const {
+  // samples below k_ are clear: the line is proven up to sample k_ - 1, all of it once done
+  return active_ ? (float)(k_ - 1) / (float)n_ : 1.0f;
+}
+
+bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap) {
+  PathCheck c;
+  if (!c.begin(q0, q1, why, cap)) return false;
+  int8_t r;
+  while ((r = c.run(0xFFFF, why, cap)) == 0) {
+  }
+  return r > 0;
 }
 
 }  // namespace jm

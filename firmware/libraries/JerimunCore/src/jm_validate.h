@@ -28,4 +28,26 @@ bool pose_ok(const float q[kJoints], char *why, size_t cap);
 uint32_t path_samples(const float q0[kJoints], const float q1[kJoints]);
 bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap);
 
+// path_ok a few pose evaluations at a time, so the arm can start a motion on the stretch
+// already proven and check the rest as it goes (jm_slave: never a servo on an unchecked
+// stretch, never one frame's handling longer than its bound, docs/protocol.md section 5).
+//
+//   PathCheck c;
+//   if (!c.begin(q0, q1, why, cap)) refuse;          // both ends (2 evaluations)
+//   int8_t r = c.run(8, why, cap);                    // -1 refused, 0 more to do, 1 all clear
+//   motion.set_limit(c.proven());                     // the fraction proven from the start
+class PathCheck {
+ public:
+  bool begin(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap);
+  int8_t run(uint16_t evals, char *why, size_t cap);
+  float proven() const;
+  bool active() const { return active_; }
+  void cancel() { active_ = false; }
+
+ private:
+  float q0_[kJoints], q1_[kJoints];
+  uint32_t n_ = 1, k_ = 1, until_ = 0;
+  bool active_ = false;
+};
+
 }  // namespace jm
