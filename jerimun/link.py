@@ -51,6 +51,7 @@ from .kinematics import as_pose
 DEFAULT_BAUD = 9600  # the HC-05's factory setting
 _S_FRAME = 34  # bytes of the widest stream frame
 _LEAD_S = 0.004  # a frame may be written this long before the line is free (see Link._lead)
+_KEEPALIVE = P.encode_command(0, "K")  # protocol 2: feeds the watchdog, never answered
 OPEN_HINTS = (
     "is the name right and the port free (no serial monitor holding it)? for Bluetooth: is the "
     "module paired (Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the "
@@ -160,7 +161,9 @@ class Link:
     ``arm`` is the :class:`~jerimun.Arm` whose validator checks every motion before it is sent.
     ``timeout`` is how long to wait for each acknowledgement, ``retries`` how many times to
     resend a frame (same bytes, same sequence number) before giving up, ``keepalive`` how often
-    to PING while the arm may be moving (the arm's watchdog stops it after 500 ms of silence).
+    to keep the link alive while the arm may be moving (the arm's watchdog stops it after 500 ms
+    of silence; 0: never). A PING when nothing awaits a reply, else a K frame (protocol 2: never
+    answered, never remembered), so one lost reply or a latency spike never silences the link.
     """
 
     def __init__(
@@ -193,6 +196,7 @@ class Link:
             "bad_lines": 0,  # lines from the arm that failed their CRC or made no sense
             "stale_replies": 0,  # replies to frames already answered
             "stream": 0,  # S frames sent
+            "keepalive": 0,  # K frames sent while a reply was awaited
         }
         self.events: deque[str] = deque(maxlen=50)  # the last events, as text ("DONE 4", "WDT")
         self._byte_time = 10.0 / self.baud if self.baud > 0 else 0.0
@@ -619,6 +623,17 @@ class Link:
             self._resend_or_fail(cur, now)
         elif cur is not None and cur.resend_soon and self._line_ready(now, len(cur.frame)):
             self._resend_or_fail(cur, now)
+        # 2b. a keepalive PING of ours still unanswered gives way to a caller's request (its
+        #     reply, if it comes, is stale then; the arm remembers nothing that needs it)
+        cur = self._current
+        if cur is not None and cur.internal and not self._q.empty():
+            self._current = None
+        # 2c. while something waits for its reply (a lost one, a latency spike), the keepalive
+        #     is K: never answered and never remembered, so it is safe to send at any time and
+        #     a resend of the frame in flight is still recognised as a repeat
+        if self._current is not None and self._keepalive_due(now) and self._line_ready(now, 8):
+            self._write(_KEEPALIVE, now)
+            self.stats["keepalive"] += 1
         # 3. nothing in flight: the next request, else the newest stream target, else keepalive
         if self._current is None:
             self._start_next(now)
@@ -685,11 +700,18 @@ class Link:
                     self._stream_active = True
                     self._pose_known = False
             return
-        with self._lock:
-            may_move = bool(self._motions) or self._stream_active
-        if may_move and now - self._last_sent >= self.keepalive and self._line_ready(now, 11):
+        if self._keepalive_due(now) and self._line_ready(now, 11):
+            # nothing in flight: PING, whose reply also tells a motion's end if @DONE was lost
             ping = _Request("PING", internal=True, timeout=self.timeout, retries=0)
             self._send_request(ping, now)
+
+    def _keepalive_due(self, now: float) -> bool:
+        """A motion may be running (until its @DONE) or the stream is active, and nothing was
+        sent for ``keepalive`` seconds."""
+        if self.keepalive <= 0 or now - self._last_sent < self.keepalive:
+            return False
+        with self._lock:
+            return bool(self._motions) or self._stream_active
 
     def _send_request(self, r: _Request, now: float) -> None:
         if not r.frame:

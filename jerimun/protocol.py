@@ -46,6 +46,7 @@ VERBS: dict[str, int] = {
     "STOP": 0,
     "RELAX": 0,
     "ENABLE": 0,
+    "K": 0,  # keepalive (protocol 2): feeds the watchdog; never answered, never remembered
 }
 #: the arm's states, as HELLO and PING report them
 STATES = ("OFF", "IDLE", "MOVING", "STREAM", "ESTOP")
@@ -331,6 +332,7 @@ def golden_frames() -> list[tuple[str, bytes]]:
         ("STOP reply", encode_reply(7, True)),
         ("RELAX", c(8, "RELAX")),
         ("RELAX reply", encode_reply(8, True)),
+        ("keepalive (never answered)", c(0, "K")),
         ("bad CRC reply", encode_reply(None, False, "CRC", "want 30")),
         ("too long reply", encode_reply(None, False, "LONG")),
         ("unknown verb reply", encode_reply(9, False, "VERB", "JUMP")),
@@ -342,6 +344,7 @@ def golden_frames() -> list[tuple[str, bytes]]:
         ("watchdog event", encode_event("WDT")),
         ("emergency stop event", encode_event("ESTOP")),
         ("boot event", encode_event("BOOT", PROTOCOL_VERSION)),
+        ("path check halt event", encode_event("HALT", 4)),
     ]
 
 

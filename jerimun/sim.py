@@ -405,6 +405,8 @@ class SimArm:
         if f.kind != "#":
             return self._error(None, "SYNTAX", "not a command")
         assert f.seq is not None
+        if f.verb == "K":  # the keepalive: it fed the watchdog, and that is all it does
+            return b""
         if f.verb == "HELLO":
             self._last, self._last_reply, self._mseq = None, b"", None
             return self._hello(f.seq)

@@ -194,6 +194,9 @@ def test_malformed_frames_are_answered_by_the_rules(host_tools):
         well_formed += 1
         f = P.parse_line(line, max_len=P.MAX_FRAME)
         key = (f.seq, f.crc)
+        if f.verb == "K":  # the keepalive: never answered, never remembered
+            assert got == b"", (line, got)
+            continue
         if f.verb == "HELLO":
             last[0], last[1] = None, b""
         elif last[0] == key:  # the same reply, and nothing done again (no new @DONE)

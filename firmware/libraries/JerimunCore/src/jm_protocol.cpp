@@ -10,8 +10,8 @@ namespace jm {
 namespace {
 
 const char *const kVerbNames[V_COUNT] = {"HELLO", "PING", "M", "S",
-                                         "HOME",  "STOP", "RELAX", "ENABLE"};
-const uint8_t kVerbArgs[V_COUNT] = {0, 0, kJoints + 1, kJoints, 0, 0, 0, 0};
+                                         "HOME",  "STOP", "RELAX", "ENABLE", "K"};
+const uint8_t kVerbArgs[V_COUNT] = {0, 0, kJoints + 1, kJoints, 0, 0, 0, 0, 0};
 
 bool is_digit(char c) { return c >= '0' && c <= '9'; }
 int hex_value(char c) {

@@ -19,7 +19,8 @@ const uint8_t kMaxSeq = 99;
 const uint8_t kJoints = 5;
 const uint8_t kMaxArgs = 6;
 
-enum Verb : uint8_t { V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_COUNT };
+// V_K: the keepalive (protocol 2): feeds the watchdog, never answered, never remembered
+enum Verb : uint8_t { V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_K, V_COUNT };
 
 struct Command {
   uint8_t seq;

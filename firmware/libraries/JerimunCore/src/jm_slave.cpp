@@ -91,6 +91,7 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     return;
   }
   uint8_t crc = ok ? c.crc : e.crc;
+  if (ok && c.verb == V_K) return;  // the keepalive: it fed the watchdog above, nothing else
   if (ok && c.verb == V_HELLO) {  // HELLO is never a repeat: it starts a session
     execute(c);
     return;
