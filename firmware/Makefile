@@ -3,13 +3,14 @@
 #   make -C firmware            both sketches + the simavr harness, prints flash/RAM use
 #   make -C firmware host       the host tests (g++ with ASan/UBSan) of the protocol + validator
 #   make -C firmware config     only the generated geometry/calibration header
-#   make -C firmware BAUD=9600  a slave for an HC-05 left at its factory baud
+#   make -C firmware BAUD=38400 a slave for an HC-05 set to 38400 (AT+UART=38400,0,0); the
+#                               default 9600 is the HC-05's factory baud
 #
 # Packages: gcc-avr avr-libc arduino-core-avr (sketches), libsimavr-dev libsimavrparts1
 # libelf-dev (harness), g++ (host tests).
 ARDUINO_DIR ?= /usr/share/arduino/hardware/arduino/avr
 PYTHON      ?= $(if $(wildcard ../.venv/bin/python),../.venv/bin/python,python3)
-BAUD        ?= 115200
+BAUD        ?= 9600
 BUILD       ?= build
 MCU          = atmega328p
 F_CPU        = 16000000L

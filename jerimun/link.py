@@ -52,6 +52,10 @@ DEFAULT_BAUD = 9600  # the HC-05's factory setting
 _S_FRAME = 34  # bytes of the widest stream frame
 _LEAD_S = 0.004  # a frame may be written this long before the line is free (see Link._lead)
 _KEEPALIVE = P.encode_command(0, "K")  # protocol 2: feeds the watchdog, never answered
+# At most 20 S frames a second: what the arm can take in (its path check of a target takes up to
+# 40 ms on the 328P), and a slider needs no more. A burst after an HC-05 stall then holds at
+# most seven frames in the arm's 256-byte receive queue, and the arm skips to the newest.
+_S_GAP_S = 0.05
 OPEN_HINTS = (
     "is the name right and the port free (no serial monitor holding it)? for Bluetooth: is the "
     "module paired (Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the "
@@ -209,6 +213,7 @@ class Link:
         self._rx = bytearray()
         self._line_free = 0.0
         self._last_sent = 0.0
+        self._last_stream = 0.0
         self._current: _Request | None = None
         self._motions: dict[int, Motion] = {}
         self._stream_want: tuple[int, ...] | None = None
@@ -663,7 +668,7 @@ class Link:
         """Seconds until the line is free for the pending stream target (None: no such wait)."""
         if self._current is not None or self._stream_want == self._stream_sent or self._motions:
             return None
-        due = self._line_free - self._lead(_S_FRAME) - now
+        due = max(self._line_free - self._lead(_S_FRAME), self._last_stream + _S_GAP_S) - now
         return due if 0 < due < 0.005 else None
 
     def _start_next(self, now: float) -> None:
@@ -682,7 +687,7 @@ class Link:
             want, sent, busy = self._stream_want, self._stream_sent, bool(self._motions)
             start = P.joints_from_wire(sent) if sent is not None else self._pose
         if want is not None and want != sent and not busy:
-            if self._line_ready(now, _S_FRAME):
+            if self._line_ready(now, _S_FRAME) and now - self._last_stream >= _S_GAP_S:
                 refusal = self._refusal(start, P.joints_from_wire(want), "stream path to")
                 if refusal is not None:
                     with self._lock:
@@ -693,6 +698,7 @@ class Link:
                 seq = self._next_seq()
                 frame = P.encode_command(seq, "S", *want)
                 self._write(frame, now)
+                self._last_stream = now
                 self.stats["stream"] += 1
                 with self._lock:
                     self._stream_sent = want

@@ -11,6 +11,10 @@ released in bursts every ``burst`` seconds (a Bluetooth link moves bytes in pack
 one). A stall holds both directions until it ends, then lets everything through together: what
 an HC-05 does after a radio hiccup. The relay never reorders and never drops a byte unless told
 to (``drop_from_arm`` loses whole lines, as a reply lost on the air would be).
+
+``clock`` is the time the latency and the stalls are measured in: the wall clock for the
+simulated arm, the simulated clock for the firmware in simavr (which runs slower than the wall
+clock on a loaded machine: 100 ms of wall time would then be less than 100 ms for the AVR).
 """
 
 from __future__ import annotations
@@ -21,12 +25,20 @@ import threading
 import time
 import tty
 from collections import deque
+from collections.abc import Callable
 
 
 class Relay:
-    def __init__(self, upstream: str, latency: float = 0.1, burst: float = 0.0) -> None:
+    def __init__(
+        self,
+        upstream: str,
+        latency: float = 0.1,
+        burst: float = 0.0,
+        clock: Callable[[], float] = time.monotonic,
+    ) -> None:
         from jerimun.sim import open_pty
 
+        self.clock = clock
         self.latency = latency
         self.burst = burst
         self.up = os.open(upstream, os.O_RDWR | os.O_NOCTTY | os.O_NONBLOCK)
@@ -49,7 +61,12 @@ class Relay:
     def stall(self, seconds: float) -> None:
         """Hold every byte, both ways, for ``seconds`` from now; then release them in a burst."""
         with self._lock:
-            self._hold_until = max(self._hold_until, time.monotonic() + seconds)
+            self._hold_until = max(self._hold_until, self.clock() + seconds)
+
+    def release(self) -> None:
+        """End a stall now: what it held goes through at once."""
+        with self._lock:
+            self._hold_until = 0.0
 
     def drop_from_arm(self, prefix: bytes, count: int = 1) -> None:
         """Lose the next ``count`` lines from the arm that start with ``prefix``."""
@@ -106,7 +123,7 @@ class Relay:
                 ready, _, _ = select.select([self.up, self.master], [], [], 0.002)
             except (OSError, ValueError):
                 return
-            now = time.monotonic()
+            now = self.clock()
             with self._lock:
                 for fd in ready:
                     try:

@@ -159,7 +159,7 @@ class Raw:
     def __init__(self, pty: str) -> None:
         import serial
 
-        self.s = serial.Serial(pty, 115200, timeout=0.02)
+        self.s = serial.Serial(pty, 9600, timeout=0.02)  # (a pty has no baud; the AVR runs 9600)
         self.seq = 0
         self.events: list[bytes] = []
         self.buf = b""
@@ -270,7 +270,7 @@ def expected_us(q) -> np.ndarray:
 def driver(pty: str, **kw):
     import jerimun
 
-    return jerimun.connect(pty, baud=115200, timeout=2.0, hello_timeout=20.0, **kw)
+    return jerimun.connect(pty, baud=9600, timeout=2.0, hello_timeout=20.0, **kw)
 
 
 def done(motion):
@@ -581,7 +581,7 @@ def test_protocol_replies_match_the_simulated_arm(board):
             body = fw.rstrip(b"\n")[:-3]
             assert fw.rstrip(b"\n")[-2:] == b"%02X" % crc8(body)
             continue
-        assert fw == py, f"{frame!r}: firmware {fw!r}, simulated arm {py!r}"
+        assert fw == py, f"{frame!r}: firmware {fw!r}, simulated arm {py!r}; all: {list(zip(got, want))}"
 
 
 def test_watchdog_slows_to_a_hold_and_reports_wdt(board):
@@ -613,7 +613,13 @@ def test_watchdog_slows_to_a_hold_and_reports_wdt(board):
                 break
     assert wdt_at is not None
     last_frame = max(t for t in rx_end if t < wdt_at)
-    assert 0.5 <= wdt_at - last_frame <= 0.53, wdt_at - last_frame
+    # the 500 ms count from the end of that frame's handling (protocol 2: the link's silence,
+    # not the arm's own work), the fall of the D13 busy light, itself at most 60 ms later
+    busy_end = [int(w[1]) / F_CPU + int(w[2]) / F_CPU for w in
+                (x.split() for x in b.log.read_text().splitlines()) if len(w) == 3 and w[0] == "6"]
+    handled = min(t for t in busy_end if t >= last_frame)
+    assert handled - last_frame <= 0.060, handled - last_frame
+    assert 0.5 <= wdt_at - handled <= 0.53, wdt_at - handled
     frames = b.frames()
     held = settled(frames, wdt_at + 0.3)  # it slowed to a hold within 0.3 s
     start, target = expected_us([0] * 5), expected_us([0, 60, -30, -30, 0])
@@ -731,16 +737,25 @@ def test_master_relays_frames_and_turns_xyz_into_a_checked_move(board):
             raw.buf += raw.s.read(16)
         assert raw.buf == b"!"
         raw.buf = b""
+        def frame():  # the next frame the master sends, past its keepalives (K)
+            while True:
+                f = parse_line(raw.line())
+                if f.verb != "K":
+                    return f
+
         for p in ([150, -100, 120], [120, 160, 200], [280, 0, 208]):
             raw.send(b"%g %g %g\n" % tuple(p))
-            f = parse_line(raw.line())
+            f = frame()
             want = joints_to_wire(Arm().ik(p, elbow="up", reach="front").tolist())
             assert f.verb == "M" and f.args[:5] == pytest.approx(want, abs=1) and f.args[5] == 0
         raw.send(b"150 -120 60\n")  # reachable, but the elbow past its limit
         raw.send(b"500 0 100\n")  # out of reach
         raw.send(b"200 0 10\n")  # reachable, but the gripper would be in the bench
         raw.send(b"not numbers\n")
-        assert raw.line(timeout=1.0) is None
+        end = time.monotonic() + 10  # no frame but the last move's keepalives, then silence
+        while (line := raw.line(timeout=1.0)) is not None and time.monotonic() < end:
+            assert parse_line(line).verb == "K", line
+        assert line is None
     finally:
         raw.close()
 

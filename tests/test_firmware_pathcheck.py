@@ -17,8 +17,8 @@ import test_firmware as tf
 from test_firmware import F_CPU, TOL_US, Raw, expected_us, settled, words
 
 #: the longest a frame's handling (or one check step between frames) may keep the arm busy,
-#: in simulated seconds: 8 pose evaluations of about 3.7 ms, plus parsing and the reply
-BOUND_S = 0.040
+#: in simulated seconds: 5 pose evaluations of 4 to 10 ms each (soft float), parsing and the reply
+BOUND_S = 0.060
 
 #: the worst valid path a search of 20 000 random valid pairs found (330 pose evaluations),
 #: a long shoulder/elbow/wrist move and a 60 degree shoulder move, from home

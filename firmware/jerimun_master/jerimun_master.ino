@@ -9,11 +9,14 @@
 //
 // What it sends (docs/protocol.md, its own sequence numbers):
 //   * a pot moved past its dead band: "S q1..q5" (joint angles from the pots, tenths of a degree),
-//     at most one frame per 42 ms (a 40-byte frame's time at 9600 baud), PING every 200 ms
-//     for 2 s after the last change so the arm's 500 ms watchdog never stops a stream;
+//     at most one frame per 42 ms (a 40-byte frame's time at 9600 baud), a keepalive K every
+//     200 ms for 2 s after the last change so the arm's 500 ms watchdog never stops a stream;
 //   * a line "x y z" (mm) on the USB serial: inverse kinematics here (the paper's elbow-up
 //     solution, a4 parallel to the bench; jm_ik), checked by the same validator as the arm's,
-//     then "M q1..q5 0" (as fast as the arm's speed limits allow);
+//     then "M q1..q5 0" (as fast as the arm's speed limits allow), and a keepalive K every
+//     200 ms until that move's duration (worked out here as the arm does, jm::Motion) and
+//     500 ms more are over: the master cannot hear @DONE, so it keeps the link alive for as
+//     long as the move can take;
 //   * a line starting with '#' on the USB serial: relayed to the arm unchanged (the PC built it
 //     with jerimun.protocol, CRC and all); a '!' anywhere: relayed at once.
 // Why IK here and not passed through: protocol 1 carries joint angles only (a frame for x y z
@@ -31,7 +34,7 @@
 #include "jm_validate.h"
 
 #ifndef JM_BAUD
-#define JM_BAUD 115200UL  // the HC-05's data baud (AT+UART=115200,0,0)
+#define JM_BAUD 9600UL  // the HC-05's factory data baud (UBRR 207 with U2X: +0.16 %)
 #endif
 
 static const uint8_t kPots[jm::kJoints] = {A0, A1, A2, A3, A4};
@@ -45,6 +48,7 @@ static int16_t g_raw_sent[jm::kJoints];
 static bool g_have_sent = false;
 static uint8_t g_seq = 0;
 static uint32_t g_last_send = 0, g_last_change = 0, g_led_until = 0;
+static uint32_t g_alive_until = 0;  // keep the link alive until then (a move under way)
 static bool g_changed = false;  // a pot has moved since power-up (keep-alive from then on)
 static char g_line[48];
 static uint8_t g_line_n = 0;
@@ -89,6 +93,13 @@ static bool send_target(const char *verb, const int16_t t[jm::kJoints], bool wit
   for (uint8_t j = 0; j < jm::kJoints; j++) args[j] = t[j];
   args[jm::kJoints] = 0;  // M: as fast as the speed limits allow
   send_frame(verb, args, with_ms ? jm::kJoints + 1 : jm::kJoints);
+  if (with_ms) {  // how long the arm will take (its own rule), then keep it fed that long
+    int16_t from[jm::kJoints];
+    for (uint8_t j = 0; j < jm::kJoints; j++) from[j] = jm::round_tenths(g_last_q[j]);
+    jm::Motion m;
+    m.reset(from);
+    g_alive_until = millis() + m.ease_duration(t, 0, 1.0f) + 500;
+  }
   for (uint8_t j = 0; j < jm::kJoints; j++) g_last_q[j] = q[j];
   return true;
 }
@@ -188,8 +199,11 @@ void loop() {
     last_read = now;
     read_pots(now);
   }
-  if (g_changed && now - g_last_change < kKeepAliveForMs && now - g_last_send >= kKeepAliveMs)
-    send_frame("PING", nullptr, 0);
+  // K: never answered, never remembered (protocol 2), so the PC's own frames relayed through
+  // here keep their sequence memory on the arm
+  bool streaming = g_changed && now - g_last_change < kKeepAliveForMs;
+  bool moving = (int32_t)(g_alive_until - now) > 0;
+  if ((streaming || moving) && now - g_last_send >= kKeepAliveMs) send_frame("K", nullptr, 0);
   digitalWrite(kLedPin, (int32_t)(g_led_until - now) > 0 ? HIGH : LOW);
   delay(1);  // buttons: 1 ms of debounce is plenty with edge detection and the 20 ms pot tick
 }

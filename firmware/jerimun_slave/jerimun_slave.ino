@@ -13,7 +13,11 @@
 #include "slave_link.h"
 
 #ifndef JM_BAUD
-#define JM_BAUD 115200UL  // set the HC-05 to it once, in AT mode: AT+UART=115200,0,0
+// The HC-05's factory data baud: nothing to set on the arm's module. From 16 MHz with U2X the
+// divisor is UBRR = 16e6 / (8 * 9600) - 1 = 207 (207.3 rounded): 9615 baud, +0.16 %. (115200
+// is 2.1 % off from 16 MHz, 57600 0.8 %; 38400 is +0.16 % too: make BAUD=38400 and
+// AT+UART=38400,0,0 on the module, docs/hardware.md.)
+#define JM_BAUD 9600UL
 #endif
 
 class UnoPlatform : public jm::Platform {
@@ -29,6 +33,7 @@ class UnoPlatform : public jm::Platform {
   }
   void servo_freeze(bool on) override { ::servo_freeze(on); }
   bool servo_frozen() override { return ::servo_frozen(); }
+  bool newer_stream_waiting() override { return link_newer_stream_waiting(); }
   void busy(bool on) override {
     if (on) PORTB |= _BV(PB5);
     else PORTB &= ~_BV(PB5);

@@ -11,7 +11,11 @@
 #include "servo_driver.h"
 
 namespace {
-const uint8_t kRxSize = 128;  // a power of two: 11 ms of bytes at 115200 baud
+// 128 bytes: 133 ms of bytes at 9600 baud. The UART brings bytes no faster than that even when
+// an HC-05 releases a burst after a stall, the slave handles an S frame in less time than the
+// next one takes to arrive (40 ms at most, 35 ms on the wire), and it skips to the newest S
+// frame it holds (link_newer_stream_waiting). At 115200 a burst came in 12 times faster.
+const uint8_t kRxSize = 128;
 const uint8_t kTxSize = 128;  // holds the longest reply (120 bytes)
 volatile uint8_t rx_buf[kRxSize];
 volatile uint8_t rx_head = 0, rx_tail = 0;
@@ -62,6 +66,31 @@ int link_read() {
   uint8_t b = rx_buf[rx_tail];
   rx_tail = (rx_tail + 1) & (kRxSize - 1);
   return b;
+}
+
+bool link_newer_stream_waiting() {
+  // the next line in the queue, if complete: "#<digits> S " ... '\n'
+  uint8_t i = rx_tail, head = rx_head;  // (the ISR only ever moves rx_head on)
+  const char want[] = "#? S ";
+  uint8_t k = 0;
+  bool digits = false;
+  while (i != head) {
+    uint8_t b = rx_buf[i];
+    i = (i + 1) & (kRxSize - 1);
+    if (b == '\n') return k == 5;
+    if (k == 5) continue;  // the head matched: look for the end of the line
+    if (k == 1 && b >= '0' && b <= '9') {
+      digits = true;
+      continue;
+    }
+    if (k == 1) {
+      if (!digits) return false;
+      k = 2;
+    }
+    if ((uint8_t)want[k] != b) return false;
+    k++;
+  }
+  return false;  // not complete yet: this one is the newest
 }
 
 void link_write(const char *s, size_t n) {

@@ -13,6 +13,9 @@ void link_begin(uint32_t baud);
 int link_read();                       // -1 when nothing is waiting
 void link_write(const char *s, size_t n);
 bool link_take_lost_estop();           // a '!' arrived while the receive queue was full
+// The next line waiting in the receive queue is a complete S frame (by its head "#<seq> S ";
+// the slave still checks its CRC when it gets to it): the S frame just read is superseded.
+bool link_newer_stream_waiting();
 
 // The last pose (tenths of a degree) in EEPROM: magic, 5 x int16, CRC-8. Saving is
 // non-blocking: one byte per pose_poll() once the EEPROM is ready (3.4 ms a byte).

@@ -52,6 +52,7 @@ class Motion {
 
   Mode mode() const { return mode_; }
   float q(uint8_t j) const { return q_[j]; }
+  const float *qs() const { return q_; }
   void set_q(uint8_t j, float v) { q_[j] = v; }
   // Joint j's speed along the line now, tenths of a degree per second.
   float v(uint8_t j) const { return ((float)q1_[j] - q0_[j]) * sdot_; }

@@ -92,6 +92,10 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
   }
   uint8_t crc = ok ? c.crc : e.crc;
   if (ok && c.verb == V_K) return;  // the keepalive: it fed the watchdog above, nothing else
+  if (ok && c.verb == V_S && p_.newer_stream_waiting()) {
+    skipped_++;  // superseded by the S frame right behind it: not run, not remembered
+    return;
+  }
   if (ok && c.verb == V_HELLO) {  // HELLO is never a repeat: it starts a session
     execute(c);
     return;
@@ -151,14 +155,9 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
     reply_err(c.seq, "BUSY", "MOVING");
     return true;
   }
-  float q0[kJoints], q1[kJoints];
-  for (uint8_t j = 0; j < kJoints; j++) {
-    q0[j] = motion_.q(j);
-    q1[j] = (float)raw[j];
-  }
   // both ends and the first poses between now; the rest as the motion runs (check_ahead)
   // (into pending_: a refused target leaves the motion under way and its check as they are)
-  if (!pose_ok(q1, why, sizeof why) || !pending_.begin(q0, q1, why, sizeof why) ||
+  if (!pending_.begin(motion_.qs(), raw, why, sizeof why) ||
       pending_.run(kUpfrontEvals, why, sizeof why) < 0) {
     reply_err(c.seq, "COLLISION", why);
     return true;

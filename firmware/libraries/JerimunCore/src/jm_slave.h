@@ -33,6 +33,9 @@ class Platform {
   // True while the driver is frozen: on the AVR the UART interrupt freezes it as a '!' arrives,
   // before the '!' is handled here in its turn (the lines ahead of it in the queue run first).
   virtual bool servo_frozen() { return false; }
+  // A newer complete S frame waits right behind the one being handled (a burst after a stall):
+  // the older is skipped, so the arm goes to the newest target at once (docs/protocol.md 3).
+  virtual bool newer_stream_waiting() { return false; }
   // High while the slave checks a path between frames (the sketch lights D13, as for a line).
   virtual void busy(bool on) { (void)on; }
   // The last pose kept in EEPROM (tenths of a degree); false when there is none.
@@ -51,13 +54,14 @@ class Slave {
   State state() const { return state_; }
   const Motion &motion() const { return motion_; }
   uint32_t frames_handled() const { return handled_; }
+  uint32_t streams_skipped() const { return skipped_; }
 
   static const uint16_t kWatchdogMs = 500;
   static const uint16_t kSoftStartStepMs = 200;
   static const uint16_t kSaveAfterMs = 2000;
   // The path check's share of one frame's handling: both ends and this many poses between;
   // the rest is checked as the motion runs, kTickEvals poses per tick, ahead of the setpoint.
-  static const uint8_t kUpfrontEvals = 6;
+  static const uint8_t kUpfrontEvals = 3;  // 5 evaluations in all, 4-10 ms each: <= 60 ms
   static const uint8_t kTickEvals = 1;
 
  private:
@@ -98,6 +102,7 @@ class Slave {
   bool save_pending_ = false;
   uint32_t still_since_ = 0;
   uint32_t handled_ = 0;
+  uint32_t skipped_ = 0;
 };
 
 }  // namespace jm

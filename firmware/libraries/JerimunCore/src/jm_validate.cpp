@@ -189,20 +189,30 @@ float torque_rate() {
 // between is. On the 328P one pose evaluation costs about 4 ms of soft float.
 bool PathCheck::begin(const float q0[kJoints], const float q1[kJoints], char *why,
                       size_t cap) {
+  for (uint8_t j = 0; j < kJoints; j++) q1_[j] = q1[j];
+  return start(q0, why, cap);
+}
+
+bool PathCheck::begin(const float q0[kJoints], const int32_t t1[kJoints], char *why,
+                      size_t cap) {
+  for (uint8_t j = 0; j < kJoints; j++) q1_[j] = (float)t1[j];
+  return start(q0, why, cap);
+}
+
+bool PathCheck::start(const float q0[kJoints], char *why, size_t cap) {
+  // the end first (a refused target is named by its own reason, as pose_ok gives it), then
+  // the start; each end proves the samples next to it
   active_ = false;
   float step = cfg::kPathStepMm, tr = torque_rate();
   float mb, mp, mt;
+  if (!margins_ok(q1_, why, cap, &mb, &mp, &mt)) return false;
+  uint32_t back = clear_ahead(mb, mp, mt, step, tr);
   if (!margins_ok(q0, why, cap, &mb, &mp, &mt)) return false;
   uint32_t from = 1 + clear_ahead(mb, mp, mt, step, tr);
-  if (!margins_ok(q1, why, cap, &mb, &mp, &mt)) return false;
-  n_ = path_samples(q0, q1);
-  uint32_t back = clear_ahead(mb, mp, mt, step, tr);
+  n_ = path_samples(q0, q1_);
   until_ = n_ > back ? n_ - back : 0;  // samples >= until are proven by q1
   k_ = from;
-  for (uint8_t j = 0; j < kJoints; j++) {
-    q0_[j] = q0[j];
-    q1_[j] = q1[j];
-  }
+  for (uint8_t j = 0; j < kJoints; j++) q0_[j] = q0[j];
   active_ = k_ < until_;
   return true;
 }

@@ -39,12 +39,16 @@ bool path_ok(const float q0[kJoints], const float q1[kJoints], char *why, size_t
 class PathCheck {
  public:
   bool begin(const float q0[kJoints], const float q1[kJoints], char *why, size_t cap);
+  // The same for a target in whole tenths (a frame's): the target's own check first, so its
+  // reason is the one pose_ok gives; no float copy of it on the stack.
+  bool begin(const float q0[kJoints], const int32_t t1[kJoints], char *why, size_t cap);
   int8_t run(uint16_t evals, char *why, size_t cap);
   float proven() const;
   bool active() const { return active_; }
   void cancel() { active_ = false; }
 
  private:
+  bool start(const float q0[kJoints], char *why, size_t cap);  // q1_ is set
   float q0_[kJoints], q1_[kJoints];
   uint32_t n_ = 1, k_ = 1, until_ = 0;
   bool active_ = false;

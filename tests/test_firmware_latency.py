@@ -1,0 +1,171 @@
+"""The firmware through an HC-05's latency, and the master's keepalive, in simavr.
+
+The slave's ELF runs in simavr (see test_firmware.py) behind tests/hc05_relay.py: 100 ms each
+way, bytes released in 20 ms bursts, stalls on demand. The same large moves that pass on a pty
+must pass here; a stream must converge on the newest target; a stall longer than the watchdog
+must stop the arm safely and be reported. The master bench sketch must keep the link alive
+after an ``x y z`` move for as long as the move takes (it cannot hear @DONE).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+import test_firmware as tf
+from hc05_relay import Relay
+from test_firmware import TOL_US, Raw, expected_us, lines_in_time, settled
+
+from jerimun.errors import ArmFault
+
+board, firmware = tf.board, tf.firmware  # the fixtures of test_firmware.py
+
+LONG = [0, -80, 40, 60, 0]
+
+
+def sim_clock(b):
+    """The board's simulated time, cheaply: the last clock line of its log (every 10 ms)."""
+    import os
+
+    last = [0.0]
+
+    def now() -> float:
+        try:
+            with open(b.log, "rb") as f:
+                f.seek(max(0, os.path.getsize(b.log) - 400))
+                tail = f.read().split(b"\n")
+        except OSError:
+            return last[0]
+        for line in reversed(tail[:-1]):
+            w = line.split()
+            if len(w) == 3 and w[0] in (b"C", b"R", b"T", b"1", b"2", b"3", b"4", b"5", b"6"):
+                last[0] = max(last[0], int(w[1]) / tf.F_CPU)
+                break
+        return last[0]
+
+    return now
+
+
+@pytest.fixture
+def relayed(board):
+    made = []
+
+    def make(latency: float = 0.1, burst: float = 0.02):
+        b = board()
+        # latency and stalls in the AVR's own (simulated) time
+        relay = Relay(b.pty, latency=latency, burst=burst, clock=sim_clock(b))
+        made.append(relay)
+        return b, relay
+
+    yield make
+    for relay in made:
+        relay.close()
+
+
+def connect(relay: Relay):
+    import jerimun
+
+    return jerimun.connect(relay.path, baud=9600, timeout=0.8, hello_timeout=20.0)
+
+
+def held(b, after: float = 0.15) -> np.ndarray:
+    t = b.sim_time()
+    b.wait_sim(t + after)
+    return settled(b.frames(), t + 0.02)
+
+
+def test_large_moves_pass_through_the_latency_a_lost_reply_and_a_stall(relayed):
+    b, relay = relayed()
+    with connect(relay) as link:
+        link.enable(wait=False).wait(60)
+        link.move(LONG, 1.0, wait=False).wait(60)
+        assert held(b) == pytest.approx(expected_us(LONG), abs=TOL_US)
+        m = link.move([30, -20, 50, -10, 0], 1.5, wait=False)
+        t = b.sim_time()
+        b.wait_sim(t + 0.4)
+        relay.drop_from_arm(b"$", 1)  # a reply lost on the air
+        b.wait_sim(t + 0.8)
+        relay.stall(0.3)  # and a latency spike
+        m.wait(60)
+        assert relay.dropped
+        assert held(b) == pytest.approx(expected_us([30, -20, 50, -10, 0]), abs=TOL_US)
+        assert link.state().pose == pytest.approx([30, -20, 50, -10, 0])
+    assert "WDT" not in " ".join(link.events), link.events
+
+
+def test_a_stream_converges_on_the_newest_target(relayed):
+    b, relay = relayed()
+    with connect(relay) as link:
+        link.enable(wait=False).wait(60)
+        targets = [[0, -2 * k, k, k, 0] for k in range(0, 41, 2)]
+        for q in targets:
+            link.stream(q)
+            time.sleep(0.02)
+        relay.stall(0.3)
+        end = time.monotonic() + 60
+        while time.monotonic() < end:
+            st = link.state()
+            if st.state == "IDLE" and st.pose == pytest.approx(targets[-1]):
+                break
+            time.sleep(0.2)
+        assert st.pose == pytest.approx(targets[-1]), st
+        assert held(b) == pytest.approx(expected_us(targets[-1]), abs=TOL_US)
+    assert "WDT" not in " ".join(link.events), link.events
+
+
+def test_a_stall_longer_than_the_watchdog_stops_the_arm_and_is_reported(relayed):
+    b, relay = relayed()
+    target = [0, -60, 30, 40, 0]
+    with connect(relay) as link:
+        link.enable(wait=False).wait(60)
+        m = link.move(target, 3.0, wait=False)
+        t = b.sim_time()
+        b.wait_sim(t + 0.8)
+        relay.stall(1.0)  # a second of the AVR's time: twice the watchdog
+        with pytest.raises(ArmFault) as e:
+            m.wait(60)
+        assert e.value.code == "WDT", e.value
+        st = link.state()
+        assert st.state == "IDLE"
+        assert st.pose != pytest.approx(target), "it stopped short"
+        got = held(b)
+        assert got == pytest.approx(expected_us(st.pose), abs=TOL_US), "held where it reports"
+        assert np.abs(got - expected_us(target)).max() > 20
+
+
+def test_the_master_keeps_the_link_alive_after_an_xyz_move_until_it_is_done(board):
+    """``x y z`` on the master's USB serial becomes an M frame; then a K every 200 ms for as
+    long as the arm will take (its duration worked out as the arm does) plus 500 ms; then
+    nothing more (nothing moves, nothing needs feeding)."""
+    from jerimun import Arm
+    from jerimun.calibration import JOINTS, load
+    from jerimun.protocol import parse_line
+
+    b = board("master", elf="jerimun_master.elf")
+    raw = Raw(b.pty)
+    try:
+        time.sleep(0.3)
+        raw.s.reset_input_buffer()
+        raw.buf = b""
+        t0 = b.sim_time()
+        raw.send(b"150 -100 120\n")
+        b.wait_sim(t0 + 4.0, timeout=60)
+        _, uart = b.records()
+    finally:
+        raw.close()
+    sent = [(t, parse_line(line)) for t, line in lines_in_time(uart, "T") if t > t0]
+    moves = [(t, f) for t, f in sent if f.verb == "M"]
+    assert len(moves) == 1, sent
+    t_move, f = moves[0]
+    q = np.array(Arm().ik([150, -100, 120], elbow="up", reach="front"))
+    cal = load(None)
+    vmax = np.array([cal.joint(n).max_speed_dps for n in JOINTS])
+    T = float(np.max(np.ceil(1000 * 1.5 * np.abs(np.round(q * 10)) / (10 * vmax)))) / 1000
+    assert 0.5 < T < 2.5, T
+    ka = [t for t, f in sent if f.verb == "K"]
+    assert ka, "no keepalive after the move"
+    gaps = np.diff([t_move, *ka])
+    assert gaps.max() <= 0.25, gaps  # never 500 ms of silence
+    assert ka[-1] >= t_move + T, "fed for the whole move"
+    assert ka[-1] <= t_move + T + 0.5 + 0.25, "and not for ever"
