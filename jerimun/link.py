@@ -64,8 +64,9 @@ OPEN_HINTS = (
 CHECK_HINTS = (
     "is the arm powered and its firmware running? is the Bluetooth module paired "
     "(Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the 'Outgoing' COM port; "
-    "macOS: /dev/cu.<name>, not /dev/tty.<name>)? is the baud rate right (HC-05 default 9600, "
-    "some clones 38400)?"
+    "macOS: /dev/cu.<name>, not /dev/tty.<name>)? does the HC-05's data baud (AT+UART, factory "
+    "9600) match the firmware's (default 9600)? Over Bluetooth the PC's baud setting never "
+    "reaches the module: a mismatch is fixed with AT+UART or `make -C firmware BAUD=...`"
 )
 
 

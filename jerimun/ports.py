@@ -123,8 +123,11 @@ def advice(cands: list[Candidate], baud: int) -> str:
         "`sudo rfcomm bind 0 <MAC> 1` makes /dev/rfcomm0; Windows: use the 'Outgoing' COM port "
         "of the pairing; macOS: /dev/cu.HC-05 (not /dev/tty.HC-05).",
         "  - USB: is the cable a data cable? Linux: are you in the 'dialout' group?",
-        f"  - which baud? HC-05 modules ship at 9600, some clones at 38400: try "
-        f"`jerimun ports --baud 38400` (you gave {baud}).",
+        "  - which baud? Over Bluetooth the PC's baud never reaches the HC-05 (the radio "
+        "link has none): what must match is the module's data baud (AT+UART, factory 9600, "
+        "some clones 38400) and the firmware's (make -C firmware BAUD=..., default 9600). Fix "
+        "a mismatch there (docs/hardware.md, 'Setting the HC-05's baud'); --baud matters only "
+        f"on a USB cable (you gave {baud}).",
         "  - no hardware? `jerimun sim` runs a simulated arm on a pseudo-terminal, and "
         "connect('sim://') one inside Python.",
     ]

@@ -581,7 +581,7 @@ def test_protocol_replies_match_the_simulated_arm(board):
             body = fw.rstrip(b"\n")[:-3]
             assert fw.rstrip(b"\n")[-2:] == b"%02X" % crc8(body)
             continue
-        assert fw == py, f"{frame!r}: firmware {fw!r}, simulated arm {py!r}; all: {list(zip(got, want))}"
+        assert fw == py, f"{frame!r}: firmware {fw!r}, simulated arm {py!r}"
 
 
 def test_watchdog_slows_to_a_hold_and_reports_wdt(board):

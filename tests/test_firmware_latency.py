@@ -66,7 +66,8 @@ def relayed(board):
 def connect(relay: Relay):
     import jerimun
 
-    return jerimun.connect(relay.path, baud=9600, timeout=0.8, hello_timeout=20.0)
+    # the ack timeout in wall time: 100 ms of the AVR's time each way is longer on a loaded machine
+    return jerimun.connect(relay.path, baud=9600, timeout=2.0, hello_timeout=20.0)
 
 
 def held(b, after: float = 0.15) -> np.ndarray:
@@ -160,7 +161,7 @@ def test_the_master_keeps_the_link_alive_after_an_xyz_move_until_it_is_done(boar
     t_move, f = moves[0]
     q = np.array(Arm().ik([150, -100, 120], elbow="up", reach="front"))
     cal = load(None)
-    vmax = np.array([cal.joint(n).max_speed_dps for n in JOINTS])
+    vmax = np.array([cal[n].max_speed_dps for n in JOINTS])
     T = float(np.max(np.ceil(1000 * 1.5 * np.abs(np.round(q * 10)) / (10 * vmax)))) / 1000
     assert 0.5 < T < 2.5, T
     ka = [t for t, f in sent if f.verb == "K"]

@@ -69,3 +69,6 @@ def test_no_arm_says_what_to_check(monkeypatch, capsys):
     out = capsys.readouterr().out
     for hint in ("paired", "rfcomm bind", "Outgoing", "/dev/cu.HC-05", "baud", "jerimun sim"):
         assert hint in out
+    # a baud mismatch over Bluetooth is fixed on the module or in the firmware, not on the PC
+    assert "AT+UART" in out and "BAUD=" in out and "never reaches the HC-05" in out
+    assert "try `jerimun ports --baud" not in out
