@@ -32,8 +32,28 @@ def configure_send(p: argparse.ArgumentParser) -> None:
     p.add_argument("--baud", type=int, default=9600, help="baud rate (default 9600, the HC-05's)")
     p.add_argument("--timeout", type=float, default=0.5, help="seconds per acknowledgement")
     p.add_argument("--retries", type=int, default=3, help="resends before giving up")
-    p.add_argument("--enable", action="store_true", help="ENABLE the servos first if they are off")
+    p.add_argument("--enable", action="store_true",
+                   help="ENABLE the servos first if they are off: shows the pose every limp "
+                   "servo will snap to and asks before it runs")
+    p.add_argument("--yes", action="store_true",
+                   help="with --enable: do not ask (scripts; you have checked the pose)")
     p.add_argument("--no-wait", action="store_true", help="return once the arm accepted the move")
+
+
+def _ask(preview) -> bool:
+    """The prompt of `jerimun send --enable`: the first motion, then y/N on a terminal."""
+    print(preview.describe(), flush=True)
+    if not preview.snaps:
+        return True
+    if not sys.stdin.isatty():
+        print("jerimun send: not a terminal, so nobody can confirm: add --yes once the arm "
+              "rests near that pose", file=sys.stderr)
+        return False
+    try:
+        answer = input("Hands clear, arm near that pose? ENABLE now [y/N] ")
+    except EOFError:
+        return False
+    return answer.strip().lower() in ("y", "yes")
 
 
 def run_send(args: argparse.Namespace) -> int:
@@ -43,6 +63,7 @@ def run_send(args: argparse.Namespace) -> int:
         ArmNotResponding,
         InvalidInput,
         LinkLost,
+        NotConfirmed,
         Rejected,
     )
     from .link import connect
@@ -61,7 +82,7 @@ def run_send(args: argparse.Namespace) -> int:
     try:
         with link:
             if args.enable and not link.state().enabled:
-                link.enable()
+                link.enable(confirm=True if args.yes else _ask)
             wait = not args.no_wait
             if args.home:
                 m = link.home(wait=wait)
@@ -73,6 +94,9 @@ def run_send(args: argparse.Namespace) -> int:
             verb = "moved to" if wait else "moving to"
             print(f"{verb} ({q}) deg in {m.duration:.3f} s (#{m.seq})")
             return EXIT_OK
+    except NotConfirmed as e:
+        err(str(e))
+        return EXIT_REFUSED
     except Rejected as e:
         err(f"refused, nothing sent: {e}")
         return EXIT_REFUSED

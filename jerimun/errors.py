@@ -37,6 +37,10 @@ class NoSafeSolution(Rejected):
     """The point is reachable, but only by poses the validator refuses."""
 
 
+class NotConfirmed(JerimunError, ValueError):
+    """ENABLE's first motion was not confirmed (declined, or confirmed for another pose)."""
+
+
 class CalibrationError(JerimunError, ValueError):
     """A calibration or geometry file is malformed: names the file, the key and what is allowed."""
 

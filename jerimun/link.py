@@ -100,6 +100,34 @@ class ArmState:
         return self.state in ("IDLE", "MOVING", "STREAM")
 
 
+@dataclass(frozen=True)
+class EnablePreview:
+    """What ENABLE will do, shown before it runs (:meth:`Link.enable_preview`).
+
+    ``target`` (deg) is the pose the servos are driven to; ``duration`` (s) how long it takes;
+    ``snaps`` is true when servos that are limp now will be driven to it. Hobby servos have no
+    position feedback: a limp servo jumps from wherever it hangs to ``target`` at its full speed
+    as its pulses start (the soft start only attaches one joint every 200 ms, base first, so
+    the current does not peak), so the arm must rest near ``target`` and hands must be clear.
+    """
+
+    state: str
+    target: tuple[float, ...]
+    duration: float
+    snaps: bool
+
+    def describe(self) -> str:
+        """One paragraph for a prompt or a panel."""
+        q = ", ".join(f"{v:g}" for v in self.target)
+        if not self.snaps:
+            return f"ENABLE resumes holding at ({q}) deg: no servo moves."
+        return (
+            f"ENABLE will drive the limp servos to ({q}) deg, one joint every 200 ms, base "
+            "first. A servo cannot say where it is: each one snaps to that pose at full speed "
+            "as its pulses start. Rest the arm near that pose and keep hands clear."
+        )
+
+
 class Motion:
     """An accepted motion (M, HOME, ENABLE): ``seq``, ``target`` (deg), ``duration`` (s, as the
     arm will take it). ``wait()`` blocks until the arm reports it done, or raises why not."""
@@ -306,14 +334,72 @@ class Link:
         with self._lock:
             return ArmState(self._state, self._pose, time.monotonic() - self._pose_at, self._mseq)
 
-    def enable(self, wait: bool = True) -> Motion:
-        """Drive the servos: from OFF the soft start (one joint every 200 ms, to the home
-        pose); after an emergency stop, resume holding where the arm froze.
+    def enable_preview(self) -> EnablePreview:
+        """What :meth:`enable` would do now (asks the arm: one PING), for a confirmation.
 
-        Hobby servos cannot say where they are, so the soft start's way to home cannot be
-        checked: power the arm up resting near its home pose."""
+        From OFF the arm drives every joint to the pose kept in its EEPROM (its setpoint while
+        OFF, which PING reports), or to home when that pose is outside the limits or refused by
+        the validator (as the firmware and the simulated arm decide); after an emergency stop
+        it resumes holding where it froze.
+
+        >>> import jerimun
+        >>> with jerimun.connect("sim://?baud=0") as link:
+        ...     p = link.enable_preview()
+        >>> p.state, p.target, p.duration, p.snaps
+        ('OFF', (0.0, 0.0, 0.0, 0.0, 0.0), 1.0, True)
+        """
+        st = self.state()
+        if st.state != "OFF":
+            return EnablePreview(st.state, tuple(st.pose), 0.0, False)
+        target = tuple(st.pose)
+        lims = self.info.limits if self.info is not None else None
+        inside = lims is None or all(
+            lo <= v <= hi for v, (lo, hi, _) in zip(target, lims, strict=True)
+        )
+        if not inside or not self.arm.check(target).ok:
+            target = (0.0,) * P.N_JOINTS
+        return EnablePreview("OFF", target, 0.2 * P.N_JOINTS, True)
+
+    def enable(self, wait: bool = True, *, confirm: Any = None) -> Motion:
+        """Drive the servos: from OFF the soft start (one joint every 200 ms, to the pose kept
+        in the arm's EEPROM, home on a new board); after an emergency stop, resume holding where
+        the arm froze.
+
+        Hobby servos cannot say where they are: a limp servo snaps to that pose at full speed
+        as its pulses start. ``confirm`` shows that first motion before it runs:
+
+        * a callable gets the :class:`EnablePreview` and returns True to go on (a prompt, a
+          panel's button); anything else raises :class:`~jerimun.errors.NotConfirmed` and
+          nothing is sent;
+        * a pose (five angles, deg) must be the preview's target (within 0.05 deg): what the
+          caller showed the user is what runs, else ``NotConfirmed`` names both;
+        * True: confirmed by the caller already; None (the default): no check.
+
+        >>> import jerimun
+        >>> with jerimun.connect("sim://?baud=0&time_scale=20") as link:
+        ...     m = link.enable(confirm=lambda p: p.snaps and p.target == (0, 0, 0, 0, 0))
+        ...     m.target
+        (0.0, 0.0, 0.0, 0.0, 0.0)
+        """
+        from .errors import NotConfirmed
+
         with self._motion_lock:
             self._wait_motions()
+            if confirm is not None and confirm is not True:
+                preview = self.enable_preview()
+                if callable(confirm):
+                    if confirm(preview) is not True:
+                        raise NotConfirmed(
+                            f"ENABLE not confirmed; nothing sent. {preview.describe()}"
+                        )
+                else:
+                    want = as_pose(confirm, "confirm")
+                    if any(abs(a - b) > 0.05 for a, b in zip(want, preview.target, strict=True)):
+                        shown = ", ".join(f"{v:g}" for v in want)
+                        raise NotConfirmed(
+                            f"ENABLE was confirmed for ({shown}) deg, but {preview.describe()} "
+                            "Nothing sent."
+                        )
             m = self._motion_request("ENABLE", ())
         return m.wait() if wait else m
 

@@ -260,6 +260,10 @@ class SimArm:
                 self.validator = None
             else:
                 self.validator = library_validator(self.arm)
+        if self.stored_pose is not None and self.setpoint == HOME_POSE:
+            # as the firmware at power-up: its setpoint is the pose kept in EEPROM (what PING
+            # reports while OFF, and what ENABLE's preview shows)
+            self.setpoint = tuple(float(v) for v in self.stored_pose)
         self._buf = bytearray()
         self._overflow = False
         self._last: tuple[int, int] | None = None  # (seq, crc) of the last frame executed

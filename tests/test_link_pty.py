@@ -132,11 +132,15 @@ def test_jerimun_sim_command_prints_its_pty_and_serves_until_interrupted():
         first = proc.stdout.readline()
         path = first.rsplit(" on ", 1)[-1].strip()
         assert path.startswith("/dev/"), first
-        done = subprocess.run(
-            [sys.executable, "-m", "jerimun.cli", "send", "--port", path, "--enable",
-             "--angles", "30", "-15", "20", "-5", "0", "--duration", "0.5"],
-            capture_output=True, text=True, timeout=60,
-        )  # fmt: skip
+        send = [sys.executable, "-m", "jerimun.cli", "send", "--port", path, "--enable",
+                "--angles", "30", "-15", "20", "-5", "0", "--duration", "0.5"]  # fmt: skip
+        # --enable shows the first motion and asks; with no terminal to ask on, it refuses
+        asked = subprocess.run(send, capture_output=True, text=True, timeout=60,
+                               stdin=subprocess.DEVNULL)  # fmt: skip
+        assert asked.returncode == 1, asked.stderr
+        assert "snaps to that pose" in asked.stdout and "(0, 0, 0, 0, 0)" in asked.stdout
+        assert "--yes" in asked.stderr and "not confirmed" in asked.stderr
+        done = subprocess.run([*send, "--yes"], capture_output=True, text=True, timeout=60)
         assert done.returncode == 0, done.stderr
         assert "moved to (30, -15, 20, -5, 0)" in done.stdout
         refused = subprocess.run(
