@@ -699,7 +699,7 @@ def test_power_cycle_resumes_from_the_pose_kept_in_eeprom(board, tmp_path):
         t = b.sim_time()
         b.wait_sim(t + 0.1)  # the EEPROM writes one byte per 3.4 ms
     b.close()
-    assert eeprom.exists() and eeprom.read_bytes()[:2] == b"JM"
+    assert eeprom.exists() and eeprom.read_bytes()[:1] == b"P"  # the first pose record
 
     b2 = board("second", eeprom)
     with driver(b2.pty) as link:

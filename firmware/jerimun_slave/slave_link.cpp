@@ -23,10 +23,19 @@ volatile uint8_t tx_buf[kTxSize];
 volatile uint8_t tx_head = 0, tx_tail = 0;
 volatile bool lost_estop = false;
 
-const uint8_t kMagic0 = 'J', kMagic1 = 'M';
-const uint8_t kPoseBytes = 2 + 10 + 1;
+// The pose in EEPROM: 60 records of 16 bytes in 0x000-0x3BF (0x3C0-0x3FF hold the arm's name),
+// written round robin, so each save wears a different record (each cell is rewritten once
+// every 60 saves: 6 million saves to its 100 000 writes). A record: 'P', a 16-bit sequence
+// number, 5 x int16 tenths, CRC-8 of those 13 bytes, CRC written last. The newest valid record
+// is the pose; one cut short by a reset fails its CRC, and the one before it is used instead.
+const uint8_t kMagic = 'P';
+const uint8_t kPoseBytes = 1 + 2 + 10 + 1;
+const uint16_t kStride = 16, kRecords = 60;  // 60 * 16 = 960 = 0x3C0
 uint8_t pending[kPoseBytes];
 uint8_t pending_at = kPoseBytes;  // == kPoseBytes: nothing to write
+uint16_t pending_addr = 0;
+int16_t next_record = -1;  // where the next save goes; -1: not scanned yet
+uint16_t next_seq = 0;
 }  // namespace
 
 ISR(USART_RX_vect) {
@@ -115,33 +124,62 @@ bool link_take_lost_estop() {
 }
 
 static bool decode(const uint8_t *b, int16_t q[5]) {
-  if (b[0] != kMagic0 || b[1] != kMagic1) return false;
+  if (b[0] != kMagic) return false;
   if (jm::crc8((const char *)b, kPoseBytes - 1) != b[kPoseBytes - 1]) return false;
-  for (uint8_t j = 0; j < 5; j++) q[j] = (int16_t)(b[2 + 2 * j] | (b[3 + 2 * j] << 8));
+  for (uint8_t j = 0; j < 5; j++) q[j] = (int16_t)(b[3 + 2 * j] | (b[4 + 2 * j] << 8));
   return true;
+}
+
+// The newest valid record: its index (-1 none) and pose; sets where the next save goes.
+static int16_t scan(int16_t q[5]) {
+  int16_t best = -1;
+  uint16_t best_seq = 0;
+  uint8_t b[kPoseBytes];
+  int16_t t[5];
+  for (uint16_t r = 0; r < kRecords; r++) {
+    eeprom_read_block(b, (const void *)(uintptr_t)(r * kStride), kPoseBytes);
+    if (!decode(b, t)) continue;
+    uint16_t seq = (uint16_t)(b[1] | (b[2] << 8));
+    // newer: ahead in 16-bit serial arithmetic (every valid one is within 60 saves)
+    if (best < 0 || (int16_t)(seq - best_seq) > 0) {
+      best = (int16_t)r;
+      best_seq = seq;
+      memcpy(q, t, sizeof t);
+    }
+  }
+  next_record = best < 0 ? 0 : (int16_t)((best + 1) % kRecords);
+  next_seq = best < 0 ? 0 : (uint16_t)(best_seq + 1);
+  return best;
 }
 
 bool pose_load(int16_t q[5]) {
   if (pending_at < kPoseBytes) return decode(pending, q);  // a save is under way
-  uint8_t b[kPoseBytes];
-  eeprom_read_block(b, (const void *)0, kPoseBytes);
-  return decode(b, q);
+  return scan(q) >= 0;
 }
 
 void pose_save(const int16_t q[5]) {
-  pending[0] = kMagic0;
-  pending[1] = kMagic1;
+  if (next_record < 0) {
+    int16_t t[5];
+    scan(t);
+  }
+  pending[0] = kMagic;
+  pending[1] = (uint8_t)(next_seq & 0xFF);
+  pending[2] = (uint8_t)(next_seq >> 8);
   for (uint8_t j = 0; j < 5; j++) {
-    pending[2 + 2 * j] = (uint8_t)(q[j] & 0xFF);
-    pending[3 + 2 * j] = (uint8_t)((uint16_t)q[j] >> 8);
+    pending[3 + 2 * j] = (uint8_t)(q[j] & 0xFF);
+    pending[4 + 2 * j] = (uint8_t)((uint16_t)q[j] >> 8);
   }
   pending[kPoseBytes - 1] = jm::crc8((const char *)pending, kPoseBytes - 1);
+  pending_addr = (uint16_t)(next_record * kStride);
+  next_record = (int16_t)((next_record + 1) % kRecords);
+  next_seq++;
   pending_at = 0;
 }
 
 void pose_poll() {
-  // the CRC byte goes last, so a reset mid-save leaves a pose that fails its check
+  // the CRC byte goes last, so a reset mid-save leaves a record that fails its check (and the
+  // previous record, untouched, is the pose)
   if (pending_at >= kPoseBytes || !eeprom_is_ready()) return;
-  eeprom_update_byte((uint8_t *)(uintptr_t)pending_at, pending[pending_at]);
+  eeprom_update_byte((uint8_t *)(uintptr_t)(pending_addr + pending_at), pending[pending_at]);
   pending_at++;
 }

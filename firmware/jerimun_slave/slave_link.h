@@ -17,8 +17,9 @@ bool link_take_lost_estop();           // a '!' arrived while the receive queue 
 // the slave still checks its CRC when it gets to it): the S frame just read is superseded.
 bool link_newer_stream_waiting();
 
-// The last pose (tenths of a degree) in EEPROM: magic, 5 x int16, CRC-8. Saving is
-// non-blocking: one byte per pose_poll() once the EEPROM is ready (3.4 ms a byte).
+// The last pose (tenths of a degree) in EEPROM: the newest valid of 60 records written round
+// robin below 0x3C0 (see slave_link.cpp). Saving is non-blocking: one byte per pose_poll()
+// once the EEPROM is ready (3.4 ms a byte).
 bool pose_load(int16_t q[5]);
 void pose_save(const int16_t q[5]);
 void pose_poll();
