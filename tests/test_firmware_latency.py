@@ -170,3 +170,65 @@ def test_the_master_keeps_the_link_alive_after_an_xyz_move_until_it_is_done(boar
     assert gaps.max() <= 0.25, gaps  # never 500 ms of silence
     assert ka[-1] >= t_move + T, "fed for the whole move"
     assert ka[-1] <= t_move + T + 0.5 + 0.25, "and not for ever"
+
+
+@pytest.fixture(scope="module")
+def slave_38400(firmware) -> str:
+    """The slave built for 38400 baud (make BAUD=38400), where S frames arrive 4x faster than
+    at 9600: faster than the arm checks them, so a burst queues up in its receive buffer."""
+    tf.make_firmware("slave", "BUILD=build/b38400", "BAUD=38400")  # (its own build tree)
+    return "b38400/jerimun_slave.elf"
+
+
+@pytest.mark.parametrize("baud", [9600, 38400])
+def test_a_burst_of_stream_frames_is_taken_whole_and_the_newest_wins(board, baud, request):
+    """Twelve S frames and a PING written at once (what an HC-05 releases after a stall): no
+    byte lost (the PING's reply is intact, no ``$- ERR``), the arm ends on the newest target.
+    At 9600 each frame is checked as it comes (it is handled in less time than the next one
+    takes to arrive); at 38400 they queue up, and the arm skips every S frame that has a newer
+    one waiting right behind it: read and parsed (~1 ms), not checked."""
+    from jerimun.protocol import encode_command
+
+    b = board(elf=request.getfixturevalue("slave_38400")) if baud == 38400 else board()
+    raw = Raw(b.pty)
+    try:
+        raw.hello()
+        raw.cmd("ENABLE")
+        raw.wait_event(b"DONE", timeout=30)
+        targets = [[0, -30 * k, 20 * k, 20 * k, 0] for k in range(1, 13)]
+        burst = b"".join(encode_command(40 + k, "S", *t) for k, t in enumerate(targets))
+        raw.send(burst + encode_command(60, "PING"))
+        seen = []
+        while (line := raw.line(5.0)) is not None and not line.startswith(b"$60 "):
+            seen.append(line)
+        assert line is not None and line.startswith(b"$60 OK "), (line, seen)
+        assert not [x for x in seen if x.startswith(b"$")], seen  # no error for any frame
+        end = time.monotonic() + 60
+        while time.monotonic() < end:
+            ping = tf.words(raw.cmd("PING"))
+            if ping[1] == "IDLE":
+                break
+            time.sleep(0.2)
+        assert [int(v) for v in ping[3:8]] == targets[-1], ping
+        _, uart = b.records()
+    finally:
+        raw.close()
+    rx = lines_in_time(uart, "R")
+    tx = lines_in_time(uart, "T", first=True)
+    t_ping_in = [t for t, line in rx if line.startswith(b"#60 ")][0]
+    t_ping_out = [t for t, line in tx if line.startswith(b"$60 ")][0]
+    t_first = [t for t, line in lines_in_time(uart, "R", first=True) if line.startswith(b"#40 ")][0]
+    handled = [w for t, w in busy(b) if t_first <= t <= t_ping_out]
+    skipped = [w for w in handled if w < 0.002]  # read and parsed only, no path check
+    if baud == 38400:
+        assert len(skipped) >= 4, [round(w * 1000, 1) for w in handled]
+    assert t_ping_out - t_ping_in < 0.15, t_ping_out - t_ping_in
+
+
+def busy(b):
+    out = []
+    for line in b.log.read_text().splitlines():
+        w = line.split()
+        if len(w) == 3 and w[0] == "6":
+            out.append((int(w[1]) / tf.F_CPU, int(w[2]) / tf.F_CPU))
+    return out
