@@ -17,7 +17,7 @@ import test_firmware as tf
 from test_firmware import F_CPU, TOL_US, Raw, expected_us, settled, words
 
 #: the longest a frame's handling (or one check step between frames) may keep the arm busy,
-#: in simulated seconds: 5 pose evaluations of 4 to 10 ms each (soft float), parsing and the reply
+#: in simulated seconds: 4 pose evaluations of 4 to 13 ms each (soft float), parsing and the reply
 BOUND_S = 0.060
 
 #: the worst valid path a search of 20 000 random valid pairs found (330 pose evaluations),

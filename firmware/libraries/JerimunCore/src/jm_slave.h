@@ -61,7 +61,7 @@ class Slave {
   static const uint16_t kSaveAfterMs = 2000;
   // The path check's share of one frame's handling: both ends and this many poses between;
   // the rest is checked as the motion runs, kTickEvals poses per tick, ahead of the setpoint.
-  static const uint8_t kUpfrontEvals = 3;  // 5 evaluations in all, 4-10 ms each: <= 60 ms
+  static const uint8_t kUpfrontEvals = 2;  // 4 evaluations in all, 4-13 ms each: <= 60 ms
   static const uint8_t kTickEvals = 1;
 
  private:
