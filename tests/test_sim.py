@@ -426,6 +426,9 @@ def test_fuzzed_frames_with_a_right_crc_never_crash_and_are_answered(seq, words,
     if f.verb == "S" and not replies:
         assert sim.executed[-1].target == f.args  # taken silently, and valid by range
         return
+    if f.verb == "K":  # the keepalive (protocol 2): never answered, nothing executed
+        assert out == b"" and not [e for e in sim.executed if e.seq == f.seq and e.verb == "K"]
+        return
     assert len(replies) == 1 and replies[0].seq == f.seq
     for e in sim.executed:
         assert all(lim.lo <= v <= lim.hi for v, lim in zip(e.target, sim.limits, strict=True))
