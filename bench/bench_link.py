@@ -6,7 +6,9 @@
    ((frame + reply) * 10 bits / baud).
 2. Streaming: a producer calls ``link.stream(q)`` with a new target every millisecond (far more
    often than the line can carry); frames per second arriving at the simulated arm against the
-   line's capacity for those frames (baud / 10 / frame length). Goal: >= 90 %.
+   line's capacity for those frames (baud / 10 / frame length), and against min(that, 20/s):
+   since protocol 2 the driver sends at most 20 S frames a second (what the arm's path check
+   can take in), so at 9600 the goal is >= 90 % of 20/s, and at 115200 the cap itself.
 3. Latency under a burst of slider events: from ``stream(q_i)`` to the arrival at the arm of
    the frame carrying q_i or a newer target; median, 95th percentile and max against one frame
    time, and the first against the second half of the burst (a backlog would make it grow).
