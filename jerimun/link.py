@@ -53,6 +53,11 @@ from .kinematics import as_pose
 DEFAULT_BAUD = 9600  # the HC-05's factory setting
 _S_FRAME = 34  # bytes of the widest stream frame
 _LEAD_S = 0.004  # a frame may be written this long before the line is free (see Link._lead)
+_KEEPALIVE = P.encode_command(0, "K")  # protocol 2: feeds the watchdog, never answered
+# At most 20 S frames a second: what the arm can take in (its path check of a target takes up to
+# 40 ms on the 328P), and a slider needs no more. A burst after an HC-05 stall then holds at
+# most seven frames in the arm's 256-byte receive queue, and the arm skips to the newest.
+_S_GAP_S = 0.05
 OPEN_HINTS = (
     "is the name right and the port free (no serial monitor holding it)? for Bluetooth: is the "
     "module paired (Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the "
@@ -61,8 +66,9 @@ OPEN_HINTS = (
 CHECK_HINTS = (
     "is the arm powered and its firmware running? is the Bluetooth module paired "
     "(Linux: `rfcomm bind 0 <MAC> 1` gives /dev/rfcomm0; Windows: use the 'Outgoing' COM port; "
-    "macOS: /dev/cu.<name>, not /dev/tty.<name>)? is the baud rate right (HC-05 default 9600, "
-    "some clones 38400)?"
+    "macOS: /dev/cu.<name>, not /dev/tty.<name>)? does the HC-05's data baud (AT+UART, factory "
+    "9600) match the firmware's (default 9600)? Over Bluetooth the PC's baud setting never "
+    "reaches the module: a mismatch is fixed with AT+UART or `make -C firmware BAUD=...`"
 )
 
 
@@ -95,6 +101,34 @@ class ArmState:
     @property
     def enabled(self) -> bool:
         return self.state in ("IDLE", "MOVING", "STREAM")
+
+
+@dataclass(frozen=True)
+class EnablePreview:
+    """What ENABLE will do, shown before it runs (:meth:`Link.enable_preview`).
+
+    ``target`` (deg) is the pose the servos are driven to; ``duration`` (s) how long it takes;
+    ``snaps`` is true when servos that are limp now will be driven to it. Hobby servos have no
+    position feedback: a limp servo jumps from wherever it hangs to ``target`` at its full speed
+    as its pulses start (the soft start only attaches one joint every 200 ms, base first, so
+    the current does not peak), so the arm must rest near ``target`` and hands must be clear.
+    """
+
+    state: str
+    target: tuple[float, ...]
+    duration: float
+    snaps: bool
+
+    def describe(self) -> str:
+        """One paragraph for a prompt or a panel."""
+        q = ", ".join(f"{v:g}" for v in self.target)
+        if not self.snaps:
+            return f"ENABLE resumes holding at ({q}) deg: no servo moves."
+        return (
+            f"ENABLE will drive the limp servos to ({q}) deg, one joint every 200 ms, base "
+            "first. A servo cannot say where it is: each one snaps to that pose at full speed "
+            "as its pulses start. Rest the arm near that pose and keep hands clear."
+        )
 
 
 class Motion:
@@ -163,7 +197,9 @@ class Link:
     ``arm`` is the :class:`~jerimun.Arm` whose validator checks every motion before it is sent.
     ``timeout`` is how long to wait for each acknowledgement, ``retries`` how many times to
     resend a frame (same bytes, same sequence number) before giving up, ``keepalive`` how often
-    to PING while the arm may be moving (the arm's watchdog stops it after 500 ms of silence).
+    to keep the link alive while the arm may be moving (the arm's watchdog stops it after 500 ms
+    of silence; 0: never). A PING when nothing awaits a reply, else a K frame (protocol 2: never
+    answered, never remembered), so one lost reply or a latency spike never silences the link.
     """
 
     def __init__(
@@ -196,6 +232,7 @@ class Link:
             "bad_lines": 0,  # lines from the arm that failed their CRC or made no sense
             "stale_replies": 0,  # replies to frames already answered
             "stream": 0,  # S frames sent
+            "keepalive": 0,  # K frames sent while a reply was awaited
         }
         self.events: deque[str] = deque(maxlen=50)  # the last events, as text ("DONE 4", "WDT")
         self._byte_time = 10.0 / self.baud if self.baud > 0 else 0.0
@@ -208,6 +245,7 @@ class Link:
         self._rx = bytearray()
         self._line_free = 0.0
         self._last_sent = 0.0
+        self._last_stream = 0.0
         self._current: _Request | None = None
         self._motions: dict[int, Motion] = {}
         self._stream_want: tuple[int, ...] | None = None
@@ -341,14 +379,72 @@ class Link:
         with self._lock:
             return ArmState(self._state, self._pose, time.monotonic() - self._pose_at, self._mseq)
 
-    def enable(self, wait: bool = True) -> Motion:
-        """Drive the servos: from OFF the soft start (one joint every 200 ms, to the home
-        pose); after an emergency stop, resume holding where the arm froze.
+    def enable_preview(self) -> EnablePreview:
+        """What :meth:`enable` would do now (asks the arm: one PING), for a confirmation.
 
-        Hobby servos cannot say where they are, so the soft start's way to home cannot be
-        checked: power the arm up resting near its home pose."""
+        From OFF the arm drives every joint to the pose kept in its EEPROM (its setpoint while
+        OFF, which PING reports), or to home when that pose is outside the limits or refused by
+        the validator (as the firmware and the simulated arm decide); after an emergency stop
+        it resumes holding where it froze.
+
+        >>> import jerimun
+        >>> with jerimun.connect("sim://?baud=0") as link:
+        ...     p = link.enable_preview()
+        >>> p.state, p.target, p.duration, p.snaps
+        ('OFF', (0.0, 0.0, 0.0, 0.0, 0.0), 1.0, True)
+        """
+        st = self.state()
+        if st.state != "OFF":
+            return EnablePreview(st.state, tuple(st.pose), 0.0, False)
+        target = tuple(st.pose)
+        lims = self.info.limits if self.info is not None else None
+        inside = lims is None or all(
+            lo <= v <= hi for v, (lo, hi, _) in zip(target, lims, strict=True)
+        )
+        if not inside or not self.arm.check(target).ok:
+            target = (0.0,) * P.N_JOINTS
+        return EnablePreview("OFF", target, 0.2 * P.N_JOINTS, True)
+
+    def enable(self, wait: bool = True, *, confirm: Any = None) -> Motion:
+        """Drive the servos: from OFF the soft start (one joint every 200 ms, to the pose kept
+        in the arm's EEPROM, home on a new board); after an emergency stop, resume holding where
+        the arm froze.
+
+        Hobby servos cannot say where they are: a limp servo snaps to that pose at full speed
+        as its pulses start. ``confirm`` shows that first motion before it runs:
+
+        * a callable gets the :class:`EnablePreview` and returns True to go on (a prompt, a
+          panel's button); anything else raises :class:`~jerimun.errors.NotConfirmed` and
+          nothing is sent;
+        * a pose (five angles, deg) must be the preview's target (within 0.05 deg): what the
+          caller showed the user is what runs, else ``NotConfirmed`` names both;
+        * True: confirmed by the caller already; None (the default): no check.
+
+        >>> import jerimun
+        >>> with jerimun.connect("sim://?baud=0&time_scale=20") as link:
+        ...     m = link.enable(confirm=lambda p: p.snaps and p.target == (0, 0, 0, 0, 0))
+        ...     m.target
+        (0.0, 0.0, 0.0, 0.0, 0.0)
+        """
+        from .errors import NotConfirmed
+
         with self._motion_lock:
             self._wait_motions()
+            if confirm is not None and confirm is not True:
+                preview = self.enable_preview()
+                if callable(confirm):
+                    if confirm(preview) is not True:
+                        raise NotConfirmed(
+                            f"ENABLE not confirmed; nothing sent. {preview.describe()}"
+                        )
+                else:
+                    want = as_pose(confirm, "confirm")
+                    if any(abs(a - b) > 0.05 for a, b in zip(want, preview.target, strict=True)):
+                        shown = ", ".join(f"{v:g}" for v in want)
+                        raise NotConfirmed(
+                            f"ENABLE was confirmed for ({shown}) deg, but {preview.describe()} "
+                            "Nothing sent."
+                        )
             m = self._motion_request("ENABLE", ())
         return m.wait() if wait else m
 
@@ -664,6 +760,18 @@ class Link:
             self._resend_or_fail(cur, now)
         elif cur is not None and cur.resend_soon and self._line_ready(now, len(cur.frame)):
             self._resend_or_fail(cur, now)
+        # 2b. a keepalive PING of ours still unanswered gives way to a caller's request (its
+        #     reply, if it comes, is stale then; the arm remembers nothing that needs it)
+        cur = self._current
+        if cur is not None and cur.internal and not self._q.empty():
+            self._current = None
+        # 2c. while something waits for its reply (a lost one, a latency spike), the keepalive
+        #     is K: never answered and never remembered, so it is safe to send at any time and
+        #     a resend of the frame in flight is still recognised as a repeat
+        if (self._current is not None and self._speaks_k() and self._keepalive_due(now)
+                and self._line_ready(now, 8)):
+            self._write(_KEEPALIVE, now)
+            self.stats["keepalive"] += 1
         # 3. nothing in flight: the next request, else the newest stream target, else keepalive
         if self._current is None:
             self._start_next(now)
@@ -693,7 +801,7 @@ class Link:
         """Seconds until the line is free for the pending stream target (None: no such wait)."""
         if self._current is not None or self._stream_want == self._stream_sent or self._motions:
             return None
-        due = self._line_free - self._lead(_S_FRAME) - now
+        due = max(self._line_free - self._lead(_S_FRAME), self._last_stream + _S_GAP_S) - now
         return due if 0 < due < 0.005 else None
 
     def _start_next(self, now: float) -> None:
@@ -712,7 +820,7 @@ class Link:
             want, sent, busy = self._stream_want, self._stream_sent, bool(self._motions)
             start = P.joints_from_wire(sent) if sent is not None else self._pose
         if want is not None and want != sent and not busy:
-            if self._line_ready(now, _S_FRAME):
+            if self._line_ready(now, _S_FRAME) and now - self._last_stream >= _S_GAP_S:
                 refusal = self._refusal(start, P.joints_from_wire(want), "stream path to")
                 if refusal is not None:
                     with self._lock:
@@ -723,6 +831,7 @@ class Link:
                 seq = self._next_seq()
                 frame = P.encode_command(seq, "S", *want)
                 self._write(frame, now)
+                self._last_stream = now
                 self.stats["stream"] += 1
                 with self._lock:
                     self._stream_sent = want
@@ -730,11 +839,23 @@ class Link:
                     self._stream_active = True
                     self._pose_known = False
             return
-        with self._lock:
-            may_move = bool(self._motions) or self._stream_active
-        if may_move and now - self._last_sent >= self.keepalive and self._line_ready(now, 11):
+        if self._keepalive_due(now) and self._line_ready(now, 11):
+            # nothing in flight: PING, whose reply also tells a motion's end if @DONE was lost
             ping = _Request("PING", internal=True, timeout=self.timeout, retries=0)
             self._send_request(ping, now)
+
+    def _speaks_k(self) -> bool:
+        """K is protocol 2: an arm with protocol 1 firmware answers it ERR VERB K."""
+        info = getattr(self, "info", None)
+        return info is None or info.protocol >= 2
+
+    def _keepalive_due(self, now: float) -> bool:
+        """A motion may be running (until its @DONE) or the stream is active, and nothing was
+        sent for ``keepalive`` seconds."""
+        if self.keepalive <= 0 or now - self._last_sent < self.keepalive:
+            return False
+        with self._lock:
+            return bool(self._motions) or self._stream_active
 
     def _send_request(self, r: _Request, now: float) -> None:
         if not r.frame:
@@ -800,6 +921,21 @@ class Link:
                     m._finish()
                     self._done[seq] = m
                     self._trim_done()
+            elif name == "HALT" and len(f.words) > 1 and f.words[1].isdigit():
+                # the arm's own path check, run as the motion went, refused a stretch ahead:
+                # it stopped on the stretch it had proven (only a PC that skipped the
+                # validator can send such a path; docs/protocol.md, @HALT)
+                seq = int(f.words[1])
+                m = self._motions.pop(seq, None)
+                if m is not None:
+                    why = "the arm's own path check refused the path ahead; it stopped short"
+                    m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}",
+                                       "COLLISION", why))
+                    self._done[seq] = m
+                    self._trim_done()
+                self._planned = None
+                self._pose_known = False
+                self._state = "IDLE" if not self._motions else self._state
             elif name in ("WDT", "ESTOP", "BOOT"):
                 code = {"WDT": "WDT", "ESTOP": "ESTOP", "BOOT": "BOOT"}[name]
                 why = {

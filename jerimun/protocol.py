@@ -48,6 +48,7 @@ VERBS: dict[str, int] = {
     "RELAX": 0,
     "ENABLE": 0,
     "NAME": 1,  # protocol 2: its one argument is a name (name_error says which), not an integer
+    "K": 0,  # keepalive (protocol 2): feeds the watchdog; never answered, never remembered
 }
 #: verbs whose arguments are words, not integers
 TEXT_VERBS = frozenset({"NAME"})
@@ -392,6 +393,7 @@ def golden_frames() -> list[tuple[str, bytes]]:
         ("NAME", c(9, "NAME", "arm-3")),
         ("NAME reply", encode_reply(9, True, "arm-3")),
         ("bad name reply", encode_reply(9, False, "SYNTAX", "bad name")),
+        ("keepalive (never answered)", c(0, "K")),
         ("bad CRC reply", encode_reply(None, False, "CRC", "want 30")),
         ("too long reply", encode_reply(None, False, "LONG")),
         ("unknown verb reply", encode_reply(9, False, "VERB", "JUMP")),
@@ -403,6 +405,7 @@ def golden_frames() -> list[tuple[str, bytes]]:
         ("watchdog event", encode_event("WDT")),
         ("emergency stop event", encode_event("ESTOP")),
         ("boot event", encode_event("BOOT", PROTOCOL_VERSION)),
+        ("path check halt event", encode_event("HALT", 4)),
     ]
 
 

@@ -285,6 +285,10 @@ class SimArm:
                 self.validator = None
             else:
                 self.validator = library_validator(self.arm)
+        if self.stored_pose is not None and self.setpoint == HOME_POSE:
+            # as the firmware at power-up: its setpoint is the pose kept in EEPROM (what PING
+            # reports while OFF, and what ENABLE's preview shows)
+            self.setpoint = tuple(float(v) for v in self.stored_pose)
         self._buf = bytearray()
         self._overflow = False
         self._last: tuple[int, int] | None = None  # (seq, crc) of the last frame executed
@@ -430,6 +434,10 @@ class SimArm:
         if f.kind != "#":
             return self._error(None, "SYNTAX", "not a command")
         assert f.seq is not None
+        if f.verb == "K" and self.protocol >= 2:  # the keepalive: it fed the watchdog, that's all
+            return b""
+        if f.verb == "K":  # the old firmware has no K (the frame still fed its watchdog)
+            return self._error(f.seq, "VERB", f.verb)
         if f.verb == "HELLO":
             self._last, self._last_reply, self._mseq = None, b"", None
             return self._hello(f.seq)

@@ -281,7 +281,7 @@ def test_two_arms_with_one_name_are_not_guessed_between(pty_arms, monkeypatch, c
 # ---- the command line -------------------------------------------------------------------------
 def test_send_with_name_moves_the_right_arm_and_refuses_the_wrong_one(pty_arms, capsys):
     a = pty_arms(name="arm-3")
-    base = ["send", "--port", a.path, "--timeout", "0.3", "--enable", "--angles", "5", "0", "0",
+    base = ["send", "--port", a.path, "--timeout", "0.3", "--enable", "--yes", "--angles", "5", "0", "0",
             "0", "0", "--duration", "0.2"]
     assert main([*base, "--name", "arm-5"]) == cli_link.EXIT_WRONG_ARM
     err = capsys.readouterr().err
@@ -298,7 +298,7 @@ def test_send_with_only_a_name_finds_the_arm_among_the_ports(pty_arms, monkeypat
     arms = [pty_arms(name="arm-2"), pty_arms(name="arm-3")]
     monkeypatch.setattr("serial.tools.list_ports.comports",
                         lambda: [fake_port(a.path) for a in arms])
-    argv = ["send", "--name", "arm-3", "--timeout", "0.3", "--enable", "--home"]
+    argv = ["send", "--name", "arm-3", "--timeout", "0.3", "--enable", "--yes", "--home"]
     assert main(argv) == cli_link.EXIT_OK
     assert arms[1].sim.state == "IDLE" and [e.verb for e in arms[1].sim.executed][-1] == "HOME"
     assert arms[0].verbs() == ["HELLO"] and arms[0].sim.state == "OFF"  # only looked at

@@ -244,7 +244,7 @@ def test_an_echo_that_differs_from_what_was_sent_stops_the_arm(link):
 
     ep.to_arm.send = forge
     with pytest.raises(ArmFault) as exc:
-        link.move([20, 0, 0, 0, 0], 1.0)
+        link.move([20, 0, 0, 0, 0], 4.0)  # slow: a loaded machine still stops it midway
     assert exc.value.code == "ECHO"
     ep.to_arm.send = real
     time.sleep(0.05)

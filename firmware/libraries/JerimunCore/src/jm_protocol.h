@@ -26,8 +26,10 @@ const uint8_t kMaxSeq = 99;
 const uint8_t kJoints = 5;
 const uint8_t kMaxArgs = 6;
 
+// V_NAME: sets the arm's name (protocol 2); V_K: the keepalive (protocol 2): feeds the
+// watchdog, never answered, never remembered
 enum Verb : uint8_t {
-  V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_NAME, V_COUNT
+  V_HELLO, V_PING, V_M, V_S, V_HOME, V_STOP, V_RELAX, V_ENABLE, V_NAME, V_K, V_COUNT
 };
 
 struct Command {
