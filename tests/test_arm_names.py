@@ -281,8 +281,8 @@ def test_two_arms_with_one_name_are_not_guessed_between(pty_arms, monkeypatch, c
 # ---- the command line -------------------------------------------------------------------------
 def test_send_with_name_moves_the_right_arm_and_refuses_the_wrong_one(pty_arms, capsys):
     a = pty_arms(name="arm-3")
-    base = ["send", "--port", a.path, "--timeout", "0.3", "--enable", "--yes", "--angles", "5", "0", "0",
-            "0", "0", "--duration", "0.2"]
+    base = ["send", "--port", a.path, "--timeout", "0.3", "--enable", "--yes",
+            "--angles", "5", "0", "0", "0", "0", "--duration", "0.2"]
     assert main([*base, "--name", "arm-5"]) == cli_link.EXIT_WRONG_ARM
     err = capsys.readouterr().err
     assert "'arm-3' answered" in err and "'arm-5'" in err
