@@ -13,8 +13,11 @@ What it holds:
   sliders in mm solved through IK with a choice of elbow (up/down);
 - a validity light with the validator's reasons: a pose :meth:`Arm.check` refuses is
   drawn in red and never sent; the last valid pose stays commanded;
-- the live 3D plot: ipympl's widget canvas when ipympl is installed (only the artists'
-  data change, then ``draw_idle``), else a PNG picture redrawn on each change;
+- the live 3D arm, drawn in the browser (:class:`jerimun.view3d.ArmView`: the kernel sends
+  a few hundred bytes a change, the browser draws the validator's capsules; orbit, zoom and
+  pan with the mouse).  ``view="matplotlib"`` keeps the ipympl plot (only the artists' data
+  change, then ``draw_idle``), ``view="inline"`` a PNG picture redrawn on each change (for
+  exported notebooks and PDFs);
 - a connection box (port list, connect/disconnect, status, what the arm reports);
   every valid pose goes out with ``link.stream(q)``, which keeps only the newest;
 - presets (rest, reach, pick) and :meth:`ArmPanel.set_joints` / :meth:`ArmPanel.set_target`
@@ -64,6 +67,7 @@ PRESETS: dict[str, tuple[float, ...]] = {
 }
 
 GREEN, RED, GREY = "#2ca02c", "#d62728", "#7f7f7f"
+VIEWS = ("auto", "browser", "matplotlib", "ipympl", "inline")
 
 
 def _joint_limits(arm: Any) -> tuple[tuple[float, float], ...]:
@@ -152,12 +156,14 @@ class ArmPanel:
     ``arm``: a :class:`jerimun.Arm` (the paper's geometry and default calibration when None).
     ``link``: None connects to the simulated arm ``"sim://"``; a string is a port or URL
     to connect to (``"/dev/rfcomm0"``, ``"COM5"``, any pyserial URL); an open link is used
-    as it is; ``False`` means none (plot only).  ``view``: ``"auto"`` (ipympl when
-    installed, else inline), ``"ipympl"`` or ``"inline"``.
+    as it is; ``False`` means none (plot only).  ``view``: ``"auto"`` (the browser view
+    when anywidget is installed, else ipympl, else inline), ``"browser"``, ``"matplotlib"``
+    (ipympl's live plot; ``"ipympl"`` is the same), or ``"inline"`` (a PNG each change).
 
     Attributes for lessons and tests: ``q`` (the pose shown), ``commanded`` (the last valid
     pose, the one sent), ``result`` (the validator's answer for ``q``), ``link``, ``plot``
-    (the :class:`~jerimun.plot.ArmPlot`), ``joint_sliders``, ``xyz_sliders``, ``light``,
+    (the :class:`~jerimun.view3d.ArmView`, or the :class:`~jerimun.plot.ArmPlot` of the
+    matplotlib views), ``joint_sliders``, ``xyz_sliders``, ``light``,
     ``status``, ``reported`` (the arm's last reported angles, or None), ``widget``.
     """
 
@@ -175,8 +181,8 @@ class ArmPanel:
             from .arm import Arm
 
             arm = Arm()
-        if view not in ("auto", "ipympl", "inline"):
-            raise InvalidInput(f"view must be 'auto', 'ipympl' or 'inline'; got {view!r}")
+        if view not in VIEWS:
+            raise InvalidInput(f"view must be one of {', '.join(map(repr, VIEWS))}; got {view!r}")
         self.arm = arm
         self.poll = float(poll)
         self.limits = _joint_limits(arm)
@@ -204,12 +210,31 @@ class ArmPanel:
 
     # ---- building ----------------------------------------------------------------------
     def _build_plot(self, view: str, workspace: bool, figsize: tuple[float, float]) -> None:
+        if view in ("auto", "browser"):
+            try:
+                from .view3d import ArmView
+            except ImportError:
+                if view == "browser":
+                    raise
+            else:
+                self.view = "browser"
+                self.plot: Any = ArmView(
+                    self.arm, height=int(figsize[1] * 100), gripper_range=self.limits[4]
+                )
+                if workspace:
+                    self.plot.show_workspace()
+                self.figure_widget: W.Widget = self.plot
+                self.figure_widget.layout.width = f"{int(figsize[0] * 100)}px"
+                self.figure_widget.add_class("jerimun-plot")
+                self.plot.target_draggable = True  # in XYZ mode the mouse drags the target
+                self.plot.on_target(self._on_dragged_target)
+                return
         canvas = None
-        if view in ("auto", "ipympl"):
+        if view in ("auto", "ipympl", "matplotlib"):
             try:
                 from ipympl.backend_nbagg import Canvas, FigureManager
             except ImportError:
-                if view == "ipympl":
+                if view in ("ipympl", "matplotlib"):
                     raise
             else:
                 fig = Figure(figsize=figsize, dpi=100)
@@ -228,7 +253,7 @@ class ArmPanel:
             self.plot = ArmPlot(
                 self.arm, figure=canvas.figure, workspace=workspace, gripper_range=self.limits[4]
             )
-            self.figure_widget: W.Widget = canvas
+            self.figure_widget = canvas
         else:
             self.view = "inline"
             self.plot = ArmPlot(
@@ -418,14 +443,16 @@ class ArmPanel:
             self.target = np.array(self.arm.fk(self.q)[:3, 3], dtype=float)
             with self._silently():
                 self._show(self.xyz_sliders, self.target)
-            self.plot.show_target(self.target)
+                self.plot.show_target(self.target)
         else:
-            self.plot.show_target(None)
+            with self._silently():
+                self.plot.show_target(None)
         self._redraw()
 
     def _solve(self, gripper: float | None = None) -> Any:
         p = self.target.copy()
-        self.plot.show_target(p)
+        with self._silently():
+            self.plot.show_target(p)
         try:
             q = np.asarray(self.arm.ik(p, elbow=self.elbow.value), dtype=float)
         except (JerimunError, ValueError) as exc:
@@ -443,8 +470,7 @@ class ArmPanel:
             result = self.arm.check(q, reasons=True)
             ok = bool(result)
             self.q, self.result = q, result
-            self.plot.update(q, ok=ok, redraw=False)
-            self._redraw()
+            self._draw(q, result)
             if ok and self.link is None:
                 self.light.value = self._light_html(GREEN, "valid")
                 self.commanded = q.copy()
@@ -465,11 +491,31 @@ class ArmPanel:
                 self.light.value = self._light_html(RED, "refused — not sent" + kept, reasons)
             return result
 
+    def _draw(self, q: np.ndarray, result: Any) -> None:
+        """Draw ``q`` as the validator judged it (red with its reasons when refused)."""
+        if self.view == "browser":  # one message of a few hundred bytes; the browser draws
+            self.plot.update(q, ok=bool(result), reasons=getattr(result, "reasons", ()) or ())
+        else:
+            self.plot.update(q, ok=bool(result), redraw=False)
+            self._redraw()
+
     def _redraw(self) -> None:
+        if self.view == "browser":
+            return  # the browser draws each pose as it arrives
         if self.view == "ipympl":
             self.plot.redraw()  # draw_idle: the browser asks for the picture when it can
         else:
             self.figure_widget.value = self.plot.png()
+
+    def _on_dragged_target(self, xyz: list[float]) -> None:
+        """The browser view's target was dragged: aim there (XYZ mode), within the sliders."""
+        if self._quiet or self.mode.value != "xyz":
+            return
+        p = [min(s.max, max(s.min, float(v))) for s, v in zip(self.xyz_sliders, xyz, strict=True)]
+        self.target = np.array(p, dtype=float)
+        with self._silently():
+            self._show(self.xyz_sliders, p)
+        self._solve()
 
     def _send(self, q: np.ndarray) -> bool:
         """Stream ``q`` (newest wins). The link checks the motion from its previous target too."""
@@ -480,7 +526,10 @@ class ArmPanel:
             self.light.value = self._light_html(
                 RED, "the link refused the motion — not sent", reasons
             )
-            self.plot.update(q, ok=False)
+            if self.view == "browser":
+                self.plot.update(q, ok=False, reasons=reasons)
+            else:
+                self.plot.update(q, ok=False)
             return False
         except ArmFault as exc:  # the arm refused an earlier target; the link is still up
             self.status.value = self._status_html(RED, f"the arm said: {html.escape(str(exc))}")
@@ -587,8 +636,7 @@ class ArmPanel:
             self.q = q
             result = self.arm.check(q, reasons=True)
             self.result = result
-            self.plot.update(q, ok=bool(result), redraw=False)
-            self._redraw()
+            self._draw(q, result)
             if result:
                 self.commanded = q.copy()
             self._show_report(q)

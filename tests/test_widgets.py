@@ -52,12 +52,31 @@ class RecordingLink:
         self.closed = True
 
 
-@pytest.fixture
-def rec():
+@pytest.fixture(params=["browser", "matplotlib"])
+def rec(request):
     link = RecordingLink()
-    panel = ArmPanel(link=link, poll=0)
+    panel = ArmPanel(link=link, poll=0, view=request.param)
+    assert panel.view == ("browser" if request.param == "browser" else "ipympl")
     yield panel, link
     panel.close()
+
+
+def drawn(panel):
+    """(valid?, tool point mm, reasons) as the panel's view has drawn it, for every view: the
+    browser view's from the state it sends (rounded to 0.01 mm), ipympl's from the artists."""
+    if panel.view == "browser":
+        s = panel.plot.pose
+        return s["ok"], np.array(s["p"][4]), tuple(s["reasons"])
+    assert panel.plot.color == (ArmPlot.VALID_COLOR if panel.plot.ok else ArmPlot.INVALID_COLOR)
+    return panel.plot.ok, panel.plot.tool, ()
+
+
+def assert_drawn(panel, q, ok):
+    got_ok, tool, reasons = drawn(panel)
+    assert got_ok is ok
+    np.testing.assert_allclose(tool, Arm().fk(q)[:3, 3], atol=0.006)
+    if panel.view == "browser":  # the reasons travel with the pose; none for a valid one
+        assert list(reasons) == list(Arm().check(q, reasons=True).reasons)
 
 
 def test_five_joint_sliders_take_their_ranges_from_the_calibration():
@@ -74,9 +93,8 @@ def test_a_valid_pose_is_drawn_blue_and_streamed(rec):
     result = panel.set_joints(VALID)
     assert result and link.streamed[-1] == VALID
     np.testing.assert_allclose(panel.commanded, VALID)
-    assert panel.plot.color == ArmPlot.VALID_COLOR
     assert "jerimun-light-ok" in panel.light.value
-    np.testing.assert_allclose(panel.plot.tool, Arm().fk(VALID)[:3, 3], atol=1e-9)
+    assert_drawn(panel, VALID, True)
 
 
 def test_a_refused_pose_is_red_with_reasons_never_sent_and_the_last_valid_stays(rec):
@@ -87,21 +105,20 @@ def test_a_refused_pose_is_red_with_reasons_never_sent_and_the_last_valid_stays(
     assert not result
     assert len(link.streamed) == sent  # nothing reached the arm
     np.testing.assert_allclose(panel.commanded, VALID)
-    assert panel.plot.color == ArmPlot.INVALID_COLOR
     assert "jerimun-light-bad" in panel.light.value
     reasons = Arm().check(INTO_THE_BENCH, reasons=True).reasons
     assert reasons and all(r in panel.light.value for r in reasons)
-    np.testing.assert_allclose(panel.plot.tool, Arm().fk(INTO_THE_BENCH)[:3, 3], atol=1e-9)
+    assert_drawn(panel, INTO_THE_BENCH, False)
 
 
 def test_moving_a_slider_as_the_browser_does_checks_draws_and_sends(rec):
     panel, link = rec
     panel.joint_sliders[0].value = 15.0  # what a key press in the browser does
     assert link.streamed[-1][0] == 15.0
-    np.testing.assert_allclose(panel.plot.tool, Arm().fk(panel.q)[:3, 3], atol=1e-9)
+    assert_drawn(panel, panel.q, True)
     panel.joint_sliders[1].value = 80.0
     panel.joint_sliders[2].value = 60.0  # now into the bench: red, and not sent
-    assert panel.plot.color == ArmPlot.INVALID_COLOR
+    assert_drawn(panel, panel.q, False)
     assert link.streamed[-1][2] != 60.0
 
 
@@ -116,7 +133,15 @@ def test_xyz_mode_solves_ik_for_the_point_and_the_elbow(rec):
     panel.set_target(p, elbow="down")
     np.testing.assert_allclose(Arm().fk(panel.q)[:3, 3], p, atol=1e-6)
     assert not np.allclose(panel.q, q_up)  # another branch, same point
-    assert panel.plot.target.get_visible()
+    if panel.view == "browser":
+        assert panel.plot.target == p
+    else:
+        assert panel.plot.target.get_visible()
+    panel.mode.value = "joints"  # the target goes away in joint mode
+    if panel.view == "browser":
+        assert panel.plot.target == []
+    else:
+        assert not panel.plot.target.get_visible()
 
 
 def test_moving_an_xyz_slider_sends_the_ik_solution(rec):
@@ -293,6 +318,37 @@ def test_bad_view_is_refused():
         ArmPanel(link=False, view="3d-glasses")
 
 
+def test_the_browser_view_is_the_default_and_sends_only_a_small_pose():
+    from jerimun.view3d import ArmView
+
+    panel = ArmPanel(link=False)
+    assert panel.view == "browser" and isinstance(panel.plot, ArmView)
+    assert panel.plot in panel.widget.children
+    sent = []
+    panel.plot.observe(lambda c: sent.append(c["name"]), names=list(panel.plot.trait_names()))
+    panel.joint_sliders[0].value = 12
+    assert sent == ["pose"]  # one trait changes: not the scene, not the rest
+    assert len(json.dumps(panel.plot.pose)) < 600
+    assert panel.plot.pose["q"][0] == 12.0
+
+
+def test_dragging_the_target_in_the_browser_view_aims_the_arm_there():
+    link = RecordingLink()
+    panel = ArmPanel(link=link, poll=0)
+    panel.set_target([250.0, 0.0, 150.0])
+    assert panel.plot.target_draggable
+    panel.plot.target = [260.0, 40.0, 120.0]  # what the browser sends at the end of a drag
+    np.testing.assert_allclose(panel.target, [260, 40, 120])
+    np.testing.assert_allclose(Arm().fk(link.streamed[-1])[:3, 3], [260, 40, 120], atol=0.05)
+    assert [s.value for s in panel.xyz_sliders] == [260, 40, 120]
+    panel.plot.target = [9000.0, 0.0, 120.0]  # dragged off the bench: held to the slider's range
+    assert panel.target[0] == panel.xyz_sliders[0].max
+    panel.mode.value = "joints"
+    sent = len(link.streamed)
+    panel.plot.target = [250.0, 0.0, 150.0]  # no target in joint mode: nothing happens
+    assert len(link.streamed) == sent
+
+
 def test_port_list_starts_with_the_simulator():
     ports = port_choices()
     assert ports[0] == "sim://" and ports.count("sim://") == 1
@@ -309,7 +365,7 @@ def test_sim_the_simulated_arm_receives_valid_poses_and_never_a_refused_one():
         time.sleep(0.3)
         assert panel.wait_reported(VALID, timeout=1.0)  # the arm stayed where it was
         panel.joint_sliders[4].value = 45.0  # the gripper alone cannot lift it out: still red
-        assert panel.plot.color == ArmPlot.INVALID_COLOR
+        assert panel.plot.pose["ok"] is False and panel.plot.pose["q"][4] == 45.0
         assert panel.wait_reported(VALID, timeout=0.5)
         panel.preset("reach")
         want = "[0.0, 40.0, -30.0, -10.0, 60.0]"

@@ -1,0 +1,184 @@
+"""ArmView: the state the kernel sends the browser, checked against the kinematics and the
+validator it stands for (the drawing itself is checked in tests/test_browser.py)."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jerimun import Arm, InvalidInput
+from jerimun.collision import load_geometry
+from jerimun.view3d import ArmView
+
+ROOT = Path(__file__).resolve().parent.parent
+VALID = [20.0, 10.0, -20.0, 10.0, 30.0]
+INTO_THE_BENCH = [0.0, 80.0, 60.0, -40.0, 0.0]
+
+
+def test_the_scene_carries_the_validators_capsules_with_their_radii():
+    view = ArmView()
+    caps = view.scene["capsules"]
+    g = load_geometry()
+    assert [(c["name"], c["a"], c["b"], c["r"], c["fixed"]) for c in caps] == [
+        (c.name, c.a, c.b, c.radius_mm, c.fixed) for c in g.capsules
+    ]
+    assert view.scene["bench"]["z"] == g.bench_z_mm
+    assert caps[0]["fixed"] and not any(c["fixed"] for c in caps[1:])  # the base sits on it
+
+
+def test_the_scene_follows_an_arm_json_with_other_radii(tmp_path):
+    data = json.loads((ROOT / "jerimun" / "data" / "arm.json").read_text())
+    data["collision"]["capsules"]["forearm"]["radius_mm"] = 31.0
+    path = tmp_path / "arm.json"
+    path.write_text(json.dumps(data))
+    arm = Arm()
+    arm.geometry_source = str(path)
+    radii = {c["name"]: c["r"] for c in ArmView(arm).scene["capsules"]}
+    assert radii["forearm"] == 31.0 and radii["upper_arm"] == 22.0
+
+
+@pytest.mark.parametrize("q", [VALID, INTO_THE_BENCH, [-60, 30, 20, -50, 90]])
+def test_a_pose_is_sent_as_joint_origins_tool_frame_opening_and_verdict(q):
+    arm = Arm()
+    view = ArmView(arm)
+    result = view.show(q)
+    s = view.pose
+    np.testing.assert_allclose(s["p"], arm.joint_positions(q)[:5], atol=0.005)
+    level = list(q[:4]) + [0.0]
+    np.testing.assert_allclose(np.reshape(s["R"], (3, 3)), arm.fk(level)[:3, :3], atol=5e-5)
+    assert s["g"] == pytest.approx(q[4] / 90.0, abs=1e-3)
+    assert s["q"] == pytest.approx(q)
+    assert s["ok"] is bool(arm.check(q)) is bool(result)
+    assert s["reasons"] == list(arm.check(q, reasons=True).reasons)
+    assert view.color == (ArmView.VALID_COLOR if s["ok"] else ArmView.INVALID_COLOR)
+
+
+def test_each_pose_gets_a_new_sequence_number_and_stays_small():
+    view = ArmView()
+    view.show(VALID)
+    first = view.pose["seq"]
+    view.show(INTO_THE_BENCH)
+    assert view.pose["seq"] == first + 1
+    assert len(json.dumps(view.pose)) < 600  # reasons included
+
+
+def test_the_gripper_opening_follows_the_gripper_range():
+    view = ArmView(gripper_range=(10.0, 70.0))
+    view.show([0, 0, 0, 0, 40])
+    assert view.pose["g"] == pytest.approx(0.5)
+    view.show([0, 0, 0, 0, 90])  # past "open": drawn fully open, not wider
+    assert view.pose["g"] == 1.0
+    with pytest.raises(InvalidInput, match="gripper_range"):
+        ArmView(gripper_range=(50, 10))
+
+
+def test_play_checks_every_pose_and_marks_the_first_refused():
+    arm = Arm()
+    a, b = np.array([0.0, 0, 0, 0, 0]), np.array(INTO_THE_BENCH)
+    poses = [a + t * (b - a) for t in np.linspace(0, 1, 40)]
+    ok = [bool(arm.check(q)) for q in poses]
+    want = ok.index(False)
+    assert 0 < want < 39  # the path starts valid and ends refused
+    view = ArmView(arm)
+    assert view.play(poses, fps=24) == want
+    anim = view.animation
+    assert anim["first_refused"] == want and anim["fps"] == 24.0 and view.playing
+    assert [f["ok"] for f in anim["frames"]] == ok
+    assert anim["frames"][want]["reasons"] == list(arm.check(poses[want], reasons=True).reasons)
+    np.testing.assert_allclose(anim["frames"][-1]["p"], arm.joint_positions(b)[:5], atol=0.005)
+    view.stop()
+    assert view.animation == {} and not view.playing
+
+
+def test_a_valid_path_has_no_refused_pose_and_sweep_is_the_joint_line():
+    view = ArmView()
+    assert view.play([[0, 0, 0, 0, 0], VALID]) is None
+    first = view.sweep([0, 0, 0, 0, 0], INTO_THE_BENCH, n=40)
+    assert first == ArmView().play([np.array(INTO_THE_BENCH) * t for t in np.linspace(0, 1, 40)])
+    assert len(view.animation["frames"]) == 40
+
+
+@pytest.mark.parametrize(
+    "call, words",
+    [
+        (lambda v: v.play([]), "empty"),
+        (lambda v: v.play(5), "list of poses"),
+        (lambda v: v.play([[0, 0, 0]]), r"shape \(5,\)"),
+        (lambda v: v.play([[0, 0, 0, 0, 0]], fps=0), "fps"),
+        (lambda v: v.play([[0, 0, 0, 0, 0]], fps=True), "fps"),
+        (lambda v: v.sweep([0] * 5, [1] * 5, n=1), "n must be"),
+        (lambda v: v.show([0, 0, float("nan"), 0, 0]), "nan"),
+        (lambda v: v.show_frames([np.eye(3)]), "4x4"),
+        (lambda v: v.show_markers([[1, 2]]), r"points\[0\]"),
+        (lambda v: v.show_markers([[1, 2, 3]], color="red"), "colour"),
+        (lambda v: v.show_cloud(np.zeros((4, 2))), r"\(N, 3\)"),
+        (lambda v: v.show_cloud([[0, 0, float("inf")]]), "finite"),
+        (lambda v: v.show_target("x"), "target"),
+        (lambda v: ArmView(height=5), "height"),
+    ],
+)
+def test_bad_input_is_refused_by_name(call, words):
+    with pytest.raises(InvalidInput, match=words):
+        call(ArmView())
+
+
+def test_frames_markers_and_ghosts_are_sent_for_the_labs():
+    arm = Arm()
+    view = ArmView(arm)
+    T = arm.fk(VALID)
+    view.show_frames([np.eye(4), T], labels=["base", "tool"], size=40)
+    assert [f["label"] for f in view.frames] == ["base", "tool"]
+    np.testing.assert_allclose(view.frames[1]["p"], T[:3, 3], atol=0.005)
+    np.testing.assert_allclose(np.reshape(view.frames[1]["R"], (3, 3)), T[:3, :3], atol=5e-5)
+    view.show_markers([[100, 0, 50]], labels=["p"])
+    assert view.markers[0]["p"] == [100.0, 0.0, 50.0] and view.markers[0]["label"] == "p"
+    branches = arm.ik_all([250.0, 0.0, 60.0])
+    checks = view.show_ghosts(branches, labels=[f"branch {i}" for i in range(len(branches))])
+    assert len(view.ghosts) == len(branches) >= 2
+    assert [g["ok"] for g in view.ghosts] == [bool(arm.check(q)) for q in branches]
+    assert list(checks.ok) == [g["ok"] for g in view.ghosts]
+    view.show_ghosts([])
+    assert view.ghosts == []
+
+
+def test_a_point_cloud_goes_as_float32_bytes():
+    pts = np.array([[1.5, -2.0, 3.25], [400.0, 0.0, 10.0]])
+    view = ArmView()
+    assert view.show_cloud(pts, color="#1f77b4") == 2
+    back = np.frombuffer(view.clouds[0]["points"], dtype="<f4").reshape(-1, 3)
+    np.testing.assert_array_equal(back, pts.astype(np.float32))
+    n = view.show_workspace(500)
+    assert len(view.clouds) == 1 and 0 < n < 500  # only the valid poses' tool points
+    view.show_cloud(pts, add=True)
+    assert len(view.clouds) == 2
+    view.clear()
+    assert view.clouds == [] and view.ghosts == [] and view.animation == {}
+
+
+def test_the_target_calls_back_when_moved_and_only_then():
+    view = ArmView()
+    got = []
+    view.on_target(got.append)
+    view.show_target([250, 0, 150], draggable=True)
+    assert view.target_draggable and got == [[250.0, 0.0, 150.0]]
+    view.target = [240.0, 10.0, 150.0]  # as a drag in the browser sets it
+    assert got[-1] == [240.0, 10.0, 150.0]
+    view.show_target(None)
+    assert view.target == [] and len(got) == 2  # hiding it is no new target
+    view.on_target(got.append, remove=True)
+    view.target = [1.0, 2.0, 3.0]
+    assert len(got) == 2
+
+
+def test_the_widget_ships_its_own_script_and_no_network_address():
+    js = ROOT / "jerimun" / "static" / "arm_view.js"
+    text = js.read_text()
+    assert "export default" in text and str(ArmView._esm) == text
+    assert "http" not in text and "import " not in text  # nothing fetched, one module
+    line = [
+        x for x in (ROOT / "pyproject.toml").read_text().splitlines() if x.startswith("jerimun =")
+    ]
+    assert len(line) == 1 and '"static/*.js"' in line[0]  # package-data ships it
