@@ -179,6 +179,6 @@ def test_the_widget_ships_its_own_script_and_no_network_address():
     assert "export default" in text and str(ArmView._esm) == text
     assert "http" not in text and "import " not in text  # nothing fetched, one module
     line = [
-        x for x in (ROOT / "pyproject.toml").read_text().splitlines() if x.startswith("jerimun =")
+        x for x in (ROOT / "pyproject.toml").read_text().splitlines() if x.startswith("jerimun = [")
     ]
     assert len(line) == 1 and '"static/*.js"' in line[0]  # package-data ships it
