@@ -52,6 +52,7 @@ from typing import Any
 import anywidget
 import numpy as np
 import traitlets as T
+from ipywidgets import Widget, widget_serialization
 
 from .errors import InvalidInput
 from .kinematics import as_point, as_pose
@@ -80,9 +81,10 @@ def _r(values: Any, nd: int = 2) -> list[float]:
     return [round(float(v), nd) for v in values]
 
 
-def scene_of(arm: Any) -> dict[str, Any]:
+def scene_of(arm: Any, gripper_range: tuple[float, float] = (0.0, 90.0)) -> dict[str, Any]:
     """What the browser needs once: the capsules (joint indices, radius mm), the bench, the
-    fingers, where the view looks.  Radii come from the arm's safety model."""
+    fingers, where the view looks, the link lengths (for drawing a slider's pose before the
+    kernel's answer).  Radii come from the arm's safety model."""
     from .safety import model
 
     g = model(arm).geometry
@@ -99,7 +101,9 @@ def scene_of(arm: Any) -> dict[str, Any]:
             "grid": GRID_MM,
         },
         "fingers": {"length": FINGER_LENGTH, "closed": HALF_GAP_CLOSED, "open": HALF_GAP_OPEN},
-        "center": [140.0, 0.0, 150.0],
+        "center": [130.0, 0.0, 110.0],
+        "lengths": [float(arm.a1), float(arm.a2), float(arm.a3), float(arm.a4)],
+        "gripper_range": [float(gripper_range[0]), float(gripper_range[1])],
     }
 
 
@@ -202,6 +206,8 @@ class ArmView(anywidget.AnyWidget):
     show_axes = T.Bool(True).tag(sync=True)
     height = T.Int(440).tag(sync=True)
     title = T.Unicode("").tag(sync=True)
+    sliders = T.List(T.Instance(Widget)).tag(sync=True, **widget_serialization)
+    predict = T.Bool(False).tag(sync=True)
 
     VALID_COLOR = "#1f4e79"
     INVALID_COLOR = "#d62728"
@@ -227,7 +233,9 @@ class ArmView(anywidget.AnyWidget):
                 f"height must be a whole number of pixels, 120 to 2000; got {height!r}"
             )
         self.gripper_range = (lo, hi)
-        super().__init__(scene=scene_of(self.arm), height=height, title=str(title), **kwargs)
+        super().__init__(
+            scene=scene_of(self.arm, self.gripper_range), height=height, title=str(title), **kwargs
+        )
         self._seq = 0
         self._target_callbacks: list[Callable[[list[float]], Any]] = []
         self.observe(self._on_target_trait, names="target")
@@ -264,6 +272,22 @@ class ArmView(anywidget.AnyWidget):
         state["seq"] = self._seq
         self.q, self.ok = qa.copy(), bool(ok)
         self.pose = state
+
+    def follow(self, sliders: Sequence[Widget] | None) -> None:
+        """Draw the five joint sliders' pose (θ1..θ5, deg) in the browser the moment one moves,
+        from the chain's forward kinematics, before the kernel's answer; the kernel's pose
+        with the validator's verdict (colour, reasons) replaces it one round trip later
+        ("checking…" shows meanwhile; without an answer in 1 s the last checked pose comes
+        back).  The sliders' callbacks must still call :meth:`show` or :meth:`update`.
+        ``None`` stops it.  ``view.predict = False`` pauses it (the panel does in XYZ mode,
+        where IK, not a slider, sets the angles)."""
+        if sliders is None:
+            self.sliders, self.predict = [], False
+            return
+        sl = list(sliders)
+        if len(sl) != 5 or not all(isinstance(s, Widget) and hasattr(s, "value") for s in sl):
+            raise InvalidInput(f"follow() takes the 5 joint sliders (θ1..θ5); got {len(sl)} items")
+        self.sliders, self.predict = sl, True
 
     def redraw(self) -> None:
         """Nothing to do: the browser redraws when the pose arrives (ArmPlot's likeness)."""

@@ -354,6 +354,8 @@ class ArmPanel:
         # changed while hidden (display:none, no width) is sent back stale by the browser.
         self.joint_box = W.VBox(self.joint_sliders)
         self.xyz_box = W.VBox([*self.xyz_sliders, self.elbow])
+        if self.view == "browser":
+            self.plot.follow(self.joint_sliders)
         self._enable_mode("joints")
         connection = W.VBox(
             [
@@ -383,6 +385,8 @@ class ArmPanel:
         xyz = mode == "xyz"
         for s in self.joint_sliders[:4]:
             s.disabled = xyz
+        if self.view == "browser":  # joint mode: the browser draws a slider's pose at once
+            self.plot.predict = not xyz
         self.xyz_box.layout.display = None if xyz else "none"
 
     # ---- display -------------------------------------------------------------------------

@@ -182,3 +182,50 @@ def test_the_widget_ships_its_own_script_and_no_network_address():
         x for x in (ROOT / "pyproject.toml").read_text().splitlines() if x.startswith("jerimun = [")
     ]
     assert len(line) == 1 and '"static/*.js"' in line[0]  # package-data ships it
+
+
+def test_the_browsers_fk_draws_the_same_pose_as_the_kernels(tmp_path):
+    """The browser draws a slider's pose at once with its own fk(); the kernel's answer then
+    replaces it.  The two must agree, or the arm would jump when the answer lands."""
+    import shutil
+    import subprocess
+
+    node = shutil.which("node")
+    if node is None:
+        pytest.skip("no node to run the view's script (the browser test still checks it)")
+    module = tmp_path / "arm_view.mjs"
+    shutil.copyfile(ROOT / "jerimun" / "static" / "arm_view.js", module)
+    rng = np.random.default_rng(7)
+    poses = rng.uniform(-120, 120, size=(40, 5)).round(3).tolist() + [[0, 0, 0, 0, 0]]
+    for lengths in ([63.0, 145.0, 170.0, 110.0], [50.0, 120.0, 150.0, 90.0]):
+        script = (
+            f"import {{ fk }} from {json.dumps(str(module))};"
+            f"console.log(JSON.stringify({json.dumps(poses)}.map((q) => fk(q, {lengths}))));"
+        )
+        out = subprocess.run(
+            [node, "--input-type=module", "-e", script], capture_output=True, text=True, timeout=60
+        )
+        assert out.returncode == 0, out.stderr
+        got = json.loads(out.stdout)
+        arm = Arm(a1=lengths[0], a2=lengths[1], a3=lengths[2], a4=lengths[3])
+        for q, js in zip(poses, got, strict=True):
+            np.testing.assert_allclose(js["p"], arm.joint_positions(q)[:5], atol=1e-9)
+            level = [*q[:4], 0.0]
+            np.testing.assert_allclose(
+                np.reshape(js["R"], (3, 3)), arm.fk(level)[:3, :3], atol=1e-12
+            )
+
+
+def test_follow_takes_the_five_joint_sliders():
+    import ipywidgets as W
+
+    view = ArmView()
+    sliders = [W.IntSlider() for _ in range(5)]
+    view.follow(sliders)
+    assert view.sliders == sliders and view.predict
+    state = view.get_state()
+    assert state["sliders"] == [f"IPY_MODEL_{s.model_id}" for s in sliders]  # references
+    with pytest.raises(InvalidInput, match="5 joint sliders"):
+        view.follow(sliders[:3])
+    view.follow(None)
+    assert view.sliders == [] and not view.predict

@@ -13,7 +13,7 @@ const VALID = [31, 78, 121];
 const INVALID = [214, 39, 40];
 const BASE = [110, 110, 110];
 const FOV = (40 * Math.PI) / 180;
-const HOME = { azim: -58, elev: 24, dist: 1250, center: null };
+const HOME = { azim: -58, elev: 24, dist: 1150, center: null };
 
 const sub = (a, b) => [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
 const add = (a, b) => [a[0] + b[0], a[1] + b[1], a[2] + b[2]];
@@ -112,6 +112,32 @@ function fingers(fin, p, R, opening) {
   return [sub(p, mul(side, half)), sub(palm, mul(side, half)), add(palm, mul(side, half)), add(p, mul(side, half))];
 }
 
+// Forward kinematics of the Jeri-Mun chain, as jerimun.kinematics computes it: the joint
+// origins (base, shoulder, elbow, wrist, tool) and the tool frame's rotation with the gripper
+// channel at zero.  Used only to draw a slider's pose at once; the kernel's answer (the same
+// points, plus the validator's verdict) follows and replaces it.
+export function fk(q, lengths) {
+  const [a1, a2, a3, a4] = lengths;
+  const d = Math.PI / 180;
+  const t1 = q[0] * d;
+  const p2 = q[1] * d;
+  const p3 = (q[1] + 90 + q[2]) * d;
+  const p4 = (q[1] + 90 + q[2] + q[3]) * d;
+  const s1 = Math.sin(t1);
+  const c1 = Math.cos(t1);
+  const s4 = Math.sin(p4);
+  const c4 = Math.cos(p4);
+  const r = [0, 0];
+  const z = [0, a1];
+  for (const [len, phi] of [[a2, p2], [a3, p3], [a4, p4]]) {
+    r.push(r[r.length - 1] + len * Math.sin(phi));
+    z.push(z[z.length - 1] + len * Math.cos(phi));
+  }
+  const p = r.map((ri, i) => [c1 * ri, s1 * ri, z[i]]);
+  const R = [c1 * c4, -s1, c1 * s4, s1 * c4, c1, s1 * s4, -s4, 0, c4];
+  return { p, R };
+}
+
 function render({ model, el }) {
   const root = document.createElement("div");
   root.className = "jerimun-view";
@@ -145,6 +171,11 @@ function render({ model, el }) {
   let dirty = true;
   let raf = 0;
   let anim = null; // {frames, fps, loop, first, t0}
+  // A pose drawn from the panel's sliders before the kernel's answer: {q, t}; dropped when the
+  // kernel's pose for the same angles arrives, or after PENDING_MS without one.
+  let pending = null;
+  let noAnswer = false;
+  const PENDING_MS = 1000;
 
   function size() {
     const w = Math.max(240, Math.round(root.clientWidth || el.clientWidth || 540));
@@ -171,6 +202,11 @@ function render({ model, el }) {
     if (anim) {
       if (anim.t0 === null) anim.t0 = now;
       request();
+    }
+    if (pending) {
+      // keep looking, to notice a missing answer
+      if (now - pending.t > PENDING_MS) dirty = true;
+      if (!raf) raf = requestAnimationFrame(frame);
     }
     if (dirty) {
       dirty = false;
@@ -435,7 +471,18 @@ function render({ model, el }) {
       arm(items, g, { color: parseColor(g.color, g.ok === false ? INVALID : [90, 140, 190]), alpha: g.alpha ?? 0.35, label: g.label });
     }
     let live = model.get("pose");
-    let status = "";
+    let status = noAnswer ? "no answer from the kernel: the last pose it checked is shown" : "";
+    if (pending && !anim && live && live.q && scene.lengths) {
+      if (now - pending.t > PENDING_MS) {
+        pending = null;
+        noAnswer = true;
+      } else {
+        const g = scene.gripper_range || [0, 90];
+        const k = fk(pending.q, scene.lengths);
+        live = { ...live, p: k.p, R: k.R, g: (pending.q[4] - g[0]) / (g[1] - g[0]), q: pending.q, pending: true };
+        status = "checking…";
+      }
+    }
     let refusedText = live && live.ok === false ? live.reasons || [] : [];
     if (anim) {
       const fr = anim.frames;
@@ -488,7 +535,7 @@ function render({ model, el }) {
     reasons.innerHTML = refusedText.length
       ? "<b>refused:</b> " + refusedText.map(escapeHtml).join("; ")
       : "";
-    canvas.dataset.drawn = String(live && live.seq !== undefined ? live.seq : "");
+    canvas.dataset.drawn = live && live.pending ? "pending" : String(live && live.seq !== undefined ? live.seq : "");
     canvas.dataset.q0 = live && live.q ? String(live.q[0]) : "";
     canvas.dataset.ok = live ? String(live.ok !== false) : "";
   }
@@ -580,7 +627,42 @@ function render({ model, el }) {
 
   // ---- the model -----------------------------------------------------------------------
   const redraw = () => request();
-  const names = ["pose", "target", "target_draggable", "frames", "markers", "ghosts", "clouds", "show_axes", "title"];
+  const onPose = () => {
+    const s = model.get("pose");
+    if (pending && s && s.q && s.q.every((v, i) => Math.abs(v - pending.q[i]) < 1e-6)) pending = null;
+    noAnswer = false;
+    request();
+  };
+  model.on("change:pose", onPose);
+  // The panel's joint sliders: a change made in this browser (not one the kernel sent) is
+  // drawn at once from fk(); the kernel's checked pose follows.
+  const sliderModels = [];
+  const onSlider = (i) => (m) => {
+    if (!model.get("predict") || m._state_lock) return; // the kernel set it: its pose follows
+    const base = pending ? pending.q : (model.get("pose") || {}).q;
+    if (!base) return;
+    const q = base.slice();
+    q[i] = Number(m.get("value"));
+    if (!Number.isFinite(q[i])) return;
+    pending = { q, t: performance.now() };
+    request();
+  };
+  (async () => {
+    const refs = model.get("sliders") || [];
+    for (let i = 0; i < refs.length; i++) {
+      const ref = refs[i];
+      if (typeof ref !== "string" || !ref.startsWith("IPY_MODEL_")) continue;
+      try {
+        const m = await model.widget_manager.get_model(ref.slice(10));
+        const cb = onSlider(i);
+        m.on("change:value", cb);
+        sliderModels.push([m, cb]);
+      } catch (err) {
+        console.warn("jerimun view: slider", i, "not found", err);
+      }
+    }
+  })();
+  const names = ["target", "target_draggable", "frames", "markers", "ghosts", "clouds", "show_axes", "title"];
   for (const n of names) model.on(`change:${n}`, redraw);
   const onHeight = () => {
     size();
@@ -621,6 +703,8 @@ function render({ model, el }) {
     model.off("change:height", onHeight);
     model.off("change:camera", onCamera);
     model.off("change:animation", onAnimation);
+    model.off("change:pose", onPose);
+    for (const [m, cb] of sliderModels) m.off("change:value", cb);
   };
 }
 
