@@ -255,6 +255,43 @@ CANVAS_JS = """
 """
 
 
+VIEW_JS = """
+() => {
+  const c = document.querySelector('.jerimun-plot canvas.jerimun-view-canvas');
+  if (!c || !c.width) return null;
+  const root = c.closest('.jerimun-view');
+  const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+  let red = 0, blue = 0;
+  for (let i = 0; i < d.length; i += 4) {
+    if (d[i] > 120 && d[i + 1] < 90 && d[i + 2] < 90) red++;  // the refused arm's reds
+    if (d[i] < 60 && d[i + 1] > 40 && d[i + 1] < 130 && d[i + 2] > 80) blue++;  // a valid arm
+  }
+  return {drawn: c.dataset.drawn, q0: Number(c.dataset.q0), ok: c.dataset.ok, red, blue,
+          info: root.querySelector('.jerimun-view-info').innerText,
+          reasons: root.querySelector('.jerimun-view-reasons').innerText};
+}
+"""
+
+
+def view_state(page) -> dict | None:
+    """The browser view's drawing: what pose it last drew (``drawn``: the kernel's pose number,
+    or "pending" for a slider's pose not yet answered; ``q0``: its θ1; ``ok``), how many of
+    its pixels are the refused arm's red and the valid arm's blue, and its texts."""
+    return page.evaluate(VIEW_JS)
+
+
+def wait_view(page, pred, timeout_s: float = 15.0) -> dict:
+    """Wait until ``pred(view_state(page))`` holds; return that state."""
+    end = time.monotonic() + timeout_s
+    state = None
+    while time.monotonic() < end:
+        state = view_state(page)
+        if state is not None and pred(state):
+            return state
+        time.sleep(0.05)
+    raise AssertionError(f"the 3D view never got there: {state}")
+
+
 def canvas_state(page) -> dict | None:
     return page.evaluate(CANVAS_JS)
 

@@ -82,6 +82,27 @@ def server_for(kind, request, scratch, tmp_path):
         yield server, server.lab_url(bk.START_HERE) if kind == "lab" else server.notebook7_url(NB7)
 
 
+# Console errors that are not the kit's, each with why: the fonts Voila asks a CDN for (the
+# page's guard aborts them: "blocked"), and Voila loading Notebook 7's lab extension, whose
+# shared module it does not provide (Voila's own start-up; nothing of the kit's loads there).
+FOREIGN = (
+    re.compile(r"^Failed to load resource: net::ERR_FAILED$"),
+    re.compile(r"shared module is not a function.*@jupyterlab/docregistry", re.S),
+)
+
+
+def unexplained(console: list[str], blocked: list[str]) -> list[str]:
+    """The console errors left when those explained above are taken out (at most one failed
+    load per request the guard aborted)."""
+    left, loads = [], len(blocked)
+    for text in console:
+        if FOREIGN[0].match(text) and loads > 0:
+            loads -= 1
+        elif not FOREIGN[1].search(text):
+            left.append(text)
+    return left
+
+
 def drag_handle(page, handle, want: float) -> float:
     """Drag a slider's handle with the mouse toward ``want``; return where it came to rest."""
     box = handle.bounding_box()
@@ -110,6 +131,8 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
         page = bk.new_page(chromium, blocked, width=1400, height=1000)
         errors: list[str] = []
         page.on("pageerror", lambda exc: errors.append(str(exc)))
+        console: list[str] = []
+        page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
         try:
             page.goto(url, wait_until="domcontentloaded", timeout=60_000)
             if kind == "lab":
@@ -144,6 +167,12 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                     page.keyboard.press("ArrowRight")
                 want = before_value + PRESSES
             assert wait_value(base, want) == pytest.approx(want)
+            # the 3D view drew the kernel's checked pose for the new θ1, blue (valid)
+            drawn = bk.wait_view(
+                page, lambda v: v["drawn"] not in ("", "pending") and v["q0"] == want
+            )
+            assert drawn["ok"] == "true" and drawn["blue"] > 800, drawn
+            assert drawn["reasons"] == "" and "tool at" in drawn["info"]
 
             got = bk.wait_reported(page, 0, want)  # the simulated arm received the new θ1
             assert got[1:] == pytest.approx(start[1:], abs=0.11)  # and the rest stayed
@@ -162,6 +191,8 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                 print("notebook 7 page errors:", errors)
             else:
                 assert not errors, errors
+            print(f"{kind} console errors:", console)
+            assert not unexplained(console, blocked), console
 
             shot = tmp_path / f"panel-{kind}.png"
             panel.screenshot(path=str(shot))
@@ -185,6 +216,9 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                 time.sleep(0.15)
             light = panel.locator(".jerimun-light").inner_text()
             assert "refused" in light and "bench" in light, light
+            red = bk.wait_view(page, lambda v: v["ok"] == "false" and v["drawn"] != "pending")
+            assert "bench" in red["reasons"], red  # the view says why, as the light does
+            assert red["red"] > drawn["red"] + 1500 and red["blue"] < drawn["blue"] / 4, red
             keeps = [float(v) for v in re.findall(r"-?\d+\.\d", light.split("keeps", 1)[1])[:5]]
             time.sleep(1.0)  # anything wrongly streamed would have arrived by now
             assert bk.reported(page) == pytest.approx(
@@ -192,6 +226,25 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
             )  # the arm kept the last valid
             refused = tmp_path / f"panel-refused-{kind}.png"
             panel.screenshot(path=str(refused))
+
+            # Orbit with the mouse, zoom with the wheel: the picture changes; reset brings it back
+            plot = panel.locator(".jerimun-plot")
+            still = plot.screenshot()
+            box = plot.locator("canvas").bounding_box()
+            x, y = box["x"] + box["width"] * 0.25, box["y"] + box["height"] * 0.75
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x + 140, y - 40, steps=8)
+            page.mouse.up()
+            time.sleep(0.3)
+            orbited = plot.screenshot()
+            assert bk.changed_fraction(still, orbited) > 0.02
+            page.mouse.wheel(0, -400)  # closer
+            time.sleep(0.3)
+            assert bk.changed_fraction(orbited, plot.screenshot()) > 0.02
+            plot.get_by_role("button", name="reset view").click()
+            time.sleep(0.3)
+            assert bk.changed_fraction(still, plot.screenshot()) < 0.002  # the same view again
             if kind == "lab" and os.environ.get("JERIMUN_UPDATE_SCREENSHOT") == "1":
                 SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(shot, SCREENSHOT)
