@@ -159,6 +159,9 @@ class ArmPanel:
     as it is; ``False`` means none (plot only).  ``view``: ``"auto"`` (the browser view
     when anywidget is installed, else ipympl, else inline), ``"browser"``, ``"matplotlib"``
     (ipympl's live plot; ``"ipympl"`` is the same), or ``"inline"`` (a PNG each change).
+    ``confirm_enable``: an arm that is off is enabled in two steps (:meth:`offer_enable`
+    shows the pose it will drive to and a "Confirm: drive to …" button, which calls
+    :meth:`enable`); None (default) asks for a real arm and enables ``sim://`` at once.
 
     Attributes for lessons and tests: ``q`` (the pose shown), ``commanded`` (the last valid
     pose, the one sent), ``result`` (the validator's answer for ``q``), ``link``, ``plot``
@@ -176,6 +179,7 @@ class ArmPanel:
         workspace: bool = False,
         figsize: tuple[float, float] = (5.4, 4.4),
         poll: float = 0.2,
+        confirm_enable: bool | None = None,
     ) -> None:
         if arm is None:
             from .arm import Arm
@@ -185,6 +189,7 @@ class ArmPanel:
             raise InvalidInput(f"view must be one of {', '.join(map(repr, VIEWS))}; got {view!r}")
         self.arm = arm
         self.poll = float(poll)
+        self.confirm_enable = confirm_enable
         self.limits = _joint_limits(arm)
         self._quiet = False
         self._lock = threading.RLock()
@@ -348,6 +353,18 @@ class ArmPanel:
         self.status.add_class("jerimun-status")
         self.report = W.HTML(value="")
         self.report.add_class("jerimun-report")
+        # Enable in two steps (a real arm): the first click says where the arm will drive to.
+        self.enable_button = W.Button(description="enable…", layout=W.Layout(width="96px"))
+        self.enable_button.on_click(lambda _b: self.offer_enable())
+        self.confirm_button = W.Button(button_style="warning", layout=W.Layout(width="auto"))
+        self.confirm_button.on_click(lambda _b: self.enable())
+        self.confirm_button.layout.display = "none"
+        self.enable_note = W.HTML(value="")
+        self.enable_note.add_class("jerimun-enable-note")
+        self.enable_box = W.VBox(
+            [W.HBox([self.enable_button, self.confirm_button]), self.enable_note]
+        )
+        self.enable_box.layout.display = "none"
 
         # The joint sliders stay on screen (in XYZ mode, disabled, they show what IK chose).
         # The x, y, z sliders show only in XYZ mode, and get values only while shown: a slider
@@ -362,6 +379,7 @@ class ArmPanel:
                 W.HBox([self.ports, self.refresh_button, self.connect_button]),
                 self.status,
                 self.report,
+                self.enable_box,
             ],
             layout=W.Layout(border="1px solid #ddd", padding="4px", margin="6px 0 0 0"),
         )
@@ -622,16 +640,29 @@ class ArmPanel:
         try:
             state = _heard(link)
             if getattr(state, "state", None) == "OFF" and hasattr(link, "enable"):
-                self.status.value = self._status_html(GREY, f"{html.escape(url)}: soft start …")
-                link.enable(wait=True)  # the arm's soft start: one joint at a time, to home
-                state = _heard(link)
-                self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
-            q = _state_angles(state)
+                confirm = self.confirm_enable
+                if confirm is None:  # the simulator starts at once; a real arm asks first
+                    confirm = not url.startswith("sim://")
+                if confirm:
+                    self.offer_enable()
+                else:
+                    self.status.value = self._status_html(GREY, f"{html.escape(url)}: soft start …")
+                    link.enable(wait=True)  # the arm's soft start at the pose it kept
+                    state = _heard(link)
+                    self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
         except (LinkError, OSError) as exc:
             self._lost(exc)
             return
         except Exception:
-            q = None
+            state = None
+        self._start_from(state)
+        if self.poll > 0 and hasattr(link, "state"):
+            self._watcher = _Watcher(link, self._on_state, self._lost, self.poll)
+            self._watcher.start()
+
+    def _start_from(self, state: Any) -> None:
+        """Show the pose the arm reports (sliders, view), or send the last valid one."""
+        q = None if state is None else _state_angles(state)
         if q is not None and all(
             s.min <= v <= s.max for s, v in zip(self.joint_sliders, q, strict=True)
         ):
@@ -644,11 +675,60 @@ class ArmPanel:
             if result:
                 self.commanded = q.copy()
             self._show_report(q)
-        elif self.commanded is not None:
+        elif self.commanded is not None and self.link is not None:
             self._send(self.commanded)
-        if self.poll > 0 and hasattr(link, "state"):
-            self._watcher = _Watcher(link, self._on_state, self._lost, self.poll)
-            self._watcher.start()
+
+    # ---- enable in two steps -----------------------------------------------------------------
+    def enable_target(self) -> np.ndarray | None:
+        """The pose (deg) the arm will drive to when enabled: the one it reports keeping (from
+        OFF the soft start holds the pose kept in EEPROM), or None if it reports none."""
+        if self.link is None:
+            return None
+        try:
+            return _state_angles(_heard(self.link))
+        except (LinkError, OSError) as exc:
+            self._lost(exc)
+            return None
+
+    def offer_enable(self) -> np.ndarray | None:
+        """Step one: say where the arm will drive to and show "Confirm: drive to …"."""
+        self.enable_box.layout.display = None
+        q = self.enable_target()
+        if self.link is None:
+            return None
+        where = "the pose it reports" if q is None else f"[{_fmt_q(q)}] deg"
+        self.enable_note.value = (
+            "<span style='color:#555'>The arm is off (servos not driven). On enable it drives to "
+            f"<b class='jerimun-enable-pose'>{html.escape(where)}</b>, one joint at a time: "
+            "is that pose clear?</span>"
+        )
+        self.confirm_button.description = f"Confirm: drive to {where}"
+        self.confirm_button.layout.display = None
+        return q
+
+    def enable(self) -> bool:
+        """Step two: drive the servos (``link.enable()``) and start from the arm's pose.
+        True when the arm is on.  The one place that calls ``link.enable``."""
+        link = self.link
+        if link is None:
+            return False
+        url = html.escape(str(getattr(self, "url", "")))
+        self.status.value = self._status_html(GREY, f"{url}: soft start …")
+        try:
+            link.enable(wait=True)
+            state = _heard(link)
+        except ArmFault as exc:  # the arm refused (busy, e-stop): say so, stay offered
+            self.status.value = self._status_html(RED, f"enable: {html.escape(str(exc))}")
+            return False
+        except (LinkError, OSError) as exc:
+            self._lost(exc)
+            return False
+        self.enable_box.layout.display = "none"
+        self.confirm_button.layout.display = "none"
+        self.enable_note.value = ""
+        self.status.value = self._status_html(GREEN, f"connected to {url}")
+        self._start_from(state)
+        return True
 
     def disconnect(self) -> None:
         """Close the link (the plot and sliders keep working)."""
@@ -665,6 +745,7 @@ class ArmPanel:
                 watcher.join(timeout=2.0)
             self.status.value = self._status_html(GREY, "disconnected")
         self.connect_button.description = "connect"
+        self.enable_box.layout.display = "none"
 
     close = disconnect
 
@@ -690,6 +771,7 @@ class ArmPanel:
 
     def _lost(self, exc: BaseException) -> None:
         self.status.value = self._status_html(RED, f"link lost: {html.escape(str(exc))}")
+        self.enable_box.layout.display = "none"
         self._watcher = None
         link, self.link = self.link, None
         self.connect_button.description = "connect"

@@ -457,3 +457,71 @@ def test_sim_the_link_validates_with_the_panels_own_arm():
         assert panel.link is not None and panel.link.arm is arm
     finally:
         panel.close()
+
+
+# ---- enable in two steps --------------------------------------------------------------------
+class OffLink(RecordingLink):
+    """A link to an arm that is off (servos not driven) and keeps ``kept`` as its pose."""
+
+    def __init__(self, kept=(12.0, 20.0, -10.0, 5.0, 30.0), refuse=None):
+        super().__init__(pose=kept)
+        self.on, self.enables, self.refuse = False, 0, refuse
+
+    def state(self, refresh=True):
+        from types import SimpleNamespace
+
+        return SimpleNamespace(state="IDLE" if self.on else "OFF", pose=self.pose)
+
+    def enable(self, wait=True):
+        self.enables += 1
+        if self.refuse is not None:
+            raise self.refuse
+        self.on = True
+
+    def stream(self, q):
+        if not self.on:
+            raise ArmFault("the arm refused S #3: DISABLED OFF", "DISABLED", "OFF")
+        super().stream(q)
+
+
+def test_an_arm_that_is_off_is_enabled_only_after_the_confirmation():
+    link = OffLink()
+    panel = ArmPanel(link=link, poll=0, confirm_enable=True)
+    assert link.enables == 0  # connecting drives nothing
+    assert panel.enable_box.layout.display is None  # the offer is shown
+    assert "12.0, 20.0, -10.0, 5.0, 30.0" in panel.enable_note.value  # where it will go
+    assert (
+        panel.confirm_button.description == "Confirm: drive to [12.0, 20.0, -10.0, 5.0, 30.0] deg"
+    )
+    assert [s.value for s in panel.joint_sliders] == [12, 20, -10, 5, 30]  # the sliders too
+    panel.set_joints(VALID)
+    assert link.streamed == [] and "not sent" in panel.light.value  # off: nothing moves
+    panel.confirm_button.click()
+    assert link.enables == 1 and link.on
+    assert panel.enable_box.layout.display == "none"
+    panel.set_joints(VALID)
+    assert link.streamed[-1] == VALID and "— sent" in panel.light.value
+
+
+def test_a_refused_enable_says_why_and_stays_offered():
+    link = OffLink(refuse=ArmFault("the arm refused ENABLE: BUSY MOVING", "BUSY", "MOVING"))
+    panel = ArmPanel(link=link, poll=0, confirm_enable=True)
+    assert panel.enable() is False
+    assert "BUSY" in panel.status.value and panel.link is link  # not a lost link
+    assert panel.enable_box.layout.display is None
+
+
+def test_the_simulator_is_enabled_at_once_unless_asked_to_confirm():
+    auto = ArmPanel(poll=0)  # sim://: no confirmation by default
+    try:
+        assert auto.link.state().enabled and auto.enable_box.layout.display == "none"
+    finally:
+        auto.close()
+    asked = ArmPanel(poll=0.05, confirm_enable=True)
+    try:
+        assert asked.link.state().state == "OFF"
+        assert asked.confirm_button.description.startswith("Confirm: drive to [0.0, 0.0")
+        assert asked.enable() and asked.link.state().enabled
+        assert asked.set_joints(VALID) and asked.wait_reported(VALID)
+    finally:
+        asked.close()
