@@ -1,15 +1,28 @@
-"""Speed of the arm panel: the in-kernel slider callback, and key press to new pixels.
+"""Speed of the arm panel: the in-kernel slider callback, key press to new pixels, a burst.
 
-    .venv/bin/python bench/bench_widgets.py              # both parts
+    .venv/bin/python bench/bench_widgets.py              # every part
     .venv/bin/python bench/bench_widgets.py --kernel     # the in-kernel part only (no browser)
 
-1. In the kernel: one slider event of ArmPanel (check, FK, artist update, draw_idle, stream to
-   the simulated arm) against the bare minimum a live plot needs, one ``set_data_3d`` +
-   ``draw_idle`` on the same ipympl canvas class, timed in the same run.  Goal <= 3x.
+1. In the kernel: one slider event of ArmPanel with its browser view (check, FK, the ~400-byte
+   pose message, the light, stream to the simulated arm) and with its ipympl view (check, FK,
+   artist update, draw_idle, stream), against the bare minimum a live matplotlib plot needs,
+   one ``set_data_3d`` + ``draw_idle`` on the same ipympl canvas class, all in the same run.
+   Goals: browser-view callback <= 1 ms; ipympl callback <= 3x the bare plot.
 2. In the browser (JupyterLab, Debian's chromium): a real key press on the base slider to the
-   first animation frame whose plot pixels differ, median of N presses, for the panel and for
-   a bare notebook (one IntSlider moving one 3D line with set_data_3d + draw_idle) measured in
-   the same run.  Goal: median <= 80 ms.
+   first animation frame whose plot pixels differ, median of N presses, for the browser view,
+   the ipympl panel and a bare ipympl notebook, measured in the same run.  For the browser
+   view also the key press to the first frame drawn from the kernel's checked pose.  Goal:
+   browser view median <= 30 ms and >= 4x faster than the ipympl panel.
+3. A burst on the browser view: 50 key presses a second for 10 s; each press's lag to the
+   picture that shows it; goal: median lag of the last second <= 1.5x that of the first.
+
+How pixels are detected: in the page, a capture-phase ``keydown`` listener takes
+``performance.now()``; then each ``requestAnimationFrame`` callback reads the plot's canvas
+(``getImageData``, every pixel) and hashes its RGB values; the first frame whose hash differs
+from the hash taken before the key press ends the measurement.  The browser view's canvas also
+carries ``data-drawn`` (the kernel's pose number, or "pending" for a slider's pose drawn before
+the kernel's answer) and ``data-q0`` (θ1 drawn), written by the same draw call: they tell which
+press a picture shows, and whether it is the kernel's checked pose.
 
 Prints medians; speeds are never asserted in tests.
 """
@@ -17,15 +30,19 @@ Prints medians; speeds are never asserted in tests.
 from __future__ import annotations
 
 import argparse
+import bisect
+import re
 import statistics
 import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT / "tests"))
 
+import browser_kit as bk  # noqa: E402  (tests/ is put on the path just above)
 
 KERNEL_CODE = r"""
 import json, statistics, time, warnings
@@ -67,8 +84,10 @@ def from_browser(slider, v):
     slider._handle_msg({"content": {"data": {"method": "update", "state": {"value": v},
                                              "buffer_paths": []}}, "buffers": []})
 
-panel = ArmPanel(link="sim://?baud=0", poll=0)  # the real link to the simulated arm
+panel = ArmPanel(link="sim://?baud=0", poll=0, view="matplotlib")  # the real simulated arm
 assert panel.view == "ipympl" and panel.link is not None
+view_panel = ArmPanel(link="sim://?baud=0", poll=0)  # the browser view (the default)
+assert view_panel.view == "browser" and view_panel.link is not None
 values = list(range(-30, 31)) + list(range(29, -30, -1))
 slider = panel.joint_sliders[0]
 
@@ -78,31 +97,40 @@ def bare(i):
 def callback(i):
     from_browser(slider, values[i % len(values)])
 
+def view_callback(i):
+    from_browser(view_panel.joint_sliders[0], values[i % len(values)])
+
 arm = Arm()
 q = np.array([10.0, 10.0, -20.0, 10.0, 30.0])
 def interleaved(n):
-    # bare and callback alternate, so both meet the same kernel and iopub conditions
-    tb, tc = [], []
+    # the three alternate, so all meet the same kernel and iopub conditions
+    tb, tc, tv = [], [], []
     for i in range(n):
         t = time.perf_counter_ns(); bare(i); tb.append(time.perf_counter_ns() - t)
         t = time.perf_counter_ns(); callback(i); tc.append(time.perf_counter_ns() - t)
+        t = time.perf_counter_ns(); view_callback(i); tv.append(time.perf_counter_ns() - t)
         if i % 50 == 49:
             time.sleep(0.02)  # a slider drag is ~60 events/s, not an endless burst
-    return statistics.median(tb) / 1000, statistics.median(tc) / 1000
+    return (statistics.median(tb) / 1000, statistics.median(tc) / 1000,
+            statistics.median(tv) / 1000)
 
 out = {}
 for _ in range(2):  # warm up, then measure
-    b, c = interleaved(N)
+    b, c, v = interleaved(N)
     out["bare set_data_3d + draw_idle"] = b
     out["panel slider callback (check, FK, artists, draw_idle, stream)"] = c
+    out["browser-view panel slider callback (check, FK, pose message, stream)"] = v
     out["  of which arm.check"] = median_us(lambda i: arm.check(q, reasons=True), N)
     out["  of which plot.update (FK, artists, draw_idle)"] = median_us(
         lambda i: panel.plot.update(q), N)
+    out["  of which view.update (FK, pose message)"] = median_us(
+        lambda i: view_panel.plot.update(q), N)
     out["  of which link.stream"] = median_us(
         lambda i: panel.link.stream([float(values[i % len(values)]), 10, -20, 10, 30]), N)
-sent = panel.sent
+sent, vsent = panel.sent, view_panel.sent
 panel.close()
-assert sent >= N, f"the panel streamed only {sent} events"
+view_panel.close()
+assert sent >= N and vsent >= N, f"the panels streamed only {sent} and {vsent} events"
 print("JSON" + json.dumps(out))
 """
 
@@ -160,16 +188,14 @@ print("| angles: ready")
 box"""
 
 
-def browser_part(presses: int) -> dict[str, list[float]]:
-    import re
+MPL_NB = "notebooks/start-here-matplotlib.ipynb"
 
-    import browser_kit as bk
+
+def _notebooks(scratch: Path) -> None:
+    """The bare plot, and the start-here notebook with the panel's ipympl view, beside the
+    start-here notebook itself (the browser view)."""
     import nbformat
 
-    why = bk.missing()
-    if why:
-        raise SystemExit(f"browser part: {why}")
-    scratch = Path(tempfile.mkdtemp(prefix="jerimun-bench-"))
     bk.copy_notebooks(scratch)
     nb = nbformat.v4.new_notebook()
     nb.cells = [nbformat.v4.new_code_cell(BARE_CELL)]
@@ -179,33 +205,136 @@ def browser_part(presses: int) -> dict[str, list[float]]:
         "language": "python",
     }
     nbformat.write(nb, scratch / "notebooks" / "bare-plot.ipynb")
-    results: dict[str, list[float]] = {}
+    text = (scratch / bk.START_HERE).read_text(encoding="utf-8")
+    if text.count("ArmPanel(link=PORT)") != 1:
+        raise SystemExit(
+            "the start-here notebook no longer builds its panel with ArmPanel(link=PORT)"
+        )
+    mpl = text.replace("ArmPanel(link=PORT)", 'ArmPanel(link=PORT, view=\\"matplotlib\\")')
+    (scratch / MPL_NB).write_text(mpl, encoding="utf-8")
+
+
+def _open(b, server, nbpath: str, joints: bool):
+    page = bk.new_page(b, [], width=1400, height=1000)
+    page.goto(server.lab_url(nbpath), wait_until="domcontentloaded", timeout=60_000)
+    bk.wait_kernel_idle(page)
+    bk.run_all(page, "lab")
+    page.get_by_text(re.compile(r"\| angles:")).first.wait_for(timeout=90_000)
+    bk.wait_canvas_drawn(page)
+    if joints:
+        page.locator(".jerimun-panel").get_by_role("button", name="joints").click()
+    return page
+
+
+def browser_part(presses: int, burst_s: float, rate: float) -> dict[str, Any]:
+    why = bk.missing()
+    if why:
+        raise SystemExit(f"browser part: {why}")
+    scratch = Path(tempfile.mkdtemp(prefix="jerimun-bench-"))
+    _notebooks(scratch)
+    results: dict[str, Any] = {}
     with bk.serve("lab", scratch / "server", root=scratch) as server, bk.browser() as b:
         for name, nbpath, slider_sel in (
             ("bare plot", "notebooks/bare-plot.ipynb", ".jerimun-bare [role=slider]"),
-            ("arm panel", bk.START_HERE, ".jerimun-panel [role=slider]"),
+            ("ipympl panel", MPL_NB, ".jerimun-panel [role=slider]"),
+            ("browser view", bk.START_HERE, ".jerimun-panel [role=slider]"),
         ):
-            page = bk.new_page(b, [], width=1400, height=1000)
-            page.goto(server.lab_url(nbpath), wait_until="domcontentloaded", timeout=60_000)
-            bk.wait_kernel_idle(page)
-            bk.run_all(page, "lab")
-            page.get_by_text(re.compile(r"\| angles:")).first.wait_for(timeout=90_000)
-            bk.wait_canvas_drawn(page)
-            if name == "arm panel":
-                page.locator(".jerimun-panel").get_by_role("button", name="joints").click()
+            page = _open(b, server, nbpath, joints=name != "bare plot")
             handle = page.locator(slider_sel).first
             handle.click()
             time.sleep(1.0)
-            got = []
+            got, checked = [], []
             for i in range(presses + 2):
                 key = "ArrowRight" if (i // 4) % 2 == 0 else "ArrowLeft"
-                ms = bk.key_to_pixels_ms(page, handle, key)
-                if i >= 2:  # the first two warm the path up
-                    got.append(ms)
+                if name == "browser view":
+                    ms = bk.view_key_latency_ms(page, handle, key)
+                    if i >= 2:
+                        got.append(ms["pixels"])
+                        checked.append(ms["checked"])
+                else:
+                    ms = bk.key_to_pixels_ms(page, handle, key)
+                    if i >= 2:  # the first two warm the path up
+                        got.append(ms)
                 time.sleep(0.25)  # let the kernel and the browser go idle between presses
             results[name] = got
+            if checked:
+                results["browser view, kernel's checked pose"] = checked
+            if name == "browser view" and burst_s > 0:
+                time.sleep(1.0)
+                results["burst"] = burst(page, handle, burst_s, rate)
             page.context.close()
     return results
+
+
+def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
+    """``rate`` key presses a second for ``seconds`` on the base slider; per press, the lag to
+    the first frame that shows it (its θ1 stamp, pixels changed) and to the first frame drawn
+    from the kernel's checked pose that has caught up with it."""
+    lo, hi = (float(handle.get_attribute(k)) for k in ("aria-valuemin", "aria-valuemax"))
+    v = float(handle.get_attribute("aria-valuenow"))
+    n = int(round(seconds * rate))
+    keys, want = [], []
+    for i in range(n):  # 60 steps one way, 60 back, within the slider's range
+        step = 1 if (i // 60) % 2 == 0 else -1
+        keys.append("ArrowRight" if step > 0 else "ArrowLeft")
+        v = min(hi, max(lo, v + step))
+        want.append(v)
+    handle.focus()
+    page.evaluate(bk.BURST_RECORDER_JS, [".jerimun-plot"])
+    t0 = time.perf_counter()
+    for i, key in enumerate(keys):
+        delay = t0 + i / rate - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+        page.keyboard.press(key)
+    time.sleep(2.0)  # let the last answers land
+    rec = page.evaluate("(() => { const r = window.__jerimunBurst; r.on = false; return r; })()")
+    final = float(handle.get_attribute("aria-valuenow"))
+    kt, frames = rec["keys"], rec["frames"]
+    if len(kt) != n or final != want[-1]:
+        raise SystemExit(f"burst: {len(kt)} keydowns of {n}, slider at {final} not {want[-1]}")
+
+    def shown_index(t: float, q0: float) -> int:
+        """The latest press before t whose value the frame shows (-1: none)."""
+        j = bisect.bisect_right(kt, t) - 1
+        while j >= 0 and want[j] != q0:
+            j -= 1
+        return j
+
+    def lags(checked_only: bool) -> list[float]:
+        out = []
+        f = 0
+        for k, tk in enumerate(kt):
+            before = None
+            while f < len(frames) and frames[f][0] <= tk:
+                before = frames[f][1]
+                f += 1
+            lag = float("nan")
+            for t, h, drawn, q0 in frames[f:]:
+                if checked_only and drawn == "pending":
+                    continue
+                if h != before and shown_index(t, q0) >= k:
+                    lag = t - tk
+                    break
+            out.append(lag)
+        return out
+
+    pixels, checked = lags(False), lags(True)
+    first = [i for i, t in enumerate(kt) if t - kt[0] < 1000]
+    last = [i for i, t in enumerate(kt) if t > kt[-1] - 1000]
+    elapsed = (kt[-1] - kt[0]) / 1000
+
+    def med(xs: list[float], idx: list[int]) -> float:
+        vals = [xs[i] for i in idx if xs[i] == xs[i]]
+        return statistics.median(vals) if vals else float("nan")
+
+    return {
+        "presses": n,
+        "rate": (n - 1) / elapsed if elapsed > 0 else float("nan"),
+        "pixels": (med(pixels, first), med(pixels, last), med(pixels, list(range(n)))),
+        "checked": (med(checked, first), med(checked, last), med(checked, list(range(n)))),
+        "missed": sum(1 for x in pixels if x != x),
+    }
 
 
 def main() -> int:
@@ -213,32 +342,48 @@ def main() -> int:
     ap.add_argument("--kernel", action="store_true", help="the in-kernel part only")
     ap.add_argument("-n", type=int, default=2000, help="slider events per in-kernel figure")
     ap.add_argument("--presses", type=int, default=15, help="key presses per browser figure")
+    ap.add_argument("--burst", type=float, default=10.0, help="seconds of the burst (0: none)")
+    ap.add_argument("--rate", type=float, default=50.0, help="key presses a second in the burst")
     args = ap.parse_args()
 
     print("== in the kernel (medians of", args.n, "events) ==")
     k = kernel_part(args.n)
     for what, us in k.items():
-        print(f"{what:64s} {us:8.1f} us")
+        print(f"{what:72s} {us:8.1f} us")
     base = k["bare set_data_3d + draw_idle"]
     panel = k["panel slider callback (check, FK, artists, draw_idle, stream)"]
-    print(f"ratio panel / bare: {panel / base:.2f}  (goal <= 3)")
+    view = k["browser-view panel slider callback (check, FK, pose message, stream)"]
+    print(f"ratio ipympl panel / bare: {panel / base:.2f}  (goal <= 3)")
+    print(f"browser-view callback: {view:.0f} us  (goal <= 1000 us)")
     if args.kernel:
         return 0
     print(f"== in the browser: key press -> changed plot pixels ({args.presses} presses) ==")
-    br = browser_part(args.presses)
+    br = browser_part(args.presses, args.burst, args.rate)
     for what, ms in br.items():
+        if what == "burst":
+            continue
         bad = sum(1 for v in ms if v < 0)
         ok = [v for v in ms if v >= 0]
         print(
-            f"{what:12s} median {statistics.median(ok):6.1f} ms  min {min(ok):6.1f}  "
+            f"{what:36s} median {statistics.median(ok):6.1f} ms  min {min(ok):6.1f}  "
             f"max {max(ok):6.1f}  (no change within 5 s: {bad})"
         )
-    m_panel = statistics.median([v for v in br["arm panel"] if v >= 0])
-    m_bare = statistics.median([v for v in br["bare plot"] if v >= 0])
+    m = {w: statistics.median([v for v in ms if v >= 0]) for w, ms in br.items() if w != "burst"}
     print(
-        f"panel {m_panel:.1f} ms vs bare plot {m_bare:.1f} ms (ratio {m_panel / m_bare:.2f}); "
-        f"goal: panel median <= 80 ms"
+        f"browser view {m['browser view']:.1f} ms vs ipympl panel {m['ipympl panel']:.1f} ms: "
+        f"{m['ipympl panel'] / m['browser view']:.1f}x faster (goal >= 4x, and <= 30 ms); "
+        f"bare ipympl plot {m['bare plot']:.1f} ms"
     )
+    if "burst" in br:
+        r = br["burst"]
+        print(f"== burst: {r['presses']} presses at {r['rate']:.1f}/s ==")
+        for what in ("pixels", "checked"):
+            a, b, c = r[what]
+            print(
+                f"lag to the {what:8s} picture: first second {a:6.1f} ms, last second "
+                f"{b:6.1f} ms (ratio {b / a:.2f}, goal <= 1.5), all {c:6.1f} ms"
+            )
+        print(f"presses never shown: {r['missed']}")
     return 0
 
 

@@ -33,7 +33,7 @@ is rendered but the widget's plain-text line.
 [40.0, 22.0, 20.0, 20.0]
 >>> bool(view.show([0, 40, -30, -10, 60]))
 True
->>> view.pose["p"][4]                                 # the tool point, mm
+>>> view.pose["p"][12:]                               # the tool point, mm
 [370.62, 0.0, 144.56]
 >>> r = view.show([0, 80, 60, 0, 0])                  # folded into the bench
 >>> view.pose["ok"], view.pose["reasons"][0]
@@ -115,26 +115,35 @@ def arm_state(
     gripper_range: tuple[float, float] = (0.0, 90.0),
 ) -> dict[str, Any]:
     """One pose as the browser draws it: ``p`` the five joint origins (base, shoulder, elbow,
-    wrist, tool; mm, 0.01 mm), ``R`` the tool frame's rotation (row-major, gripper channel at
-    zero so the fingers do not spin), ``g`` the gripper opening 0..1, ``q`` the angles (deg),
-    ``ok`` and ``reasons``.
+    wrist, tool) flat, x, y, z each (mm, to 0.01 mm), ``R`` the tool frame's rotation
+    (row-major, gripper channel at zero so the fingers do not spin), ``g`` the gripper
+    opening 0..1, ``q`` the angles (deg), ``ok`` and ``reasons``.
+
+    The points are the validator's own (:func:`jerimun.safety.planar_one`, the arm's plane
+    turned by θ1), in plain floats: a slider event cannot afford a numpy call per pose.
 
     >>> s = arm_state(_default_arm(), [0, 0, 0, 0, 45])
-    >>> s["p"][4], s["g"], s["ok"]
+    >>> s["p"][12:], s["g"], s["ok"]
     ([280.0, 0.0, 208.0], 0.5, True)
     """
-    qa = np.asarray(q, dtype=float)
-    pts = np.asarray(arm.joint_positions(qa), dtype=float)
-    level = qa.copy()
-    level[4] = 0.0
-    R = np.asarray(arm.fk(level), dtype=float)[:3, :3]
+    from .kinematics import _sincosd
+    from .safety import model, planar_one
+
+    qf = [float(v) for v in q]
+    r, z = planar_one(model(arm), qf)
+    s1, c1 = _sincosd(qf[0])
+    s4, c4 = _sincosd(qf[1] + 90.0 + qf[2] + qf[3])
+    p: list[float] = []
+    for ri, zi in zip(r, z, strict=True):
+        p += (round(c1 * ri, 2) + 0.0, round(s1 * ri, 2) + 0.0, round(zi, 2) + 0.0)
+    R = (c1 * c4, -s1, c1 * s4, s1 * c4, c1, s1 * s4, -s4, 0.0, c4)  # fk's, gripper at 0
     lo, hi = gripper_range
-    g = min(1.0, max(0.0, (float(qa[4]) - lo) / (hi - lo)))
+    g = min(1.0, max(0.0, (qf[4] - lo) / (hi - lo)))
     return {
-        "p": [_r(p) for p in pts[:5]],
-        "R": _r(R.ravel(), 4),
+        "p": p,
+        "R": [round(v, 5) + 0.0 for v in R],
         "g": round(g, 3),
-        "q": _r(qa, 3),
+        "q": [round(v, 3) for v in qf],
         "ok": bool(ok),
         "reasons": [str(x) for x in reasons],
     }
@@ -295,7 +304,7 @@ class ArmView(anywidget.AnyWidget):
     @property
     def tool(self) -> np.ndarray:
         """The drawn tool point, mm."""
-        return np.array(self.pose["p"][4], dtype=float)
+        return np.array(self.pose["p"][12:15], dtype=float)
 
     @property
     def color(self) -> str:

@@ -397,3 +397,79 @@ def wait_reported_steady(page, steady_s: float = 1.0, timeout_s: float = 30.0) -
             return got
         time.sleep(0.1)
     raise AssertionError(f"what the arm reports did not settle: {last}")
+
+
+# The browser view (ArmView): from a real keydown to (1) the first animation frame whose
+# canvas pixels differ (the pose drawn from the slider, in the browser) and (2) the first
+# frame drawn from the kernel's answer (the canvas's data-drawn stamp, written by the same
+# draw call, turns to a new pose number) with pixels differing from before the key press.
+VIEW_LATENCY_JS = """
+([sel]) => {
+  const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
+  const ctx = c.getContext('2d', {willReadFrequently: true});
+  const snap = () => {
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
+    return h;
+  };
+  const before = snap();
+  const drawnBefore = c.dataset.drawn;
+  window.__jerimunLatency = new Promise((resolve) => {
+    const onKey = () => {
+      document.removeEventListener('keydown', onKey, true);
+      const t0 = performance.now();
+      let pixels = -1;
+      const poll = () => {
+        const now = performance.now();
+        const changed = snap() !== before;
+        if (changed && pixels < 0) pixels = now - t0;
+        const d = c.dataset.drawn;
+        if (changed && d !== 'pending' && d !== drawnBefore) {
+          return resolve({pixels, checked: now - t0});
+        }
+        if (now - t0 > 5000) return resolve({pixels, checked: -1});
+        requestAnimationFrame(poll);
+      };
+      requestAnimationFrame(poll);
+    };
+    document.addEventListener('keydown', onKey, true);
+  });
+  return true;
+}
+"""
+
+
+def view_key_latency_ms(
+    page, handle_locator, key: str = "ArrowRight", scope: str = ".jerimun-plot"
+):
+    """{"pixels": ms, "checked": ms} from a real key press on a slider handle to the browser
+    view's changed pixels, and to its drawing of the kernel's checked pose (-1: not in 5 s)."""
+    handle_locator.focus()
+    page.evaluate(VIEW_LATENCY_JS, [scope])
+    page.keyboard.press(key)
+    return page.evaluate("window.__jerimunLatency")
+
+
+# Records, until stopped, every keydown's time and every animation frame's time, pixel hash
+# and the view's data-drawn / data-q0 stamps (for the burst measurement).
+BURST_RECORDER_JS = """
+([sel]) => {
+  const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
+  const ctx = c.getContext('2d', {willReadFrequently: true});
+  const rec = {keys: [], frames: [], on: true};
+  window.__jerimunBurst = rec;
+  const onKey = () => { if (rec.on) rec.keys.push(performance.now()); };
+  document.addEventListener('keydown', onKey, true);
+  const tick = () => {
+    if (!rec.on) return;
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let h = 0;
+    for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
+    rec.frames.push([performance.now(), h, c.dataset.drawn, Number(c.dataset.q0)]);
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+  return true;
+}
+"""

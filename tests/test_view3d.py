@@ -46,7 +46,7 @@ def test_a_pose_is_sent_as_joint_origins_tool_frame_opening_and_verdict(q):
     view = ArmView(arm)
     result = view.show(q)
     s = view.pose
-    np.testing.assert_allclose(s["p"], arm.joint_positions(q)[:5], atol=0.005)
+    np.testing.assert_allclose(np.reshape(s["p"], (5, 3)), arm.joint_positions(q), atol=0.005)
     level = list(q[:4]) + [0.0]
     np.testing.assert_allclose(np.reshape(s["R"], (3, 3)), arm.fk(level)[:3, :3], atol=5e-5)
     assert s["g"] == pytest.approx(q[4] / 90.0, abs=1e-3)
@@ -88,7 +88,8 @@ def test_play_checks_every_pose_and_marks_the_first_refused():
     assert anim["first_refused"] == want and anim["fps"] == 24.0 and view.playing
     assert [f["ok"] for f in anim["frames"]] == ok
     assert anim["frames"][want]["reasons"] == list(arm.check(poses[want], reasons=True).reasons)
-    np.testing.assert_allclose(anim["frames"][-1]["p"], arm.joint_positions(b)[:5], atol=0.005)
+    last = np.reshape(anim["frames"][-1]["p"], (5, 3))
+    np.testing.assert_allclose(last, arm.joint_positions(b), atol=0.005)
     view.stop()
     assert view.animation == {} and not view.playing
 

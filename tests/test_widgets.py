@@ -66,7 +66,7 @@ def drawn(panel):
     browser view's from the state it sends (rounded to 0.01 mm), ipympl's from the artists."""
     if panel.view == "browser":
         s = panel.plot.pose
-        return s["ok"], np.array(s["p"][4]), tuple(s["reasons"])
+        return s["ok"], np.reshape(s["p"], (5, 3))[4], tuple(s["reasons"])
     assert panel.plot.color == (ArmPlot.VALID_COLOR if panel.plot.ok else ArmPlot.INVALID_COLOR)
     return panel.plot.ok, panel.plot.tool, ()
 

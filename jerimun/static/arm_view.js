@@ -25,6 +25,15 @@ const rgb = (c, a = 1) => `rgba(${c[0]},${c[1]},${c[2]},${a})`;
 const shade = (c, k) => c.map((v) => Math.max(0, Math.min(255, Math.round(v * k))));
 const col = (R, j) => [R[j], R[3 + j], R[6 + j]]; // column j of a row-major 3x3
 
+// A state's joint origins as five [x, y, z]: the kernel sends them flat (15 numbers).
+const nested = new WeakMap();
+function pts(s) {
+  const p = s.p;
+  if (typeof p[0] !== "number") return p;
+  if (!nested.has(s)) nested.set(s, [0, 1, 2, 3, 4].map((i) => p.slice(3 * i, 3 * i + 3)));
+  return nested.get(s);
+}
+
 function parseColor(s, fallback) {
   if (Array.isArray(s)) return s;
   if (typeof s === "string" && /^#[0-9a-f]{6}$/i.test(s)) {
@@ -288,7 +297,7 @@ function render({ model, el }) {
     const caps = scene.capsules || [];
     const base = opts.color || (s.ok === false ? INVALID : VALID);
     const alpha = opts.alpha ?? 1;
-    const P = s.p;
+    const P = pts(s);
     // the shadow on the bench (depth cue)
     if (opts.shadow) {
       for (const c of caps) {
@@ -497,7 +506,7 @@ function render({ model, el }) {
         }
       }
       live = fr[i];
-      const tools = fr.map((s) => s.p[4]);
+      const tools = fr.map((s) => pts(s)[4]);
       const k = anim.first;
       if (k !== null && k !== undefined && k >= 0) {
         polyline(tools.slice(0, k + 1), "rgba(44,160,44,0.9)", 1.5);
@@ -527,7 +536,7 @@ function render({ model, el }) {
     const lines = [];
     if (model.get("title")) lines.push(`<b>${escapeHtml(model.get("title"))}</b>`);
     if (live && live.p) {
-      const p = live.p[4];
+      const p = pts(live)[4];
       lines.push(`tool at (${p[0].toFixed(0)}, ${p[1].toFixed(0)}, ${p[2].toFixed(0)}) mm`);
     }
     if (status) lines.push(status);
