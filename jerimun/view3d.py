@@ -21,6 +21,11 @@ For lessons (every call returns at once; the browser does the drawing)::
     view.on_target(lambda xyz: print(xyz))   # called with each new (x, y, z) in mm
     view.show_cloud(points)                  # (N, 3) mm, e.g. the workspace of issue 3
     view.play(poses, fps=30)                 # a path, the first refused pose marked
+    view.sweep(q0, q1)                       # the joint-space line check_path checks
+    view.play_frames([Rz(a) for a in range(0, 360, 5)], fps=20)  # a rotating frame
+    view.show_arm = False                    # frames alone (lab 1)
+    view.stop(); view.clear()                # back to the live pose; nothing extra
+    view.camera = {"azim": 0, "elev": 10}    # look along the y axis; reset_view() goes back
     view                                     # show it (last expression of a cell)
 
 Without a browser (nbval, a script) every call still works and checks its input; nothing
@@ -213,6 +218,7 @@ class ArmView(anywidget.AnyWidget):
     playing = T.Bool(False).tag(sync=True)
     camera = T.Dict().tag(sync=True)
     show_axes = T.Bool(True).tag(sync=True)
+    show_arm = T.Bool(True).tag(sync=True)
     height = T.Int(440).tag(sync=True)
     title = T.Unicode("").tag(sync=True)
     sliders = T.List(T.Instance(Widget)).tag(sync=True, **widget_serialization)
@@ -484,6 +490,49 @@ class ArmView(anywidget.AnyWidget):
         a, b = np.array(as_pose(q0)), np.array(as_pose(q1))
         t = np.linspace(0.0, 1.0, n)[:, None]
         return self.play(a + t * (b - a), fps=fps, loop=loop)
+
+    def play_frames(
+        self,
+        steps: Sequence[Any],
+        fps: float = 30.0,
+        loop: bool = True,
+        labels: Sequence[str] | None = None,
+        size: float = 80.0,
+    ) -> int:
+        """Animate coordinate frames in the browser (a rotating frame, a chain's frames moving):
+        ``steps`` is a list with, per step, one 4x4 transform (mm) or a list of them; the
+        arm stays as it is (``view.show_arm = False`` hides it).  Returns the step count."""
+        if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not 0.1 <= fps <= 120:
+            raise InvalidInput(f"fps must be a number from 0.1 to 120; got {fps!r}")
+        rows = list(steps)
+        if not rows or len(rows) > MAX_POSES:
+            raise InvalidInput(f"steps must hold 1 to {MAX_POSES} steps; got {len(rows)}")
+        labels = list(labels or [])
+        frames = []
+        for i, step in enumerate(rows):
+            try:
+                many = np.asarray(step, dtype=float)
+            except (TypeError, ValueError):
+                raise InvalidInput(
+                    f"steps[{i}] must be a 4x4 transform or a list of them (mm)"
+                ) from None
+            many = many[None] if many.ndim == 2 else many
+            triads = []
+            for j, T4 in enumerate(many):
+                p, R = _frame(T4, f"steps[{i}][{j}]" if len(many) > 1 else f"steps[{i}]")
+                label = str(labels[j]) if j < len(labels) else ""
+                triads.append({"p": p, "R": R, "size": float(size), "label": label})
+            frames.append({"triads": triads})
+        self._seq += 1
+        self.animation = {
+            "frames": frames,
+            "fps": float(fps),
+            "loop": bool(loop),
+            "first_refused": None,
+            "id": self._seq,
+        }
+        self.playing = True
+        return len(frames)
 
     def stop(self) -> None:
         """End an animation; the live pose is drawn again."""

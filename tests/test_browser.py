@@ -3,10 +3,13 @@
 For each: serve the kit on 127.0.0.1, open ``notebooks/00-start-here.ipynb`` in Debian's
 headless Chromium (Playwright, ``executable_path=/usr/bin/chromium``, every non-loopback
 request aborted), run all cells (Voila runs them itself), move the base slider with the
-keyboard, and check that (1) the plot's pixels changed and (2) the simulated arm received
-the new target: the panel's "arm reports" line shows what the sim answered on the link.
-Then bend the arm into the bench: the light turns red with the validator's reasons and the
-simulated arm keeps the last valid pose.
+keyboard, and check that (1) the 3D view (drawn in the browser) changed its pixels and drew
+the kernel's checked pose for the new angle in the valid arm's blue, and (2) the simulated arm
+received the new target: the panel's "arm reports" line shows what the sim answered on the
+link.  Then bend the arm into the bench: the light and the view turn red with the validator's
+reasons and the simulated arm keeps the last valid pose.  Then orbit and zoom the view with
+the mouse (the picture changes) and press "reset view" (the first picture again).  No console
+error on the page but those explained in FOREIGN.
 
 Run alone:  .venv/bin/python -m pytest tests/test_browser.py
 Regenerate the README's screenshot (docs/img/panel.png) from the Lab run:
@@ -256,3 +259,85 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
         finally:
             page.context.close()
     print(f"{kind}: {time.monotonic() - t0:.1f} s; blocked off-machine requests: {len(blocked)}")
+
+
+VIEW_NB = "notebooks/view-tour.ipynb"
+VIEW_CELL = """from jerimun.view3d import ArmView
+view = ArmView(title="tour")
+cloud = view.show_workspace(3000, color="#9467bd", size=3, alpha=0.8)
+view.show_target([250, 0, 150], draggable=True)
+view.on_target(lambda xyz: setattr(view, "title", f"target at {xyz}"))
+first = view.sweep([0, 0, 0, 0, 0], [0, 80, 60, -40, 0], n=40, fps=20)
+print("| first refused:", first, "of 40")
+view"""
+
+
+def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
+    chromium, jupyter, scratch, tmp_path
+):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(VIEW_CELL)]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, scratch / VIEW_NB)
+    blocked: list[str] = []
+    page = bk.new_page(chromium, blocked, width=1400, height=1000)
+    errors: list[str] = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    console: list[str] = []
+    page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+    try:
+        page.goto(jupyter.lab_url(VIEW_NB), wait_until="domcontentloaded", timeout=60_000)
+        bk.wait_kernel_idle(page)
+        page.get_by_role("menuitem", name="Run", exact=True).wait_for(timeout=60_000)
+        bk.run_all(page, "lab")
+        printed = page.get_by_text(re.compile(r"\| first refused: \d+ of 40")).first
+        printed.wait_for(timeout=90_000)
+        first = int(re.search(r"refused: (\d+)", printed.inner_text()).group(1))
+        assert 0 < first < 39
+        # the animation runs in the browser: the pose counter climbs, then stops at the end
+        mid = bk.wait_view(page, lambda v: re.search(r"pose ([2-9]|1\d) / 40", v["info"]))
+        done = bk.wait_view(page, lambda v: "pose 40 / 40 (done)" in v["info"], timeout_s=20)
+        assert "bench" in done["reasons"] and done["red"] > 1500, (mid, done)
+        purple = page.evaluate(
+            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
+            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data; let n = 0;
+            for (let i = 0; i < d.length; i += 4)
+              if (Math.abs(d[i] - d[i + 2]) < 70 && d[i + 2] - d[i + 1] > 40) n++;
+            return n; }"""
+        )
+        assert purple > 400, purple  # the workspace's point cloud
+        # drag the green target marker 80 px right: the kernel hears where it went
+        green = page.evaluate(
+            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
+            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+            let n = 0, sx = 0, sy = 0;
+            for (let i = 0; i < d.length; i += 4)
+              if (d[i] < 80 && d[i + 1] > 140 && d[i + 2] < 80) {
+                const k = i / 4; n++; sx += k % c.width; sy += Math.floor(k / c.width); }
+            const r = c.getBoundingClientRect();
+            return n ? {x: r.left + sx / n * r.width / c.width,
+                        y: r.top + sy / n * r.height / c.height, n} : null; }"""
+        )
+        assert green is not None and green["n"] > 30, green
+        page.mouse.move(green["x"], green["y"])
+        page.mouse.down()
+        page.mouse.move(green["x"] + 80, green["y"], steps=6)
+        page.mouse.up()
+        moved = bk.wait_view(page, lambda v: "target at [" in v["info"])
+        xyz = [float(v) for v in re.findall(r"-?\d+\.?\d*", moved["info"].split("target at")[1])]
+        assert len(xyz) == 3 and xyz[2] == 150.0  # dragged on its horizontal plane
+        assert abs(xyz[0] - 250) + abs(xyz[1]) > 20, xyz  # and it went somewhere
+        page.locator(".jerimun-view").screenshot(path=str(tmp_path / "view-tour.png"))
+        assert not errors, errors
+        assert not unexplained(console, blocked), console
+    except Exception:
+        page.screenshot(path=str(tmp_path / "failed-view-tour.png"))
+        raise
+    finally:
+        page.context.close()

@@ -230,3 +230,28 @@ def test_follow_takes_the_five_joint_sliders():
         view.follow(sliders[:3])
     view.follow(None)
     assert view.sliders == [] and not view.predict
+
+
+def test_play_frames_animates_triads_and_refuses_what_is_not_a_transform():
+    def rz(deg):
+        t = np.radians(deg)
+        T = np.eye(4)
+        T[:2, :2] = [[np.cos(t), -np.sin(t)], [np.sin(t), np.cos(t)]]
+        return T
+
+    view = ArmView()
+    assert view.play_frames([rz(a) for a in range(0, 360, 10)], fps=12, labels=["F"]) == 36
+    steps = view.animation["frames"]
+    assert view.playing and view.animation["loop"] and len(steps) == 36
+    np.testing.assert_allclose(
+        np.reshape(steps[9]["triads"][0]["R"], (3, 3)), rz(90)[:3, :3], atol=1e-5
+    )
+    assert steps[0]["triads"][0]["label"] == "F" and "p" not in steps[0]  # no arm in the steps
+    assert view.play_frames([[np.eye(4), rz(45)]]) == 1  # several frames a step
+    assert len(view.animation["frames"][0]["triads"]) == 2
+    with pytest.raises(InvalidInput, match="4x4"):
+        view.play_frames([np.eye(3)])
+    with pytest.raises(InvalidInput, match=r"steps\[0\]"):
+        view.play_frames([["a"]])
+    with pytest.raises(InvalidInput, match="1 to"):
+        view.play_frames([])

@@ -208,7 +208,7 @@ function render({ model, el }) {
 
   function frame(now) {
     raf = 0;
-    if (anim) {
+    if (anim && !anim.done) {
       if (anim.t0 === null) anim.t0 = now;
       request();
     }
@@ -495,7 +495,7 @@ function render({ model, el }) {
     let refusedText = live && live.ok === false ? live.reasons || [] : [];
     if (anim) {
       const fr = anim.frames;
-      let i = Math.floor(((now - anim.t0) * anim.fps) / 1000);
+      let i = anim.done ? fr.length - 1 : Math.floor(((now - anim.t0) * anim.fps) / 1000);
       if (i >= fr.length) {
         if (anim.loop) {
           anim.t0 = now;
@@ -503,27 +503,28 @@ function render({ model, el }) {
         } else {
           i = fr.length - 1;
           anim.done = true;
+          model.set("playing", false); // the last pose stays shown until stop()
+          model.save_changes();
         }
       }
-      live = fr[i];
-      const tools = fr.map((s) => pts(s)[4]);
-      const k = anim.first;
-      if (k !== null && k !== undefined && k >= 0) {
-        polyline(tools.slice(0, k + 1), "rgba(44,160,44,0.9)", 1.5);
-        polyline(tools.slice(k), "rgba(214,39,40,0.9)", 1.5, [4, 3]);
-        arm(items, fr[k], { color: INVALID, alpha: 0.3, label: `first refused: pose ${k}` });
-      } else {
-        polyline(tools, "rgba(44,160,44,0.9)", 1.5);
+      const f = fr[i];
+      if (f.p) {
+        live = f;
+        const tools = fr.filter((s) => s.p).map((s) => pts(s)[4]);
+        const k = anim.first;
+        if (k !== null && k !== undefined && k >= 0) {
+          polyline(tools.slice(0, k + 1), "rgba(44,160,44,0.9)", 1.5);
+          polyline(tools.slice(k), "rgba(214,39,40,0.9)", 1.5, [4, 3]);
+          arm(items, fr[k], { color: INVALID, alpha: 0.3, label: `first refused: pose ${k}` });
+        } else {
+          polyline(tools, "rgba(44,160,44,0.9)", 1.5);
+        }
+        refusedText = live.ok === false ? live.reasons || ["refused"] : [];
       }
-      status = `pose ${i + 1} / ${fr.length}${anim.done ? " (done)" : ""}`;
-      refusedText = live.ok === false ? live.reasons || anim.reasons || ["refused"] : [];
-      if (anim.done) {
-        anim = null;
-        model.set("playing", false);
-        model.save_changes();
-      }
+      for (const t of f.triads || []) triad(items, t.p, t.R, t.size || 60, t.label || "");
+      status = `${f.p ? "pose" : "step"} ${i + 1} / ${fr.length}${anim.done ? " (done)" : ""}`;
     }
-    if (live && live.p) arm(items, live, { shadow: true, axes: model.get("show_axes") });
+    if (live && live.p && model.get("show_arm")) arm(items, live, { shadow: true, axes: model.get("show_axes") });
     for (const m of model.get("markers") || []) marker(items, m, false);
     const t = model.get("target");
     targetHit = null;
@@ -671,7 +672,7 @@ function render({ model, el }) {
       }
     }
   })();
-  const names = ["target", "target_draggable", "frames", "markers", "ghosts", "clouds", "show_axes", "title"];
+  const names = ["show_arm", "target", "target_draggable", "frames", "markers", "ghosts", "clouds", "show_axes", "title"];
   for (const n of names) model.on(`change:${n}`, redraw);
   const onHeight = () => {
     size();
