@@ -282,11 +282,16 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
     handle.focus()
     page.evaluate(bk.BURST_RECORDER_JS, [".jerimun-plot"])
     t0 = time.perf_counter()
+    held = None
     for i, key in enumerate(keys):
         delay = t0 + i / rate - time.perf_counter()
         if delay > 0:
             time.sleep(delay)
-        page.keyboard.press(key)
+        if held not in (None, key):
+            page.keyboard.up(held)
+        page.keyboard.down(key)  # a held key repeats: one keydown, one step (half the calls)
+        held = key
+    page.keyboard.up(held)
     time.sleep(2.0)  # let the last answers land
     rec = page.evaluate("(() => { const r = window.__jerimunBurst; r.on = false; return r; })()")
     final = float(handle.get_attribute("aria-valuenow"))
@@ -301,7 +306,11 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
             j -= 1
         return j
 
-    def lags(checked_only: bool) -> list[float]:
+    def lags(verdict: bool) -> list[float]:
+        """Per press: to the first frame showing it (pixels changed, its θ1 stamp), or, with
+        ``verdict``, to the first frame whose verdict came from the kernel's answer to it or
+        to a later press (during a drag the freshest slider pose is drawn at once and takes
+        its colour from the kernel's latest answer)."""
         out = []
         f = 0
         for k, tk in enumerate(kt):
@@ -310,10 +319,12 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
                 before = frames[f][1]
                 f += 1
             lag = float("nan")
-            for t, h, drawn, q0 in frames[f:]:
-                if checked_only and drawn == "pending":
-                    continue
-                if h != before and shown_index(t, q0) >= k:
+            for t, h, _drawn, q0, vq0 in frames[f:]:
+                if verdict:
+                    if shown_index(t, vq0) >= k:
+                        lag = t - tk
+                        break
+                elif h != before and shown_index(t, q0) >= k:
                     lag = t - tk
                     break
             out.append(lag)
@@ -332,7 +343,7 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
         "presses": n,
         "rate": (n - 1) / elapsed if elapsed > 0 else float("nan"),
         "pixels": (med(pixels, first), med(pixels, last), med(pixels, list(range(n)))),
-        "checked": (med(checked, first), med(checked, last), med(checked, list(range(n)))),
+        "verdict": (med(checked, first), med(checked, last), med(checked, list(range(n)))),
         "missed": sum(1 for x in pixels if x != x),
     }
 
@@ -377,7 +388,7 @@ def main() -> int:
     if "burst" in br:
         r = br["burst"]
         print(f"== burst: {r['presses']} presses at {r['rate']:.1f}/s ==")
-        for what in ("pixels", "checked"):
+        for what in ("pixels", "verdict"):
             a, b, c = r[what]
             print(
                 f"lag to the {what:8s} picture: first second {a:6.1f} ms, last second "

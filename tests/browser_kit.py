@@ -452,7 +452,8 @@ def view_key_latency_ms(
 
 
 # Records, until stopped, every keydown's time and every animation frame's time, pixel hash
-# and the view's data-drawn / data-q0 stamps (for the burst measurement).
+# and the view's stamps: data-drawn, data-q0 (θ1 drawn), data-verdict-q0 (θ1 of the kernel's
+# latest pose, whose verdict the frame's colour and reasons show) (for the burst).
 BURST_RECORDER_JS = """
 ([sel]) => {
   const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
@@ -466,7 +467,8 @@ BURST_RECORDER_JS = """
     const d = ctx.getImageData(0, 0, c.width, c.height).data;
     let h = 0;
     for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
-    rec.frames.push([performance.now(), h, c.dataset.drawn, Number(c.dataset.q0)]);
+    const ds = c.dataset;
+    rec.frames.push([performance.now(), h, ds.drawn, Number(ds.q0), Number(ds.verdictQ0)]);
     requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);
