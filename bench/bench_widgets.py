@@ -131,31 +131,33 @@ sent, vsent = panel.sent, view_panel.sent
 panel.close()
 view_panel.close()
 assert sent >= N and vsent >= N, f"the panels streamed only {sent} and {vsent} events"
-print("JSON" + json.dumps(out))
+with open(OUT, "w") as f:
+    json.dump(out, f)
 """
 
 
 def kernel_part(n: int) -> dict[str, float]:
-    """Run the timing inside a real ipykernel, so every comm message really goes out."""
+    """Run the timing inside a real ipykernel, so every comm message really goes out.
+
+    The kernel writes its figures to a file and the bench waits for the shell channel's
+    reply: thousands of comm messages can overflow iopub, whose PUB socket then drops
+    messages (once it dropped the "idle" status an iopub-driven wait needs, and hung)."""
     import json
 
     from jupyter_client.manager import start_new_kernel
 
     km, kc = start_new_kernel(kernel_name="python3")
+    out = Path(tempfile.mkdtemp(prefix="jerimun-bench-")) / "kernel.json"
     try:
-        text: list[str] = []
-
-        def collect(msg):
-            if msg["msg_type"] == "stream":
-                text.append(msg["content"]["text"])
-            elif msg["msg_type"] == "error":
-                text.append("\n".join(msg["content"]["traceback"]))
-
-        kc.execute_interactive(f"N = {n}\n" + KERNEL_CODE, timeout=600, output_hook=collect)
-        out = "".join(text)
-        if "JSON" not in out:
-            raise SystemExit(f"the kernel part failed:\n{out}")
-        return json.loads(out.split("JSON", 1)[1].strip().splitlines()[0])
+        msg_id = kc.execute(f"N = {n}\nOUT = {str(out)!r}\n" + KERNEL_CODE)
+        while True:
+            reply = kc.get_shell_msg(timeout=900)
+            if reply["parent_header"].get("msg_id") == msg_id:
+                break
+        content = reply["content"]
+        if content["status"] != "ok":
+            raise SystemExit("the kernel part failed:\n" + "\n".join(content.get("traceback", [])))
+        return json.loads(out.read_text())
     finally:
         kc.stop_channels()
         km.shutdown_kernel(now=True)
