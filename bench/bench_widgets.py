@@ -284,16 +284,11 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
     handle.focus()
     page.evaluate(bk.BURST_RECORDER_JS, [".jerimun-plot"])
     t0 = time.perf_counter()
-    held = None
     for i, key in enumerate(keys):
         delay = t0 + i / rate - time.perf_counter()
         if delay > 0:
             time.sleep(delay)
-        if held not in (None, key):
-            page.keyboard.up(held)
-        page.keyboard.down(key)  # a held key repeats: one keydown, one step (half the calls)
-        held = key
-    page.keyboard.up(held)
+        page.keyboard.press(key)
     time.sleep(2.0)  # let the last answers land
     rec = page.evaluate("(() => { const r = window.__jerimunBurst; r.on = false; return r; })()")
     final = float(handle.get_attribute("aria-valuenow"))

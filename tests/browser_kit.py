@@ -257,7 +257,7 @@ CANVAS_JS = """
 
 VIEW_JS = """
 () => {
-  const c = document.querySelector('.jerimun-plot canvas.jerimun-view-canvas');
+  const c = document.querySelector('canvas.jerimun-view-canvas');
   if (!c || !c.width) return null;
   const root = c.closest('.jerimun-view');
   const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;

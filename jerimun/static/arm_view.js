@@ -547,6 +547,8 @@ function render({ model, el }) {
       : "";
     canvas.dataset.drawn = live && live.pending ? "pending" : String(live && live.seq !== undefined ? live.seq : "");
     canvas.dataset.q0 = live && live.q ? String(live.q[0]) : "";
+    // where the target marker is, in CSS pixels from the canvas's corner (for tests and tools)
+    canvas.dataset.targetXy = targetHit ? `${targetHit.x.toFixed(1)},${targetHit.y.toFixed(1)}` : "";
     const answer = model.get("pose"); // the kernel's latest pose: the verdict drawn comes from it
     canvas.dataset.verdictQ0 = answer && answer.q ? String(answer.q[0]) : "";
     canvas.dataset.ok = live ? String(live.ok !== false) : "";
