@@ -94,13 +94,22 @@ FOREIGN = (
 )
 
 
-def unexplained(console: list[str], blocked: list[str]) -> list[str]:
-    """The console errors left when those explained above are taken out (at most one failed
-    load per request the guard aborted)."""
+def unexplained(console: list[str], blocked: list[str], failed: list[str]) -> list[str]:
+    """The console errors left when those explained above are taken out: at most one failed
+    load per request the guard aborted, and one "the server responded with a status of N" per
+    such answer from the server to a request that was not the kit's (no "jerimun" or
+    "anywidget" in its URL: Notebook 7 sometimes asks for things it is refused with 403)."""
     left, loads = [], len(blocked)
+    foreign = [f for f in failed if "jerimun" not in f and "anywidget" not in f]
     for text in console:
+        status = re.match(
+            r"^Failed to load resource: the server responded with a status of (\d+)", text
+        )
+        match = [f for f in foreign if status and f.startswith(status.group(1) + " ")]
         if FOREIGN[0].match(text) and loads > 0:
             loads -= 1
+        elif match:
+            foreign.remove(match[0])
         elif not FOREIGN[1].search(text):
             left.append(text)
     return left
@@ -136,6 +145,10 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
         page.on("pageerror", lambda exc: errors.append(str(exc)))
         console: list[str] = []
         page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+        failed: list[str] = []  # the server's error answers: their URLs say whose
+        page.on(
+            "response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None
+        )
         try:
             page.goto(url, wait_until="domcontentloaded", timeout=60_000)
             if kind == "lab":
@@ -194,8 +207,8 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                 print("notebook 7 page errors:", errors)
             else:
                 assert not errors, errors
-            print(f"{kind} console errors:", console)
-            assert not unexplained(console, blocked), console
+            print(f"{kind} console errors:", console, "error answers:", failed)
+            assert not unexplained(console, blocked, failed), (console, failed)
 
             shot = tmp_path / f"panel-{kind}.png"
             panel.screenshot(path=str(shot))
@@ -291,6 +304,8 @@ def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
     page.on("pageerror", lambda exc: errors.append(str(exc)))
     console: list[str] = []
     page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+    failed: list[str] = []  # the server's error answers: their URLs say whose
+    page.on("response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None)
     try:
         page.goto(jupyter.lab_url(VIEW_NB), wait_until="domcontentloaded", timeout=60_000)
         bk.wait_kernel_idle(page)
@@ -330,7 +345,7 @@ def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
         assert abs(xyz[0] - 250) + abs(xyz[1]) > 20, xyz  # and it went somewhere
         page.locator(".jerimun-view").screenshot(path=str(tmp_path / "view-tour.png"))
         assert not errors, errors
-        assert not unexplained(console, blocked), console
+        assert not unexplained(console, blocked, failed), (console, failed)
     except Exception:
         page.screenshot(path=str(tmp_path / "failed-view-tour.png"))
         raise
