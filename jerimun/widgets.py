@@ -13,8 +13,11 @@ What it holds:
   sliders in mm solved through IK with a choice of elbow (up/down);
 - a validity light with the validator's reasons: a pose :meth:`Arm.check` refuses is
   drawn in red and never sent; the last valid pose stays commanded;
-- the live 3D plot: ipympl's widget canvas when ipympl is installed (only the artists'
-  data change, then ``draw_idle``), else a PNG picture redrawn on each change;
+- the live 3D arm, drawn in the browser (:class:`jerimun.view3d.ArmView`: the kernel sends
+  a few hundred bytes a change, the browser draws the validator's capsules; orbit, zoom and
+  pan with the mouse).  ``view="matplotlib"`` keeps the ipympl plot (only the artists' data
+  change, then ``draw_idle``), ``view="inline"`` a PNG picture redrawn on each change (for
+  exported notebooks and PDFs);
 - a connection box (port list, connect/disconnect, status, what the arm reports);
   every valid pose goes out with ``link.stream(q)``, which keeps only the newest;
 - presets (rest, reach, pick) and :meth:`ArmPanel.set_joints` / :meth:`ArmPanel.set_target`
@@ -44,7 +47,7 @@ import ipywidgets as W
 import numpy as np
 from matplotlib.figure import Figure
 
-from .errors import ArmFault, InvalidInput, JerimunError, LinkError, Rejected
+from .errors import ArmFault, InvalidInput, JerimunError, LinkError, NotConfirmed, Rejected
 from .kinematics import as_point, as_pose
 from .plot import ArmPlot
 
@@ -64,6 +67,7 @@ PRESETS: dict[str, tuple[float, ...]] = {
 }
 
 GREEN, RED, GREY = "#2ca02c", "#d62728", "#7f7f7f"
+VIEWS = ("auto", "browser", "matplotlib", "ipympl", "inline")
 
 
 def _joint_limits(arm: Any) -> tuple[tuple[float, float], ...]:
@@ -163,12 +167,17 @@ class ArmPanel:
     ``arm``: a :class:`jerimun.Arm` (the paper's geometry and default calibration when None).
     ``link``: None connects to the simulated arm ``"sim://"``; a string is a port or URL
     to connect to (``"/dev/rfcomm0"``, ``"COM5"``, any pyserial URL); an open link is used
-    as it is; ``False`` means none (plot only).  ``view``: ``"auto"`` (ipympl when
-    installed, else inline), ``"ipympl"`` or ``"inline"``.
+    as it is; ``False`` means none (plot only).  ``view``: ``"auto"`` (the browser view
+    when anywidget is installed, else ipympl, else inline), ``"browser"``, ``"matplotlib"``
+    (ipympl's live plot; ``"ipympl"`` is the same), or ``"inline"`` (a PNG each change).
+    ``confirm_enable``: an arm that is off is enabled in two steps (:meth:`offer_enable`
+    shows the pose it will drive to and a "Confirm: drive to …" button, which calls
+    :meth:`enable`); None (default) asks for a real arm and enables ``sim://`` at once.
 
     Attributes for lessons and tests: ``q`` (the pose shown), ``commanded`` (the last valid
     pose, the one sent), ``result`` (the validator's answer for ``q``), ``link``, ``plot``
-    (the :class:`~jerimun.plot.ArmPlot`), ``joint_sliders``, ``xyz_sliders``, ``light``,
+    (the :class:`~jerimun.view3d.ArmView`, or the :class:`~jerimun.plot.ArmPlot` of the
+    matplotlib views), ``joint_sliders``, ``xyz_sliders``, ``light``,
     ``status``, ``reported`` (the arm's last reported angles, or None), ``widget``.
     """
 
@@ -182,6 +191,7 @@ class ArmPanel:
         figsize: tuple[float, float] = (5.4, 4.4),
         poll: float = 0.2,
         name: str | None = None,
+        confirm_enable: bool | None = None,
     ) -> None:
         # the arm's name (docs/protocol.md 3.1): a real port answering with another is refused;
         # default $JERIMUN_ARM_NAME, which `jerimun lab --name arm-3` sets
@@ -190,10 +200,12 @@ class ArmPanel:
             from .arm import Arm
 
             arm = Arm()
-        if view not in ("auto", "ipympl", "inline"):
-            raise InvalidInput(f"view must be 'auto', 'ipympl' or 'inline'; got {view!r}")
+        if view not in VIEWS:
+            raise InvalidInput(f"view must be one of {', '.join(map(repr, VIEWS))}; got {view!r}")
         self.arm = arm
         self.poll = float(poll)
+        self.confirm_enable = confirm_enable
+        self._offered: tuple[float, ...] | None = None  # the ENABLE pose the user was shown
         self.limits = _joint_limits(arm)
         self._quiet = False
         self._lock = threading.RLock()
@@ -219,12 +231,31 @@ class ArmPanel:
 
     # ---- building ----------------------------------------------------------------------
     def _build_plot(self, view: str, workspace: bool, figsize: tuple[float, float]) -> None:
+        if view in ("auto", "browser"):
+            try:
+                from .view3d import ArmView
+            except ImportError:
+                if view == "browser":
+                    raise
+            else:
+                self.view = "browser"
+                self.plot: Any = ArmView(
+                    self.arm, height=int(figsize[1] * 100), gripper_range=self.limits[4]
+                )
+                if workspace:
+                    self.plot.show_workspace()
+                self.figure_widget: W.Widget = self.plot
+                self.figure_widget.layout.width = f"{int(figsize[0] * 100)}px"
+                self.figure_widget.add_class("jerimun-plot")
+                self.plot.target_draggable = True  # in XYZ mode the mouse drags the target
+                self.plot.on_target(self._on_dragged_target)
+                return
         canvas = None
-        if view in ("auto", "ipympl"):
+        if view in ("auto", "ipympl", "matplotlib"):
             try:
                 from ipympl.backend_nbagg import Canvas, FigureManager
             except ImportError:
-                if view == "ipympl":
+                if view in ("ipympl", "matplotlib"):
                     raise
             else:
                 fig = Figure(figsize=figsize, dpi=100)
@@ -243,7 +274,7 @@ class ArmPanel:
             self.plot = ArmPlot(
                 self.arm, figure=canvas.figure, workspace=workspace, gripper_range=self.limits[4]
             )
-            self.figure_widget: W.Widget = canvas
+            self.figure_widget = canvas
         else:
             self.view = "inline"
             self.plot = ArmPlot(
@@ -338,18 +369,33 @@ class ArmPanel:
         self.status.add_class("jerimun-status")
         self.report = W.HTML(value="")
         self.report.add_class("jerimun-report")
+        # Enable in two steps (a real arm): the first click says where the arm will drive to.
+        self.enable_button = W.Button(description="enable…", layout=W.Layout(width="96px"))
+        self.enable_button.on_click(lambda _b: self.offer_enable())
+        self.confirm_button = W.Button(button_style="warning", layout=W.Layout(width="auto"))
+        self.confirm_button.on_click(lambda _b: self.enable())
+        self.confirm_button.layout.display = "none"
+        self.enable_note = W.HTML(value="")
+        self.enable_note.add_class("jerimun-enable-note")
+        self.enable_box = W.VBox(
+            [W.HBox([self.enable_button, self.confirm_button]), self.enable_note]
+        )
+        self.enable_box.layout.display = "none"
 
         # The joint sliders stay on screen (in XYZ mode, disabled, they show what IK chose).
         # The x, y, z sliders show only in XYZ mode, and get values only while shown: a slider
         # changed while hidden (display:none, no width) is sent back stale by the browser.
         self.joint_box = W.VBox(self.joint_sliders)
         self.xyz_box = W.VBox([*self.xyz_sliders, self.elbow])
+        if self.view == "browser":
+            self.plot.follow(self.joint_sliders)
         self._enable_mode("joints")
         connection = W.VBox(
             [
                 W.HBox([self.ports, self.refresh_button, self.connect_button]),
                 self.status,
                 self.report,
+                self.enable_box,
             ],
             layout=W.Layout(border="1px solid #ddd", padding="4px", margin="6px 0 0 0"),
         )
@@ -373,6 +419,8 @@ class ArmPanel:
         xyz = mode == "xyz"
         for s in self.joint_sliders[:4]:
             s.disabled = xyz
+        if self.view == "browser":  # joint mode: the browser draws a slider's pose at once
+            self.plot.predict = not xyz
         self.xyz_box.layout.display = None if xyz else "none"
 
     # ---- display -------------------------------------------------------------------------
@@ -433,14 +481,16 @@ class ArmPanel:
             self.target = np.array(self.arm.fk(self.q)[:3, 3], dtype=float)
             with self._silently():
                 self._show(self.xyz_sliders, self.target)
-            self.plot.show_target(self.target)
+                self.plot.show_target(self.target)
         else:
-            self.plot.show_target(None)
+            with self._silently():
+                self.plot.show_target(None)
         self._redraw()
 
     def _solve(self, gripper: float | None = None) -> Any:
         p = self.target.copy()
-        self.plot.show_target(p)
+        with self._silently():
+            self.plot.show_target(p)
         try:
             q = np.asarray(self.arm.ik(p, elbow=self.elbow.value), dtype=float)
         except (JerimunError, ValueError) as exc:
@@ -458,8 +508,7 @@ class ArmPanel:
             result = self.arm.check(q, reasons=True)
             ok = bool(result)
             self.q, self.result = q, result
-            self.plot.update(q, ok=ok, redraw=False)
-            self._redraw()
+            self._draw(q, result)
             if ok and self.link is None:
                 self.light.value = self._light_html(GREEN, "valid")
                 self.commanded = q.copy()
@@ -480,11 +529,31 @@ class ArmPanel:
                 self.light.value = self._light_html(RED, "refused — not sent" + kept, reasons)
             return result
 
+    def _draw(self, q: np.ndarray, result: Any) -> None:
+        """Draw ``q`` as the validator judged it (red with its reasons when refused)."""
+        if self.view == "browser":  # one message of a few hundred bytes; the browser draws
+            self.plot.update(q, ok=bool(result), reasons=getattr(result, "reasons", ()) or ())
+        else:
+            self.plot.update(q, ok=bool(result), redraw=False)
+            self._redraw()
+
     def _redraw(self) -> None:
+        if self.view == "browser":
+            return  # the browser draws each pose as it arrives
         if self.view == "ipympl":
             self.plot.redraw()  # draw_idle: the browser asks for the picture when it can
         else:
             self.figure_widget.value = self.plot.png()
+
+    def _on_dragged_target(self, xyz: list[float]) -> None:
+        """The browser view's target was dragged: aim there (XYZ mode), within the sliders."""
+        if self._quiet or self.mode.value != "xyz":
+            return
+        p = [min(s.max, max(s.min, float(v))) for s, v in zip(self.xyz_sliders, xyz, strict=True)]
+        self.target = np.array(p, dtype=float)
+        with self._silently():
+            self._show(self.xyz_sliders, p)
+        self._solve()
 
     def _send(self, q: np.ndarray) -> bool:
         """Stream ``q`` (newest wins). The link checks the motion from its previous target too."""
@@ -495,7 +564,10 @@ class ArmPanel:
             self.light.value = self._light_html(
                 RED, "the link refused the motion — not sent", reasons
             )
-            self.plot.update(q, ok=False)
+            if self.view == "browser":
+                self.plot.update(q, ok=False, reasons=reasons)
+            else:
+                self.plot.update(q, ok=False)
             return False
         except ArmFault as exc:  # the arm refused an earlier target; the link is still up
             self.status.value = self._status_html(RED, f"the arm said: {html.escape(str(exc))}")
@@ -587,16 +659,29 @@ class ArmPanel:
         try:
             state = _heard(link)
             if getattr(state, "state", None) == "OFF" and hasattr(link, "enable"):
-                self.status.value = self._status_html(GREY, f"{html.escape(url)}: soft start …")
-                link.enable(wait=True)  # the arm's soft start: one joint at a time, to home
-                state = _heard(link)
-                self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
-            q = _state_angles(state)
+                confirm = self.confirm_enable
+                if confirm is None:  # the simulator starts at once; a real arm asks first
+                    confirm = not url.startswith("sim://")
+                if confirm:
+                    self.offer_enable()
+                else:
+                    self.status.value = self._status_html(GREY, f"{html.escape(url)}: soft start …")
+                    link.enable(wait=True)  # the arm's soft start at the pose it kept
+                    state = _heard(link)
+                    self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
         except (LinkError, OSError) as exc:
             self._lost(exc)
             return
         except Exception:
-            q = None
+            state = None
+        self._start_from(state)
+        if self.poll > 0 and hasattr(link, "state"):
+            self._watcher = _Watcher(link, self._on_state, self._lost, self.poll)
+            self._watcher.start()
+
+    def _start_from(self, state: Any) -> None:
+        """Show the pose the arm reports (sliders, view), or send the last valid one."""
+        q = None if state is None else _state_angles(state)
         if q is not None and all(
             s.min <= v <= s.max for s, v in zip(self.joint_sliders, q, strict=True)
         ):
@@ -605,16 +690,78 @@ class ArmPanel:
             self.q = q
             result = self.arm.check(q, reasons=True)
             self.result = result
-            self.plot.update(q, ok=bool(result), redraw=False)
-            self._redraw()
+            self._draw(q, result)
             if result:
                 self.commanded = q.copy()
             self._show_report(q)
-        elif self.commanded is not None:
+        elif self.commanded is not None and self.link is not None:
             self._send(self.commanded)
-        if self.poll > 0 and hasattr(link, "state"):
-            self._watcher = _Watcher(link, self._on_state, self._lost, self.poll)
-            self._watcher.start()
+
+    # ---- enable in two steps -----------------------------------------------------------------
+    def enable_target(self) -> np.ndarray | None:
+        """The pose (deg) the arm will drive to when enabled: the one it reports keeping (from
+        OFF the soft start holds the pose kept in EEPROM), or None if it reports none."""
+        if self.link is None:
+            return None
+        self._offered = None
+        try:
+            preview = getattr(self.link, "enable_preview", None)
+            if preview is not None:  # the link knows: the kept pose, or home if it is refused
+                target = preview().target
+                self._offered = tuple(target)
+                return np.array(target, dtype=float)
+            return _state_angles(_heard(self.link))
+        except (LinkError, OSError) as exc:
+            self._lost(exc)
+            return None
+
+    def offer_enable(self) -> np.ndarray | None:
+        """Step one: say where the arm will drive to and show "Confirm: drive to …"."""
+        self.enable_box.layout.display = None
+        q = self.enable_target()
+        if self.link is None:
+            return None
+        where = "the pose it reports" if q is None else f"[{_fmt_q(q)}] deg"
+        self.enable_note.value = (
+            "<span style='color:#555'>The arm is off (servos not driven). On enable it drives to "
+            f"<b class='jerimun-enable-pose'>{html.escape(where)}</b>, one joint at a time: "
+            "is that pose clear?</span>"
+        )
+        self.confirm_button.description = f"Confirm: drive to {where}"
+        self.confirm_button.layout.display = None
+        return q
+
+    def enable(self) -> bool:
+        """Step two: drive the servos (``link.enable()``) and start from the arm's pose.
+        True when the arm is on.  The one place that calls ``link.enable``."""
+        link = self.link
+        if link is None:
+            return False
+        url = html.escape(str(getattr(self, "url", "")))
+        self.status.value = self._status_html(GREY, f"{url}: soft start …")
+        try:
+            offered = getattr(self, "_offered", None)
+            if offered is not None:  # the pose the user confirmed, or nothing is sent
+                link.enable(wait=True, confirm=offered)
+            else:
+                link.enable(wait=True)
+            state = _heard(link)
+        except NotConfirmed as exc:  # the arm's pose changed since the offer: offer again
+            self.status.value = self._status_html(RED, f"enable: {html.escape(str(exc))}")
+            self.offer_enable()
+            return False
+        except ArmFault as exc:  # the arm refused (busy, e-stop): say so, stay offered
+            self.status.value = self._status_html(RED, f"enable: {html.escape(str(exc))}")
+            return False
+        except (LinkError, OSError) as exc:
+            self._lost(exc)
+            return False
+        self.enable_box.layout.display = "none"
+        self.confirm_button.layout.display = "none"
+        self.enable_note.value = ""
+        self.status.value = self._status_html(GREEN, f"connected to {url}")
+        self._start_from(state)
+        return True
 
     def disconnect(self) -> None:
         """Close the link (the plot and sliders keep working)."""
@@ -631,6 +778,7 @@ class ArmPanel:
                 watcher.join(timeout=2.0)
             self.status.value = self._status_html(GREY, "disconnected")
         self.connect_button.description = "connect"
+        self.enable_box.layout.display = "none"
 
     close = disconnect
 
@@ -656,6 +804,7 @@ class ArmPanel:
 
     def _lost(self, exc: BaseException) -> None:
         self.status.value = self._status_html(RED, f"link lost: {html.escape(str(exc))}")
+        self.enable_box.layout.display = "none"
         self._watcher = None
         link, self.link = self.link, None
         self.connect_button.description = "connect"

@@ -3,10 +3,13 @@
 For each: serve the kit on 127.0.0.1, open ``notebooks/00-start-here.ipynb`` in Debian's
 headless Chromium (Playwright, ``executable_path=/usr/bin/chromium``, every non-loopback
 request aborted), run all cells (Voila runs them itself), move the base slider with the
-keyboard, and check that (1) the plot's pixels changed and (2) the simulated arm received
-the new target: the panel's "arm reports" line shows what the sim answered on the link.
-Then bend the arm into the bench: the light turns red with the validator's reasons and the
-simulated arm keeps the last valid pose.
+keyboard, and check that (1) the 3D view (drawn in the browser) changed its pixels and drew
+the kernel's checked pose for the new angle in the valid arm's blue, and (2) the simulated arm
+received the new target: the panel's "arm reports" line shows what the sim answered on the
+link.  Then bend the arm into the bench: the light and the view turn red with the validator's
+reasons and the simulated arm keeps the last valid pose.  Then orbit and zoom the view with
+the mouse (the picture changes) and press "reset view" (the first picture again).  No console
+error on the page but those explained in FOREIGN.
 
 Run alone:  .venv/bin/python -m pytest tests/test_browser.py
 Regenerate the README's screenshot (docs/img/panel.png) from the Lab run:
@@ -82,6 +85,36 @@ def server_for(kind, request, scratch, tmp_path):
         yield server, server.lab_url(bk.START_HERE) if kind == "lab" else server.notebook7_url(NB7)
 
 
+# Console errors that are not the kit's, each with why: the fonts Voila asks a CDN for (the
+# page's guard aborts them: "blocked"), and Voila loading Notebook 7's lab extension, whose
+# shared module it does not provide (Voila's own start-up; nothing of the kit's loads there).
+FOREIGN = (
+    re.compile(r"^Failed to load resource: net::ERR_FAILED$"),
+    re.compile(r"shared module is not a function.*@jupyterlab/docregistry", re.S),
+)
+
+
+def unexplained(console: list[str], blocked: list[str], failed: list[str]) -> list[str]:
+    """The console errors left when those explained above are taken out: at most one failed
+    load per request the guard aborted, and one "the server responded with a status of N" per
+    such answer from the server to a request that was not the kit's (no "jerimun" or
+    "anywidget" in its URL: Notebook 7 sometimes asks for things it is refused with 403)."""
+    left, loads = [], len(blocked)
+    foreign = [f for f in failed if "jerimun" not in f and "anywidget" not in f]
+    for text in console:
+        status = re.match(
+            r"^Failed to load resource: the server responded with a status of (\d+)", text
+        )
+        match = [f for f in foreign if status and f.startswith(status.group(1) + " ")]
+        if FOREIGN[0].match(text) and loads > 0:
+            loads -= 1
+        elif match:
+            foreign.remove(match[0])
+        elif not FOREIGN[1].search(text):
+            left.append(text)
+    return left
+
+
 def drag_handle(page, handle, want: float) -> float:
     """Drag a slider's handle with the mouse toward ``want``; return where it came to rest."""
     box = handle.bounding_box()
@@ -110,6 +143,12 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
         page = bk.new_page(chromium, blocked, width=1400, height=1000)
         errors: list[str] = []
         page.on("pageerror", lambda exc: errors.append(str(exc)))
+        console: list[str] = []
+        page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+        failed: list[str] = []  # the server's error answers: their URLs say whose
+        page.on(
+            "response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None
+        )
         try:
             page.goto(url, wait_until="domcontentloaded", timeout=60_000)
             if kind == "lab":
@@ -144,6 +183,12 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                     page.keyboard.press("ArrowRight")
                 want = before_value + PRESSES
             assert wait_value(base, want) == pytest.approx(want)
+            # the 3D view drew the kernel's checked pose for the new θ1, blue (valid)
+            drawn = bk.wait_view(
+                page, lambda v: v["drawn"] not in ("", "pending") and v["q0"] == want
+            )
+            assert drawn["ok"] == "true" and drawn["blue"] > 800, drawn
+            assert drawn["reasons"] == "" and "tool at" in drawn["info"]
 
             got = bk.wait_reported(page, 0, want)  # the simulated arm received the new θ1
             assert got[1:] == pytest.approx(start[1:], abs=0.11)  # and the rest stayed
@@ -162,6 +207,8 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                 print("notebook 7 page errors:", errors)
             else:
                 assert not errors, errors
+            print(f"{kind} console errors:", console, "error answers:", failed)
+            assert not unexplained(console, blocked, failed), (console, failed)
 
             shot = tmp_path / f"panel-{kind}.png"
             panel.screenshot(path=str(shot))
@@ -185,6 +232,9 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
                 time.sleep(0.15)
             light = panel.locator(".jerimun-light").inner_text()
             assert "refused" in light and "bench" in light, light
+            red = bk.wait_view(page, lambda v: v["ok"] == "false" and v["drawn"] != "pending")
+            assert "bench" in red["reasons"], red  # the view says why, as the light does
+            assert red["red"] > drawn["red"] + 1500 and red["blue"] < drawn["blue"] / 4, red
             keeps = [float(v) for v in re.findall(r"-?\d+\.\d", light.split("keeps", 1)[1])[:5]]
             time.sleep(1.0)  # anything wrongly streamed would have arrived by now
             assert bk.reported(page) == pytest.approx(
@@ -192,6 +242,25 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
             )  # the arm kept the last valid
             refused = tmp_path / f"panel-refused-{kind}.png"
             panel.screenshot(path=str(refused))
+
+            # Orbit with the mouse, zoom with the wheel: the picture changes; reset brings it back
+            plot = panel.locator(".jerimun-plot")
+            still = plot.screenshot()
+            box = plot.locator("canvas").bounding_box()
+            x, y = box["x"] + box["width"] * 0.25, box["y"] + box["height"] * 0.75
+            page.mouse.move(x, y)
+            page.mouse.down()
+            page.mouse.move(x + 140, y - 40, steps=8)
+            page.mouse.up()
+            time.sleep(0.3)
+            orbited = plot.screenshot()
+            assert bk.changed_fraction(still, orbited) > 0.02
+            page.mouse.wheel(0, -400)  # closer
+            time.sleep(0.3)
+            assert bk.changed_fraction(orbited, plot.screenshot()) > 0.02
+            plot.get_by_role("button", name="reset view").click()
+            time.sleep(0.3)
+            assert bk.changed_fraction(still, plot.screenshot()) < 0.002  # the same view again
             if kind == "lab" and os.environ.get("JERIMUN_UPDATE_SCREENSHOT") == "1":
                 SCREENSHOT.parent.mkdir(parents=True, exist_ok=True)
                 shutil.copyfile(shot, SCREENSHOT)
@@ -203,3 +272,82 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
         finally:
             page.context.close()
     print(f"{kind}: {time.monotonic() - t0:.1f} s; blocked off-machine requests: {len(blocked)}")
+
+
+VIEW_NB = "notebooks/view-tour.ipynb"
+VIEW_CELL = """from jerimun.view3d import ArmView
+view = ArmView(title="tour")
+cloud = view.show_workspace(3000, color="#9467bd", size=3, alpha=0.8)
+view.show_target([250, 0, 150], draggable=True)
+view.on_target(lambda xyz: setattr(view, "title", f"target at {xyz}"))
+first = view.sweep([0, 0, 0, 0, 0], [0, 80, 60, -40, 0], n=40, fps=8)
+print("| first refused:", first, "of 40")
+view"""
+
+
+def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
+    chromium, jupyter, scratch, tmp_path
+):
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(VIEW_CELL)]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    nbformat.write(nb, scratch / VIEW_NB)
+    blocked: list[str] = []
+    page = bk.new_page(chromium, blocked, width=1400, height=1000)
+    errors: list[str] = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    console: list[str] = []
+    page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+    failed: list[str] = []  # the server's error answers: their URLs say whose
+    page.on("response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None)
+    try:
+        page.goto(jupyter.lab_url(VIEW_NB), wait_until="domcontentloaded", timeout=60_000)
+        bk.wait_kernel_idle(page)
+        page.get_by_role("menuitem", name="Run", exact=True).wait_for(timeout=60_000)
+        bk.run_all(page, "lab")
+        printed = page.get_by_text(re.compile(r"\| first refused: \d+ of 40")).first
+        printed.wait_for(timeout=90_000)
+        first = int(re.search(r"refused: (\d+)", printed.inner_text()).group(1))
+        assert 0 < first < 39
+        # the animation runs in the browser: the pose counter climbs, then stops at the end
+        mid = bk.wait_view(page, lambda v: re.search(r"pose ([1-9]|[1-3]\d) / 40", v["info"]))
+        done = bk.wait_view(page, lambda v: "pose 40 / 40 (done)" in v["info"], timeout_s=20)
+        assert "bench" in done["reasons"] and done["red"] > 1500, (mid, done)
+        purple = page.evaluate(
+            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
+            const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data; let n = 0;
+            for (let i = 0; i < d.length; i += 4)
+              if (Math.abs(d[i] - d[i + 2]) < 70 && d[i + 2] - d[i + 1] > 40) n++;
+            return n; }"""
+        )
+        assert purple > 400, purple  # the workspace's point cloud
+        # drag the green target marker 80 px right: the kernel hears where it went
+        green = page.evaluate(
+            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
+            const [x, y] = c.dataset.targetXy.split(',').map(Number);
+            const r = c.getBoundingClientRect(); return {x: r.left + x, y: r.top + y}; }"""
+        )
+        assert green["x"] == green["x"], green  # the view says where its marker is drawn
+        page.mouse.move(green["x"], green["y"])
+        page.mouse.down()
+        page.mouse.move(green["x"] + 80, green["y"], steps=6)
+        page.mouse.up()
+        moved = bk.wait_view(page, lambda v: "target at [" in v["info"])
+        inside = re.search(r"target at \[([^\]]*)\]", moved["info"]).group(1)
+        xyz = [float(v) for v in inside.split(",")]
+        assert len(xyz) == 3 and xyz[2] == 150.0  # dragged on its horizontal plane
+        assert abs(xyz[0] - 250) + abs(xyz[1]) > 20, xyz  # and it went somewhere
+        page.locator(".jerimun-view").screenshot(path=str(tmp_path / "view-tour.png"))
+        assert not errors, errors
+        assert not unexplained(console, blocked, failed), (console, failed)
+    except Exception:
+        page.screenshot(path=str(tmp_path / "failed-view-tour.png"))
+        raise
+    finally:
+        page.context.close()
