@@ -106,35 +106,53 @@ class Arm:
         elbow: str | None = None,
         reach: str | None = None,
         *,
+        tool: str | None = None,
         theta5: float | None = None,
         valid_only: bool = False,
         near: Any = None,
     ) -> np.ndarray:
         """Joint angles (degrees) that put the tool at ``p`` (mm), a4 parallel to the bench.
 
-        ``elbow`` is ``"up"`` (the paper's, the default) or ``"down"``; ``reach`` is
-        ``"front"`` (default) or ``"back"`` (over the base).  See :func:`jerimun.kinematics.ik`.
+        Up to eight solutions: ``reach`` ``"front"`` (default) or ``"back"`` (the base half a
+        turn round), ``elbow`` ``"up"`` (the paper's, the default) or ``"down"``, ``tool``
+        ``"forward"`` (the paper's, the default) or ``"backward"`` (a4 points back along the
+        arm's plane).  See :func:`jerimun.kinematics.ik`.
 
         With ``valid_only=True`` (or ``near=`` given) the validator chooses: among every
-        branch allowed by ``elbow``/``reach`` (None = any), the valid solution nearest
-        ``near`` (the current pose; default the rest pose).  A point reachable only by
-        poses the validator refuses raises :class:`~jerimun.errors.NoSafeSolution`,
-        distinct from :class:`~jerimun.errors.Unreachable`.  θ5 (the gripper) is ``theta5``;
-        when None, 0 — or, with ``near``, kept from ``near`` so moving never opens the gripper.
+        branch allowed by ``elbow``/``reach``/``tool`` (None = any: all eight), the valid
+        solution nearest ``near`` (the current pose; default the rest pose).  A point
+        reachable only by poses the validator refuses raises
+        :class:`~jerimun.errors.NoSafeSolution`, distinct from
+        :class:`~jerimun.errors.Unreachable`; either names the branches not asked for that
+        would have a valid pose.  θ5 (the gripper) is ``theta5``; when None, 0 — or, with
+        ``near``, kept from ``near`` so moving never opens the gripper.  On the base axis
+        (x = y = 0) θ1 is ``near``'s, else 0.
 
         >>> Arm().ik([200, 0, 150], elbow="down").round(3).tolist()
         [0.0, 123.573, 135.985, 100.442, 0.0]
+        >>> Arm().ik([-250, 0, 300], valid_only=True).round(3).tolist()   # behind the base
+        [0.0, -62.302, -31.616, -86.082, 0.0]
         """
         if valid_only or near is not None:
             from .safety import choose_ik
 
-            return choose_ik(self, p, elbow=elbow, reach=reach, near=near, theta5=theta5)
+            return choose_ik(
+                self, p, elbow=elbow, reach=reach, tool=tool, near=near, theta5=theta5
+            )
         t5 = 0.0 if theta5 is None else theta5
-        return kin.ik(p, self.lengths, elbow=elbow or "up", reach=reach or "front", theta5=t5)
+        return kin.ik(p, self.lengths, elbow=elbow or "up", reach=reach or "front",
+                      tool=tool or "forward", theta5=t5)
 
-    def ik_all(self, p: Any, *, theta5: float = 0.0) -> list[np.ndarray]:
-        """Every IK solution for one point (up to four): a list of (5,) arrays."""
-        return kin.ik_all(p, self.lengths, theta5=theta5)
+    def ik_all(self, p: Any, *, theta5: float = 0.0, near: Any = None) -> list[np.ndarray]:
+        """Every IK solution for one point with a4 level (up to eight): a list of (5,) arrays.
+
+        See :func:`jerimun.kinematics.ik_branches` for the branches and their order.
+        """
+        return kin.ik_all(p, self.lengths, theta5=theta5, near=near)
+
+    def ik_branches(self, p: Any, *, theta5: float = 0.0, near: Any = None) -> kin.Branches:
+        """Every IK solution for one point by branch name (``"reach/elbow/tool"``)."""
+        return kin.ik_branches(p, self.lengths, theta5=theta5, near=near)
 
     def round_trip(self, q: Any) -> kin.RoundTrip:
         """The paper's §2.1.3 validation for one pose; ``.max_error_mm`` is the position error."""

@@ -17,13 +17,9 @@ import argparse
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "q",
-        nargs=5,
-        type=float,
-        metavar="θ",
-        help="the five joint angles in degrees: base shoulder elbow wrist gripper",
-    )
+    from .cli_kinematics import add_angles
+
+    add_angles(parser)  # the same words as `jerimun fk` for too few angles or a bad one
     parser.add_argument(
         "--payload",
         type=float,

@@ -44,6 +44,12 @@ __all__ = [
     "PAPER_LENGTHS",
     "ELBOWS",
     "REACHES",
+    "TOOLS",
+    "BRANCHES",
+    "Branches",
+    "branch_name",
+    "branch_words",
+    "reaching_branches",
     "rot_x",
     "rot_y",
     "rot_z",
@@ -88,10 +94,13 @@ PAPER_LENGTHS: Lengths = _paper_lengths()
 
 ELBOWS = ("up", "down")
 REACHES = ("front", "back")
+TOOLS = ("forward", "backward")
 
 # Reach tolerance: a point computed by FK at full stretch may land 1e-13 mm outside
 # a2 + a3; anything within this many mm of a reach limit is taken as on it.
 _REACH_TOL_MM = 1e-9
+# A point this close to the base axis is on it: any θ1 reaches it within this many mm.
+_AXIS_TOL_MM = 1e-12
 
 _DEG = math.pi / 180.0
 _RAD = 180.0 / math.pi
@@ -485,13 +494,65 @@ def _triangle(k: Any, a2: float, a3: float) -> tuple[Any, Any, Any]:
     return area16, a2 * a2 + k * k - a3 * a3, a2 * a2 + a3 * a3 - k * k
 
 
+def branch_name(reach: str, elbow: str, tool: str = "forward") -> str:
+    """The name of one IK branch: ``"reach/elbow/tool"``, e.g. ``"front/up/forward"``.
+
+    >>> branch_name("back", "down", "backward")
+    'back/down/backward'
+    """
+    return f"{reach}/{elbow}/{tool}"
+
+
+def branch_words(name: str) -> str:
+    """A branch name in words, as the CLI and the errors print it.
+
+    >>> branch_words("front/up/backward")
+    'front, elbow up, tool backward'
+    """
+    reach, elbow, tool = _split_branch(name)
+    return f"{reach}, elbow {elbow}, tool {tool}"
+
+
+def _split_branch(name: str) -> tuple[str, str, str]:
+    parts = name.split("/") if isinstance(name, str) else []
+    if len(parts) == 2:  # the old names, before the tool direction: the paper's tool forward
+        parts.append("forward")
+    if (len(parts) != 3 or parts[0] not in REACHES or parts[1] not in ELBOWS
+            or parts[2] not in TOOLS):
+        raise InvalidInput(
+            f"branch must be 'reach/elbow/tool' with reach in {REACHES}, elbow in {ELBOWS} "
+            f"and tool in {TOOLS}, e.g. 'front/up/forward'; got {_describe(name)}"
+        )
+    return parts[0], parts[1], parts[2]
+
+
+#: Every branch, in the order :func:`ik_branches` lists them.
+BRANCHES: tuple[str, ...] = tuple(
+    branch_name(r, e, t) for r in ("front", "back") for t in ("forward", "backward")
+    for e in ("up", "down")
+)
+
+
+def _wrist_w(r: float, reach: str, tool: str, a4: float) -> float:
+    """The wrist's coordinate along the arm's plane, from the tool's reach r from the base axis.
+
+    Turned to the front the tool sits at +r in the arm's plane, turned back over the base at −r;
+    a4 points forward (+) or backward (−) along the plane, so the wrist is a4 behind it.
+    """
+    rp = r if reach == "front" else -r
+    return rp - a4 if tool == "forward" else rp + a4
+
+
 def _reach_error(
-    p: Sequence[float], k: float, a2: float, a3: float, reach: str = "front"
+    p: Sequence[float], k: float, a2: float, a3: float, reach: str = "front",
+    tool: str = "forward",
 ) -> Unreachable:
     x, y, z = p
     where = f"({x:g}, {y:g}, {z:g}) mm"
     if reach == "back":
         where += " leaning back over the base"
+    if tool == "backward":
+        where += " with the tool pointing backward"
     if k > a2 + a3:
         return Unreachable(
             f"point {where} is out of reach: the wrist would be {k:.3f} mm from the shoulder, "
@@ -503,19 +564,35 @@ def _reach_error(
     )
 
 
-def _ik_one(p: list[float], a: Lengths, elbow: str, reach: str, theta5: float) -> np.ndarray:
+def _reaches(k: float, a2: float, a3: float) -> bool:
+    return abs(a2 - a3) - _REACH_TOL_MM <= k <= a2 + a3 + _REACH_TOL_MM
+
+
+def _axis_theta1(near: Any) -> float:
+    """θ1 for a point on the base axis, where any base angle reaches it: ``near``'s, else 0."""
+    if near is None:
+        return 0.0
+    q = as_pose(near, "near")
+    return float(wrap180(q[0]) + 0.0)
+
+
+def _ik_one(
+    p: list[float], a: Lengths, elbow: str, reach: str, tool: str, theta5: float,
+    axis_t1: float = 0.0,
+) -> np.ndarray:
     x, y, z = p
     a1, a2, a3, a4 = a
     r = math.hypot(x, y)
-    phi = math.atan2(y, x) * _RAD  # eq. 1.2 with atan2: every quadrant, x = 0 included
-    if reach == "front":
-        t1, w = phi, r - a4  # eq. 1.1
-    else:  # over the base: turn the base half a turn and lean back
-        t1, w = wrap180(phi + 180.0), -r - a4
+    if r <= _AXIS_TOL_MM:  # on the base axis: every θ1 reaches it (and atan2(0, -0.0) is 180)
+        r, phi = 0.0, axis_t1
+    else:
+        phi = wrap180(math.atan2(y, x) * _RAD)  # eq. 1.2 with atan2: every quadrant, x = 0 too
+    t1 = phi if reach == "front" else wrap180(phi + 180.0)  # back: the base half a turn round
+    w = _wrist_w(r, reach, tool, a4)  # eq. 1.1 (front, tool forward: w = r − a4)
     h = z - a1
     k = math.hypot(w, h)  # eq. 1.3
-    if k > a2 + a3 + _REACH_TOL_MM or k < abs(a2 - a3) - _REACH_TOL_MM:
-        raise _reach_error(p, k, a2, a3, reach)
+    if not _reaches(k, a2, a3):
+        raise _reach_error(p, k, a2, a3, reach, tool)
     alpha = math.atan2(h, w) * _RAD  # eq. 1.6 with atan2
     area16, num_g, num_b = _triangle(k, a2, a3)
     area4 = math.sqrt(area16) if area16 > 0.0 else 0.0
@@ -526,19 +603,25 @@ def _ik_one(p: list[float], a: Lengths, elbow: str, reach: str, theta5: float) -
     else:
         t2, t3 = 90.0 - alpha + gamma, 90.0 + beta  # the mirror triangle
     t2, t3 = wrap180(t2), wrap180(t3)
-    t4 = wrap180(-t2 - t3)  # eq. 1.9: θ4 = −θ2 − θ3 keeps a4 parallel to the bench
-    return np.array([t1, t2, t3, t4, theta5])
+    # eq. 1.9: θ4 = −θ2 − θ3 keeps a4 level pointing forward (φ4 = 90°); −180 − θ2 − θ3 keeps
+    # it level pointing backward (φ4 = −90°)
+    t4 = wrap180((0.0 if tool == "forward" else -180.0) - t2 - t3)
+    return np.array([t1 + 0.0, t2 + 0.0, t3 + 0.0, t4 + 0.0, theta5])
 
 
-def _ik_many(p: np.ndarray, a: Lengths, elbow: str, reach: str, theta5: float) -> np.ndarray:
+def _ik_many(
+    p: np.ndarray, a: Lengths, elbow: str, reach: str, tool: str, theta5: float,
+    axis_t1: float = 0.0,
+) -> np.ndarray:
     a1, a2, a3, a4 = a
     x, y, z = p.T
     r = np.hypot(x, y)
-    phi = np.degrees(np.arctan2(y, x))  # eq. 1.2 with atan2
-    if reach == "front":
-        t1, w = phi, r - a4  # eq. 1.1
-    else:
-        t1, w = wrap180(phi + 180.0), -r - a4
+    axis = r <= _AXIS_TOL_MM
+    r = np.where(axis, 0.0, r)
+    phi = np.where(axis, axis_t1, wrap180(np.degrees(np.arctan2(y, x))))  # eq. 1.2 with atan2
+    t1 = phi if reach == "front" else wrap180(phi + 180.0)
+    rp = r if reach == "front" else -r
+    w = rp - a4 if tool == "forward" else rp + a4  # eq. 1.1
     h = z - a1
     k = np.hypot(w, h)  # eq. 1.3
     ok = (k <= a2 + a3 + _REACH_TOL_MM) & (k >= abs(a2 - a3) - _REACH_TOL_MM)
@@ -552,9 +635,27 @@ def _ik_many(p: np.ndarray, a: Lengths, elbow: str, reach: str, theta5: float) -
     else:
         t2, t3 = 90.0 - alpha + gamma, 90.0 + beta
     t2, t3 = wrap180(t2), wrap180(t3)
-    t4 = wrap180(-t2 - t3)  # eq. 1.9
-    out = np.stack((t1, t2, t3, t4, np.full_like(k, theta5)), axis=-1)
+    t4 = wrap180((0.0 if tool == "forward" else -180.0) - t2 - t3)  # eq. 1.9 (see _ik_one)
+    out = np.stack((t1, t2, t3, t4, np.full_like(k, theta5)), axis=-1) + 0.0
     out[~ok] = np.nan
+    return out
+
+
+def reaching_branches(p: Any, lengths: Sequence[float] | None = None) -> list[str]:
+    """The names of the branches that reach one point (geometry only, no validator).
+
+    >>> reaching_branches([200, 0, 150])
+    ['front/up/forward', 'front/down/forward', 'back/up/backward', 'back/down/backward']
+    """
+    x, y, z = as_point(p)
+    a = _lengths(lengths)
+    r = math.hypot(x, y)
+    r = 0.0 if r <= _AXIS_TOL_MM else r
+    out = []
+    for name in BRANCHES:
+        reach, _, tool = name.split("/")
+        if _reaches(math.hypot(_wrist_w(r, reach, tool, a.a4), z - a.a1), a.a2, a.a3):
+            out.append(name)
     return out
 
 
@@ -564,21 +665,34 @@ def ik(
     *,
     elbow: str = "up",
     reach: str = "front",
+    tool: str = "forward",
     theta5: float = 0.0,
+    near: Any = None,
 ) -> np.ndarray:
     """Inverse kinematics from the paper's triangles (eqs. 1.1–1.9), with a4 parallel to the bench.
 
-    ``p`` is (3,) or (N, 3) mm; returns (5,) or (N, 5) degrees.  ``elbow`` is ``"up"``
-    (the paper's solution) or ``"down"``; ``reach`` is ``"front"`` or ``"back"`` (the base
-    turned half a turn, leaning back over it).  θ5, the gripper, is passed through.
+    ``p`` is (3,) or (N, 3) mm; returns (5,) or (N, 5) degrees, each in (−180°, 180°].
+    Three choices pick one of up to eight solutions:
 
-    One unreachable point raises :class:`~jerimun.errors.Unreachable`; for N points the
-    unreachable rows are NaN.
+    * ``reach``: ``"front"`` (θ1 faces the point) or ``"back"`` (the base half a turn round,
+      leaning back over it);
+    * ``elbow``: ``"up"`` (the paper's solution) or ``"down"`` (the mirror triangle);
+    * ``tool``: ``"forward"`` (the paper's θ4 = −θ2 − θ3: a4 points the way the base faces) or
+      ``"backward"`` (θ4 = −180 − θ2 − θ3: a4 points back along the arm's plane).
+
+    On the base axis (x = y = 0) every θ1 reaches the point: θ1 is taken from the pose
+    ``near`` (its θ1; front, or half a turn from it for back), else 0.  θ5, the gripper, is
+    passed through.  One unreachable point raises :class:`~jerimun.errors.Unreachable`, naming
+    the branches that do reach it; for N points the unreachable rows are NaN.
 
     >>> ik([280, 0, 208]).round(9).tolist()           # the rest pose comes back
     [0.0, 0.0, 0.0, 0.0, 0.0]
     >>> ik([0, 200, 150]).round(3).tolist()           # x = 0: atan(y/x) would divide by zero
     [90.0, -31.631, 44.015, -12.384, 0.0]
+    >>> ik([60, 0, 250], tool="backward").round(3).tolist()    # a4 level, pointing back
+    [0.0, 2.093, -16.43, -165.663, 0.0]
+    >>> float(ik([0, 0, 300], near=[40, 0, 0, 0, 0])[0])   # on the base axis θ1 is near's
+    40.0
     >>> ik([500, 0, 100])
     Traceback (most recent call last):
     ...
@@ -588,33 +702,69 @@ def ik(
     a = _lengths(lengths)
     _check_choice(elbow, "elbow", ELBOWS)
     _check_choice(reach, "reach", REACHES)
+    _check_choice(tool, "tool", TOOLS)
     theta5 = _check_number(theta5, "theta5", "an angle in degrees")
+    axis_t1 = _axis_theta1(near)
     one = _scalar_args(p, 3)
-    if one is not None:
-        return _ik_one(one, a, elbow, reach, float(theta5))
-    p = _as_array(p, "p", 3, "tool coordinates in mm")
-    if p.ndim == 1:
-        return _ik_one(p.tolist(), a, elbow, reach, float(theta5))
-    return _ik_many(p, a, elbow, reach, float(theta5))
+    if one is None:
+        arr = _as_array(p, "p", 3, "tool coordinates in mm")
+        if arr.ndim != 1:
+            return _ik_many(arr, a, elbow, reach, tool, theta5, axis_t1)
+        one = arr.tolist()
+    try:
+        return _ik_one(one, a, elbow, reach, tool, theta5, axis_t1)
+    except Unreachable as exc:
+        others = reaching_branches(one, a)
+        if not others:
+            raise
+        raise Unreachable(f"{exc}; the point is reached by the branches "
+                          f"{', '.join(others)} (reach/elbow/tool)") from None
 
 
 def _same_pose(q1: np.ndarray, q2: np.ndarray) -> bool:
     return bool(np.all(np.abs(wrap180(q1 - q2)) < 1e-9))
 
 
-def ik_branches(
-    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0
-) -> dict[str, np.ndarray]:
-    """Every IK solution for one point, by branch name: ``"front/up"``, ``"front/down"``,
-    ``"back/up"``, ``"back/down"``.
+class Branches(dict):
+    """IK solutions by branch name (``"reach/elbow/tool"``).
 
-    Branches that cannot reach the point are left out, and one that coincides with an
-    earlier one (a straight elbow makes up and down the same) is listed once.  Raises
+    The names from before the tool direction (``"front/up"``, ``"back/down"``, ...) still look
+    up the paper's tool-forward branches.
+    """
+
+    def _key(self, key: Any) -> Any:
+        if isinstance(key, str) and key.count("/") == 1:
+            return key + "/forward"
+        return key
+
+    def __getitem__(self, key: Any) -> np.ndarray:
+        return super().__getitem__(self._key(key))
+
+    def __contains__(self, key: object) -> bool:
+        return super().__contains__(self._key(key))
+
+    def get(self, key: Any, default: Any = None) -> Any:
+        return super().get(self._key(key), default)
+
+
+def ik_branches(
+    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0, near: Any = None
+) -> Branches:
+    """Every IK solution for one point with a4 level, by branch name (up to eight).
+
+    Names are ``"reach/elbow/tool"`` (see :func:`ik`), in the order of :data:`BRANCHES`:
+    front/up/forward, front/down/forward, front/up/backward, front/down/backward, then the
+    same four with reach back.  Branches that cannot reach the point are left out, and one
+    that coincides with an earlier one (a straight elbow makes up and down the same) is listed
+    once.  On the base axis θ1 is ``near``'s, else 0.  Raises
     :class:`~jerimun.errors.Unreachable` when no branch reaches the point.
 
     >>> {name: q.round(3).tolist() for name, q in ik_branches([200, 0, 150]).items()}
-    {'front/up': [0.0, -31.631, 44.015, -12.384, 0.0], 'front/down': [0.0, 123.573, 135.985, \
-100.442, 0.0]}
+    {'front/up/forward': [0.0, -31.631, 44.015, -12.384, 0.0], 'front/down/forward': [0.0, \
+123.573, 135.985, 100.442, 0.0], 'back/up/backward': [180.0, -123.573, 44.015, -100.442, 0.0], \
+'back/down/backward': [180.0, 31.631, 135.985, 12.384, 0.0]}
+    >>> float(ik_branches([200, 0, 150])["front/down"][1].round(3))   # old two-part names work
+    123.573
     """
     one = _scalar_args(p, 3)
     if one is None:
@@ -623,17 +773,19 @@ def ik_branches(
             raise InvalidInput(f"p must be one point of shape (3,) here; got shape {arr.shape}")
         one = arr.tolist()
     a = _lengths(lengths)
-    solutions: dict[str, np.ndarray] = {}
+    theta5 = _check_number(theta5, "theta5", "an angle in degrees")
+    axis_t1 = _axis_theta1(near)
+    solutions = Branches()
     first_error: Unreachable | None = None
-    for reach in REACHES:
-        for elbow in ELBOWS:
-            try:
-                q = ik(one, a, elbow=elbow, reach=reach, theta5=theta5)
-            except Unreachable as exc:
-                first_error = first_error or exc
-                continue
-            if not any(_same_pose(q, s) for s in solutions.values()):
-                solutions[f"{reach}/{elbow}"] = q
+    for name in BRANCHES:
+        reach, elbow, tool = name.split("/")
+        try:
+            q = _ik_one(one, a, elbow, reach, tool, theta5, axis_t1)
+        except Unreachable as exc:
+            first_error = first_error or exc
+            continue
+        if not any(_same_pose(q, s) for s in solutions.values()):
+            solutions[name] = q
     if not solutions:
         assert first_error is not None
         raise first_error
@@ -641,16 +793,16 @@ def ik_branches(
 
 
 def ik_all(
-    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0
+    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0, near: Any = None
 ) -> list[np.ndarray]:
-    """Every IK solution for one point, a4 parallel to the bench: up to four (5,) arrays.
+    """Every IK solution for one point, a4 parallel to the bench: up to eight (5,) arrays.
 
-    The values of :func:`ik_branches`, in its order (front/up, front/down, back/up, back/down).
+    The values of :func:`ik_branches`, in its order; on the base axis θ1 is ``near``'s, else 0.
 
-    >>> len(ik_all([0, 0, 300])), len(ik_all([200, 0, 150]))
-    (4, 2)
+    >>> len(ik_all([0, 0, 300])), len(ik_all([200, 0, 150])), len(ik_all([60, 0, 250]))
+    (8, 4, 8)
     """
-    return list(ik_branches(p, lengths, theta5=theta5).values())
+    return list(ik_branches(p, lengths, theta5=theta5, near=near).values())
 
 
 # ---- validation of the calculations (section 2.1.3) ---------------------------------------------
@@ -670,7 +822,7 @@ def round_trip(q: Any, lengths: Sequence[float] | None = None) -> RoundTrip:
 
     >>> rt = round_trip([30, 10, 20, -30, 0])
     >>> len(rt.solutions), rt.max_error_mm < 1e-9
-    (2, True)
+    (4, True)
     """
     point = fk(q, lengths)[:3, 3]
     solutions = ik_all(point, lengths)

@@ -654,28 +654,39 @@ def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
 
 
 # ---- choosing among IK branches ----------------------------------------------------------
+def _allowed(value: Any, name: str, options: tuple[str, ...]) -> tuple[str, ...]:
+    from . import kinematics as kin
+
+    return options if value is None else (kin._check_choice(value, name, options),)
+
+
 def choose_ik(
     arm: Any,
     p: Any,
     *,
     elbow: str | None = None,
     reach: str | None = None,
+    tool: str | None = None,
     near: Any = None,
     theta5: float | None = None,
 ) -> np.ndarray:
     """The valid IK solution for point ``p`` (mm) nearest the pose ``near`` (default: rest).
 
-    Every branch allowed by ``elbow`` ("up"/"down"/None = both) and ``reach``
-    ("front"/"back"/None = both) is solved and checked; among the valid ones the one the servos
-    reach soonest from ``near`` (at the calibrated max speeds) wins, ties broken by joint-space
-    distance.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.
+    Every branch (up to eight: reach front/back × elbow up/down × tool forward/backward, see
+    :func:`jerimun.kinematics.ik`) allowed by ``elbow``, ``reach`` and ``tool`` (None = any) is
+    solved and checked; among the valid ones the one the servos reach soonest from ``near``
+    (at the calibrated max speeds) wins, ties broken by joint-space distance.  On the base
+    axis θ1 is ``near``'s.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.
 
     No branch reaches ``p``: :class:`~jerimun.errors.Unreachable`.  Some do but the validator
-    refuses each: :class:`~jerimun.errors.NoSafeSolution` with every branch's reasons.
+    refuses each: :class:`~jerimun.errors.NoSafeSolution` with every branch's reasons.  When
+    the branches asked for find nothing but others would, the error names those.
 
     >>> from jerimun import Arm
-    >>> choose_ik(Arm(), [200, 0, 150]).round(3).tolist()     # front, elbow up
+    >>> choose_ik(Arm(), [200, 0, 150]).round(3).tolist()     # front, elbow up, tool forward
     [0.0, -31.631, 44.015, -12.384, 0.0]
+    >>> choose_ik(Arm(), [-250, 0, 300]).round(3).tolist()    # behind the base: tool backward
+    [0.0, -62.302, -31.616, -86.082, 0.0]
     >>> choose_ik(Arm(), [200, 0, 10])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
@@ -683,8 +694,9 @@ def choose_ik(
     """
     from . import kinematics as kin
 
-    elbows = kin.ELBOWS if elbow is None else (kin._check_choice(elbow, "elbow", kin.ELBOWS),)
-    reaches = kin.REACHES if reach is None else (kin._check_choice(reach, "reach", kin.REACHES),)
+    elbows = _allowed(elbow, "elbow", kin.ELBOWS)
+    reaches = _allowed(reach, "reach", kin.REACHES)
+    tools = _allowed(tool, "tool", kin.TOOLS)
     if near is None:
         start = [0.0] * 5
     else:
@@ -695,41 +707,62 @@ def choose_ik(
         t5 = float(start[4])
     else:
         t5 = kin._check_number(theta5, "theta5", "an angle in degrees")
-    pt = np.array(kin.as_point(p))  # text, NaN or a wrong shape refused by name
+    pt = kin.as_point(p)  # text, NaN or a wrong shape refused by name
     m = model(arm)
+    axis_t1 = float(kin.wrap180(start[0]) + 0.0)
     solutions: list[np.ndarray] = []
     rejected: list[tuple[str, list[float]]] = []
+    others: list[str] = []  # valid on a branch not asked for
     unreachable: Unreachable | None = None
-    for rch in reaches:
-        for elb in elbows:
-            try:
-                q = kin.ik(pt, arm.lengths, elbow=elb, reach=rch, theta5=t5)
-            except Unreachable as exc:
+    for name in kin.BRANCHES:
+        rch, elb, tl = name.split("/")
+        asked = rch in reaches and elb in elbows and tl in tools
+        try:
+            q = kin._ik_one(pt, arm.lengths, elb, rch, tl, t5, axis_t1)
+        except Unreachable as exc:
+            if asked:
                 unreachable = unreachable or exc
-                continue
-            qs = q.tolist()
-            if min(margins_one(m, qs, 0.0)) >= 0.0:
-                solutions.append(q)
-            else:
-                rejected.append((f"{rch}, elbow {elb}", qs))
-    if not solutions:
-        if not rejected:
-            assert unreachable is not None
-            raise unreachable
-        refused, summary = [], []
-        for branch, qs in rejected:  # the sentences only now: every branch is refused
-            why = _reasons(m, qs, 0.0)
-            refused += [f"{branch}: {r}" for r in why]
-            more = f" (and {len(why) - 1} more)" if len(why) > 1 else ""
-            summary.append(f"{branch}: {why[0]}{more}")
-        x, y, zz = pt.tolist()
-        raise NoSafeSolution(
-            f"point ({x:g}, {y:g}, {zz:g}) mm is within reach, but the validator refuses every "
-            "pose that reaches it: " + "; ".join(summary),
-            tuple(refused),
-        )
-    cal = arm.calibration
-    s0 = np.array(start)
-    return min(
-        solutions, key=lambda q: (cal.min_duration(s0, q), float(np.linalg.norm(q - s0)))
-    ).copy()
+            continue
+        qs = q.tolist()
+        ok = min(margins_one(m, qs, 0.0)) >= 0.0
+        if not asked:
+            if ok:
+                others.append(name)
+        elif ok:
+            solutions.append(q)
+        else:
+            rejected.append((kin.branch_words(name), qs))
+    if solutions:
+        cal = arm.calibration
+        s0 = np.array(start)
+        return min(
+            solutions, key=lambda q: (cal.min_duration(s0, q), float(np.linalg.norm(q - s0)))
+        ).copy()
+    x, y, zz = pt
+    hint = ""
+    if others:
+        hint = ("; a valid pose reaches it on the branches " + ", ".join(others)
+                + " (reach/elbow/tool): leave elbow, reach and tool unset to let the validator "
+                "choose among all of them")
+    if not rejected:  # no branch asked for reaches the point
+        assert unreachable is not None
+        if not others:
+            reached = kin.reaching_branches(pt, arm.lengths)
+            if reached:
+                hint = ("; it is reached (by poses the validator refuses) on the branches "
+                        + ", ".join(reached) + " (reach/elbow/tool)")
+        if hint:
+            raise Unreachable(f"{unreachable}{hint}") from None
+        raise unreachable
+    refused, summary = [], []
+    for branch, qs in rejected:  # the sentences only now: every branch is refused
+        why = _reasons(m, qs, 0.0)
+        refused += [f"{branch}: {r}" for r in why]
+        more = f" (and {len(why) - 1} more)" if len(why) > 1 else ""
+        summary.append(f"{branch}: {why[0]}{more}")
+    raise NoSafeSolution(
+        f"point ({x:g}, {y:g}, {zz:g}) mm is within reach, but the validator refuses every "
+        "pose that reaches it" + (" on the branches asked for" if others else "") + ": "
+        + "; ".join(summary) + hint,
+        tuple(refused),
+    )

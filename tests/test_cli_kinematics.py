@@ -33,10 +33,61 @@ def test_fk_json_and_negative_angles(capsys):
 def test_ik_branches_and_elbow_choice(capsys):
     code, out, _ = run(capsys, "ik", "200", "0", "150", "--all")
     assert code == 0
-    assert "front, elbow up: base 0.000°, shoulder -31.631°" in out
-    assert "front, elbow down" in out
+    assert "front, elbow up, tool forward: base 0.000°, shoulder -31.631°" in out
+    assert "front, elbow down, tool forward" in out and "back, elbow down, tool backward" in out
     code, out, _ = run(capsys, "ik", "200", "0", "150", "--elbow", "down", "--json")
-    assert json.loads(out)["solutions_deg"]["front/down"][1] == pytest.approx(123.573, abs=1e-3)
+    got = json.loads(out)["solutions_deg"]["front/down/forward"]
+    assert got[1] == pytest.approx(123.573, abs=1e-3)
+
+
+def test_ik_all_lists_all_eight_branches(capsys):
+    code, out, _ = run(capsys, "ik", "60", "0", "250", "--all", "--json")
+    from jerimun import kinematics as kin
+
+    solutions = json.loads(out)["solutions_deg"]
+    assert code == 0 and list(solutions) == list(kin.BRANCHES)
+    for name, q in solutions.items():
+        assert kin.fk(q)[:3, 3] == pytest.approx([60, 0, 250], abs=1e-9), name
+    code, out, _ = run(capsys, "ik", "60", "0", "250", "--all")
+    assert len([x for x in out.splitlines() if ", tool " in x]) == 8
+
+
+def test_ik_tool_backward_and_the_validators_choice(capsys):
+    code, out, _ = run(capsys, "ik", "-250", "0", "300")  # the paper's branch: refused
+    assert code == 0 and "front, elbow up, tool forward: base 180.000°" in out
+    assert "refused by the validator: base 90.0° past" in out and "--valid" in out
+    code, out, _ = run(capsys, "ik", "-250", "0", "300", "--valid")
+    assert code == 0 and out.startswith("back, elbow up, tool backward: base 0.000°, "
+                                        "shoulder -62.302°")
+    assert "refused" not in out
+    code, out, err = run(capsys, "ik", "-250", "0", "300", "--valid", "--tool", "forward")
+    assert code == 2 and "a valid pose reaches it on the branches back/up/backward" in err
+    code, out, _ = run(capsys, "ik", "60", "0", "250", "--tool", "backward", "--reach", "back")
+    assert out.startswith("back, elbow up, tool backward: base 180.000°")
+
+
+@pytest.mark.parametrize("command", ["fk", "check"])
+def test_too_few_angles_and_a_bad_one_are_worded_alike(capsys, command):
+    with pytest.raises(SystemExit) as exit_:
+        main([command, "0", "0"])
+    err = capsys.readouterr().err
+    assert exit_.value.code == 2 and err.count("\n") == 1
+    assert ("5 joint angles in degrees (base shoulder elbow wrist gripper) are needed; got 2: 0 0"
+            in err) and "required" not in err
+    with pytest.raises(SystemExit):
+        main([command, "0", "0", "nan", "0", "0"])
+    err = capsys.readouterr().err
+    assert f"jerimun {command}: error: elbow 'nan' is not a finite number; 5 joint angles" in err
+    with pytest.raises(SystemExit):
+        main([command, "0", "0", "0", "0", "0", "1"])
+    assert "are needed; got 6: 0 0 0 0 0 1" in capsys.readouterr().err
+    assert main([command, "0", "-10", "20", "-10", "0"]) in (0, 1)  # negative angles are angles
+
+
+def test_ik_needs_three_coordinates(capsys):
+    with pytest.raises(SystemExit):
+        main(["ik", "200", "0"])
+    assert "3 coordinates in mm (x y z) are needed; got 2: 200 0" in capsys.readouterr().err
 
 
 def test_unreachable_is_one_line_and_exit_2(capsys):
@@ -63,10 +114,10 @@ def test_help_lists_the_commands():
 def test_ik_says_which_solutions_the_validator_refuses(capsys):
     code, out, _ = run(capsys, "ik", "200", "0", "150", "--all")
     lines = out.splitlines()
-    up = lines.index(next(x for x in lines if x.startswith("front, elbow up")))
-    down = lines.index(next(x for x in lines if x.startswith("front, elbow down")))
+    up = lines.index(next(x for x in lines if x.startswith("front, elbow up, tool forward")))
+    down = lines.index(next(x for x in lines if x.startswith("front, elbow down, tool forward")))
     assert not lines[up + 1].startswith("    refused")  # elbow up is valid here
     assert lines[down + 1].startswith("    refused by the validator: ")
     code, out, _ = run(capsys, "ik", "200", "0", "150", "--all", "--json")
     refused = json.loads(out)["refused"]
-    assert "front/down" in refused and "front/up" not in refused
+    assert "front/down/forward" in refused and "front/up/forward" not in refused

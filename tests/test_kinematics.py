@@ -166,20 +166,30 @@ def test_elbow_down_is_the_mirror_triangle():
 
 
 def test_theta4_keeps_a4_parallel_to_the_bench():
-    for q in kin.ik_all([150, -60, 250]):
-        assert q[3] == pytest.approx(kin.wrap180(-q[1] - q[2]), abs=1e-9)
+    branches = kin.ik_branches([60, -20, 250])
+    assert len(branches) == 8
+    for name, q in branches.items():
+        level = 0.0 if name.endswith("/forward") else -180.0  # eq. 1.9, and the tool turned back
+        assert q[3] == pytest.approx(kin.wrap180(level - q[1] - q[2]), abs=1e-9)
         pts = kin.joint_positions(q)
         assert pts[4, 2] == pytest.approx(pts[3, 2], abs=1e-9)
+        # forward: a4 points the way the base faces; backward: the other way
+        facing = np.array([math.cos(math.radians(q[0])), math.sin(math.radians(q[0])), 0.0])
+        along = np.dot(pts[4] - pts[3], facing)
+        assert along == pytest.approx(A4 if name.endswith("/forward") else -A4, abs=1e-9)
 
 
 @settings(max_examples=400)
-@given(t1=angle, t2=angle, t3=angle, t5=angle)
-def test_round_trip_on_every_branch(t1, t2, t3, t5):
+@given(t1=angle, t2=angle, t3=angle, t5=angle, backward=st.booleans())
+def test_round_trip_on_every_branch(t1, t2, t3, t5, backward):
     q = pose(t1, t2, t3, t5)
+    if backward:
+        q[3] -= 180.0
     p = kin.fk(q)[:3, 3]
-    solutions = kin.ik_all(p, theta5=t5)
+    solutions = kin.ik_all(p, theta5=t5, near=q)
     for s in solutions:
         assert np.linalg.norm(kin.fk(s)[:3, 3] - p) < 1e-9
+        assert all(-180 < v <= 180 for v in s[:4])
     # the pose we started from is one of the solutions (angles equal modulo 360°); at a straight
     # or folded elbow the angles are only sqrt(eps)-conditioned, hence 1e-5° and not 1e-12°
     assert any(np.all(np.abs(kin.wrap180(np.asarray(q) - s)) < 1e-5) for s in solutions)
@@ -217,9 +227,18 @@ def test_full_stretch_and_fully_folded_are_reached_exactly():
 
 def test_point_on_the_base_axis():
     solutions = kin.ik_all([0, 0, 300])
-    assert len(solutions) == 4
+    assert len(solutions) == 8
     for s in solutions:
         assert np.allclose(kin.fk(s)[:3, 3], [0, 0, 300], atol=1e-9)
+    # θ1 is free there: near's (half a turn from it for the back branches), else 0
+    t1 = sorted({float(s[0]) for s in kin.ik_all([0, 0, 300], near=[-130, 0, 0, 0, 0])})
+    assert t1 == [-130.0, 50.0]
+    assert sorted({float(s[0]) for s in solutions}) == [0.0, 180.0]
+    # x = -0.0 is on the axis too: atan2(0, -0.0) is 180°, which is not what "no turn" means
+    assert kin.ik([-0.0, 0.0, 300])[0] == 0.0 and kin.ik([-0.0, -0.0, 300])[0] == 0.0
+    assert kin.ik([0, 0, 300], near=[370, 0, 0, 0, 0])[0] == 10.0  # near's θ1, wrapped
+    batch = kin.ik([[0, 0, 300], [-0.0, 0, 250]], near=[25, 0, 0, 0, 0], tool="backward")
+    assert batch[:, 0].tolist() == [25.0, 25.0]
 
 
 def test_batch_ik_marks_unreachable_rows_nan():

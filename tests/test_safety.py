@@ -387,8 +387,9 @@ def test_cli_check(capsys):
     assert main(["check", "0", "0", "0", "0", "0", "--payload", "1"]) == 1
     out = capsys.readouterr().out
     assert "shoulder must hold 31.8 kgf·cm with a 1 kg payload" in out and "8.5 kgf·cm" in out
-    assert main(["check", "0", "0", "nan", "0", "0"]) == 2
-    assert "q[2] is nan" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as exit_:
+        main(["check", "0", "0", "nan", "0", "0"])
+    assert exit_.value.code == 2 and "elbow 'nan' is not a finite number" in capsys.readouterr().err
     with pytest.raises(SystemExit) as exit_:
         main(["check", "0", "0", "0", "0"])
     assert exit_.value.code == 2
