@@ -836,6 +836,7 @@ def round_trip_error(
     *,
     elbow: str = "up",
     reach: str = "front",
+    tool: str = "forward",
 ) -> Any:
     """Position error in mm of FK(IK(FK(q))) against FK(q) on one branch; vectorized over (N, 5).
 
@@ -845,7 +846,7 @@ def round_trip_error(
     True
     """
     point = fk(q, lengths)[..., :3, 3]
-    back = ik(point, lengths, elbow=elbow, reach=reach)
+    back = ik(point, lengths, elbow=elbow, reach=reach, tool=tool)
     if back.ndim == 1:
         return float(np.linalg.norm(fk(back, lengths)[:3, 3] - point))
     err = np.full(len(point), np.nan)

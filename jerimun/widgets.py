@@ -427,7 +427,11 @@ class ArmPanel:
         p = self.target.copy()
         self.plot.show_target(p)
         try:
-            q = np.asarray(self.arm.ik(p, elbow=self.elbow.value), dtype=float)
+            try:  # the validator's choice among every branch with this elbow, nearest the pose
+                q = self.arm.ik(p, self.elbow.value, valid_only=True, near=self.q)
+            except Rejected:  # none is valid: show the paper's branch, red, with its reasons
+                q = self.arm.ik(p, elbow=self.elbow.value)
+            q = np.asarray(q, dtype=float)
         except (JerimunError, ValueError) as exc:
             self.result = None
             self.light.value = self._light_html(RED, "unreachable — not sent", [str(exc)])

@@ -245,3 +245,30 @@ def test_the_audits_example_behind_the_base():
     with pytest.raises(Unreachable, match=r"valid pose reaches it on the branches "
                                           r"back/up/backward"):
         ARM.ik(p, valid_only=True, reach="front", tool="backward")  # not reached at all
+
+
+# ---- the doors that take a point: the link, `jerimun send --xyz`, the panel's XYZ mode ---------
+def test_move_to_and_send_xyz_reach_the_point_behind_the_base(capsys):
+    import jerimun
+    from jerimun.cli import main
+
+    q = [0, -60, -30, -90, 0]
+    p = ARM.fk(q)[:3, 3].tolist()
+    with jerimun.connect("sim://") as link:
+        link.enable()
+        link.move_to(p, duration=0.2)
+        assert np.allclose(link.state().pose, q, atol=0.05)
+    assert main(["send", "--port", "sim://", "--enable", "--duration", "0.2",
+                 "--xyz", *map(str, p)]) == 0, capsys.readouterr()
+
+
+def test_the_panels_xyz_mode_finds_the_valid_pose():
+    from jerimun.widgets import ArmPanel
+
+    panel = ArmPanel(poll=0)
+    q = [0, -60, -30, -90, 0]
+    assert panel.set_target(ARM.fk(q)[:3, 3])
+    assert np.allclose(panel.q, q, atol=1e-6) and ARM.check(panel.q.tolist())
+    panel.set_target([200, 0, 150], elbow="down")  # no valid elbow-down pose: shown red
+    assert not ARM.check(panel.q.tolist())
+    assert np.allclose(ARM.fk(panel.q)[:3, 3], [200, 0, 150], atol=1e-9)

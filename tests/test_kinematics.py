@@ -199,12 +199,13 @@ def test_round_trip_vectorized_on_each_branch():
     rng = np.random.default_rng(3)
     t = rng.uniform(-180, 180, (20000, 4))
     q = np.column_stack([t[:, 0], t[:, 1], t[:, 2], -t[:, 1] - t[:, 2], t[:, 3]])
-    for reach in ("front", "back"):
-        for elbow in ("up", "down"):
-            err = kin.round_trip_error(q, elbow=elbow, reach=reach)
-            reachable = ~np.isnan(err)
-            assert reachable.mean() > 0.3
-            assert np.nanmax(err) < 1e-9
+    q[::2, 3] -= 180.0  # half of them with the tool pointing backward
+    for name in kin.BRANCHES:
+        reach, elbow, tool = name.split("/")
+        err = kin.round_trip_error(q, elbow=elbow, reach=reach, tool=tool)
+        reachable = ~np.isnan(err)
+        assert reachable.mean() > 0.2, name
+        assert np.nanmax(err) < 1e-9
 
 
 def test_round_trip_report():
