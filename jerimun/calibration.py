@@ -205,12 +205,10 @@ class Calibration:
         return tuple(j.name for j in self.joints)
 
     def _five(self, q: Any, name: str) -> np.ndarray:
-        arr = np.asarray(q, dtype=float)
-        if arr.ndim not in (1, 2) or arr.shape[-1] != 5:
-            raise InvalidInput(f"{name} must have shape (5,) or (N, 5); got shape {arr.shape}")
-        if not np.isfinite(arr).all():
-            raise InvalidInput(f"{name} must be finite numbers; got {arr.tolist()!r:.80}")
-        return arr
+        from .kinematics import MAX_ANGLE_DEG, _as_array
+
+        # the kinematics' checks: shape, finite, no True/False, no int too large for a float
+        return _as_array(q, name, 5, "angles in degrees", MAX_ANGLE_DEG)
 
     def joint_to_servo(self, q: Any) -> np.ndarray:
         """Servo angles (deg) for the five joint angles q (deg): (5,) or (N, 5)."""

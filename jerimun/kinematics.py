@@ -69,6 +69,7 @@ __all__ = [
     "wrap180",
     "as_pose",
     "as_point",
+    "MAX_ANGLE_DEG",
 ]
 
 
@@ -151,15 +152,49 @@ def _describe(value: Any) -> str:
     return text if len(text) <= 60 else text[:57] + "..."
 
 
-def _as_array(value: Any, name: str, width: int, what: str) -> np.ndarray:
-    """Return ``value`` as a float array of shape (width,) or (N, width), or raise InvalidInput."""
+#: The largest joint angle taken, in degrees (a billion: far past any servo, and still a float
+#: that holds fractions of a degree); a larger one is refused as input, not computed with.
+MAX_ANGLE_DEG = 1e9
+
+
+def _has_bool(value: Any) -> bool:
+    """True/False among the numbers of a list or tuple (nested once): numpy would take it as 1/0."""
+    if type(value) in (list, tuple):
+        return any(
+            isinstance(v, (bool, np.bool_))
+            or (type(v) in (list, tuple) and any(isinstance(u, (bool, np.bool_)) for u in v))
+            for v in value
+        )
+    return isinstance(value, (bool, np.bool_))
+
+
+def _bool_error(name: str, what: str, value: Any) -> InvalidInput:
+    return InvalidInput(
+        f"{name} must be {what}, numbers and not True/False; got {_describe(value)}"
+    )
+
+
+def _as_array(
+    value: Any, name: str, width: int, what: str, limit: float | None = None
+) -> np.ndarray:
+    """Return ``value`` as a float array of shape (width,) or (N, width), or raise InvalidInput.
+
+    ``limit``: the largest magnitude allowed (angles: :data:`MAX_ANGLE_DEG`).
+    """
     if isinstance(value, (str, bytes)):
         raise InvalidInput(f"{name} must be {what}; got the text {_describe(value)}")
+    if _has_bool(value):
+        raise _bool_error(name, what, value)
     try:
         raw = np.asarray(value)
     except ValueError:  # ragged nesting
         raise InvalidInput(f"{name} must be {what} (numbers); got {_describe(value)}") from None
-    if raw.dtype.kind not in "biuf":  # None, text, complex and other objects are not angles
+    if raw.dtype.kind == "b":
+        raise _bool_error(name, what, value)
+    if raw.dtype.kind == "O" and _has_huge_int(value):
+        raise InvalidInput(f"{name} must be {what}; got a number too large for a float in "
+                           f"{_describe(value)}")
+    if raw.dtype.kind not in "iuf":  # None, text, complex and other objects are not angles
         raise InvalidInput(f"{name} must be {what} (numbers); got {_describe(value)}")
     arr = raw.astype(float, copy=False)
     if arr.ndim not in (1, 2) or arr.shape[-1] != width:
@@ -171,13 +206,31 @@ def _as_array(value: Any, name: str, width: int, what: str) -> np.ndarray:
         bad = np.argwhere(~np.isfinite(arr))[0]
         where = f"{name}[{bad[0]}]" if arr.ndim == 1 else f"{name}[{bad[0]}, {bad[1]}]"
         raise InvalidInput(f"{where} is {arr[tuple(bad)]}; {what} must be finite numbers")
+    if limit is not None and not (np.abs(arr) <= limit).all():
+        bad = np.argwhere(~(np.abs(arr) <= limit))[0]
+        where = f"{name}[{bad[0]}]" if arr.ndim == 1 else f"{name}[{bad[0]}, {bad[1]}]"
+        raise InvalidInput(f"{where} is {arr[tuple(bad)]:g}; {what} must be within "
+                           f"±{limit:g}")
     return arr
 
 
-def _scalar_args(value: Any, width: int) -> list[float] | None:
+def _has_huge_int(value: Any) -> bool:
+    flat = value if type(value) in (list, tuple) else [value]
+    for v in flat:
+        for u in (v if type(v) in (list, tuple) else [v]):
+            if isinstance(u, int) and not isinstance(u, bool) and abs(u) > 1.7e308:
+                return True
+    return False
+
+
+_PLAIN_NUMBERS = frozenset((float, int, np.float64, np.float32, np.int64, np.int32))
+
+
+def _scalar_args(value: Any, width: int, limit: float = math.inf) -> list[float] | None:
     """Fast path for one pose or point: ``width`` finite numbers as floats, else None.
 
-    None sends the value down the general path, which accepts arrays and explains errors.
+    None sends the value down the general path, which accepts arrays and explains errors
+    (booleans, a number too large for a float, one past ``limit``).
     """
     if type(value) is np.ndarray:
         if value.shape != (width,) or value.dtype.kind not in "fiu":
@@ -185,13 +238,18 @@ def _scalar_args(value: Any, width: int) -> list[float] | None:
         value = value.tolist()
     elif (type(value) is not list and type(value) is not tuple) or len(value) != width:
         return None
+    if not _PLAIN_NUMBERS.issuperset(map(type, value)):  # True/False (ints to Python), text...
+        return None
     try:
         total = sum(value)  # a text, a list or a complex number fails here or below
         if total - total != 0.0:  # inf - inf and nan - nan are nan
             return None
-        return list(map(float, value))
-    except TypeError:
+        out = list(map(float, value))  # OverflowError: an int too large for a float
+    except (TypeError, OverflowError):
         return None
+    if -limit < min(out) and max(out) < limit:
+        return out
+    return None
 
 
 def as_pose(q: Any, name: str = "q") -> list[float]:
@@ -207,7 +265,7 @@ def as_pose(q: Any, name: str = "q") -> list[float]:
     ...
     jerimun.errors.InvalidInput: q must be 5 joint angles in degrees; got the text '0 0 0 0 0'
     """
-    return _one(q, name, 5, "5 joint angles in degrees")
+    return _one(q, name, 5, "5 joint angles in degrees", MAX_ANGLE_DEG)
 
 
 def as_point(p: Any, name: str = "p") -> list[float]:
@@ -219,8 +277,10 @@ def as_point(p: Any, name: str = "p") -> list[float]:
     return _one(p, name, 3, "one point (x, y, z) in mm")
 
 
-def _one(value: Any, name: str, width: int, what: str) -> list[float]:
-    fast = _scalar_args(value, width)
+def _one(
+    value: Any, name: str, width: int, what: str, limit: float | None = None
+) -> list[float]:
+    fast = _scalar_args(value, width, math.inf if limit is None else limit)
     if fast is not None:
         return fast
     if not isinstance(value, (str, bytes)):
@@ -231,14 +291,19 @@ def _one(value: Any, name: str, width: int, what: str) -> list[float]:
         if shape != (width,):
             raise InvalidInput(f"{name} must be {what}, shape ({width},); "
                                f"got {_describe(value)} of shape {shape}")
-    return _as_array(value, name, width, what).tolist()
+    return _as_array(value, name, width, what, limit).tolist()
 
 
-def _check_number(value: Any, name: str, what: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+def _check_number(
+    value: Any, name: str, what: str, limit: float = MAX_ANGLE_DEG
+) -> float:
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidInput(f"{name} must be {what}, a number and not True/False; got {value}")
+    if not isinstance(value, (int, float, np.integer, np.floating)):
         raise InvalidInput(f"{name} must be {what} (a number); got {_describe(value)}")
-    if not math.isfinite(value):
-        raise InvalidInput(f"{name} must be {what}, finite; got {_describe(value)}")
+    if not -limit <= value <= limit:  # NaN, inf and an int too large for a float
+        raise InvalidInput(f"{name} must be {what}, finite and within ±{limit:g}; "
+                           f"got {_describe(value)}")
     return float(value)
 
 
@@ -330,7 +395,7 @@ def link_matrices(
     >>> (M10 @ M21 @ M32 @ M43)[:3, 3].tolist()
     [280.0, 0.0, 208.0]
     """
-    q = _as_array(q, "q", 5, "joint angles in degrees")
+    q = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
     a1, a2, a3, a4 = _lengths(lengths)
     t1, t2, t3, t4, t5 = np.moveaxis(q, -1, 0)
     m10 = trans(0, 0, a1) @ rot_z(t1) @ rot_y(t2)  # M1_0 = T(0,0,a1)·Rz(θ1)·Ry(θ2)
@@ -361,7 +426,8 @@ _pack16 = struct.Struct("16d").pack
 
 def _fk_one(q: Sequence[float], a: Lengths) -> np.ndarray:
     # one pose in plain floats: the hot path of a slider or a serial loop, so the sines and
-    # cosines are written out (snapped as in _sincosd) and the matrix is built in one copy
+    # cosines are written out, each snapped as in _sincosd (as the batch path snaps them: both
+    # give fk([0, 90, 0, 0, 0]) x = 145 exactly), and the matrix is built in one copy
     t1, t2, t3, t4, t5 = q
     p3 = t2 + 90.0 + t3
     p4 = p3 + t4
@@ -373,6 +439,14 @@ def _fk_one(q: Sequence[float], a: Lengths) -> np.ndarray:
         s1 = 0.0
     if -_TINY < c1 < _TINY:
         c1 = 0.0
+    if -_TINY < s2 < _TINY:
+        s2 = 0.0
+    if -_TINY < c2 < _TINY:
+        c2 = 0.0
+    if -_TINY < s3 < _TINY:
+        s3 = 0.0
+    if -_TINY < c3 < _TINY:
+        c3 = 0.0
     if -_TINY < s4 < _TINY:
         s4 = 0.0
     if -_TINY < c4 < _TINY:
@@ -381,7 +455,6 @@ def _fk_one(q: Sequence[float], a: Lengths) -> np.ndarray:
         s5 = 0.0
     if -_TINY < c5 < _TINY:
         c5 = 0.0
-    # s2, c2, s3, c3 only enter sums with s4/c4 terms, where a 1e-16 cannot change a digit
     r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4  # reach in the arm's plane
     z = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
     c4c5, c4s5 = c4 * c5, c4 * s5
@@ -450,10 +523,10 @@ def fk(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
     [0.0, 280.0, 208.0]
     """
     a = _lengths(lengths)
-    one = _scalar_args(q, 5)
+    one = _scalar_args(q, 5, MAX_ANGLE_DEG)
     if one is not None:
         return _fk_one(one, a)
-    q = _as_array(q, "q", 5, "joint angles in degrees")
+    q = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
     return _fk_one(q.tolist(), a) if q.ndim == 1 else _fk_many(q, a)
 
 
@@ -464,7 +537,7 @@ def joint_positions(q: Any, lengths: Sequence[float] | None = None) -> np.ndarra
     [[0.0, 0.0, 0.0], [0.0, 0.0, 63.0], [0.0, 0.0, 208.0], [170.0, 0.0, 208.0], [280.0, 0.0, 208.0]]
     """
     a1, a2, a3, a4 = _lengths(lengths)
-    q = _as_array(q, "q", 5, "joint angles in degrees")
+    q = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
     one = q.ndim == 1
     t1, p2, p3, p4, _ = _plane_angles(np.atleast_2d(q))
     s1, c1 = _sincosd_array(t1)
@@ -884,7 +957,7 @@ def fk_dh(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
     >>> fk_dh([0, 0, 0, 0, 0])[:3, 3].round(9).tolist()
     [280.0, 0.0, 208.0]
     """
-    q = _as_array(q, "q", 5, "joint angles in degrees")
+    q = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
     t = np.moveaxis(q, -1, 0)
     m = _homogeneous(q.shape[:-1])
     for theta, row in zip(t, dh_table(lengths), strict=True):

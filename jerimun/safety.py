@@ -39,7 +39,7 @@ import numpy as np
 from .calibration import JOINTS, LIMIT_TOL_DEG
 from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
 from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
-from .kinematics import _sincosd, _sincosd_array
+from .kinematics import MAX_ANGLE_DEG, _has_bool, _sincosd, _sincosd_array
 from .statics import TORQUE_JOINTS, torques
 
 __all__ = [
@@ -144,8 +144,8 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
     """(floats, None) for one pose, (None, (N, 5) array) for many; else InvalidInput."""
     if type(q) in (list, tuple) and len(q) == 5:
         out = []
-        for v in q:
-            if (type(v) is float and v - v == 0) or (type(v) is int and -1e15 < v < 1e15):
+        for v in q:  # bool is not `int` here, so True/False go down the general path
+            if (type(v) is float or type(v) is int) and -MAX_ANGLE_DEG <= v <= MAX_ANGLE_DEG:
                 out.append(float(v))
             else:
                 break
@@ -153,9 +153,15 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
             return out, None
     if isinstance(q, (str, bytes)):
         raise InvalidInput(f"{name} must be 5 joint angles in degrees; got the text {_text(q)}")
+    if _has_bool(q) or (isinstance(q, np.ndarray) and q.dtype.kind == "b"):
+        raise InvalidInput(f"{name} must be 5 joint angles in degrees, numbers and not "
+                           f"True/False; got {_text(q)}")
     try:
         arr = np.asarray(q, dtype=float)
-    except (TypeError, ValueError, OverflowError):
+    except OverflowError:
+        raise InvalidInput(f"{name} must be 5 joint angles in degrees, numbers within "
+                           f"±{MAX_ANGLE_DEG:g}; got a number too large for a float") from None
+    except (TypeError, ValueError):
         raise InvalidInput(
             f"{name} must be 5 joint angles in degrees (numbers); got {_text(q)}"
         ) from None
@@ -169,6 +175,12 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
         bad = tuple(np.argwhere(~finite)[0])
         where = f"{name}[{', '.join(str(int(b)) for b in bad)}]"
         raise InvalidInput(f"{where} is {arr[bad]}; joint angles must be finite numbers (degrees)")
+    big = np.abs(arr) > MAX_ANGLE_DEG
+    if big.any():
+        bad = tuple(np.argwhere(big)[0])
+        where = f"{name}[{', '.join(str(int(b)) for b in bad)}]"
+        raise InvalidInput(f"{where} is {arr[bad]:g}; joint angles must be within "
+                           f"±{MAX_ANGLE_DEG:g} degrees")
     if arr.ndim == 1:
         return arr.tolist(), None
     return None, arr

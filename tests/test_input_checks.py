@@ -74,3 +74,78 @@ def test_the_link_refuses_bad_poses_and_says_how_to_enable():
         link.enable()
         link.move([10, 0, 0, 0, 0], duration=0.1)
         assert link.state().pose[0] == pytest.approx(10)
+
+
+# ---- exactness and the edges of input (issue 14, point 3) ------------------------------------
+def test_one_pose_fk_is_exact_at_multiples_of_90_as_the_batch_is():
+    assert kin.fk([0, 90, 0, 0, 0])[:3, 3].tolist() == [145.0, 0.0, -217.0]
+    grid = np.array(np.meshgrid(*[[-180.0, -90.0, 0.0, 90.0, 270.0]] * 4)).reshape(4, -1).T
+    q = np.column_stack([grid, np.zeros(len(grid))])
+    batch = kin.fk(q)
+    for row, m in zip(q.tolist(), batch, strict=True):
+        one = kin.fk(row)
+        assert one.tolist() == m.tolist(), row  # bit for bit, not approximately
+        # and the position is a sum of whole link lengths
+        assert all(float(v).is_integer() for v in one[:3, 3]), (row, one[:3, 3])
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda v: kin.fk([v, 0, 0, 0, 0]),
+        lambda v: kin.fk([[0, 0, 0, 0, 0], [0, 0, 0, v, 0]]),
+        lambda v: kin.joint_positions([0, v, 0, 0, 0]),
+        lambda v: kin.as_pose([0, 0, v, 0, 0]),
+        lambda v: kin.ik([200, 0, 150], theta5=v),
+        lambda v: Arm().check([0, 0, 0, v, 0]),
+        lambda v: Arm().check([[0, 0, 0, 0, 0], [0, 0, 0, v, 0]]),
+        lambda v: Arm().ik([200, 0, 150], near=[v, 0, 0, 0, 0]),
+        lambda v: Arm().calibration.joint_to_pulse([0, v, 0, 0, 0]),
+        lambda v: Arm().check_path([0, 0, 0, 0, 0], [0, v, 0, 0, 0]),
+    ],
+)
+@pytest.mark.parametrize("value", [True, False, np.True_, 10**400, -(10**400), 1e300, 2e9])
+def test_booleans_and_huge_angles_are_refused_by_name(call, value):
+    with pytest.raises(InvalidInput) as err:
+        call(value)
+    text = str(err.value)
+    if isinstance(value, (bool, np.bool_)):
+        assert "True/False" in text
+    else:
+        assert "too large" in text or "1e+09" in text, text
+
+
+def test_booleans_as_a_point_and_a_numpy_bool_array():
+    with pytest.raises(InvalidInput, match="True/False"):
+        kin.ik([True, 0, 150])
+    with pytest.raises(InvalidInput, match="True/False"):
+        kin.fk(np.zeros(5, dtype=bool))
+    with pytest.raises(InvalidInput, match="True/False"):
+        Arm().check(np.zeros((2, 5), dtype=bool))
+    with pytest.raises(InvalidInput, match="too large"):
+        kin.ik([10**400, 0, 150])
+    # the largest angle taken still computes; 1 and 0 as ints are angles
+    assert kin.fk([1e9, 0, 0, 0, 0]).shape == (4, 4)
+    assert kin.fk([1, 0, 0, 0, 0]).tolist() == kin.fk([1.0, 0.0, 0.0, 0.0, 0.0]).tolist()
+
+
+def test_theta1_is_in_the_half_open_interval_and_minus_zero_is_zero():
+    assert kin.ik([-200, -0.0, 150])[0] == 180.0  # atan2(-0.0, -200) is -180°
+    assert kin.ik([-200, -0.0, 150], reach="back", tool="backward")[0] == 0.0
+    assert kin.ik([-0.0, 0, 300])[0] == 0.0
+    batch = kin.ik([[-200, -0.0, 150], [-0.0, -0.0, 300]])
+    assert batch[:, 0].tolist() == [180.0, 0.0]
+    rng = np.random.default_rng(2)
+    for p in rng.uniform(-300, 300, (300, 3)):
+        p[1] = rng.choice([p[1], 0.0, -0.0])
+        for q in kin.ik_all(p) if kin.reaching_branches(p) else []:
+            assert all(-180.0 < v <= 180.0 for v in q[:4])
+            assert not any(str(v) == "-0.0" for v in q[:4])
+
+
+def test_the_link_refuses_booleans_and_huge_angles():
+    with jerimun.connect("sim://") as link:
+        with pytest.raises(InvalidInput, match="True/False"):
+            link.move([True, 0, 0, 0, 0])
+        with pytest.raises(InvalidInput, match="too large"):
+            link.move([10**400, 0, 0, 0, 0])
