@@ -5,7 +5,9 @@
     jerimun lab --dry-run            # print the command instead of running it
 
 Run as root (a container, a lab PC's admin account), it adds ``--allow-root``, without
-which ``jupyter lab`` refuses to start.  Ctrl-C stops the server.
+which ``jupyter lab`` refuses to start.  Ctrl-C stops the server, and so does a SIGTERM or a
+SIGHUP to ``jerimun lab`` (a closed terminal, ``kill``, a process manager): the signal is passed
+on to the server and ``jerimun lab`` waits for it, so no server is left running on its own.
 """
 
 from __future__ import annotations
@@ -13,9 +15,12 @@ from __future__ import annotations
 import argparse
 import os
 import shlex
+import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
+from typing import Any
 
 START_HERE = Path("notebooks") / "00-start-here.ipynb"
 
@@ -30,7 +35,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--voila", action="store_true", help="serve it with Voila (an app, no code)"
     )
-    parser.add_argument("--port", type=int, default=None, help="the server's port (default: 8888)")
+    parser.add_argument(
+        "--port", type=int, default=None,
+        help="the server's port (default: 8888 for JupyterLab, 8866 for Voila; "
+        "JupyterLab takes the next free one if it is busy)",
+    )
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
     parser.add_argument("--dry-run", action="store_true", help="print the command; run nothing")
 
@@ -85,4 +94,50 @@ def run(args: argparse.Namespace) -> int:
         print(shlex.join(cmd))
         return 0
     print("jerimun lab:", shlex.join(cmd), file=sys.stderr)
-    return subprocess.call(cmd)
+    return serve(cmd)
+
+
+#: how long the server may take to stop after the signal is passed on, before it is killed
+STOP_GRACE_S = 10.0
+
+
+def serve(cmd: list[str]) -> int:
+    """Run the server and wait for it; a SIGTERM or SIGHUP to this process is passed on to it,
+    and Ctrl-C reaches it through the terminal (or is passed on when sent to this process
+    alone).  The server is never left running when this returns."""
+    proc = subprocess.Popen(cmd)
+    caught: list[int] = []
+
+    def pass_on(signum: int, _frame: Any) -> None:
+        caught.append(signum)
+        if proc.poll() is None:
+            proc.send_signal(signum)
+
+    names = ("SIGTERM", "SIGHUP")
+    old = {s: signal.signal(s, pass_on) for n in names if (s := getattr(signal, n, None))}
+    deadline: float | None = None
+    try:
+        while True:
+            try:
+                code = proc.wait(timeout=0.25)  # short waits: a signal's grace starts at once
+                break
+            except KeyboardInterrupt:  # Jupyter stops at a second Ctrl-C: send it one more
+                caught.append(signal.SIGINT)
+                if proc.poll() is None:
+                    proc.send_signal(signal.SIGINT)
+            except subprocess.TimeoutExpired:
+                if caught and deadline is None:
+                    deadline = time.monotonic() + STOP_GRACE_S
+                if deadline is not None and time.monotonic() > deadline:  # it did not stop
+                    proc.kill()
+                    code = proc.wait()
+                    break
+    finally:
+        for s, handler in old.items():
+            signal.signal(s, handler)
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    if caught and caught[-1] != signal.SIGINT:
+        return 128 + caught[-1]
+    return 130 if caught else code

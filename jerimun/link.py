@@ -24,6 +24,7 @@ jerimun.errors.Rejected: refused the move to (0, 90, 60, 0, 0) deg: end pose: wr
 
 from __future__ import annotations
 
+import errno
 import math
 import queue
 import threading
@@ -951,6 +952,11 @@ def open_port(target: str, baud: int = DEFAULT_BAUD) -> Any:
     except (serial.SerialException, OSError, ValueError) as exc:
         if target.startswith("sim://"):  # the simulator's own options: no Bluetooth advice
             raise ArmNotFound(f"cannot open {target!r}: {exc}") from None
+        if getattr(exc, "errno", None) == errno.ENOENT:  # no such device: say it in one line
+            raise ArmNotFound(
+                f"cannot open {target!r}: no such port (`jerimun ports` lists the ports here; "
+                "a Bluetooth arm must be paired first, see docs/hardware.md)"
+            ) from None
         # the port itself is missing or busy: its name and the pairing, not power or baud
         raise ArmNotFound(
             f"cannot open {target!r}: {exc}. `jerimun ports` lists the serial ports here; "

@@ -121,13 +121,17 @@ def test_link_lost_when_the_pty_goes_away_mid_stream():
 
 def test_jerimun_sim_command_prints_its_pty_and_serves_until_interrupted():
     env = dict(os.environ, PYTHONUNBUFFERED="1")
+    # A test run started from a non-interactive shell (`cmd &`, CI) inherits SIGINT ignored, and
+    # Python keeps it ignored: give the command the default, as a terminal's Ctrl-C would find it.
     proc = subprocess.Popen(
         [sys.executable, "-m", "jerimun.cli", "sim", "--time-scale", "20"],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
         env=env,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),  # noqa: PLW1509
     )
+    stopped = False
     try:
         first = proc.stdout.readline()
         path = first.rsplit(" on ", 1)[-1].strip()
@@ -145,8 +149,12 @@ def test_jerimun_sim_command_prints_its_pty_and_serves_until_interrupted():
             capture_output=True, text=True, timeout=60,
         )  # fmt: skip
         assert refused.returncode == 1 and "bench" in refused.stderr
-    finally:
         proc.send_signal(signal.SIGINT)
-        out, err = proc.communicate(timeout=10)
+        out, err = proc.communicate(timeout=30)
+        stopped = True
+    finally:
+        if not stopped:  # a failed assertion above, or no stop on SIGINT: never leave it running
+            proc.kill()
+            proc.communicate()
     assert proc.returncode == 0, err
     assert "stopped" in out
