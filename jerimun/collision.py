@@ -160,9 +160,21 @@ class Geometry:
     clearance_mm: float
     path_step_mm: float
     servo_model: str
-    servo_torque_kgf_cm: float
+    servo_stall_torque_kgf_cm: float
     masses: tuple[Mass, ...]
     source: str = "<default>"
+    hold_fraction: float = 0.6
+
+    @property
+    def hold_torque_kgf_cm(self) -> float:
+        """The most torque (kgf·cm) the validator lets a servo hold: ``hold_fraction`` × stall."""
+        return self.servo_stall_torque_kgf_cm * self.hold_fraction
+
+    @property
+    def servo_torque_kgf_cm(self) -> float:
+        """The torque limit of the holding rule (kgf·cm): :attr:`hold_torque_kgf_cm`.  The name
+        from before the derating, kept for code (the labs, the firmware header) that reads it."""
+        return self.hold_torque_kgf_cm
 
     def __post_init__(self) -> None:
         # the rules' inputs as plain tuples (what the one-pose path and the firmware header read);
@@ -275,14 +287,26 @@ def geometry_from_dict(data: Any, source: str = "<dict>") -> Geometry:
         )
     st = data.get("statics")
     if not isinstance(st, Mapping):
-        raise _fail(source, "statics", "must be an object (servo_torque_kgf_cm, masses)")
+        raise _fail(source, "statics", "must be an object (servo_stall_torque_kgf_cm, masses)")
+    # an arm.json from before the derating names the stall torque servo_torque_kgf_cm
+    key = "servo_stall_torque_kgf_cm"
+    if key not in st and "servo_torque_kgf_cm" in st:
+        key = "servo_torque_kgf_cm"
     rating = _num(
         source,
-        "statics.servo_torque_kgf_cm",
-        st.get("servo_torque_kgf_cm"),
+        f"statics.{key}",
+        st.get(key),
         0.01,
         1000.0,
         "a torque in kgf·cm above 0",
+    )
+    hold = _num(
+        source,
+        "statics.hold_fraction",
+        st.get("hold_fraction", 0.6),
+        0.01,
+        1.0,
+        "a fraction of the stall torque, above 0 and at most 1",
     )
     model = st.get("servo_model", "servo")
     if not isinstance(model, str):
@@ -296,7 +320,8 @@ def geometry_from_dict(data: Any, source: str = "<dict>") -> Geometry:
         at = _num(source, f"{key}.at", m.get("at"), 0.0, 1.0, "a fraction 0 to 1 along the link")
         masses.append(Mass(str(m.get("what", m["link"])), kg, names.index(m["link"]), at))
     return Geometry(
-        tuple(capsules), tuple(pairs), bench, clearance, step, model, rating, tuple(masses), source
+        tuple(capsules), tuple(pairs), bench, clearance, step, model, rating, tuple(masses), source,
+        hold,
     )
 
 

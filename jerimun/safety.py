@@ -40,7 +40,7 @@ from .calibration import JOINTS, LIMIT_TOL_DEG
 from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
 from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
 from .kinematics import MAX_ANGLE_DEG, _has_bool, _sincosd, _sincosd_array
-from .statics import TORQUE_JOINTS, torques
+from .statics import TORQUE_JOINTS, hold_limit, torques, validate_payload
 
 __all__ = [
     "Check",
@@ -186,18 +186,6 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
     return None, arr
 
 
-def validate_payload(payload: Any) -> float:
-    """A payload in kg: a finite number, 0 or more."""
-    if (
-        isinstance(payload, bool)
-        or not isinstance(payload, (int, float, np.number))
-        or not math.isfinite(payload)
-        or payload < 0
-    ):
-        raise InvalidInput(f"payload must be a mass in kg, 0 or more; got {_text(payload)}")
-    return float(payload)
-
-
 # ---- geometry in the arm's plane -------------------------------------------------------------
 def planar(xp: Any, m: SafetyModel, q: Sequence[Any]) -> tuple[list[Any], list[Any]]:
     """Reach r and height z (mm) of the five joint origins in the arm's plane, one pose.
@@ -247,8 +235,8 @@ def margins(xp: Any, m: SafetyModel, q: Any, r: Any, z: Any, payload: float) -> 
         for qi, (z0, d, lo, hi) in zip(q, m.limit_spec, strict=True)
     ]
     out += capsule_margins(xp, m.geometry, r, z)
-    rating = m.geometry.servo_torque_kgf_cm
-    out += [rating - abs(t) for t in torques(m.geometry, r, payload)]
+    limit = hold_limit(m.geometry)  # hold_fraction × the stall torque
+    out += [limit - abs(t) for t in torques(m.geometry, r, payload)]
     return out
 
 
@@ -299,7 +287,9 @@ def _reasons(m: SafetyModel, q: Sequence[float], payload: float) -> tuple[str, .
         if mg[k] < 0:
             out.append(
                 f"{name} must hold {abs(tau):.1f} kgf·cm{load}, more than the "
-                f"{g.servo_model}'s {g.servo_torque_kgf_cm:g} kgf·cm"
+                f"{hold_limit(g):g} kgf·cm an {g.servo_model} may hold "
+                f"({100 * g.hold_fraction:g}% of its {g.servo_stall_torque_kgf_cm:g} kgf·cm stall "
+                "torque)"
             )
         k += 1
     return tuple(dict.fromkeys(out))  # the same point below the bench may end two capsules

@@ -60,7 +60,8 @@ def independent(q, payload=0.0):
                 at = p[a] + m["at"] * (p[b] - p[a])
                 tau += np.cross(at - p[k], m["kg"] * g)
         tau += np.cross(p[4] - p[k], payload * g)
-        out[f"{joint} torque"] = STAT["servo_torque_kgf_cm"] - np.linalg.norm(tau) / 10.0
+        hold = STAT["servo_stall_torque_kgf_cm"] * STAT["hold_fraction"]
+        out[f"{joint} torque"] = hold - np.linalg.norm(tau) / 10.0
     return out
 
 
@@ -386,7 +387,7 @@ def test_cli_check(capsys):
     assert capsys.readouterr().out == "OK\n"
     assert main(["check", "0", "0", "0", "0", "0", "--payload", "1"]) == 1
     out = capsys.readouterr().out
-    assert "shoulder must hold 31.8 kgf·cm with a 1 kg payload" in out and "8.5 kgf·cm" in out
+    assert "shoulder must hold 31.8 kgf·cm with a 1 kg payload" in out and "5.1 kgf·cm" in out
     with pytest.raises(SystemExit) as exit_:
         main(["check", "0", "0", "nan", "0", "0"])
     assert exit_.value.code == 2 and "elbow 'nan' is not a finite number" in capsys.readouterr().err

@@ -16,7 +16,8 @@ from jerimun.statics import gravity_torque, max_payload
 ARM = Arm()
 DATA = json.loads(resources.files("jerimun").joinpath("data/arm.json").read_text())
 MASSES = {m["what"]: m["kg"] for m in DATA["statics"]["masses"]}
-RATING = DATA["statics"]["servo_torque_kgf_cm"]
+STALL = DATA["statics"]["servo_stall_torque_kgf_cm"]
+RATING = STALL * DATA["statics"]["hold_fraction"]  # what a servo may hold continuously
 
 
 def test_rest_pose_by_hand():
@@ -70,8 +71,8 @@ def test_holding_torque_past_the_rating_is_refused_with_joint_torque_and_rating(
     c = ARM.check([0, 0, 0, 0, 0], payload=1.0)
     assert not c
     assert (
-        "shoulder must hold 31.8 kgf·cm with a 1 kg payload, more than the MG995's 8.5 kgf·cm"
-        in (c.reasons)
+        "shoulder must hold 31.8 kgf·cm with a 1 kg payload, more than the 5.1 kgf·cm an MG995 "
+        "may hold (60% of its 8.5 kgf·cm stall torque)" in c.reasons
     )
     assert any(r.startswith("wrist must hold 11.6 kgf·cm") for r in c.reasons)
 
@@ -104,3 +105,57 @@ def test_premise_2_one_kilogram_only_close_over_the_shoulder():
     level = ARM.ik([200, 0, 150])
     assert max_payload(ARM, level) < 0.75
     assert not ARM.check(level, payload=1.0)
+
+
+# ---- holding is derated: 60 % of the stall torque -----------------------------------------------
+def test_the_holding_limit_is_60_percent_of_the_stall_torque():
+    from jerimun.collision import load_geometry
+    from jerimun.statics import hold_limit
+
+    g = load_geometry()
+    assert STALL == 8.5 and DATA["statics"]["hold_fraction"] == 0.6
+    assert hold_limit(g) == pytest.approx(5.1) and g.servo_torque_kgf_cm == hold_limit(g)
+    assert "_hold" in DATA["statics"] and "overheat" in DATA["statics"]["_hold"]
+    # the stretched-out arm needs 8.2 kgf·cm at the shoulder: under the stall torque, but far
+    # more than a servo may hold for minutes, so it is refused now
+    stretched = [0, 90, -90, 0, 0]
+    t = gravity_torque(ARM, stretched)[1]
+    assert hold_limit(g) < t < STALL
+    c = ARM.check(stretched)
+    assert not c and c.reasons == (
+        f"shoulder must hold {t:.1f} kgf·cm, more than the 5.1 kgf·cm an MG995 may hold "
+        "(60% of its 8.5 kgf·cm stall torque)",
+    )
+    # the paper's rest pose still holds itself, and max_payload is the 5.1 boundary
+    assert ARM.check([0, 0, 0, 0, 0])
+    kg = max_payload(ARM, [0, 0, 0, 0, 0])
+    assert np.max(gravity_torque(ARM, [0, 0, 0, 0, 0], payload=kg)) == pytest.approx(5.1)
+
+
+def test_an_arm_json_may_set_its_own_fraction_and_an_old_one_is_derated(tmp_path):
+    from jerimun.collision import geometry_from_dict
+
+    data = json.loads(json.dumps(DATA))
+    data["statics"]["hold_fraction"] = 1.0  # a builder who measured a servo that holds stall
+    assert geometry_from_dict(data).servo_torque_kgf_cm == 8.5
+    old = json.loads(json.dumps(DATA))
+    del old["statics"]["servo_stall_torque_kgf_cm"], old["statics"]["hold_fraction"]
+    old["statics"]["servo_torque_kgf_cm"] = 8.5  # the key before the derating: the stall figure
+    assert geometry_from_dict(old).servo_torque_kgf_cm == pytest.approx(5.1)
+    bad = json.loads(json.dumps(DATA))
+    bad["statics"]["hold_fraction"] = 1.5
+    with pytest.raises(ValueError, match=r"statics\.hold_fraction must be a fraction"):
+        geometry_from_dict(bad)
+
+
+def test_statics_does_not_import_the_validator():
+    import subprocess
+    import sys
+
+    code = ("import sys, jerimun.statics as s; from jerimun import Arm; "
+            "s.gravity_torque(Arm(), [0, 0, 0, 0, 0]); s.max_payload(Arm(), [0, 0, 0, 0, 0]); "
+            "print('jerimun.safety' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert out.stdout.strip() == "False"
+    src = (resources.files("jerimun") / "statics.py").read_text()
+    assert "from .safety" not in src and "import safety" not in src
