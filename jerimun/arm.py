@@ -130,8 +130,8 @@ class Arm:
 
         >>> Arm().ik([200, 0, 150], elbow="down").round(3).tolist()
         [0.0, 123.573, 135.985, 100.442, 0.0]
-        >>> Arm().ik([-250, 0, 300], valid_only=True).round(3).tolist()   # behind the base
-        [0.0, -62.302, -31.616, -86.082, 0.0]
+        >>> Arm().ik([-255, 0, 320], valid_only=True).round(3).tolist()   # behind the base
+        [0.0, -51.688, -48.897, -79.415, 0.0]
         """
         if valid_only or near is not None:
             from .safety import choose_ik

@@ -10,7 +10,9 @@ pulse range.  The conversions live here and nowhere else::
     pulse_us  = pulse_min_us + (pulse_max_us - pulse_min_us) * servo_deg / 180
 
 The kit's default (``jerimun/data/calibration.json``) puts the paper's rest pose (every joint
-angle 0) at servo 90°, with pulses 500–2500 µs over the servo's 180°.  The joint limits the
+angle 0) at servo 90°, with pulses 500–2500 µs over the servo's 180°; until an arm is calibrated
+its limits stay 10° inside that travel (611–2389 µs: an uncalibrated MG995 may meet its end stop
+before 500 or 2500 µs).  The joint limits the
 validator uses are the servo limits mapped back through offset and direction.
 
 >>> cal = load(None)
@@ -18,8 +20,8 @@ validator uses are the servo limits mapped back through offset and direction.
 [90.0, 90.0, 90.0, 90.0, 90.0]
 >>> cal.joint_to_pulse([0, 30, -45, 0, 0]).tolist()
 [1500.0, 1833.3333333333333, 1000.0, 1500.0, 1500.0]
->>> cal.joint_min_deg.tolist(), cal.joint_max_deg.tolist()
-([-90.0, -90.0, -90.0, -90.0, -90.0], [90.0, 90.0, 60.0, 90.0, 90.0])
+>>> cal.joint_min_deg.tolist(), cal.joint_max_deg.tolist()   # conservative until calibrated
+([-80.0, -80.0, -80.0, -80.0, -80.0], [80.0, 80.0, 60.0, 80.0, 80.0])
 >>> cal["elbow"].servo_to_joint(150.0)
 60.0
 """

@@ -16,10 +16,10 @@ One background thread owns the port; every public method may be called from any 
 ...     link.state().pose
 (30.0, -15.0, 20.0, -5.0, 0.0)
 >>> with jerimun.connect("sim://?baud=0") as link:
-...     link.move([0, 90, 60, 0, 0])            # doctest: +ELLIPSIS
+...     link.move([0, 80, 60, 0, 0])            # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-jerimun.errors.Rejected: refused the move to (0, 90, 60, 0, 0) deg: end pose: wrist 22.0 mm ...
+jerimun.errors.Rejected: refused the move to (0, 80, 60, 0, 0) deg: end pose: wrist 21.1 mm ...
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ A pose is valid when
 >>> bool(arm.check([0, 0, 0, 0, 0]))
 True
 >>> arm.check([0, -20, 62, -20, 0]).reasons
-('elbow 2.0° past its servo limit (max 150°; the elbow may turn -90° to 60°)',)
+('elbow 2.0° past its servo limit (max 150°; the elbow may turn -80° to 60°)',)
 >>> arm.check([0, 60, 30, 0, 0]).reasons
 ('wrist 34.5 mm below the bench', 'tool 144.5 mm below the bench')
 >>> arm.check([[0, 0, 0, 0, 0], [0, 0, 70, 0, 0]]).ok.tolist()
@@ -285,8 +285,11 @@ def _reasons(m: SafetyModel, q: Sequence[float], payload: float) -> tuple[str, .
     load = f" with a {payload:g} kg payload" if payload else ""
     for (name, _), tau in zip(TORQUE_JOINTS, taus, strict=True):
         if mg[k] < 0:
+            held = f"{abs(tau):.1f}"
+            if float(held) <= hold_limit(g):  # just over: enough digits to show it is more
+                held = f"{abs(tau):.3f}"
             out.append(
-                f"{name} must hold {abs(tau):.1f} kgf·cm{load}, more than the "
+                f"{name} must hold {held} kgf·cm{load}, more than the "
                 f"{hold_limit(g):g} kgf·cm an {g.servo_model} may hold "
                 f"({100 * g.hold_fraction:g}% of its {g.servo_stall_torque_kgf_cm:g} kgf·cm stall "
                 "torque)"
@@ -687,8 +690,8 @@ def choose_ik(
     >>> from jerimun import Arm
     >>> choose_ik(Arm(), [200, 0, 150]).round(3).tolist()     # front, elbow up, tool forward
     [0.0, -31.631, 44.015, -12.384, 0.0]
-    >>> choose_ik(Arm(), [-250, 0, 300]).round(3).tolist()    # behind the base: tool backward
-    [0.0, -62.302, -31.616, -86.082, 0.0]
+    >>> choose_ik(Arm(), [-255, 0, 320]).round(3).tolist()    # behind the base: tool backward
+    [0.0, -51.688, -48.897, -79.415, 0.0]
     >>> choose_ik(Arm(), [200, 0, 10])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...

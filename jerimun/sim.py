@@ -66,7 +66,7 @@ def limits_from_calibration(arm: Any = None) -> tuple[JointLimit, ...]:
     the servo range mapped to joint angles, and each joint's ``max_speed_dps``.
 
     >>> [lim.wire() for lim in limits_from_calibration()]
-    ['-900:900:180', '-900:900:120', '-900:600:120', '-900:900:180', '-900:900:180']
+    ['-800:800:180', '-800:800:120', '-800:600:120', '-800:800:180', '-800:800:180']
     """
     from . import calibration
 

@@ -71,7 +71,7 @@ def _joint_limits(arm: Any) -> tuple[tuple[float, float], ...]:
 
     >>> from jerimun import Arm
     >>> _joint_limits(Arm())[2]          # the default calibration's elbow range
-    (-90.0, 60.0)
+    (-80.0, 60.0)
     """
     try:
         cal = arm.calibration

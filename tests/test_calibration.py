@@ -34,13 +34,21 @@ def test_default_puts_the_rest_pose_at_servo_90():
 
 def test_default_is_the_arms_calibration():
     assert Arm().calibration is load(None)
-    assert Arm().calibration.joint_max_deg.tolist() == [90.0, 90.0, 60.0, 90.0, 90.0]
+    # conservative until calibrated: 10° inside the servos' travel (611-2389 µs)
+    assert Arm().calibration.joint_max_deg.tolist() == [80.0, 80.0, 60.0, 80.0, 80.0]
+    assert Arm().calibration.joint_min_deg.tolist() == [-80.0] * 5
+    cal = load(None)
+    lo = cal.joint_to_pulse(cal.joint_min_deg)
+    hi = cal.joint_to_pulse(cal.joint_max_deg)
+    assert lo.min() == pytest.approx(611.111, abs=1e-3) and hi.max() == pytest.approx(2388.889, abs=1e-3)
 
 
 def test_pulse_ends_are_servo_0_and_180():
-    j = load(None)["base"]
-    assert j.servo_to_pulse(0.0) == 500.0 and j.servo_to_pulse(180.0) == 2500.0
-    assert j.pulse_to_servo(1000.0) == 45.0
+    j = load(None)["base"]  # the mapping is the servo's full travel; the limits stay inside it
+    assert j.pulse_to_servo(500.0) == 0.0 and j.pulse_to_servo(2500.0) == 180.0
+    assert j.servo_to_pulse(45.0) == 1000.0 and j.pulse_to_servo(1000.0) == 45.0
+    with pytest.raises(InvalidInput, match=r"outside its limits \[10°, 170°\]"):
+        j.servo_to_pulse(0.0)
 
 
 # ---- conversions ---------------------------------------------------------------------------------
@@ -88,11 +96,11 @@ def test_direction_and_offset_map_the_limits():
 def test_no_pulse_past_the_servo_limits():
     cal = load(None)
     with pytest.raises(
-        InvalidInput, match=r"elbow servo angle 151° is outside its limits \[0°, 150°\]"
+        InvalidInput, match=r"elbow servo angle 151° is outside its limits \[10°, 150°\]"
     ):
         cal.joint_to_pulse([0, 0, 61, 0, 0])
     with pytest.raises(InvalidInput):
-        cal["base"].servo_to_pulse(-0.5)
+        cal["base"].servo_to_pulse(9.5)
 
 
 def test_batch_conversions_keep_shape():

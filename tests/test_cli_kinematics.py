@@ -53,14 +53,14 @@ def test_ik_all_lists_all_eight_branches(capsys):
 
 
 def test_ik_tool_backward_and_the_validators_choice(capsys):
-    code, out, _ = run(capsys, "ik", "-250", "0", "300")  # the paper's branch: refused
+    code, out, _ = run(capsys, "ik", "-255", "0", "320")  # the paper's branch: refused
     assert code == 0 and "front, elbow up, tool forward: base 180.000°" in out
-    assert "refused by the validator: base 90.0° past" in out and "--valid" in out
-    code, out, _ = run(capsys, "ik", "-250", "0", "300", "--valid")
+    assert "refused by the validator: base 100.0° past" in out and "--valid" in out
+    code, out, _ = run(capsys, "ik", "-255", "0", "320", "--valid")
     assert code == 0 and out.startswith("back, elbow up, tool backward: base 0.000°, "
-                                        "shoulder -62.302°")
+                                        "shoulder -51.688°")
     assert "refused" not in out
-    code, out, err = run(capsys, "ik", "-250", "0", "300", "--valid", "--tool", "forward")
+    code, out, err = run(capsys, "ik", "-255", "0", "320", "--valid", "--tool", "forward")
     assert code == 2 and "a valid pose reaches it on the branches back/up/backward" in err
     code, out, _ = run(capsys, "ik", "60", "0", "250", "--tool", "backward", "--reach", "back")
     assert out.startswith("back, elbow up, tool backward: base 180.000°")

@@ -170,7 +170,7 @@ def test_batch_ik_equals_one_point_at_a_time_on_every_branch():
 
 
 def test_unreachable_on_one_branch_names_the_branches_that_reach():
-    p = ARM.fk([0, -60, -30, -90, 0])[:3, 3]  # behind the base, tool pointing back
+    p = ARM.fk([0, -55, -45, -80, 0])[:3, 3]  # behind the base, tool pointing back
     with pytest.raises(Unreachable, match=r"reached by the branches .*back/up/backward"):
         kin.ik(p, reach="back", tool="forward")
     with pytest.raises(Unreachable) as err:  # no branch at all: nothing to name
@@ -207,9 +207,9 @@ def test_valid_search_finds_a_valid_pose_for_every_family():
         assert np.allclose(ARM.fk(got)[:3, 3], p, atol=1e-9)
         near = ARM.ik(p, near=q)  # near a valid pose: that pose itself comes back
         assert np.allclose(wrap(near - q), 0.0, atol=1e-6)
-    # the families the paper's IK never gave are among them (the tool pointing back)
-    assert families.get("back/up/backward", 0) > 20 and families.get("front/up/forward", 0) > 200
-    assert len(families) >= 3, families
+    # the family the paper's IK never gave is among them (behind the base, the tool pointing back)
+    assert families.get("back/up/backward", 0) > 10 and families.get("front/up/forward", 0) > 200
+    assert len(families) >= 2, families
 
 
 def test_valid_search_wherever_a_valid_pose_exists():
@@ -230,11 +230,11 @@ def test_valid_search_wherever_a_valid_pose_exists():
         else:
             with pytest.raises(Unreachable):
                 ARM.ik(p, valid_only=True)
-    assert found > 300
+    assert found > 150
 
 
 def test_the_audits_example_behind_the_base():
-    q = [0, -60, -30, -90, 0]
+    q = [0, -55, -45, -80, 0]  # the audit's (0, -60, -30, -90, 0), within today's wrist limit
     assert ARM.check(q)
     p = ARM.fk(q)[:3, 3]
     got = ARM.ik(p, valid_only=True)
@@ -252,7 +252,7 @@ def test_move_to_and_send_xyz_reach_the_point_behind_the_base(capsys):
     import jerimun
     from jerimun.cli import main
 
-    q = [0, -60, -30, -90, 0]
+    q = [0, -55, -45, -80, 0]
     p = ARM.fk(q)[:3, 3].tolist()
     with jerimun.connect("sim://") as link:
         link.enable()
@@ -266,7 +266,7 @@ def test_the_panels_xyz_mode_finds_the_valid_pose():
     from jerimun.widgets import ArmPanel
 
     panel = ArmPanel(poll=0)
-    q = [0, -60, -30, -90, 0]
+    q = [0, -55, -45, -80, 0]
     assert panel.set_target(ARM.fk(q)[:3, 3])
     assert np.allclose(panel.q, q, atol=1e-6) and ARM.check(panel.q.tolist())
     panel.set_target([200, 0, 150], elbow="down")  # no valid elbow-down pose: shown red

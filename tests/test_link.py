@@ -29,7 +29,7 @@ def arm_moves(lk):
 def test_connect_greets_the_arm_and_reads_its_limits():
     with jerimun.connect(FAST) as lk:
         assert lk.info.protocol == 1 and lk.info.joints == 5 and lk.info.state == "OFF"
-        assert lk.info.limits[2] == (-90.0, 60.0, 120.0)
+        assert lk.info.limits[2] == (-80.0, 60.0, 120.0)
         st = lk.state()
         assert (st.state, st.pose, st.enabled) == ("OFF", (0.0,) * 5, False)
         with pytest.raises(ArmFault) as exc:

@@ -8,8 +8,11 @@ none of the validator's planar geometry, segment-distance algebra or torque weig
 
 from __future__ import annotations
 
+import copy
 import json
 import math
+import os
+import tempfile
 from importlib import resources
 
 import numpy as np
@@ -27,17 +30,26 @@ COL, STAT = DATA["collision"], DATA["statics"]
 POINTS = ["base", "shoulder", "elbow", "wrist", "tool"]
 JOINTS = ["base", "shoulder", "elbow", "wrist", "gripper"]
 CLEAR = COL["clearance_mm"]
+# The servos' whole travel (0-180°, the elbow 0-150°): the default calibration stays 10° inside it
+# until an arm is calibrated; the collision tests below need poses out there.
+WIDE_CAL = copy.deepcopy(CAL)
+for _name, _j in WIDE_CAL["joints"].items():
+    _j["servo_min_deg"], _j["servo_max_deg"] = 0.0, 150.0 if _name == "elbow" else 180.0
+_fd, WIDE_PATH = tempfile.mkstemp(suffix=".json", prefix="jerimun-wide-cal-")
+with os.fdopen(_fd, "w") as _f:
+    json.dump(WIDE_CAL, _f)
+WIDE = Arm(calibration=WIDE_PATH)
 T = np.linspace(0.0, 1.0, 201)  # dense samples along each segment (ends included)
 SAMPLING_TOL = 1.0  # mm: 201 samples on a segment <= 170 mm are <= 0.85 mm apart
 
 
-def independent(q, payload=0.0):
+def independent(q, payload=0.0, cal=CAL):
     """Every rule, recomputed from the data files and 3-D joint positions: name -> margin."""
     q = np.asarray(q, dtype=float)
     p = ARM.joint_positions(q)
     out = {}
     for i, name in enumerate(JOINTS):
-        j = CAL["joints"][name]
+        j = cal["joints"][name]
         servo = j["zero_deg"] + j["direction"] * q[i]
         out[f"{name} limit"] = min(servo - j["servo_min_deg"], j["servo_max_deg"] - servo)
     pts, rad = {}, {}
@@ -197,10 +209,11 @@ def test_point_below_the_bench_is_named_with_its_depth():
 
 
 def test_self_collision_with_the_base_is_refused_with_its_overlap():
-    q = [0.0, -50.0, 53.0, 89.0, 0.0]
-    ref = independent(q)
+    q = [0.0, -50.0, 53.0, 89.0, 0.0]  # past the default's conservative limits: the full travel
+    ref = independent(q, cal=WIDE_CAL)
     assert ref["base-gripper"] < -3 and min(v for k, v in ref.items() if k != "base-gripper") >= 0
-    c = ARM.check(q)
+    assert "wrist 9.0° past its servo limit" in ARM.check(q).reasons[0]
+    c = WIDE.check(q)
     assert not c and len(c.reasons) == 1 and c.reasons[0].startswith("gripper hits the base (")
 
 
@@ -264,16 +277,17 @@ SWEEP = ([0.0, 21.0, 43.0, -52.0, 0.0], [0.0, 25.0, -7.0, 86.0, 0.0])
 
 
 def test_a_motion_between_valid_poses_that_sweeps_through_the_bench_is_refused():
-    q0, q1 = map(np.array, SWEEP)
-    assert min(independent(q0).values()) >= 0 and min(independent(q1).values()) >= 0
+    q0, q1 = map(np.array, SWEEP)  # the wrist at 86°: the servo's full travel
+    ok = [min(independent(q, cal=WIDE_CAL).values()) >= 0 for q in (q0, q1)]
+    assert ok == [True, True]
     mid = ARM.joint_positions((q0 + q1) / 2)
     assert mid[4, 2] < -5  # the tool really goes through the bench half way
-    assert ARM.check(q0) and ARM.check(q1)
-    c = ARM.check_path(q0, q1)
+    assert WIDE.check(q0) and WIDE.check(q1)
+    c = WIDE.check_path(q0, q1)
     assert not c and c.pose is not None
     assert "of the way: " in c.reasons[0] and "bench" in c.reasons[0]
-    assert not ARM.check(c.pose)
-    assert ARM.check_path(q0, q0) and ARM.check_path(q1, q1)
+    assert not WIDE.check(c.pose)
+    assert WIDE.check_path(q0, q0) and WIDE.check_path(q1, q1)
 
 
 def test_a_motion_with_an_invalid_end_is_refused():
@@ -352,10 +366,10 @@ def test_valid_only_returns_the_valid_solution():
 
 def test_near_picks_the_closer_of_two_valid_solutions():
     p = [0, 20, 270]
-    both = [q for q in ARM.ik_all(p) if ARM.check(q)]
+    both = [q for q in WIDE.ik_all(p) if WIDE.check(q)]
     assert len(both) == 2
     for target in both:
-        got = ARM.ik(p, near=target + np.array([3.0, -2.0, 1.0, 2.0, 0.0]))
+        got = WIDE.ik(p, near=target + np.array([3.0, -2.0, 1.0, 2.0, 0.0]))
         np.testing.assert_allclose(got, target, atol=1e-12)
 
 

@@ -39,7 +39,7 @@ def test_hello_reports_version_joints_state_and_the_calibration_limits():
     assert f.words[:5] == ("OK", "JERIMUN", "1", "5", "OFF")
     want = [f"{lim.lo}:{lim.hi}:{int(lim.vmax)}" for lim in limits_from_calibration()]
     assert list(f.words[5:]) == want
-    assert want[2] == "-900:600:120"  # the elbow's servo stops at 150 deg = joint +60
+    assert want[2] == "-800:600:120"  # elbow: servo 10..150 deg = joint -80..+60 (uncalibrated)
 
 
 def test_soft_start_takes_200_ms_a_joint_and_ends_at_home():

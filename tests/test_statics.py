@@ -41,7 +41,8 @@ def test_hanging_straight_up_loads_nothing():
     q = [0, 0, -90, 0, 0]  # a2, a3, a4 in one vertical line
     assert gravity_torque(ARM, q, payload=1.0) == pytest.approx(np.zeros(5), abs=1e-9)
     assert max_payload(ARM, q) == np.inf
-    assert ARM.check(q, payload=5.0)
+    # the elbow at -90° is past the default's conservative limit (-80°), but no torque rule
+    assert not [r for r in ARM.check(q, payload=5.0).reasons if "must hold" in r]
 
 
 def test_torque_does_not_depend_on_the_base_angle():
@@ -121,11 +122,13 @@ def test_the_holding_limit_is_60_percent_of_the_stall_torque():
     stretched = [0, 90, -90, 0, 0]
     t = gravity_torque(ARM, stretched)[1]
     assert hold_limit(g) < t < STALL
-    c = ARM.check(stretched)
-    assert not c and c.reasons == (
+    c = ARM.check(stretched)  # (its shoulder and elbow are past the conservative limits too)
+    assert not c and c.reasons[-1] == (
         f"shoulder must hold {t:.1f} kgf·cm, more than the 5.1 kgf·cm an MG995 may hold "
-        "(60% of its 8.5 kgf·cm stall torque)",
+        "(60% of its 8.5 kgf·cm stall torque)"
     )
+    level = [0, 15, -15, 0, 0]  # the farthest the arm holds itself at this height: 5.0 kgf·cm
+    assert ARM.check(level) and 4.9 < gravity_torque(ARM, level)[1] < 5.1
     # the paper's rest pose still holds itself, and max_payload is the 5.1 boundary
     assert ARM.check([0, 0, 0, 0, 0])
     kg = max_payload(ARM, [0, 0, 0, 0, 0])
