@@ -40,7 +40,8 @@ def test_default_is_the_arms_calibration():
     cal = load(None)
     lo = cal.joint_to_pulse(cal.joint_min_deg)
     hi = cal.joint_to_pulse(cal.joint_max_deg)
-    assert lo.min() == pytest.approx(611.111, abs=1e-3) and hi.max() == pytest.approx(2388.889, abs=1e-3)
+    assert lo.min() == pytest.approx(611.111, abs=1e-3)
+    assert hi.max() == pytest.approx(2388.889, abs=1e-3)
 
 
 def test_pulse_ends_are_servo_0_and_180():
