@@ -59,7 +59,7 @@ XYZ_RANGE = ((-300.0, 425.0), (-425.0, 425.0), (0.0, 420.0))
 # Named poses, degrees: the rest pose, reaching out, and bending down to pick from the bench.
 PRESETS: dict[str, tuple[float, ...]] = {
     "rest": (0.0, 0.0, 0.0, 0.0, 0.0),
-    "reach": (0.0, 40.0, -30.0, -10.0, 60.0),
+    "reach": (0.0, 15.0, -30.0, 15.0, 60.0),  # far out, yet within the 5.1 kgf·cm holding limit
     "pick": (25.0, 35.0, 25.0, -60.0, 10.0),
 }
 

@@ -60,13 +60,13 @@ def test_an_invalid_move_is_rejected_and_nothing_is_sent(link):
 
 
 def test_the_path_is_checked_not_only_the_target(link):
-    a, b = [20, 28, -6, -88, 0], [20, 28, -6, 88, 0]  # the wrist sweeps the gripper down
+    a, b = [20, 20, -10, -80, 0], [20, 20, -10, 80, 0]  # the wrist sweeps the gripper down
     arm = link.arm
     assert arm.check(a) and arm.check(b) and not arm.check_path(a, b)  # the premise
     link.move(a, 0.5)
     with pytest.raises(Rejected, match="of the way"):
         link.move(b, 0.5)
-    assert [e.target for e in arm_moves(link)] == [(200, 280, -60, -880, 0)]
+    assert [e.target for e in arm_moves(link)] == [(200, 200, -100, -800, 0)]
 
 
 def test_move_to_goes_through_ik_and_lands_on_the_point(link):
@@ -253,13 +253,13 @@ def test_an_echo_that_differs_from_what_was_sent_stops_the_arm(link):
 
 
 def test_a_stream_path_the_validator_refuses_is_not_sent_and_raised_next_time(link):
-    a, b = [20, 28, -6, -88, 0], [20, 28, -6, 88, 0]  # both valid; the sweep between is not
+    a, b = [20, 20, -10, -80, 0], [20, 20, -10, 80, 0]  # both valid; the sweep between is not
     link.stream(a)
     time.sleep(0.1)
     link.stream(b)  # the pose is fine, so this returns; the link thread checks the path
     time.sleep(0.1)
     sent = [e.target for e in link.port.sim.executed if e.verb == "S"]
-    assert sent == [(200, 280, -60, -880, 0)]
+    assert sent == [(200, 200, -100, -800, 0)]
     with pytest.raises(Rejected, match="stream path"):
         link.stream(a)
     link.stream(a)  # raised once; the stream goes on

@@ -7,7 +7,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from jerimun import protocol as P
-from jerimun.sim import Endpoint, SimArm, Wire, limits_from_calibration
+from jerimun.sim import Endpoint, JointLimit, SimArm, Wire, limits_from_calibration
 
 
 def cmd(seq, verb, *args):
@@ -16,6 +16,14 @@ def cmd(seq, verb, *args):
 
 def lines(out: bytes) -> list[P.Frame]:
     return [P.parse_line(x) for x in out.splitlines(keepends=True)]
+
+
+# The servos' whole travel (±90°, the elbow -90..60°): the kit's default calibration stays 10°
+# inside it until an arm is calibrated; the tests below drive the simulated arm out there.
+WIDE = tuple(
+    JointLimit(-900, 600 if i == 2 else 900, lim.vmax)
+    for i, lim in enumerate(limits_from_calibration())
+)
 
 
 def enabled(**kw) -> SimArm:
@@ -73,7 +81,7 @@ def test_motion_is_speed_limited_eased_and_synchronized():
 
 
 def test_out_of_range_targets_and_durations_are_refused_with_the_limit():
-    sim = enabled(validate=False)
+    sim = enabled(validate=False, limits=WIDE)
     (r,) = lines(sim.receive(cmd(7, "M", 0, 0, 601, 0, 0, 500), now=1.0))
     assert (r.seq, r.err_code, r.err_text) == (7, "RANGE", "j3 601>600")
     (r,) = lines(sim.receive(cmd(8, "S", -901, 0, 0, 0, 0), now=1.0))
@@ -84,7 +92,7 @@ def test_out_of_range_targets_and_durations_are_refused_with_the_limit():
 
 
 def test_the_arm_refuses_a_colliding_pose_itself(validator):
-    sim = enabled(validator=validator)
+    sim = enabled(validator=validator, limits=WIDE)
     (r,) = lines(sim.receive(cmd(7, "M", 0, 900, 600, 0, 0, 1000), now=1.0))
     assert r.err_code == "COLLISION" and len(r.err_text) <= 24
     assert "bench" in " ".join(sim.refused_reasons[-1])
@@ -228,7 +236,7 @@ def test_stream_follows_the_checked_straight_line_with_speed_and_acceleration_li
     target (the firmware's rule), not each joint on its own at full speed."""
     import numpy as np
 
-    sim = enabled(validate=False)
+    sim = enabled(validate=False, limits=WIDE)
     vmax = np.array([lim.vmax * 10 for lim in sim.limits])  # tenths per second
     assert sim.receive(cmd(7, "S", 900, 300, -200, 0, 0), now=1.0) == b""
     sim.receive(cmd(8, "PING"), now=1.2)
@@ -250,14 +258,14 @@ def test_stream_follows_the_checked_straight_line_with_speed_and_acceleration_li
     acc = np.diff(v[:, j]) / 0.001
     assert np.abs(acc).max() <= vmax[j] / 0.25 * 1.01
     # from rest, the first S starts slowly: a quarter second to full speed
-    sim = enabled(validate=False)
+    sim = enabled(validate=False, limits=WIDE)
     sim.receive(cmd(7, "S", 900, 0, 0, 0, 0), now=1.0)
     f = 1800 / 900  # full speed along this line, 1/s
     assert sim.pose(now=1.1)[0] == pytest.approx(900 * (f / 0.25) * 0.1**2 / 2)
 
 
 def test_stream_newest_target_wins_at_the_speed_limit_without_replies():
-    sim = enabled(validate=False)
+    sim = enabled(validate=False, limits=WIDE)
     assert sim.receive(cmd(7, "S", 900, 0, 0, 0, 0), now=1.0) == b""
     assert sim.state == "STREAM"
     # full speed 180 deg/s = 2 lines a second, reached in 0.25 s: s = 8 * 0.25^2 / 2
@@ -271,7 +279,7 @@ def test_stream_newest_target_wins_at_the_speed_limit_without_replies():
 
 
 def test_too_long_lines_get_exactly_err_long_without_a_text():
-    sim = SimArm(validate=False)
+    sim = SimArm(validate=False, limits=WIDE)
     line41 = P.seal(b"#99 M -900 -900 -900 -900 -900 -60000")  # 41 bytes with its '\n'
     assert len(line41) == 41
     assert sim.receive(line41, now=0.0) == b"$- ERR LONG*A2\n"

@@ -312,7 +312,7 @@ def test_sim_the_simulated_arm_receives_valid_poses_and_never_a_refused_one():
         assert panel.plot.color == ArmPlot.INVALID_COLOR
         assert panel.wait_reported(VALID, timeout=0.5)
         panel.preset("reach")
-        want = "[0.0, 40.0, -30.0, -10.0, 60.0]"
+        want = "[0.0, 15.0, -30.0, 15.0, 60.0]"
         deadline = time.monotonic() + 3
         while time.monotonic() < deadline and want not in panel.report.value:
             time.sleep(0.05)  # the watcher thread shows what the arm reports
