@@ -326,7 +326,7 @@ def test_header_is_generated_from_the_data_files(firmware, tmp_path):
     gen = [sys.executable, str(FIRMWARE / "tools/gen_config.py"), "--calibration", str(other)]
     subprocess.run([*gen, "-o", str(out)], check=True)
     text = out.read_text()
-    assert "kHiTenths[] JM_PROGMEM = {900, 900, 500, 900, 900};" in text
+    assert "kHiTenths[] JM_PROGMEM = {800, 800, 500, 800, 800};" in text
     assert "kVmaxWholeDps[] JM_PROGMEM = {95, 120, 120, 180, 180};" in text
     bad = dict(data)
     bad["joints"] = dict(data["joints"], elbow=dict(data["joints"]["elbow"], direction=2))
@@ -370,7 +370,7 @@ def test_soft_start_then_moves_to_the_commanded_pulse_widths(board):
         assert starts[0] >= t_enable
         assert [first[c].us for c in range(5)] == pytest.approx(expected_us([0] * 5), abs=TOL_US)
 
-        for q in ([30, -15, 20, -5, 10], [-60.5, 35, -40, 20, -80]):
+        for q in ([30, -15, 20, -5, 10], [-60.5, -20, 40, -20, -80]):
             done(link.move(q, duration=0.4, wait=False))
             assert link.state().pose == pytest.approx(q)
             t_done = b.sim_time()
@@ -427,7 +427,7 @@ def test_streaming_follows_with_speed_and_acceleration_limits(board):
     with driver(b.pty) as link:
         done(link.enable(wait=False))
         t_before = b.sim_time()
-        target = [0.0, 40.0, -30.0, 0.0, 0.0]  # a slider jump: 40 deg at once
+        target = [0.0, -40.0, 30.0, 10.0, 0.0]  # a slider jump: 40 deg at once
         link.stream(target)
         deadline = time.monotonic() + 60
         seen = set()
@@ -493,7 +493,7 @@ def test_the_arm_refuses_what_its_own_check_refuses_with_reasons(board):
         assert e.value.code == "COLLISION" and "bench" in e.value.reason, e.value
         with pytest.raises(ArmFault) as e:
             done(link.move([0, -20, 60, -10, 0], duration=0.5, wait=False))  # a valid one
-            done(link.move([0, 60, 30, -90, 0], duration=0.5, wait=False))
+            done(link.move([0, 60, 30, -80, 0], duration=0.5, wait=False))
         assert e.value.code == "COLLISION"
         assert link.state().pose == pytest.approx([0, -20, 60, -10, 0])  # the refused one never ran
 
@@ -591,7 +591,7 @@ def test_watchdog_slows_to_a_hold_and_reports_wdt(board):
         raw.hello()
         raw.cmd("ENABLE")
         raw.wait_event(b"DONE")
-        r = words(raw.cmd("M", 0, 600, -300, -300, 0, 1200))  # longer than the watchdog
+        r = words(raw.cmd("M", 0, -600, 600, 0, 0, 1200))  # longer than the watchdog
         assert r[:2] == ("OK", "1200"), r
         raw.wait_event(b"WDT", timeout=5, ping_every=None)  # and now silence
         t_sent = b.sim_time()
@@ -616,7 +616,7 @@ def test_watchdog_slows_to_a_hold_and_reports_wdt(board):
     assert 0.5 <= wdt_at - last_frame <= 0.53, wdt_at - last_frame
     frames = b.frames()
     held = settled(frames, wdt_at + 0.3)  # it slowed to a hold within 0.3 s
-    start, target = expected_us([0] * 5), expected_us([0, 60, -30, -30, 0])
+    start, target = expected_us([0] * 5), expected_us([0, -60, 60, 0, 0])
     frac = (held[1] - start[1]) / (target[1] - start[1])
     assert 0.02 < frac < 0.9, "it held partway, short of the target"
     # slowed, not slammed: from full flight (~16 us a frame) the steps shrink over several
@@ -638,7 +638,7 @@ def test_emergency_stop_freezes_at_once_even_inside_a_frame(board):
         raw.hello()
         raw.cmd("ENABLE")
         raw.wait_event(b"DONE")
-        raw.cmd("M", 600, 400, -300, 0, 0, 2000)
+        raw.cmd("M", 600, -400, -300, 0, 0, 2000)
         t_move = b.sim_time()
         while b.sim_time() < t_move + 0.9:  # into the middle of the move, at full speed
             raw.cmd("PING")

@@ -137,11 +137,11 @@ def test_a_stream_follows_the_firmware_ms_by_ms_then_the_watchdog_brakes_alike(r
     script += [(t, c(3 + i, "PING")) for i, t in enumerate((300, 600, 900))]
     script += [
         (1010, c(10, "S", 600, -300, 200, 100, 0)),  # from rest
-        (1200, c(11, "S", 900, 300, -200, 0, 50)),  # a new target while at speed
-        (1300, c(12, "S", 850, 250, -150, 0, 50)),  # a short hop, too fast to stop on
+        (1200, c(11, "S", 800, -300, 200, 100, 50)),  # a new target while at speed
+        (1300, c(12, "S", 750, -250, 150, 100, 50)),  # a short hop, too fast to stop on
         (1500, c(13, "S", -400, 100, 300, -200, 0)),  # turn back
         (1700, c(14, "PING")),
-        (1800, c(15, "M", 0, 500, -300, -200, 0, 1500)),  # an eased move, then silence
+        (1800, c(15, "M", 0, -500, 300, 200, 0, 1500)),  # an eased move, then silence
     ]
     (fq, fs, fl), (sq, ss, sl) = run_both(replay, script, 3200)
     err = np.abs(fq - sq).max(axis=1)
