@@ -7,7 +7,7 @@ Prints ``OK`` (exit 0) or one reason a line (exit 1); bad input exits 2.
 OK
 0
 >>> main(["check", "0", "-20", "62", "-20", "0"])
-refused: elbow 2.0° past its servo limit (max 150°; the elbow may turn -90° to 60°)
+refused: elbow 2.0° past its servo limit (max 150°; the elbow may turn -80° to 60°)
 1
 """
 
@@ -17,13 +17,9 @@ import argparse
 
 
 def configure(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "q",
-        nargs=5,
-        type=float,
-        metavar="θ",
-        help="the five joint angles in degrees: base shoulder elbow wrist gripper",
-    )
+    from .cli_kinematics import add_angles
+
+    add_angles(parser)  # the same words as `jerimun fk` for too few angles or a bad one
     parser.add_argument(
         "--payload",
         type=float,

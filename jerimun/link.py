@@ -17,14 +17,15 @@ One background thread owns the port; every public method may be called from any 
 ...     link.state().pose
 (30.0, -15.0, 20.0, -5.0, 0.0)
 >>> with jerimun.connect("sim://?baud=0") as link:
-...     link.move([0, 90, 60, 0, 0])            # doctest: +ELLIPSIS
+...     link.move([0, 80, 60, 0, 0])            # doctest: +ELLIPSIS
 Traceback (most recent call last):
 ...
-jerimun.errors.Rejected: refused the move to (0, 90, 60, 0, 0) deg: end pose: wrist 22.0 mm ...
+jerimun.errors.Rejected: refused the move to (0, 80, 60, 0, 0) deg: end pose: wrist 21.1 mm ...
 """
 
 from __future__ import annotations
 
+import errno
 import math
 import queue
 import threading
@@ -1135,6 +1136,11 @@ def open_port(target: str, baud: int = DEFAULT_BAUD) -> Any:
     except (serial.SerialException, OSError, ValueError) as exc:
         if target.startswith("sim://"):  # the simulator's own options: no Bluetooth advice
             raise ArmNotFound(f"cannot open {target!r}: {exc}") from None
+        if getattr(exc, "errno", None) == errno.ENOENT:  # no such device: say it in one line
+            raise ArmNotFound(
+                f"cannot open {target!r}: no such port (`jerimun ports` lists the ports here; "
+                "a Bluetooth arm must be paired first, see docs/hardware.md)"
+            ) from None
         # the port itself is missing or busy: its name and the pairing, not power or baud
         raise ArmNotFound(
             f"cannot open {target!r}: {exc}. `jerimun ports` lists the serial ports here; "

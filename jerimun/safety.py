@@ -13,7 +13,7 @@ A pose is valid when
 >>> bool(arm.check([0, 0, 0, 0, 0]))
 True
 >>> arm.check([0, -20, 62, -20, 0]).reasons
-('elbow 2.0° past its servo limit (max 150°; the elbow may turn -90° to 60°)',)
+('elbow 2.0° past its servo limit (max 150°; the elbow may turn -80° to 60°)',)
 >>> arm.check([0, 60, 30, 0, 0]).reasons
 ('wrist 34.5 mm below the bench', 'tool 144.5 mm below the bench')
 >>> arm.check([[0, 0, 0, 0, 0], [0, 0, 70, 0, 0]]).ok.tolist()
@@ -39,8 +39,8 @@ import numpy as np
 from .calibration import JOINTS, LIMIT_TOL_DEG
 from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
 from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
-from .kinematics import _sincosd, _sincosd_array
-from .statics import TORQUE_JOINTS, torques
+from .kinematics import MAX_ANGLE_DEG, _has_bool, _sincosd, _sincosd_array
+from .statics import TORQUE_JOINTS, hold_limit, torques, validate_payload
 
 __all__ = [
     "Check",
@@ -144,8 +144,8 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
     """(floats, None) for one pose, (None, (N, 5) array) for many; else InvalidInput."""
     if type(q) in (list, tuple) and len(q) == 5:
         out = []
-        for v in q:
-            if (type(v) is float and v - v == 0) or (type(v) is int and -1e15 < v < 1e15):
+        for v in q:  # bool is not `int` here, so True/False go down the general path
+            if (type(v) is float or type(v) is int) and -MAX_ANGLE_DEG <= v <= MAX_ANGLE_DEG:
                 out.append(float(v))
             else:
                 break
@@ -153,9 +153,15 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
             return out, None
     if isinstance(q, (str, bytes)):
         raise InvalidInput(f"{name} must be 5 joint angles in degrees; got the text {_text(q)}")
+    if _has_bool(q) or (isinstance(q, np.ndarray) and q.dtype.kind == "b"):
+        raise InvalidInput(f"{name} must be 5 joint angles in degrees, numbers and not "
+                           f"True/False; got {_text(q)}")
     try:
         arr = np.asarray(q, dtype=float)
-    except (TypeError, ValueError, OverflowError):
+    except OverflowError:
+        raise InvalidInput(f"{name} must be 5 joint angles in degrees, numbers within "
+                           f"±{MAX_ANGLE_DEG:g}; got a number too large for a float") from None
+    except (TypeError, ValueError):
         raise InvalidInput(
             f"{name} must be 5 joint angles in degrees (numbers); got {_text(q)}"
         ) from None
@@ -169,21 +175,15 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
         bad = tuple(np.argwhere(~finite)[0])
         where = f"{name}[{', '.join(str(int(b)) for b in bad)}]"
         raise InvalidInput(f"{where} is {arr[bad]}; joint angles must be finite numbers (degrees)")
+    big = np.abs(arr) > MAX_ANGLE_DEG
+    if big.any():
+        bad = tuple(np.argwhere(big)[0])
+        where = f"{name}[{', '.join(str(int(b)) for b in bad)}]"
+        raise InvalidInput(f"{where} is {arr[bad]:g}; joint angles must be within "
+                           f"±{MAX_ANGLE_DEG:g} degrees")
     if arr.ndim == 1:
         return arr.tolist(), None
     return None, arr
-
-
-def validate_payload(payload: Any) -> float:
-    """A payload in kg: a finite number, 0 or more."""
-    if (
-        isinstance(payload, bool)
-        or not isinstance(payload, (int, float, np.number))
-        or not math.isfinite(payload)
-        or payload < 0
-    ):
-        raise InvalidInput(f"payload must be a mass in kg, 0 or more; got {_text(payload)}")
-    return float(payload)
 
 
 # ---- geometry in the arm's plane -------------------------------------------------------------
@@ -235,8 +235,8 @@ def margins(xp: Any, m: SafetyModel, q: Any, r: Any, z: Any, payload: float) -> 
         for qi, (z0, d, lo, hi) in zip(q, m.limit_spec, strict=True)
     ]
     out += capsule_margins(xp, m.geometry, r, z)
-    rating = m.geometry.servo_torque_kgf_cm
-    out += [rating - abs(t) for t in torques(m.geometry, r, payload)]
+    limit = hold_limit(m.geometry)  # hold_fraction × the stall torque
+    out += [limit - abs(t) for t in torques(m.geometry, r, payload)]
     return out
 
 
@@ -285,9 +285,14 @@ def _reasons(m: SafetyModel, q: Sequence[float], payload: float) -> tuple[str, .
     load = f" with a {payload:g} kg payload" if payload else ""
     for (name, _), tau in zip(TORQUE_JOINTS, taus, strict=True):
         if mg[k] < 0:
+            held = f"{abs(tau):.1f}"
+            if float(held) <= hold_limit(g):  # just over: enough digits to show it is more
+                held = f"{abs(tau):.3f}"
             out.append(
-                f"{name} must hold {abs(tau):.1f} kgf·cm{load}, more than the "
-                f"{g.servo_model}'s {g.servo_torque_kgf_cm:g} kgf·cm"
+                f"{name} must hold {held} kgf·cm{load}, more than the "
+                f"{hold_limit(g):g} kgf·cm an {g.servo_model} may hold "
+                f"({100 * g.hold_fraction:g}% of its {g.servo_stall_torque_kgf_cm:g} kgf·cm stall "
+                "torque)"
             )
         k += 1
     return tuple(dict.fromkeys(out))  # the same point below the bench may end two capsules
@@ -654,28 +659,39 @@ def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
 
 
 # ---- choosing among IK branches ----------------------------------------------------------
+def _allowed(value: Any, name: str, options: tuple[str, ...]) -> tuple[str, ...]:
+    from . import kinematics as kin
+
+    return options if value is None else (kin._check_choice(value, name, options),)
+
+
 def choose_ik(
     arm: Any,
     p: Any,
     *,
     elbow: str | None = None,
     reach: str | None = None,
+    tool: str | None = None,
     near: Any = None,
     theta5: float | None = None,
 ) -> np.ndarray:
     """The valid IK solution for point ``p`` (mm) nearest the pose ``near`` (default: rest).
 
-    Every branch allowed by ``elbow`` ("up"/"down"/None = both) and ``reach``
-    ("front"/"back"/None = both) is solved and checked; among the valid ones the one the servos
-    reach soonest from ``near`` (at the calibrated max speeds) wins, ties broken by joint-space
-    distance.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.
+    Every branch (up to eight: reach front/back × elbow up/down × tool forward/backward, see
+    :func:`jerimun.kinematics.ik`) allowed by ``elbow``, ``reach`` and ``tool`` (None = any) is
+    solved and checked; among the valid ones the one the servos reach soonest from ``near``
+    (at the calibrated max speeds) wins, ties broken by joint-space distance.  On the base
+    axis θ1 is ``near``'s.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.
 
     No branch reaches ``p``: :class:`~jerimun.errors.Unreachable`.  Some do but the validator
-    refuses each: :class:`~jerimun.errors.NoSafeSolution` with every branch's reasons.
+    refuses each: :class:`~jerimun.errors.NoSafeSolution` with every branch's reasons.  When
+    the branches asked for find nothing but others would, the error names those.
 
     >>> from jerimun import Arm
-    >>> choose_ik(Arm(), [200, 0, 150]).round(3).tolist()     # front, elbow up
+    >>> choose_ik(Arm(), [200, 0, 150]).round(3).tolist()     # front, elbow up, tool forward
     [0.0, -31.631, 44.015, -12.384, 0.0]
+    >>> choose_ik(Arm(), [-255, 0, 320]).round(3).tolist()    # behind the base: tool backward
+    [0.0, -51.688, -48.897, -79.415, 0.0]
     >>> choose_ik(Arm(), [200, 0, 10])  # doctest: +ELLIPSIS
     Traceback (most recent call last):
     ...
@@ -683,8 +699,9 @@ def choose_ik(
     """
     from . import kinematics as kin
 
-    elbows = kin.ELBOWS if elbow is None else (kin._check_choice(elbow, "elbow", kin.ELBOWS),)
-    reaches = kin.REACHES if reach is None else (kin._check_choice(reach, "reach", kin.REACHES),)
+    elbows = _allowed(elbow, "elbow", kin.ELBOWS)
+    reaches = _allowed(reach, "reach", kin.REACHES)
+    tools = _allowed(tool, "tool", kin.TOOLS)
     if near is None:
         start = [0.0] * 5
     else:
@@ -695,41 +712,62 @@ def choose_ik(
         t5 = float(start[4])
     else:
         t5 = kin._check_number(theta5, "theta5", "an angle in degrees")
-    pt = np.array(kin.as_point(p))  # text, NaN or a wrong shape refused by name
+    pt = kin.as_point(p)  # text, NaN or a wrong shape refused by name
     m = model(arm)
+    axis_t1 = float(kin.wrap180(start[0]) + 0.0)
     solutions: list[np.ndarray] = []
     rejected: list[tuple[str, list[float]]] = []
+    others: list[str] = []  # valid on a branch not asked for
     unreachable: Unreachable | None = None
-    for rch in reaches:
-        for elb in elbows:
-            try:
-                q = kin.ik(pt, arm.lengths, elbow=elb, reach=rch, theta5=t5)
-            except Unreachable as exc:
+    for name in kin.BRANCHES:
+        rch, elb, tl = name.split("/")
+        asked = rch in reaches and elb in elbows and tl in tools
+        try:
+            q = kin._ik_one(pt, arm.lengths, elb, rch, tl, t5, axis_t1)
+        except Unreachable as exc:
+            if asked:
                 unreachable = unreachable or exc
-                continue
-            qs = q.tolist()
-            if min(margins_one(m, qs, 0.0)) >= 0.0:
-                solutions.append(q)
-            else:
-                rejected.append((f"{rch}, elbow {elb}", qs))
-    if not solutions:
-        if not rejected:
-            assert unreachable is not None
-            raise unreachable
-        refused, summary = [], []
-        for branch, qs in rejected:  # the sentences only now: every branch is refused
-            why = _reasons(m, qs, 0.0)
-            refused += [f"{branch}: {r}" for r in why]
-            more = f" (and {len(why) - 1} more)" if len(why) > 1 else ""
-            summary.append(f"{branch}: {why[0]}{more}")
-        x, y, zz = pt.tolist()
-        raise NoSafeSolution(
-            f"point ({x:g}, {y:g}, {zz:g}) mm is within reach, but the validator refuses every "
-            "pose that reaches it: " + "; ".join(summary),
-            tuple(refused),
-        )
-    cal = arm.calibration
-    s0 = np.array(start)
-    return min(
-        solutions, key=lambda q: (cal.min_duration(s0, q), float(np.linalg.norm(q - s0)))
-    ).copy()
+            continue
+        qs = q.tolist()
+        ok = min(margins_one(m, qs, 0.0)) >= 0.0
+        if not asked:
+            if ok:
+                others.append(name)
+        elif ok:
+            solutions.append(q)
+        else:
+            rejected.append((kin.branch_words(name), qs))
+    if solutions:
+        cal = arm.calibration
+        s0 = np.array(start)
+        return min(
+            solutions, key=lambda q: (cal.min_duration(s0, q), float(np.linalg.norm(q - s0)))
+        ).copy()
+    x, y, zz = pt
+    hint = ""
+    if others:
+        hint = ("; a valid pose reaches it on the branches " + ", ".join(others)
+                + " (reach/elbow/tool): leave elbow, reach and tool unset to let the validator "
+                "choose among all of them")
+    if not rejected:  # no branch asked for reaches the point
+        assert unreachable is not None
+        if not others:
+            reached = kin.reaching_branches(pt, arm.lengths)
+            if reached:
+                hint = ("; it is reached (by poses the validator refuses) on the branches "
+                        + ", ".join(reached) + " (reach/elbow/tool)")
+        if hint:
+            raise Unreachable(f"{unreachable}{hint}") from None
+        raise unreachable
+    refused, summary = [], []
+    for branch, qs in rejected:  # the sentences only now: every branch is refused
+        why = _reasons(m, qs, 0.0)
+        refused += [f"{branch}: {r}" for r in why]
+        more = f" (and {len(why) - 1} more)" if len(why) > 1 else ""
+        summary.append(f"{branch}: {why[0]}{more}")
+    raise NoSafeSolution(
+        f"point ({x:g}, {y:g}, {zz:g}) mm is within reach, but the validator refuses every "
+        "pose that reaches it" + (" on the branches asked for" if others else "") + ": "
+        + "; ".join(summary) + hint,
+        tuple(refused),
+    )

@@ -62,7 +62,7 @@ XYZ_RANGE = ((-300.0, 425.0), (-425.0, 425.0), (0.0, 420.0))
 # Named poses, degrees: the rest pose, reaching out, and bending down to pick from the bench.
 PRESETS: dict[str, tuple[float, ...]] = {
     "rest": (0.0, 0.0, 0.0, 0.0, 0.0),
-    "reach": (0.0, 40.0, -30.0, -10.0, 60.0),
+    "reach": (0.0, 15.0, -30.0, 15.0, 60.0),  # far out, yet within the 5.1 kgf·cm holding limit
     "pick": (25.0, 35.0, 25.0, -60.0, 10.0),
 }
 
@@ -75,7 +75,7 @@ def _joint_limits(arm: Any) -> tuple[tuple[float, float], ...]:
 
     >>> from jerimun import Arm
     >>> _joint_limits(Arm())[2]          # the default calibration's elbow range
-    (-90.0, 60.0)
+    (-80.0, 60.0)
     """
     try:
         cal = arm.calibration
@@ -492,7 +492,11 @@ class ArmPanel:
         with self._silently():
             self.plot.show_target(p)
         try:
-            q = np.asarray(self.arm.ik(p, elbow=self.elbow.value), dtype=float)
+            try:  # the validator's choice among every branch with this elbow, nearest the pose
+                q = self.arm.ik(p, self.elbow.value, valid_only=True, near=self.q)
+            except Rejected:  # none is valid: show the paper's branch, red, with its reasons
+                q = self.arm.ik(p, elbow=self.elbow.value)
+            q = np.asarray(q, dtype=float)
         except (JerimunError, ValueError) as exc:
             self.result = None
             self.light.value = self._light_html(RED, "unreachable — not sent", [str(exc)])
