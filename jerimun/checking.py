@@ -43,6 +43,8 @@ from typing import Any
 
 import numpy as np
 
+from .i18n import translate
+
 __all__ = [
     "CheckFailed",
     "check",
@@ -69,7 +71,7 @@ class CheckFailed(AssertionError):
         self.detail = list(detail)
 
     def _render_traceback_(self) -> list[str]:  # IPython shows this instead of a traceback
-        return ["✗ " + str(self), *self.detail]
+        return ["✗ " + translate(str(self)), *map(translate, self.detail)]  # jerimun.i18n
 
 
 def _num(x: float) -> str:

@@ -4,8 +4,12 @@
     jerimun release solutions/ labs/ --check    # write nothing; exit 1 if labs/ is out of date
     jerimun release --fill-metadata solutions/lab7-gripper.ipynb
                                                 # give new cells their ids and roles, in place
+    jerimun release solutions/ labs/ --lang pt-BR   # the labs in Portuguese, into labs/pt-BR/
+    jerimun release solutions/ --lang pt-BR --update-catalogues
+                                                # new/changed cells into solutions/i18n/pt-BR/*.po
 
-The rules (markers, cell metadata) are in :mod:`jerimun.release`.
+The rules (markers, cell metadata) are in :mod:`jerimun.release`; languages, catalogues and stale
+translations in :mod:`jerimun.i18n_notebooks`.
 """
 
 from __future__ import annotations
@@ -30,11 +34,27 @@ def configure(parser: argparse.ArgumentParser) -> None:
     )
 
 
+    parser.add_argument(
+        "--lang",
+        default=None,
+        help="release in this language (pt-BR) into DEST/<lang>/, from the catalogues in "
+        "SOURCE/i18n/<lang>/; stale or missing translations are named and nothing is written",
+    )
+    parser.add_argument(
+        "--update-catalogues",
+        action="store_true",
+        help="with --lang, instead of releasing: add new cells to the catalogues and mark the "
+        "translations of changed cells fuzzy (the translator's to-do list)",
+    )
+
+
 def run(args: argparse.Namespace) -> int:
     from .release import release
 
     if args.fill_metadata:
         return _fill(args)
+    if args.lang is not None or args.update_catalogues:
+        return _language(args)
     if args.dest is None:
         print("jerimun release: error: DEST is required (e.g. labs/)", file=sys.stderr)
         return 2
@@ -70,4 +90,46 @@ def _fill(args: argparse.Namespace) -> int:
         if added:
             path.write_text(dumps(nb), encoding="utf-8")
         print(f"{path}: " + (", ".join(added) if added else "every cell already has its metadata"))
+    return 0
+
+
+def _language(args: argparse.Namespace) -> int:
+    from .i18n_notebooks import release_language, update_catalogues
+
+    if args.lang is None:
+        print("jerimun release: error: --update-catalogues needs --lang", file=sys.stderr)
+        return 2
+    if args.update_catalogues:
+        if args.dest is not None or args.check:
+            print("jerimun release: error: --update-catalogues takes only SOURCE", file=sys.stderr)
+            return 2
+        for path, changes in update_catalogues(args.source, args.lang).items():
+            print(f"{path}: " + ("; ".join(changes) if changes else "up to date"))
+        return 0
+    if args.dest is None:
+        print("jerimun release: error: DEST is required (e.g. labs/)", file=sys.stderr)
+        return 2
+    report = release_language(args.source, args.dest, args.lang, check=args.check)
+    if report.problems:
+        for name, problems in report.problems.items():
+            for problem in problems:
+                print(f"{name}: {problem}", file=sys.stderr)
+        print(
+            f"jerimun release: {report.lang} not released: translate the cells above in the "
+            f"catalogues (jerimun release {args.source} --lang {report.lang} "
+            "--update-catalogues lists them), then release again",
+            file=sys.stderr,
+        )
+        return 1
+    for path in report.written:
+        print(f"wrote {path}")
+    for path in report.differs:
+        print(f"out of date: {path} (run: jerimun release {args.source} {args.dest} "
+              f"--lang {report.lang})")  # fmt: skip
+    if args.check:
+        if report.clean:
+            print(f"{args.dest}: {len(report.unchanged)} {report.lang} labs match a fresh release")
+            return 0
+        return 1
+    print(f"{len(report.written)} written, {len(report.unchanged)} unchanged ({report.lang})")
     return 0

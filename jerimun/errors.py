@@ -15,6 +15,11 @@ from __future__ import annotations
 class JerimunError(Exception):
     """Base of every error the kit raises."""
 
+    def __str__(self) -> str:  # in the student's language (jerimun.i18n); English by default
+        from .i18n import translate
+
+        return translate(super().__str__())
+
 
 # ---- bad requests (ValueError) -------------------------------------------------------------
 class InvalidInput(JerimunError, ValueError):

@@ -1,0 +1,338 @@
+"""The kit's messages in the student's language: English, or Brazilian Portuguese (``pt-BR``).
+
+The library writes its messages in English, as f-strings, where they are raised. Nothing at those
+places knows about languages: a finished English message is translated where a student sees it
+(a check's ✗ line, a kit exception's text, a panel label) by :func:`translate`, through the
+catalogue ``jerimun/locale/<lang>.po``. Its ``msgid`` is the English f-string itself, with the
+expressions left in braces (``"{what} should be {expected}, got {actual}."``); its ``msgstr``
+says the same in the other language with the same fields. A message no entry matches stays in
+English (and ``tests/test_i18n.py`` lists the f-strings of the kit that have no entry).
+
+The language of a running kernel: :func:`set_language` (a Portuguese lab's first cell calls
+it), else the ``JERIMUN_LANG`` environment variable (``jerimun lab --lang pt-BR`` sets it), else
+English.
+
+>>> set_language("pt-BR")
+>>> translate("theta1(0, 100): not answered yet (lab3-theta1: use atan2)")
+'theta1(0, 100): ainda sem resposta (lab3-theta1: use atan2)'
+>>> translate("wrist 34.5 mm below the bench")
+'punho 34,5 mm abaixo da bancada'
+>>> translate("a sentence the catalogue does not hold")
+'a sentence the catalogue does not hold'
+>>> set_language("en")
+>>> translate("wrist 34.5 mm below the bench")
+'wrist 34.5 mm below the bench'
+
+Field syntax in a ``msgstr``: ``{name}`` puts the field in as it came; ``{,name}`` writes its
+decimal points as commas (for measurements in prose, "34,5 mm"; never for values a student
+types or compares with Python's output). Fields that sit side by side in the ``msgid`` must stay
+side by side, in the same order, in the ``msgstr``. Each field is translated in turn (the joint
+name ``wrist`` above is an entry of its own).
+"""
+
+from __future__ import annotations
+
+import functools
+import os
+import re
+from dataclasses import dataclass
+from pathlib import Path
+
+__all__ = [
+    "ENV",
+    "LANGUAGES",
+    "Template",
+    "get_language",
+    "gettext",
+    "normalize",
+    "parse_fields",
+    "set_language",
+    "templates",
+    "translate",
+]
+
+ENV = "JERIMUN_LANG"
+LANGUAGES = {"en": "English", "pt-BR": "português do Brasil"}
+LOCALE_DIR = Path(__file__).resolve().parent / "locale"
+_state: dict[str, str | None] = {"lang": None}
+_MAX_DEPTH = 6
+_NUMERIC_SPEC = re.compile(r":[^:{}]*[defgEGn%]$")  # a field formatted as a number
+# A run of fields at the start never spans a ": " or "; " (where the kit joins a title, a
+# label or a list to a message) and starts with a non-space; one in the middle never spans "; ".
+_LEADING = r"((?=\S)(?:(?!: |; ).)*?)"
+_MIDDLE = r"((?:(?!; ).)*?)"
+_NUMBER = r"([-+]?(?:\d[\d.]*(?:e[-+]?\d+)?|inf|nan))"
+
+
+def normalize(lang: str) -> str:
+    """The kit's spelling of a language tag: ``pt_BR``, ``pt-br``, ``pt`` -> ``pt-BR``.
+
+    >>> normalize("pt_br"), normalize("EN"), normalize("pt")
+    ('pt-BR', 'en', 'pt-BR')
+    """
+    if not isinstance(lang, str):
+        from .errors import InvalidInput
+
+        raise InvalidInput(f"language must be a tag like 'pt-BR' or 'en'; got {lang!r}")
+    key = lang.strip().replace("_", "-").lower()
+    for known in LANGUAGES:
+        if key in (known.lower(), known.split("-")[0].lower()):
+            return known
+    from .errors import InvalidInput
+
+    raise InvalidInput(
+        f"language {lang!r} is not one the kit speaks; choose one of {', '.join(LANGUAGES)}"
+    )
+
+
+def set_language(lang: str | None) -> None:
+    """Speak ``lang`` from now on in this process (None: back to ``JERIMUN_LANG`` or English)."""
+    _state["lang"] = None if lang is None else normalize(lang)
+
+
+def get_language() -> str:
+    """The language messages are shown in now.
+
+    >>> set_language(None); os.environ.pop(ENV, None) and None; get_language()
+    'en'
+    """
+    if _state["lang"] is not None:
+        return _state["lang"]
+    env = os.environ.get(ENV, "").strip()
+    if env:
+        try:
+            return normalize(env)
+        except ValueError:
+            return "en"
+    return "en"
+
+
+# ---- templates ---------------------------------------------------------------------------------
+def parse_fields(template: str) -> list[tuple[str, str]]:
+    """Split an f-string-like template into ``("text", s)`` and ``("field", name)`` parts.
+
+    ``{{`` and ``}}`` are literal braces; a field's name may itself hold braces or quotes
+    (``{', '.join(x)}``), as f-string expressions may.
+
+    >>> parse_fields("{what} should be {_num(x)}{unit}; {{not a field}}")
+    [('field', 'what'), ('text', ' should be '), ('field', '_num(x)'), ('field', 'unit'), \
+('text', '; {not a field}')]
+    """
+    parts: list[tuple[str, str]] = []
+    text, i, n = [], 0, len(template)
+    while i < n:
+        ch = template[i]
+        if ch in "{}" and template[i : i + 2] in ("{{", "}}"):
+            text.append(ch)
+            i += 2
+            continue
+        if ch == "}":
+            raise ValueError(f"unmatched '}}' at {i} in {template!r}")
+        if ch != "{":
+            text.append(ch)
+            i += 1
+            continue
+        depth, j, quote = 1, i + 1, ""
+        while j < n and depth:
+            c = template[j]
+            if quote:
+                quote = "" if c == quote else quote
+            elif c in "'\"":
+                quote = c
+            elif c == "{":
+                depth += 1
+            elif c == "}":
+                depth -= 1
+            j += 1
+        if depth:
+            raise ValueError(f"unclosed '{{' at {i} in {template!r}")
+        if text:
+            parts.append(("text", "".join(text)))
+            text = []
+        parts.append(("field", template[i + 1 : j - 1]))
+        i = j
+    if text:
+        parts.append(("text", "".join(text)))
+    return parts
+
+
+def _runs(parts: list[tuple[str, str]]) -> list[tuple[str, ...]]:
+    """The runs of fields that sit side by side, in order (each run is one captured group)."""
+    runs: list[tuple[str, ...]] = []
+    current: list[str] = []
+    for kind, value in parts:
+        if kind == "field":
+            current.append(value)
+        elif current:
+            runs.append(tuple(current))
+            current = []
+    if current:
+        runs.append(tuple(current))
+    return runs
+
+
+@dataclass(frozen=True)
+class Template:
+    """One catalogue entry, ready to match an English message and say it in another language."""
+
+    msgid: str
+    msgstr: str
+    regex: re.Pattern[str]
+    runs: tuple[tuple[str, ...], ...]  # the msgid's field runs, one regex group each
+    weight: int  # letters of literal text: the more specific entries are tried first
+
+    @classmethod
+    def make(cls, msgid: str, msgstr: str) -> Template:
+        parts = parse_fields(msgid)
+        runs = _runs(parts)
+        if not runs:  # a term or a fixed sentence: a whole word (or phrase) only
+            body = re.escape(msgid.replace("{{", "{").replace("}}", "}"))
+            regex = re.compile(rf"(?<![\w]){body}(?![\w])")
+        else:
+            pieces, run_start = [], 0
+            for index, (kind, value) in enumerate(parts):
+                if kind == "text":
+                    pieces.append(re.escape(value))
+                    continue
+                if index == 0 or parts[index - 1][0] == "text":
+                    run_start = index
+                if index < len(parts) - 1 and parts[index + 1][0] == "field":
+                    continue  # the run goes on: one group for all of it
+                if run_start == index and _NUMERIC_SPEC.search(value):
+                    pieces.append(_NUMBER)  # {x:.1f} alone: a number, nothing else
+                elif index == len(parts) - 1:
+                    pieces.append("(.*)")  # a run at the end takes the rest
+                elif run_start == 0:
+                    pieces.append(_LEADING)
+                else:
+                    pieces.append(_MIDDLE)
+            regex = re.compile("".join(pieces), re.DOTALL)
+        weight = sum(len(v) for k, v in parts if k == "text")
+        check_runs(msgid, msgstr)
+        return cls(msgid, msgstr, regex, tuple(runs), weight)
+
+    def render(self, match: re.Match[str], depth: int, lang: str) -> str:
+        values = {run: match.group(i + 1) for i, run in reversed(list(enumerate(self.runs)))}
+        out, pending = [], []
+
+        def flush() -> None:
+            if not pending:
+                return
+            names = tuple(name.lstrip(",") for name in pending)
+            text = _translate(values.get(names, ""), depth + 1, lang)
+            if pending[0].startswith(","):
+                text = re.sub(r"(?<=\d)\.(?=\d)", ",", text)
+            out.append(text)
+            pending.clear()
+
+        for kind, value in parse_fields(self.msgstr):
+            if kind == "field":
+                pending.append(value)
+            else:
+                flush()
+                out.append(value)
+        flush()
+        return "".join(out)
+
+
+def check_runs(msgid: str, msgstr: str) -> None:
+    """Raise ValueError unless every run of fields in ``msgstr`` is a run of ``msgid``.
+
+    >>> check_runs("{a}{b} is {c}", "{c} é {,a}{b}")
+    >>> check_runs("{a}{b} is {c}", "{b} é {a}")
+    Traceback (most recent call last):
+        ...
+    ValueError: '{b} é {a}': fields ('b',) are not side by side, in this order, in the English \
+'{a}{b} is {c}'
+    """
+    known = set(_runs(parse_fields(msgid)))
+    for run in _runs(parse_fields(msgstr)):
+        names = tuple(name.lstrip(",") for name in run)
+        if names not in known:
+            raise ValueError(
+                f"{msgstr!r}: fields {names} are not side by side, in this order, "
+                f"in the English {msgid!r}"
+            )
+
+
+def catalogue_path(lang: str) -> Path:
+    """Where the kit's messages in ``lang`` live: ``jerimun/locale/<lang>.po``."""
+    return LOCALE_DIR / f"{normalize(lang)}.po"
+
+
+@functools.cache
+def templates(lang: str) -> tuple[Template, ...]:
+    """The translated entries of ``lang``'s catalogue, most specific first (cached).
+
+    Fuzzy entries (a translation of an older English text) are left out: English is shown.
+    """
+    lang = normalize(lang)
+    if lang == "en":
+        return ()
+    path = catalogue_path(lang)
+    if not path.is_file():
+        return ()
+    from babel.messages.pofile import read_po
+
+    with path.open("rb") as handle:
+        catalog = read_po(handle)
+    entries = [
+        Template.make(m.id, m.string)
+        for m in catalog
+        if m.id and isinstance(m.id, str) and m.string and not m.fuzzy
+    ]
+    entries = [t for t in entries if t.weight]  # a bare "{x}" would match anything
+    entries.sort(key=lambda t: (-t.weight, t.msgid))
+    return tuple(entries)
+
+
+@functools.lru_cache(maxsize=4096)
+def _translate(text: str, depth: int, lang: str) -> str:
+    """The outermost entry first: the match that starts earliest, then the most specific (most
+    literal text), then the longest; the text around it and its fields are translated in turn
+    (the text around at the same depth: a list of reasons is as long as it is)."""
+    if not text or depth > _MAX_DEPTH:
+        return text
+    best: tuple[tuple[int, int, int], Template, re.Match[str]] | None = None
+    for entry in templates(lang):
+        match = entry.regex.search(text)
+        if match is None or match.end() == match.start():
+            continue
+        rank = (match.start(), -entry.weight, match.start() - match.end())
+        if best is None or rank < best[0]:
+            best = (rank, entry, match)
+    if best is None:
+        return text
+    _, entry, match = best
+    before, after = text[: match.start()], text[match.end() :]
+    return (
+        _translate(before, depth, lang)
+        + entry.render(match, depth, lang)
+        + _translate(after, depth, lang)
+    )
+
+
+def translate(text: str, lang: str | None = None) -> str:
+    """``text``, a finished English message of the kit, in ``lang`` (default: the current one).
+
+    Parts no catalogue entry matches are kept in English, so nothing is ever lost.
+    """
+    lang = get_language() if lang is None else normalize(lang)
+    if lang == "en" or not isinstance(text, str):
+        return text
+    return _translate(text, 0, lang)
+
+
+def gettext(msgid: str, lang: str | None = None) -> str:
+    """A fixed string (a label, a button) in ``lang``: its catalogue entry, else ``msgid``.
+
+    >>> gettext("connect", "pt-BR"), gettext("no such label", "pt-BR")
+    ('conectar', 'no such label')
+    """
+    lang = get_language() if lang is None else normalize(lang)
+    if lang == "en":
+        return msgid
+    for entry in templates(lang):
+        if entry.msgid == msgid:
+            return entry.msgstr
+    return msgid

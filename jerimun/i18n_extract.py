@@ -1,0 +1,191 @@
+"""Find the kit's student-facing English messages in its source, as catalogue templates.
+
+A message is an f-string where it is written: ``f"{what} should be {_num(exp)}, got {x}."``.
+Its template is the same text with each expression's source kept in braces, which is the
+``msgid`` of its entry in ``jerimun/locale/<lang>.po`` (see :mod:`jerimun.i18n`). Walking the
+source (not a hand-kept list) means a message added or reworded anywhere in these modules shows
+up at once as a template with no translation; ``tests/test_i18n.py`` fails on it, and
+
+    python -m jerimun.i18n_extract pt-BR
+
+adds it to the catalogue with an empty ``msgstr`` (and drops entries whose English is gone).
+
+>>> import ast
+>>> node = ast.parse('f"{name} is {x:.1f} mm from the {display(b)}"', mode="eval").body
+>>> template_of(node)
+'{name} is {x:.1f} mm from the {display(b)}'
+"""
+
+from __future__ import annotations
+
+import ast
+import re
+import sys
+from pathlib import Path
+
+__all__ = ["STUDENT_FACING", "extract", "student_facing_templates", "template_of"]
+
+PACKAGE = Path(__file__).resolve().parent
+
+#: What a student reads, module by module: "all" (every message string of the module), or the
+#: first argument of the kit's exceptions plus every string of the named functions.
+STUDENT_FACING: dict[str, tuple[str, ...]] = {
+    "checking.py": ("all",),
+    "kinematics.py": ("errors",),
+    "arm.py": ("errors",),
+    "workspace.py": ("errors",),
+    "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
+    "release.py": ("_stub",),  # the stub a blank answer cell holds
+}
+ERRORS = {
+    "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",
+    "CalibrationError", "CheckFailed",
+}  # fmt: skip
+_WORD = re.compile(r"[A-Za-z]{2,}")
+
+
+def _escape(text: str) -> str:
+    return text.replace("{", "{{").replace("}", "}}")
+
+
+def template_of(node: ast.AST) -> str:
+    """The template of a string expression: literal text as it is, every computed part as
+    ``{its source}`` (with ``!r`` and a format spec when the f-string has them)."""
+    if isinstance(node, ast.Constant) and isinstance(node.value, str):
+        return _escape(node.value)
+    if isinstance(node, ast.JoinedStr):
+        out = []
+        for value in node.values:
+            if isinstance(value, ast.Constant):
+                out.append(_escape(str(value.value)))
+            elif isinstance(value, ast.FormattedValue):
+                name = ast.unparse(value.value)
+                if value.conversion > 0:
+                    name += "!" + chr(value.conversion)
+                if value.format_spec is not None:
+                    name += ":" + template_of(value.format_spec)
+                out.append("{" + name + "}")
+        return "".join(out)
+    if isinstance(node, ast.BinOp) and isinstance(node.op, ast.Add):
+        return template_of(node.left) + template_of(node.right)
+    return "{" + ast.unparse(node) + "}"
+
+
+def _literal(template: str) -> str:
+    from .i18n import parse_fields
+
+    return "".join(v for k, v in parse_fields(template) if k == "text")
+
+
+def _worth_translating(template: str) -> bool:
+    text = _literal(template).strip()
+    if "NotImplementedError(" in text or not _WORD.search(text):
+        return False  # code the release writes, or no words at all
+    has_fields = text != template.strip()
+    return " " in text or text.endswith((":", "?")) or has_fields
+
+
+def _docstrings(tree: ast.AST) -> set[int]:
+    ids = set()
+    for node in ast.walk(tree):
+        if isinstance(node, (ast.Module, ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+            body = node.body
+            if body and isinstance(body[0], ast.Expr) and isinstance(body[0].value, ast.Constant):
+                ids.add(id(body[0].value))
+    return ids
+
+
+def _strings_in(node: ast.AST, skip: set[int]) -> list[tuple[str, int]]:
+    """Every string expression under ``node`` (f-strings whole; the literal pieces of an
+    f-string are not strings of their own, but strings inside its expressions are)."""
+    pieces: set[int] = set()
+    found: list[tuple[str, int]] = []
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.JoinedStr):
+            pieces.update(id(v) for v in sub.values if isinstance(v, ast.Constant))
+            for v in sub.values:
+                if isinstance(v, ast.FormattedValue) and v.format_spec is not None:
+                    pieces.update(id(p) for p in ast.walk(v.format_spec))
+                    pieces.add(id(v.format_spec))
+    for sub in ast.walk(node):
+        if id(sub) in skip or id(sub) in pieces:
+            continue
+        if isinstance(sub, ast.JoinedStr) or (
+            isinstance(sub, ast.Constant) and isinstance(sub.value, str)
+        ):
+            found.append((template_of(sub), sub.lineno))
+    return found
+
+
+def extract(path: Path, what: tuple[str, ...]) -> list[tuple[str, int]]:
+    """The templates in the module at ``path`` (with line numbers), by the rules ``what``."""
+    tree = ast.parse(path.read_text(encoding="utf-8"))
+    skip = _docstrings(tree)
+    for node in ast.walk(tree):  # __all__ lists names, not messages
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "__all__" for t in node.targets
+        ):
+            skip.update(id(sub) for sub in ast.walk(node.value))
+    found: list[tuple[str, int]] = []
+    if "all" in what:
+        found += _strings_in(tree, skip)
+    if "errors" in what:
+        for node in ast.walk(tree):
+            if (
+                isinstance(node, ast.Call)
+                and isinstance(node.func, ast.Name)
+                and node.func.id in ERRORS
+                and node.args
+            ):
+                found.append((template_of(node.args[0]), node.lineno))
+    for node in ast.walk(tree):
+        if isinstance(node, ast.FunctionDef) and node.name in what:
+            found += _strings_in(node, skip)
+    seen: set[str] = set()
+    out = []
+    for template, line in found:
+        if template not in seen and _worth_translating(template):
+            seen.add(template)
+            out.append((template, line))
+    return out
+
+
+def student_facing_templates() -> dict[str, list[tuple[str, int]]]:
+    """{msgid: [(module, line), ...]} for every student-facing message of the kit."""
+    out: dict[str, list[tuple[str, int]]] = {}
+    for module, what in STUDENT_FACING.items():
+        for template, line in extract(PACKAGE / module, what):
+            out.setdefault(template, []).append((f"jerimun/{module}", line))
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m jerimun.i18n_extract LANG``: add the missing templates to LANG's catalogue."""
+    from babel.messages.catalog import Message
+
+    from .i18n import catalogue_path, normalize
+    from .i18n_notebooks import read_catalogue, write_catalogue
+
+    args = sys.argv[1:] if argv is None else argv
+    if len(args) != 1:
+        print("usage: python -m jerimun.i18n_extract LANG   (e.g. pt-BR)", file=sys.stderr)
+        return 2
+    lang = normalize(args[0])
+    path = catalogue_path(lang)
+    catalog = read_catalogue(path, lang)
+    wanted = student_facing_templates()
+    added = 0
+    for msgid, where in wanted.items():
+        comment = ", ".join(sorted({m for m, _ in where}))
+        if catalog.get(msgid) is None:
+            catalog[msgid] = Message(msgid, "", auto_comments=[comment])
+            added += 1
+        else:
+            catalog[msgid].auto_comments = [comment]
+    write_catalogue(catalog, path)
+    print(f"{path}: {added} new templates to translate, {len(wanted)} in the kit's source")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
