@@ -138,12 +138,15 @@ def _fstring_fields(literal: str) -> tuple[str, ...]:
 def code_skeleton(source: str) -> list[tuple[str, ...]]:
     """The program in ``source`` with the words taken out: tokens without comments, and string
     literals reduced to their prefix and f-string expressions. Two cells with the same skeleton
-    run the same code, whatever language their comments and messages are in.
+    run the same code, whatever language their comments and messages are in (a string that is
+    a bare name, like a dict key, counts as code).
 
     >>> code_skeleton("x = f'{a} is {b:.1f} mm'  # a comment") == code_skeleton(
     ...     "x = f'{a} é {b:.1f} mm'  # um comentário")
     True
     >>> code_skeleton("x = 1") == code_skeleton("x = 2")
+    False
+    >>> code_skeleton("row['offset']") == code_skeleton("row['deslocamento']")  # a name: code
     False
     """
     tokens = _tokens(source)
@@ -155,8 +158,16 @@ def code_skeleton(source: str) -> list[tuple[str, ...]]:
             continue
         if tok.type == tokenize.STRING:
             prefix = re.match(r"[A-Za-z]*", tok.string).group(0).lower()
-            fields = _fstring_fields(tok.string) if "f" in prefix else ()
-            out.append(("STRING", prefix, *fields))
+            if "f" in prefix:
+                out.append(("STRING", prefix, *_fstring_fields(tok.string)))
+                continue
+            try:
+                value = ast.literal_eval(tok.string)
+            except (ValueError, SyntaxError):
+                value = None
+            # a name in quotes (a dict key, a marker style, a keyword) is code: it stays
+            kept = (value,) if isinstance(value, str) and value.isidentifier() else ()
+            out.append(("STRING", prefix, *kept))
         else:
             out.append((tokenize.tok_name[tok.type], tok.string))
     return out
@@ -326,8 +337,8 @@ def _set_language_lines(lines: list[str], lang: str) -> list[str]:
     elif first_party:
         at = first_party[0]
         while at > 0 and body[at - 1].lstrip().startswith("#"):
-            at -= 1  # the comment above the import stays with it
-        insert = ["import jerimun.i18n"]
+            at -= 1  # the comment above the import stays with it, a blank line apart (isort)
+        insert = ["import jerimun.i18n"] + ([""] if body[at].lstrip().startswith("#") else [])
     else:
         at, insert = end, ["", "import jerimun.i18n"]
     body[at:at] = insert

@@ -39,6 +39,7 @@ import numpy as np
 from .calibration import JOINTS, LIMIT_TOL_DEG
 from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
 from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
+from .i18n import translate
 from .kinematics import _sincosd, _sincosd_array
 from .statics import TORQUE_JOINTS, torques
 
@@ -475,7 +476,7 @@ class Check:
         pose: np.ndarray | None = None,
     ) -> None:
         self.ok = ok
-        self.reasons = reasons
+        self.reasons = tuple(map(translate, reasons))  # in the student's language (jerimun.i18n)
         self._margins = margins
         self._labels = labels
         self.pose = pose
