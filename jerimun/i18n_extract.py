@@ -23,7 +23,7 @@ import re
 import sys
 from pathlib import Path
 
-__all__ = ["STUDENT_FACING", "extract", "student_facing_templates", "template_of"]
+__all__ = ["STUDENT_FACING", "extract", "is_term", "student_facing_templates", "template_of"]
 
 PACKAGE = Path(__file__).resolve().parent
 
@@ -182,9 +182,19 @@ def main(argv: list[str] | None = None) -> int:
             added += 1
         else:
             catalog[msgid].auto_comments = [comment]
+    gone = [m.id for m in catalog if m.id and m.id not in wanted and not is_term(m)]
+    for msgid in gone:
+        del catalog[msgid]
     write_catalogue(catalog, path)
-    print(f"{path}: {added} new templates to translate, {len(wanted)} in the kit's source")
+    print(f"{path}: {added} new templates to translate, {len(gone)} dropped (no longer in the "
+          f"source), {len(wanted)} in the kit's source")
     return 0
+
+
+def is_term(message: object) -> bool:
+    """True for an entry kept by hand (a word that comes into messages as a field, a label):
+    its extracted comment starts with ``term``."""
+    return any(c.startswith("term") for c in getattr(message, "auto_comments", ()))
 
 
 if __name__ == "__main__":

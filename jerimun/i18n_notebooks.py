@@ -156,6 +156,11 @@ def code_skeleton(source: str) -> list[tuple[str, ...]]:
     for tok in tokens:
         if tok.type in (tokenize.COMMENT, tokenize.NL):
             continue
+        if tok.type in (tokenize.NEWLINE, tokenize.ENDMARKER):
+            out.append((tokenize.tok_name[tok.type],))  # with or without a final "\n"
+            continue
+        if tok.type == tokenize.STRING and out and out[-1][0] == "STRING" and len(out[-1]) == 2:
+            continue  # "a" "b" is one string (a long hint split over lines)
         if tok.type == tokenize.STRING:
             prefix = re.match(r"[A-Za-z]*", tok.string).group(0).lower()
             if "f" in prefix:

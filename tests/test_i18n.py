@@ -1,0 +1,377 @@
+"""The kit in Brazilian Portuguese: messages, catalogues, stale translations, the released labs.
+
+The slow half (the pt-BR labs under nbval, and graded by the English course) is in
+tests/test_labs_pt_br.py; everything here runs in-process in a few seconds.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from jerimun import Arm, i18n
+from jerimun.checking import (
+    CheckFailed,
+    check,
+    expect_agree,
+    expect_angle,
+    expect_bool,
+    expect_close,
+    expect_equal,
+    expect_raises,
+    expect_rotation,
+    expect_true,
+)
+from jerimun.errors import InvalidInput, Unreachable
+from jerimun.i18n_extract import is_term, student_facing_templates
+from jerimun.i18n_notebooks import (
+    catalogue_for,
+    code_skeleton,
+    read_catalogue,
+    release_language,
+    translate_notebook,
+    write_catalogue,
+)
+
+ROOT = Path(__file__).resolve().parent.parent
+SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
+NAMES = [p.name for p in SOLUTIONS]
+PT = ROOT / "labs" / "pt-BR"
+
+# Words of English prose that Portuguese never uses (so a hit is an untranslated sentence).
+ENGLISH = {
+    "the", "and", "of", "should", "your", "you", "this", "that", "which", "when", "from",
+    "into", "returned", "got", "are", "with", "its", "was", "will", "than", "every", "each",
+    "must", "can", "has", "have", "does", "here", "there", "write", "only", "would", "not",
+    "but", "what", "why", "how", "where", "answered", "yet", "past", "below", "above",
+    "too", "close", "hits", "refused", "within", "hint", "out", "one", "two",
+}  # fmt: skip
+CODE = re.compile(r"`[^`]*`|\$\$.*?\$\$|\$[^$]*\$|https?://\S+|\b\w+\([^()]*\)", re.DOTALL)
+
+
+def english_words(text: str) -> list[str]:
+    """The English prose words in ``text``, outside code spans, math, calls and URLs."""
+    prose = CODE.sub(" ", text)
+    words = re.findall(r"[A-Za-z][A-Za-z_-]*", prose)  # a_name or a-cell-id is one word: code
+    return [w for w in words if w.lower() in ENGLISH]
+
+
+def load(path: Path) -> dict:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+@pytest.fixture
+def pt_br():
+    i18n.set_language("pt-BR")
+    yield
+    i18n.set_language(None)
+
+
+# ---- the detector itself can fail ------------------------------------------------------------
+def test_the_english_detector_finds_an_untranslated_paragraph_and_passes_portuguese():
+    english = "Write code only where it says `# YOUR CODE HERE`; each check prints ✓."
+    portuguese = "Escreva código só onde diz `# SEU CÓDIGO AQUI`; cada verificação imprime ✓."
+    assert len(english_words(english)) >= 2
+    assert english_words(portuguese) == []
+    assert english_words("o ponto `the_point(x)` e $\\theta$ com is_rotation(R)") == []
+
+
+# ---- library messages ------------------------------------------------------------------------
+def failures_of_the_check_helpers() -> list[CheckFailed]:
+    """Every way the helpers fail (a student's wrong answers), inside a check as in a lab."""
+    cases = [
+        lambda: expect_close([1.0, 2.5], [1, 2], "v", tol=0.1, hint="uma dica"),
+        lambda: expect_close(7, 5.0, "hypot(3, 4)", unit=" mm"),
+        lambda: expect_close(None, 1.0, "f(1)"),
+        lambda: expect_close("7", 1.0, "f(1)"),
+        lambda: expect_close(np.eye(3), np.eye(4), "T"),
+        lambda: expect_close([np.nan], [1.0], "g(0)"),
+        lambda: expect_angle(3, 4, "theta1(0, 1)"),
+        lambda: expect_equal(244.0, 244, "crc8(b'123456789')"),
+        lambda: expect_equal(None, 3, "n"),
+        lambda: expect_bool(1, True, "is_rotation(I)"),
+        lambda: expect_bool(False, True, "is_rotation(I)"),
+        lambda: expect_rotation(np.diag([1.0, 1.0, -1.0]), "m"),
+        lambda: expect_rotation(np.diag([2.0, 0.5, 1.0]), "m"),
+        lambda: expect_rotation(np.ones((4, 4)), "T"),
+        lambda: expect_raises(ValueError, abs, 4.0, what="abs(4)"),
+        lambda: expect_raises(ValueError, lambda: 1 / 0, what="f()"),
+        lambda: expect_agree(abs, lambda x: x, [(1,), (-3,)]),
+        lambda: expect_true(False, "x > 0"),
+    ]
+
+    def not_written():
+        raise NotImplementedError("lab3-theta1: escreva sua resposta aqui")
+
+    def raises_inside():
+        return {}["missing"]
+
+    cases += [not_written, raises_inside, lambda: Arm().ik([900, 0, 0])]
+    out = []
+    for case in cases:
+        try:
+            with check("título"):
+                case()
+        except CheckFailed as exc:
+            out.append(exc)
+        else:
+            raise AssertionError(f"{case} did not fail")
+    return out
+
+
+def test_every_failure_of_a_check_helper_is_shown_in_portuguese(pt_br):
+    for exc in failures_of_the_check_helpers():
+        lines = exc._render_traceback_()
+        shown = "\n".join(lines[:3])  # the message (then, for a raise, the header of the frames)
+        assert shown.startswith("✗ título: "), shown
+        assert not english_words(shown), f"English left in {shown!r}"
+    nothing = failures_of_the_check_helpers()[-3]
+    assert "ainda sem resposta" in nothing._render_traceback_()[0]
+
+
+def test_in_english_the_messages_are_untouched():
+    i18n.set_language("en")
+    try:
+        shown = [exc._render_traceback_()[0] for exc in failures_of_the_check_helpers()]
+    finally:
+        i18n.set_language(None)
+    assert any("should be" in s for s in shown) and any("not answered yet" in s for s in shown)
+
+
+def test_the_validators_reasons_and_refusals_are_in_portuguese(pt_br):
+    arm = Arm()
+    for q in ([0, 60, 30, 0, 0], [0, 120, 90, 0, 0], [0, -100, -150, 0, 0], [170, 0, 0, 0, 0]):
+        reasons = arm.check(q).reasons
+        assert reasons and all(not english_words(r) for r in reasons), reasons
+    assert arm.check([0, 60, 30, 0, 0]).reasons[0] == "punho 34,5 mm abaixo da bancada"
+    path = arm.check_path([0, 0, 0, 0, 0], [0, 100, 60, 0, 0]).reasons
+    assert path[0].startswith("pose final: ombro"), path
+    heavy = arm.check([0, 0, 0, 0, 0], payload=2).reasons
+    assert "com uma carga de 2 kg" in heavy[0] and "8,5 kgf·cm do MG995" in heavy[0], heavy
+    for point in ([900, 0, 0], [0, 0, 63], [100, 0, -50]):
+        with pytest.raises(ValueError) as info:
+            arm.ik(point, valid_only=True)
+        assert not english_words(str(info.value)), str(info.value)
+    with pytest.raises(Unreachable, match="fora do alcance: o punho ficaria a 792,508 mm"):
+        arm.ik([900, 0, 0])
+    with pytest.raises(InvalidInput, match="recebeu"):
+        arm.check([0, 0, 0])
+
+
+def test_a_message_the_catalogue_does_not_hold_falls_back_to_english(pt_br):
+    assert i18n.translate("a sentence nobody wrote") == "a sentence nobody wrote"
+    assert str(InvalidInput("brand new message")) == "brand new message"
+    assert i18n.gettext("no such label") == "no such label"
+
+
+def test_the_language_comes_from_set_language_then_the_environment(monkeypatch):
+    i18n.set_language(None)
+    monkeypatch.delenv(i18n.ENV, raising=False)
+    assert i18n.get_language() == "en"
+    monkeypatch.setenv(i18n.ENV, "pt_BR")
+    assert i18n.get_language() == "pt-BR"
+    with pytest.raises(Unreachable, match="^o ponto"):
+        Arm().ik([900, 0, 0])
+    i18n.set_language("en")
+    assert i18n.get_language() == "en"
+    i18n.set_language(None)
+    monkeypatch.setenv(i18n.ENV, "klingon")  # a bad environment never breaks a message
+    assert i18n.get_language() == "en"
+    with pytest.raises(InvalidInput, match="pt-BR"):
+        i18n.set_language("klingon")
+
+
+def test_every_student_facing_message_of_the_kit_has_a_portuguese_entry():
+    """Walks the source: a message added or reworded in checking/kinematics/safety/... with no
+    entry fails here, naming it (python -m jerimun.i18n_extract pt-BR adds it to translate)."""
+    catalog = read_catalogue(i18n.catalogue_path("pt-BR"), "pt-BR")
+    have = {m.id: m for m in catalog if m.id}
+    wanted = student_facing_templates()
+    missing = [
+        f"{where[0][0]}:{where[0][1]}: {msgid!r}"
+        for msgid, where in wanted.items()
+        if msgid not in have or not have[msgid].string or have[msgid].fuzzy
+    ]
+    assert not missing, "untranslated kit messages:\n" + "\n".join(missing)
+    stale = [m for m, e in have.items() if m not in wanted and not is_term(e)]
+    assert not stale, f"entries for messages no longer in the source: {stale}"
+    assert len(wanted) > 50  # the walk finds the messages at all
+
+
+def test_every_catalogue_entry_keeps_its_fields():
+    for entry in i18n.templates("pt-BR"):
+        i18n.check_runs(entry.msgid, entry.msgstr)
+    with pytest.raises(ValueError, match="side by side"):
+        i18n.check_runs("{a}{b} is {c}", "{b} é {a}")
+
+
+# ---- notebook catalogues ---------------------------------------------------------------------
+def copy_course(tmp_path: Path, names: list[str] = NAMES) -> Path:
+    course = tmp_path / "solutions"
+    (course / "i18n" / "pt-BR").mkdir(parents=True)
+    for name in names:
+        (course / name).write_bytes((ROOT / "solutions" / name).read_bytes())
+        po = catalogue_for(ROOT / "solutions" / name, "pt-BR")
+        (course / "i18n" / "pt-BR" / po.name).write_bytes(po.read_bytes())
+    return course
+
+
+def edit_cell(path: Path, cell_id: str, change) -> None:
+    nb = load(path)
+    for cell in nb["cells"]:
+        if cell["metadata"]["jerimun"]["id"] == cell_id:
+            cell["source"] = change("".join(cell["source"]))
+    path.write_text(json.dumps(nb), encoding="utf-8")
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "jerimun.cli", "release", *args],
+        cwd=ROOT, capture_output=True, text=True, timeout=120,
+    )  # fmt: skip
+
+
+def test_an_edited_english_cell_makes_its_translation_stale_and_the_release_fails(tmp_path):
+    course = copy_course(tmp_path, ["lab3-ik.ipynb"])
+    report = release_language(course, tmp_path / "labs", "pt-BR")
+    assert not report.problems and len(report.written) == 1
+    edit_cell(course / "lab3-ik.ipynb", "lab3-check-theta1", lambda s: s.replace("135", "136"))
+    edit_cell(course / "lab3-ik.ipynb", "lab3-theory-top", lambda s: s + "\nOne more line.")
+    before = (tmp_path / "labs" / "pt-BR" / "lab3-ik.ipynb").read_bytes()
+    report = release_language(course, tmp_path / "labs", "pt-BR")
+    assert {(p.cell, p.kind) for p in report.problems["lab3-ik.ipynb"]} == {
+        ("lab3-check-theta1", "stale"), ("lab3-theory-top", "stale"),
+    }  # fmt: skip
+    assert (tmp_path / "labs" / "pt-BR" / "lab3-ik.ipynb").read_bytes() == before  # not written
+    proc = run_cli(str(course), str(tmp_path / "labs"), "--lang", "pt-BR")
+    assert proc.returncode == 1
+    assert "lab3-ik.ipynb: cell lab3-check-theta1: stale" in proc.stderr, proc.stderr
+    assert "not released" in proc.stderr
+    proc = run_cli(str(course), str(tmp_path / "labs"), "--lang", "pt-BR", "--check")
+    assert proc.returncode == 1 and "lab3-theory-top: stale" in proc.stderr
+
+
+def test_update_catalogues_keeps_the_old_translation_fuzzy_until_it_is_revised(tmp_path):
+    course = copy_course(tmp_path, ["lab1-rotations.ipynb"])
+    nb_path = course / "lab1-rotations.ipynb"
+    edit_cell(nb_path, "lab1-end", lambda s: s + " See you in lab 2.")
+    nb = load(nb_path)
+    nb["cells"].insert(3, {"cell_type": "markdown", "id": "lab1-new", "source": "A new cell.",
+                           "metadata": {"jerimun": {"id": "lab1-new", "role": "given"}}})
+    nb["cells"] = [c for c in nb["cells"] if c["metadata"]["jerimun"]["id"] != "lab1-wrapup"]
+    nb_path.write_text(json.dumps(nb), encoding="utf-8")
+    proc = run_cli(str(course), "--lang", "pt-BR", "--update-catalogues")
+    assert proc.returncode == 0, proc.stderr
+    assert "lab1-end: the English changed" in proc.stdout and "lab1-new: new" in proc.stdout
+    assert "lab1-wrapup: the cell is gone" in proc.stdout
+    catalog = read_catalogue(catalogue_for(nb_path, "pt-BR"), "pt-BR")
+    end = next(m for m in catalog if m.context == "lab1-end")
+    assert end.fuzzy and end.id.endswith("See you in lab 2.") and "Antes de entregar" in end.string
+    assert "See you" not in "".join(end.previous_id)  # the English it was written for
+    problems = {(p.cell, p.kind) for p in release_language(course, tmp_path / "l", "pt-BR")
+                .problems["lab1-rotations.ipynb"]}  # fmt: skip
+    assert problems == {("lab1-end", "stale"), ("lab1-new", "missing")}
+    end.string += " Até o lab 2."  # the translator revises both and clears the flag
+    end.flags.discard("fuzzy")
+    new = next(m for m in catalog if m.context == "lab1-new")
+    new.string = "Uma célula nova."
+    write_catalogue(catalog, catalogue_for(nb_path, "pt-BR"))
+    report = release_language(course, tmp_path / "l", "pt-BR")
+    assert not report.problems
+    released = load(tmp_path / "l" / "pt-BR" / "lab1-rotations.ipynb")
+    texts = {c["metadata"]["jerimun"]["id"]: "".join(c["source"]) for c in released["cells"]}
+    assert texts["lab1-new"] == "Uma célula nova." and texts["lab1-end"].endswith("Até o lab 2.")
+
+
+def test_a_translation_that_changes_the_code_or_the_markers_is_refused():
+    nb = load(ROOT / "solutions" / "lab3-ik.ipynb")
+    catalog = read_catalogue(catalogue_for(ROOT / "solutions" / "lab3-ik.ipynb", "pt-BR"), "pt-BR")
+    assert translate_notebook(nb, catalog)[1] == []
+    entries = {m.context: m for m in catalog if m.context}
+    original = {k: m.string for k, m in entries.items()}
+    entries["lab3-theta1"].string = original["lab3-theta1"].replace("atan2(y, x)", "atan(y / x)")
+    entries["lab3-check-theta1"].string = original["lab3-check-theta1"].replace(
+        "### BEGIN HIDDEN TESTS", "### BEGIN HIDDEN")
+    entries["lab3-figure"].string = original["lab3-figure"].replace('"up"', '"cima"')
+    kinds = {(p.cell, p.kind) for p in translate_notebook(nb, catalog)[1]}
+    assert kinds == {("lab3-theta1", "code differs"), ("lab3-check-theta1", "markers differ"),
+                     ("lab3-figure", "code differs")}  # fmt: skip
+
+
+def test_a_cell_with_words_and_no_translation_is_missing_one_without_words_needs_none():
+    nb = {"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
+        {"cell_type": "code", "id": "a", "metadata": {}, "source": "x = np.eye(4)"},
+        {"cell_type": "code", "id": "b", "metadata": {}, "source": "x = 1  # one"},
+        {"cell_type": "markdown", "id": "c", "metadata": {}, "source": "Some text"}]}
+    from babel.messages.catalog import Catalog
+
+    problems = translate_notebook(nb, Catalog(locale="pt_BR"))[1]
+    assert [(p.cell, p.kind) for p in problems] == [("b", "missing"), ("c", "missing")]
+
+
+# ---- the released Portuguese labs --------------------------------------------------------------
+def test_the_portuguese_labs_are_a_fresh_release():
+    report = release_language(ROOT / "solutions", ROOT / "labs", "pt-BR", check=True)
+    assert not report.problems, report.problems
+    assert report.clean, f"out of date: {report.differs} (run jerimun release solutions/ labs/ " \
+        "--lang pt-BR)"
+    assert sorted(p.name for p in PT.glob("*.ipynb")) == NAMES
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_portuguese_lab_has_the_english_labs_cells_ids_points_and_code(name):
+    english, portuguese = load(ROOT / "labs" / name), load(PT / name)
+    assert portuguese["metadata"]["jerimun"]["lang"] == "pt-BR"
+    assert len(english["cells"]) == len(portuguese["cells"])
+    first_code = True
+    for en, pt in zip(english["cells"], portuguese["cells"], strict=True):
+        assert en["metadata"] == pt["metadata"] and en["cell_type"] == pt["cell_type"]
+        assert en.get("id") == pt.get("id")
+        if en["cell_type"] != "code":
+            continue
+        en_src, pt_src = "".join(en["source"]), "".join(pt["source"])
+        if first_code:  # the one addition: the kernel is told to speak Portuguese
+            pt_src = pt_src.replace("import jerimun.i18n\n", "").replace(
+                '\njerimun.i18n.set_language("pt-BR")', "")
+            assert 'jerimun.i18n.set_language("pt-BR")' in "".join(pt["source"])
+            first_code = False
+        assert code_skeleton(en_src) == code_skeleton(pt_src), en["metadata"]["jerimun"]["id"]
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_no_english_is_left_in_a_portuguese_labs_text(name):
+    nb = load(PT / name)
+    for cell in nb["cells"]:
+        cid, text = cell["metadata"]["jerimun"]["id"], "".join(cell["source"])
+        if cell["cell_type"] == "markdown":
+            assert not english_words(text), f"{name} {cid}: English in {text[:300]!r}"
+        else:  # the comments and the sentences in strings (not the code, not the names)
+            found = [w for w in words_in_code(text) if english_words(w)]
+            allowed = [w for w in found if w in ("servo limit", "above the bench")]  # margin keys
+            assert found == allowed, f"{name} {cid}: English in {found}"
+
+
+def words_in_code(source: str) -> list[str]:
+    """The comments and the string literals of a code cell (no markers), as text."""
+    import ast
+    import io
+    import tokenize
+
+    out = []
+    lines = [ln for ln in source.splitlines() if not ln.lstrip().startswith("%")]
+    for tok in tokenize.generate_tokens(io.StringIO("\n".join(lines)).readline):
+        if tok.type == tokenize.COMMENT and "### " not in tok.string:
+            out.append(tok.string.lstrip("# "))
+        elif tok.type == tokenize.STRING:
+            try:
+                value = ast.literal_eval(tok.string)
+            except (ValueError, SyntaxError):  # an f-string: its literal text
+                value = re.sub(r"\{[^{}]*\}", " ", tok.string)
+            out.append(value if isinstance(value, str) else "")
+    return out
