@@ -3,6 +3,7 @@
     jerimun lab                      # JupyterLab on notebooks/00-start-here.ipynb
     jerimun lab --voila              # the same notebook as a Voila app (no code shown)
     jerimun lab --dry-run            # print the command instead of running it
+    jerimun lab --lang pt-BR         # notebooks/pt-BR/00-start-here.ipynb, the kit in Portuguese
 
 Run as root (a container, a lab PC's admin account), it adds ``--allow-root``, without
 which ``jupyter lab`` refuses to start.  Ctrl-C stops the server.
@@ -33,6 +34,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--port", type=int, default=None, help="the server's port (default: 8888)")
     parser.add_argument("--no-browser", action="store_true", help="do not open a browser")
     parser.add_argument("--dry-run", action="store_true", help="print the command; run nothing")
+    parser.add_argument(
+        "--lang",
+        default=None,
+        help="the kit's language (pt-BR): its start-here notebook, JERIMUN_LANG for the kernels",
+    )
 
 
 def find_start_here(cwd: Path | None = None) -> Path:
@@ -55,13 +61,19 @@ def command(args: argparse.Namespace) -> list[str]:
     """The command line that ``jerimun lab`` runs."""
     from .errors import InvalidInput
 
+    lang = _lang(args)
     if args.notebook is None:
         nb = find_start_here()
+        if lang != "en":
+            nb = nb.parent / lang / nb.name
+            if not nb.is_file():
+                raise InvalidInput(f"no start-here notebook in {lang} at {nb}")
     else:
         nb = Path(args.notebook).resolve()
         if not nb.is_file():
             raise InvalidInput(f"no notebook at {args.notebook!r}")
-    root = nb.parent.parent if nb.parent.name == "notebooks" else nb.parent
+    folder = nb.parent.parent if nb.parent.name == getattr(args, "lang", None) else nb.parent
+    root = folder.parent if folder.name == "notebooks" else nb.parent
     if args.voila:
         cmd = [sys.executable, "-m", "voila", str(nb), f"--Voila.root_dir={root}"]
         if args.no_browser:
@@ -79,10 +91,19 @@ def command(args: argparse.Namespace) -> list[str]:
     return cmd
 
 
+def _lang(args: argparse.Namespace) -> str:
+    from .i18n import normalize
+
+    lang = getattr(args, "lang", None)
+    return "en" if lang is None else normalize(lang)
+
+
 def run(args: argparse.Namespace) -> int:
     cmd = command(args)
+    lang = _lang(args)
     if args.dry_run:
-        print(shlex.join(cmd))
+        print(("" if lang == "en" else f"JERIMUN_LANG={lang} ") + shlex.join(cmd))
         return 0
     print("jerimun lab:", shlex.join(cmd), file=sys.stderr)
-    return subprocess.call(cmd)
+    env = {**os.environ, "JERIMUN_LANG": lang} if lang != "en" else None
+    return subprocess.call(cmd, env=env)

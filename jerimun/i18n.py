@@ -58,9 +58,10 @@ _state: dict[str, str | None] = {"lang": None}
 _MAX_DEPTH = 6
 _NUMERIC_SPEC = re.compile(r":[^:{}]*[defgEGn%]$")  # a field formatted as a number
 # A run of fields at the start never spans a ": " or "; " (where the kit joins a title, a
-# label or a list to a message) and starts with a non-space; one in the middle never spans "; ".
+# label or a list to a message) and starts with a non-space; one in the middle is bounded by the
+# template's own text on both sides.
 _LEADING = r"((?=\S)(?:(?!: |; ).)*?)"
-_MIDDLE = r"((?:(?!; ).)*?)"
+_MIDDLE = r"(.*?)"
 _NUMBER = r"([-+]?(?:\d[\d.]*(?:e[-+]?\d+)?|inf|nan))"
 
 

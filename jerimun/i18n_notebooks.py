@@ -352,7 +352,7 @@ def _set_language_lines(lines: list[str], lang: str) -> list[str]:
     rest = body[end:]
     while rest and not rest[0].strip():
         rest.pop(0)
-    body = body[:end] + ["", call] + rest
+    body = body[:end] + ["", call] + ([""] + rest if rest else [])
     return [ln + "\n" for ln in body[:-1]] + [body[-1]]
 
 

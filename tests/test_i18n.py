@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from i18n_kit import english_words
 
 from jerimun import Arm, i18n
 from jerimun.checking import (
@@ -43,24 +44,6 @@ ROOT = Path(__file__).resolve().parent.parent
 SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
 NAMES = [p.name for p in SOLUTIONS]
 PT = ROOT / "labs" / "pt-BR"
-
-# Words of English prose that Portuguese never uses (so a hit is an untranslated sentence).
-ENGLISH = {
-    "the", "and", "of", "should", "your", "you", "this", "that", "which", "when", "from",
-    "into", "returned", "got", "are", "with", "its", "was", "will", "than", "every", "each",
-    "must", "can", "has", "have", "does", "here", "there", "write", "only", "would", "not",
-    "but", "what", "why", "how", "where", "answered", "yet", "past", "below", "above",
-    "too", "close", "hits", "refused", "within", "hint", "out", "one", "two",
-}  # fmt: skip
-CODE = re.compile(r"`[^`]*`|\$\$.*?\$\$|\$[^$]*\$|https?://\S+|\b\w+\([^()]*\)", re.DOTALL)
-
-
-def english_words(text: str) -> list[str]:
-    """The English prose words in ``text``, outside code spans, math, calls and URLs."""
-    prose = CODE.sub(" ", text)
-    words = re.findall(r"[A-Za-z][A-Za-z_-]*", prose)  # a_name or a-cell-id is one word: code
-    return [w for w in words if w.lower() in ENGLISH]
-
 
 def load(path: Path) -> dict:
     return json.loads(path.read_text(encoding="utf-8"))
@@ -375,3 +358,33 @@ def words_in_code(source: str) -> list[str]:
                 value = re.sub(r"\{[^{}]*\}", " ", tok.string)
             out.append(value if isinstance(value, str) else "")
     return out
+
+
+# ---- the start-here notebook -------------------------------------------------------------------
+START = ROOT / "notebooks" / "00-start-here.ipynb"
+START_PT = ROOT / "notebooks" / "pt-BR" / "00-start-here.ipynb"
+
+
+def test_the_portuguese_start_here_notebook_is_a_fresh_translation_of_the_english_one():
+    report = release_language(START, ROOT / "notebooks", "pt-BR", check=True)
+    assert not report.problems and report.clean, (report.problems, report.differs)
+    english, portuguese = load(START), load(START_PT)
+    assert [c["id"] for c in english["cells"]] == [c["id"] for c in portuguese["cells"]]
+    for en, pt in zip(english["cells"], portuguese["cells"], strict=True):
+        text = "".join(pt["source"])
+        if pt["cell_type"] == "markdown":
+            assert not english_words(text), f"{pt['id']}: English in {text[:300]!r}"
+        else:
+            assert pt["outputs"] == [] and pt["execution_count"] is None  # committed stripped
+            found = [w for w in words_in_code(text) if english_words(w)]
+            assert not found, f"{pt['id']}: English in {found}"
+    assert 'jerimun.i18n.set_language("pt-BR")' in "".join(portuguese["cells"][1]["source"])
+
+
+def test_jerimun_lab_lang_opens_the_portuguese_start_here_with_the_kernels_in_portuguese():
+    proc = subprocess.run([sys.executable, "-m", "jerimun.cli", "lab", "--lang", "pt_BR",
+                           "--dry-run"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 0, proc.stderr
+    assert proc.stdout.startswith("JERIMUN_LANG=pt-BR ")
+    assert "notebooks/pt-BR/00-start-here.ipynb" in proc.stdout
+    assert f"--ServerApp.root_dir={ROOT}" in proc.stdout  # the kit's folder, not notebooks/pt-BR

@@ -1,0 +1,22 @@
+"""What the Portuguese tests share: a detector of English prose left in a translated text."""
+
+from __future__ import annotations
+
+import re
+
+# Words of English prose that Portuguese never uses (so a hit is an untranslated sentence).
+ENGLISH = {
+    "the", "and", "of", "should", "your", "you", "this", "that", "which", "when", "from",
+    "into", "returned", "got", "are", "with", "its", "was", "will", "than", "every", "each",
+    "must", "can", "has", "have", "does", "here", "there", "write", "only", "would", "not",
+    "but", "what", "why", "how", "where", "answered", "yet", "past", "below", "above",
+    "too", "close", "hits", "refused", "within", "hint", "out", "one", "two",
+}  # fmt: skip
+CODE = re.compile(r"`[^`]*`|\$\$.*?\$\$|\$[^$]*\$|https?://\S+|\b\w+\([^()]*\)", re.DOTALL)
+
+
+def english_words(text: str) -> list[str]:
+    """The English prose words in ``text``, outside code spans, math, calls and URLs."""
+    prose = CODE.sub(" ", text)
+    words = re.findall(r"[A-Za-z][A-Za-z_-]*", prose)  # a_name or a-cell-id is one word: code
+    return [w for w in words if w.lower() in ENGLISH]

@@ -1,0 +1,196 @@
+"""The Portuguese labs run: solved they pass, blank every check fails, and the English course grades
+them like any other submission.
+
+One `pytest --nbval-lax` subprocess runs the six translated solutions (made from solutions/ and
+solutions/i18n/pt-BR/ as the release makes them, answers kept) and the six blank labs of
+labs/pt-BR/, each in its own kernel; one grader run takes the translated solutions as a
+student's submissions and grades them with solutions/, the English course.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import subprocess
+import sys
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import pytest
+from i18n_kit import english_words
+
+from jerimun import i18n
+from jerimun.checking import CheckFailed
+from jerimun.i18n_notebooks import translated_notebook
+
+ROOT = Path(__file__).resolve().parent.parent
+SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
+NAMES = [p.name for p in SOLUTIONS]
+PT = ROOT / "labs" / "pt-BR"
+
+
+def load(path: Path) -> dict:
+    return json.loads(path.read_text(encoding="utf-8"))
+
+
+def translated_solution(path: Path) -> dict:
+    """The pt-BR solution, as a student who answered everything would hand it in."""
+    nb, problems = translated_notebook(path, "pt-BR")
+    assert not problems, problems
+    for cell in nb["cells"]:
+        if cell["cell_type"] == "code":
+            cell["outputs"], cell["execution_count"] = [], None
+        tags = cell["metadata"].get("tags", [])  # the English outputs are not compared here
+        cell["metadata"]["tags"] = [t for t in tags if t != "nbval-check-output"]
+    return nb
+
+
+def code_ids(nb: dict) -> list[str]:
+    return [c["metadata"]["jerimun"]["id"] for c in nb["cells"] if c["cell_type"] == "code"]
+
+
+@pytest.fixture(scope="module")
+def work(tmp_path_factory) -> Path:
+    root = tmp_path_factory.mktemp("pt-BR")
+    for kind in ("solved", "blank"):
+        (root / kind).mkdir()
+    for path in SOLUTIONS:
+        nb = translated_solution(path)
+        (root / "solved" / path.name).write_text(json.dumps(nb), encoding="utf-8")
+        (root / "blank" / path.name).write_bytes((PT / path.name).read_bytes())
+    return root
+
+
+@pytest.fixture(scope="module")
+def nbval(work) -> dict[tuple[str, str], dict[str, tuple[str, str]]]:
+    """{(solved|blank, name): {cell id: (outcome, message)}} from ONE nbval run of all twelve."""
+    report = work / "nbval.xml"
+    cmd = [
+        sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-current-env",
+        "--nbval-cell-timeout=60", "-p", "no:cacheprovider", "-p", "no:xdist", "-o", "addopts=",
+        "-q", f"--junitxml={report}", "--rootdir", str(work),
+        *(f"{kind}/{name}" for kind in ("solved", "blank") for name in NAMES),
+    ]  # fmt: skip
+    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=900)
+    assert report.exists(), f"nbval did not run:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
+    ids = {(k, n): code_ids(load(work / k / n)) for k in ("solved", "blank") for n in NAMES}
+    results: dict[tuple[str, str], dict[str, tuple[str, str]]] = {key: {} for key in ids}
+    for case in ET.parse(report).iter("testcase"):
+        kind, _, name = case.get("classname", "").partition(".")
+        index = int(case.get("name", "").removeprefix("Cell "))
+        outcome, message = "passed", ""
+        for child in case:
+            if child.tag in ("failure", "error", "skipped"):
+                outcome = child.tag
+                message = (child.get("message") or "") + (child.text or "")
+        results[kind, name][ids[kind, name][index]] = (outcome, message)
+    for key, cells in results.items():
+        assert set(cells) == set(ids[key]), f"nbval did not report every cell of {key}"
+    return results
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_solved_portuguese_lab_passes_every_cell(name, nbval):
+    bad = {c: m[-600:] for c, (o, m) in nbval["solved", name].items() if o != "passed"}
+    assert not bad, f"pt-BR {name}: cells that did not pass under nbval: {bad}"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_a_blank_portuguese_lab_runs_and_every_check_fails_saying_so_in_portuguese(name, nbval):
+    role = {c["metadata"]["jerimun"]["id"]: c["metadata"]["jerimun"]["role"]
+            for c in load(PT / name)["cells"]}  # fmt: skip
+    for cid, (outcome, message) in nbval["blank", name].items():
+        if role[cid] != "check":
+            assert outcome == "passed", f"pt-BR {name}: {role[cid]} {cid} fails:\n{message[-800:]}"
+            continue
+        assert outcome == "failure", f"pt-BR {name}: check {cid} passes on the blank lab"
+        line = next((ln for ln in message.splitlines() if "✗" in ln), "")
+        assert "ainda sem resposta" in line, f"pt-BR {name} {cid}: {message[-800:]}"
+        said = re.sub(r"\x1b\[[0-9;]*m", "", line)
+        assert not english_words(said), f"pt-BR {name} {cid}: English in {said!r}"
+
+
+def test_portuguese_submissions_are_graded_by_the_english_course(work, tmp_path):
+    """Solved in Portuguese: full marks, from the same grader and the same course (solutions/)
+    as every English submission. (A blank lab scoring 0 is the English tests' business: the
+    grader never reads anything but the answer cells, whatever their language.)"""
+    from jerimun.grade import grade
+
+    subs = tmp_path / "subs"
+    for student, kind in (("fortaleza", "solved"),):
+        (subs / student).mkdir(parents=True)
+        for name in NAMES:
+            (subs / student / name).write_bytes((work / kind / name).read_bytes())
+    report = grade(subs, ROOT / "solutions", tmp_path / "out" / "grades.csv", jobs=2,
+                   timeout=120)  # fmt: skip
+    maximum = sum(
+        c["metadata"]["jerimun"]["points"]
+        for p in SOLUTIONS for c in load(p)["cells"]
+        if c["metadata"]["jerimun"]["role"] == "check"
+    )  # fmt: skip
+    assert maximum > 0
+    assert report.total("fortaleza") == maximum, [r for r in report.rows if r.status != "passed"]
+    assert {r.lab for r in report.rows} == {Path(n).stem for n in NAMES}
+
+
+# ---- a wrong answer gets its feedback in Portuguese ------------------------------------------
+def run_until(nb: dict, check_id: str, answers: dict[str, str]) -> BaseException | None:
+    """Run a notebook in-process (no kernel), some answers replaced, up to check ``check_id``."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    namespace: dict = {"__name__": "__lab__"}
+    for c in nb["cells"]:
+        if c["cell_type"] != "code":
+            continue
+        cid = c["metadata"]["jerimun"]["id"]
+        source = answers.get(cid, "".join(c["source"]))
+        code = "\n".join(ln for ln in source.splitlines() if not ln.startswith("%"))
+        try:
+            exec(compile(code, cid, "exec"), namespace)
+        except BaseException as exc:  # noqa: BLE001 - the verdict is the point
+            if cid == check_id:
+                return exc
+            raise
+        if cid == check_id:
+            return None
+    raise AssertionError(f"no check {check_id}")
+
+
+WRONG = {
+    "theta1 = atan(y / x)": (
+        "lab3-ik.ipynb", "lab3-theta1", "lab3-check-theta1",
+        "def theta1(x, y):\n    return math.degrees(math.atan(y / x))", "use atan2(y, x)",
+    ),
+    "the sign of Ry flipped": (
+        "lab1-rotations.ipynb", "lab1-rot-yz", "lab1-check-rot-yz",
+        "def rot_y(theta):\n"
+        "    c, s = np.cos(np.radians(theta)), np.sin(np.radians(theta))\n"
+        "    return np.array([[c, 0, -s, 0], [0, 1, 0, 0], [s, 0, c, 0], [0, 0, 0, 1.0]])\n"
+        "rot_z = kin.rot_z", "deveria dar",
+    ),
+    "Python's round() on the wire": (
+        "lab6-driving.ipynb", "lab6-to-wire", "lab6-check-to-wire",
+        "def to_wire(q):\n    return tuple(round(x * 10) for x in q)", "mas deu",
+    ),
+    "only the target pose is checked": (
+        "lab5-safety.ipynb", "lab5-first-refused", "lab5-check-first-refused",
+        "def first_refused(q0, q1, n=200):\n    return None if arm.check(q1) else 1.0",
+        "deveria achar",
+    ),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("mistake", WRONG)
+def test_a_wrong_answer_is_told_what_was_expected_in_portuguese(mistake):
+    name, answer_id, check_id, wrong, says = WRONG[mistake]
+    nb = translated_solution(ROOT / "solutions" / name)
+    try:
+        assert run_until(nb, check_id, {}) is None
+        failure = run_until(nb, check_id, {answer_id: wrong})
+        assert isinstance(failure, CheckFailed), failure
+        shown = failure._render_traceback_()[0]
+    finally:
+        i18n.set_language(None)  # the lab's first cell set it for the whole process
+    assert shown.startswith("✗ ") and says in shown, shown
+    assert not english_words(shown), f"English in {shown!r}"
