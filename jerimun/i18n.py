@@ -62,6 +62,7 @@ _NUMERIC_SPEC = re.compile(r":[^:{}]*[defgEGn%]$")  # a field formatted as a num
 # template's own text on both sides.
 _LEADING = r"((?=\S)(?:(?!: |; ).)*?)"
 _MIDDLE = r"(.*?)"
+_NAME = r"([A-Za-z_][\w.]*)"
 _NUMBER = r"([-+]?(?:\d[\d.]*(?:e[-+]?\d+)?|inf|nan))"
 
 
@@ -201,6 +202,8 @@ class Template:
                     continue  # the run goes on: one group for all of it
                 if run_start == index and _NUMERIC_SPEC.search(value):
                     pieces.append(_NUMBER)  # {x:.1f} alone: a number, nothing else
+                elif run_start == index and value.endswith("__name__"):
+                    pieces.append(_NAME)  # {type(x).__name__}: a type's name
                 elif index == len(parts) - 1:
                     pieces.append("(.*)")  # a run at the end takes the rest
                 elif run_start == 0:

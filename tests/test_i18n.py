@@ -371,6 +371,7 @@ def test_the_portuguese_start_here_notebook_is_a_fresh_translation_of_the_englis
     english, portuguese = load(START), load(START_PT)
     assert [c["id"] for c in english["cells"]] == [c["id"] for c in portuguese["cells"]]
     for en, pt in zip(english["cells"], portuguese["cells"], strict=True):
+        assert en["cell_type"] == pt["cell_type"]
         text = "".join(pt["source"])
         if pt["cell_type"] == "markdown":
             assert not english_words(text), f"{pt['id']}: English in {text[:300]!r}"

@@ -46,14 +46,17 @@ def translated_solution(path: Path) -> dict:
 
 
 def code_ids(nb: dict) -> list[str]:
-    return [c["metadata"]["jerimun"]["id"] for c in nb["cells"] if c["cell_type"] == "code"]
+    return [c["metadata"].get("jerimun", {}).get("id", c.get("id"))
+            for c in nb["cells"] if c["cell_type"] == "code"]  # fmt: skip
 
 
 @pytest.fixture(scope="module")
 def work(tmp_path_factory) -> Path:
     root = tmp_path_factory.mktemp("pt-BR")
-    for kind in ("solved", "blank"):
+    for kind in ("solved", "blank", "start"):
         (root / kind).mkdir()
+    start = ROOT / "notebooks" / "pt-BR" / "00-start-here.ipynb"
+    (root / "start" / start.name).write_bytes(start.read_bytes())
     for path in SOLUTIONS:
         nb = translated_solution(path)
         (root / "solved" / path.name).write_text(json.dumps(nb), encoding="utf-8")
@@ -63,17 +66,20 @@ def work(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="module")
 def nbval(work) -> dict[tuple[str, str], dict[str, tuple[str, str]]]:
-    """{(solved|blank, name): {cell id: (outcome, message)}} from ONE nbval run of all twelve."""
+    """{(solved|blank|start, name): {cell id: (outcome, message)}} from ONE nbval run of the
+    twelve labs and the start-here notebook."""
     report = work / "nbval.xml"
     cmd = [
         sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-current-env",
         "--nbval-cell-timeout=60", "-p", "no:cacheprovider", "-p", "no:xdist", "-o", "addopts=",
         "-q", f"--junitxml={report}", "--rootdir", str(work),
         *(f"{kind}/{name}" for kind in ("solved", "blank") for name in NAMES),
+        "start/00-start-here.ipynb",
     ]  # fmt: skip
     proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=900)
     assert report.exists(), f"nbval did not run:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
     ids = {(k, n): code_ids(load(work / k / n)) for k in ("solved", "blank") for n in NAMES}
+    ids["start", "00-start-here.ipynb"] = code_ids(load(work / "start" / "00-start-here.ipynb"))
     results: dict[tuple[str, str], dict[str, tuple[str, str]]] = {key: {} for key in ids}
     for case in ET.parse(report).iter("testcase"):
         kind, _, name = case.get("classname", "").partition(".")
@@ -95,6 +101,12 @@ def test_a_solved_portuguese_lab_passes_every_cell(name, nbval):
     assert not bad, f"pt-BR {name}: cells that did not pass under nbval: {bad}"
 
 
+def test_the_portuguese_start_here_notebook_runs(nbval):
+    cells = nbval["start", "00-start-here.ipynb"]
+    bad = {c: m[-600:] for c, (o, m) in cells.items() if o != "passed"}
+    assert cells and not bad, f"notebooks/pt-BR/00-start-here.ipynb: {bad}"
+
+
 @pytest.mark.parametrize("name", NAMES)
 def test_a_blank_portuguese_lab_runs_and_every_check_fails_saying_so_in_portuguese(name, nbval):
     role = {c["metadata"]["jerimun"]["id"]: c["metadata"]["jerimun"]["role"]
@@ -111,16 +123,16 @@ def test_a_blank_portuguese_lab_runs_and_every_check_fails_saying_so_in_portugue
 
 
 def test_portuguese_submissions_are_graded_by_the_english_course(work, tmp_path):
-    """Solved in Portuguese: full marks, from the same grader and the same course (solutions/)
-    as every English submission. (A blank lab scoring 0 is the English tests' business: the
-    grader never reads anything but the answer cells, whatever their language.)"""
+    """Solved in Portuguese: the marks of the English solution itself, check by check, from the
+    same grader and the same course (solutions/), which are full marks. (A blank lab scoring 0
+    is the English tests' business: the grader reads nothing but the answer cells' code.)"""
     from jerimun.grade import grade
 
     subs = tmp_path / "subs"
-    for student, kind in (("fortaleza", "solved"),):
+    for student, folder in (("fortaleza", work / "solved"), ("english", ROOT / "solutions")):
         (subs / student).mkdir(parents=True)
         for name in NAMES:
-            (subs / student / name).write_bytes((work / kind / name).read_bytes())
+            (subs / student / name).write_bytes((folder / name).read_bytes())
     report = grade(subs, ROOT / "solutions", tmp_path / "out" / "grades.csv", jobs=2,
                    timeout=120)  # fmt: skip
     maximum = sum(
@@ -128,9 +140,16 @@ def test_portuguese_submissions_are_graded_by_the_english_course(work, tmp_path)
         for p in SOLUTIONS for c in load(p)["cells"]
         if c["metadata"]["jerimun"]["role"] == "check"
     )  # fmt: skip
-    assert maximum > 0
-    assert report.total("fortaleza") == maximum, [r for r in report.rows if r.status != "passed"]
-    assert {r.lab for r in report.rows} == {Path(n).stem for n in NAMES}
+    rows = {(r.student, r.lab, r.check): (r.points, r.status) for r in report.rows}
+    portuguese = {k[1:]: v for k, v in rows.items() if k[0] == "fortaleza"}
+    english = {k[1:]: v for k, v in rows.items() if k[0] == "english"}
+    assert {lab for lab, _ in portuguese} == {Path(n).stem for n in NAMES}
+    assert portuguese == english, {k: (v, english.get(k)) for k, v in portuguese.items()
+                                   if english.get(k) != v}  # fmt: skip
+    assert report.total("fortaleza") == maximum, (
+        "the English solution itself does not get full marks from the grader: "
+        + str([r for r in report.rows if r.status != "passed" and r.student == "english"])
+    )
 
 
 # ---- a wrong answer gets its feedback in Portuguese ------------------------------------------
