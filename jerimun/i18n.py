@@ -22,6 +22,7 @@ English.
 >>> set_language("en")
 >>> translate("wrist 34.5 mm below the bench")
 'wrist 34.5 mm below the bench'
+>>> set_language(None)  # back to JERIMUN_LANG, else English
 
 Field syntax in a ``msgstr``: ``{name}`` puts the field in as it came; ``{,name}`` writes its
 decimal points as commas (for measurements in prose, "34,5 mm"; never for values a student
