@@ -188,9 +188,9 @@ class Template:
     def make(cls, msgid: str, msgstr: str) -> Template:
         parts = parse_fields(msgid)
         runs = _runs(parts)
-        if not runs:  # a term or a fixed sentence: a whole word (or phrase) only
+        if not runs:  # a term or a fixed sentence: a whole word (or phrase), never in a name
             body = re.escape(msgid.replace("{{", "{").replace("}}", "}"))
-            regex = re.compile(rf"(?<![\w]){body}(?![\w])")
+            regex = re.compile(rf"(?<![\w.-]){body}(?![\w-])")  # not in lab1-shoulder-x
         else:
             pieces, run_start = [], 0
             for index, (kind, value) in enumerate(parts):

@@ -389,16 +389,17 @@ class LanguageReport:
         return not (self.written or self.differs or self.problems)
 
 
-_STUB_STARTS = ("# YOUR CODE HERE", "YOUR ANSWER HERE", "raise NotImplementedError(")
-
-
 def _stub_line(line: str, lang: str) -> str:
-    """A line the release wrote into a stub, in ``lang``; the cell's other lines stay as the
-    translated solution has them (they are code)."""
-    from .i18n import translate
+    """A line the release wrote into a stub, in ``lang``: ``# YOUR CODE HERE``, ``YOUR ANSWER
+    HERE`` and the default hint. The hint after the cell's id is already the translated one."""
+    from .i18n import gettext, translate
 
-    if line.strip().startswith(_STUB_STARTS):
+    text = line.strip()
+    if text.startswith(("# YOUR CODE HERE", "YOUR ANSWER HERE")):
         return translate(line, lang)
+    if text.startswith("raise NotImplementedError(") or text.startswith('"'):
+        default = "write your answer here"
+        return line.replace(default, gettext(default, lang))
     return line
 
 

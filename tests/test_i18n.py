@@ -328,6 +328,26 @@ def test_a_portuguese_lab_has_the_english_labs_cells_ids_points_and_code(name):
 
 
 @pytest.mark.parametrize("name", NAMES)
+def test_a_portuguese_stub_names_its_own_cell_and_says_where_to_write(name):
+    for cell in load(PT / name)["cells"]:
+        meta, text = cell["metadata"]["jerimun"], "".join(cell["source"])
+        if meta["role"] != "answer":
+            continue
+        if cell["cell_type"] == "code":
+            ids = re.findall(r'NotImplementedError\(\s*["\']([^"\':]+):', text)
+            assert ids and set(ids) == {meta["id"]}, (meta["id"], ids)  # the grader's id, intact
+            assert "# SEU CÓDIGO AQUI" in text and "YOUR CODE" not in text
+        else:
+            assert "SUA RESPOSTA AQUI" in text and "YOUR ANSWER" not in text
+
+
+def test_a_term_is_never_translated_inside_a_name(pt_br):
+    assert i18n.translate("the wrist") == "the punho"  # a word on its own
+    for name in ("lab1-shoulder-frame", "shoulder_frame", "arm.wrist", "wrist-up"):
+        assert i18n.translate(name) == name
+
+
+@pytest.mark.parametrize("name", NAMES)
 def test_no_english_is_left_in_a_portuguese_labs_text(name):
     nb = load(PT / name)
     for cell in nb["cells"]:
