@@ -371,6 +371,9 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     with open(totals, "w", newline="", encoding="utf-8") as fh:
         write_totals(fh, rows, report.labs, students)
     report.files = [out, totals, *write_feedback(feedback, rows, labs)]
+    from .i18n_feedback import translate_feedback  # a Portuguese lab's feedback in Portuguese
+
+    translate_feedback(feedback, subs, course)
     report.seconds = time.monotonic() - started
     return report
 

@@ -216,7 +216,9 @@ class Template:
         check_runs(msgid, msgstr)
         return cls(msgid, msgstr, regex, tuple(runs), weight)
 
-    def render(self, match: re.Match[str], depth: int, lang: str) -> str:
+    def render(
+        self, match: re.Match[str], depth: int, lang: str, extra: tuple[Template, ...] = ()
+    ) -> str:
         values = {run: match.group(i + 1) for i, run in reversed(list(enumerate(self.runs)))}
         out, pending = [], []
 
@@ -224,7 +226,7 @@ class Template:
             if not pending:
                 return
             names = tuple(name.lstrip(",") for name in pending)
-            text = _translate(values.get(names, ""), depth + 1, lang)
+            text = _translate(values.get(names, ""), depth + 1, lang, extra)
             if pending[0].startswith(","):
                 text = re.sub(r"(?<=\d)\.(?=\d)", ",", text)
             out.append(text)
@@ -292,14 +294,14 @@ def templates(lang: str) -> tuple[Template, ...]:
 
 
 @functools.lru_cache(maxsize=4096)
-def _translate(text: str, depth: int, lang: str) -> str:
+def _translate(text: str, depth: int, lang: str, extra: tuple[Template, ...] = ()) -> str:
     """The outermost entry first: the match that starts earliest, then the most specific (most
     literal text), then the longest; the text around it and its fields are translated in turn
     (the text around at the same depth: a list of reasons is as long as it is)."""
     if not text or depth > _MAX_DEPTH:
         return text
     best: tuple[tuple[int, int, int], Template, re.Match[str]] | None = None
-    for entry in templates(lang):
+    for entry in (*templates(lang), *extra):
         match = entry.regex.search(text)
         if match is None or match.end() == match.start():
             continue
@@ -311,21 +313,23 @@ def _translate(text: str, depth: int, lang: str) -> str:
     _, entry, match = best
     before, after = text[: match.start()], text[match.end() :]
     return (
-        _translate(before, depth, lang)
-        + entry.render(match, depth, lang)
-        + _translate(after, depth, lang)
+        _translate(before, depth, lang, extra)
+        + entry.render(match, depth, lang, extra)
+        + _translate(after, depth, lang, extra)
     )
 
 
-def translate(text: str, lang: str | None = None) -> str:
+def translate(text: str, lang: str | None = None, extra: tuple[Template, ...] = ()) -> str:
     """``text``, a finished English message of the kit, in ``lang`` (default: the current one).
 
-    Parts no catalogue entry matches are kept in English, so nothing is ever lost.
+    ``extra``: more entries to use beside the kit's catalogue (a lab's own check titles and
+    hints, :mod:`jerimun.i18n_feedback`). Parts no entry matches are kept in English, so nothing
+    is ever lost.
     """
     lang = get_language() if lang is None else normalize(lang)
     if lang == "en" or not isinstance(text, str):
         return text
-    return _translate(text, 0, lang)
+    return _translate(text, 0, lang, tuple(extra))
 
 
 def gettext(msgid: str, lang: str | None = None) -> str:

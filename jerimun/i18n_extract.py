@@ -36,12 +36,14 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "workspace.py": ("errors",),
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
     "release.py": ("_stub",),  # the stub a blank answer cell holds
+    "grade.py": ("write_feedback",),  # the frame of a student's feedback file
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",
     "CalibrationError", "CheckFailed",
 }  # fmt: skip
 _WORD = re.compile(r"[A-Za-z]{2,}")
+_WORD3 = re.compile(r"[A-Za-z]{3,}")  # "shape {x}" is words, "{name}.md" is not
 
 
 def _escape(text: str) -> str:
@@ -82,7 +84,7 @@ def _worth_translating(template: str) -> bool:
     if "NotImplementedError(" in text or not _WORD.search(text):
         return False  # code the release writes, or no words at all
     has_fields = text != template.strip()
-    return " " in text or text.endswith((":", "?")) or has_fields
+    return " " in text or text.endswith((":", "?")) or (has_fields and bool(_WORD3.search(text)))
 
 
 def _docstrings(tree: ast.AST) -> set[int]:

@@ -135,26 +135,60 @@ def graded(work, tmp_path_factory):
         (subs / student).mkdir(parents=True)
         for name in NAMES:
             (subs / student / name).write_bytes((folder / name).read_bytes())
-    return grade(subs, ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2, timeout=120)
+    # a Portuguese lab 3 with two answers written, one of them the paper's atan(y / x)
+    nb = load(PT / "lab3-ik.ipynb")
+    for cell in nb["cells"]:
+        cell["source"] = WRITTEN.get(cell["metadata"]["jerimun"]["id"], cell["source"])
+    (subs / "recife").mkdir()
+    (subs / "recife" / "lab3-ik.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    report = grade(subs, ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2, timeout=120)
+    return report, tmp / "out" / "feedback"
+
+
+WRITTEN = {
+    "lab3-theta1": "def theta1(x, y):\n    return math.degrees(math.atan(y / x))\n",
+    "lab3-top-view": "def top_view(x, y):\n    return math.hypot(x, y) - arm.a4\n",
+}
+
+
+def test_a_portuguese_submissions_feedback_is_in_portuguese_the_csv_in_english(graded):
+    graded, folder = graded
+    feedback = (folder / "recife" / "lab3-ik.md").read_text(encoding="utf-8")
+    assert feedback.startswith("# lab3-ik: devolutiva para recife") and "**Nota: 1 / " in feedback
+    assert "| lab3-check-top-view | 1 / 1 | passou |" in feedback
+    said = [ln for ln in feedback.splitlines() if ln.startswith("- **lab3-check-theta1**")]
+    assert said and "theta1 em todos os quadrantes" in said[0] and "deveria dar 135°" in said[0]
+    assert "Dica: use atan2(y, x), e não atan(y / x)" in said[0], said  # the lab's own hint
+    for line in feedback.splitlines():
+        assert not english_words(line), f"English in the Portuguese feedback: {line!r}"
+    english = (folder / "english" / "lab3-ik.md").read_text(encoding="utf-8")
+    assert english.startswith("# lab3-ik: feedback for english")
+    assert "Every check passed." in english
+    row = next(r for r in graded.rows if (r.student, r.check) == ("recife", "lab3-check-theta1"))
+    assert "theta1 in every quadrant" in row.message and "should be 135" in row.message  # CSV
 
 
 def test_portuguese_submissions_get_the_english_solutions_marks_check_by_check(graded):
+    graded, _ = graded
     rows = {(r.student, r.lab, r.check): (r.points, r.status) for r in graded.rows}
     portuguese = {k[1:]: v for k, v in rows.items() if k[0] == "fortaleza"}
     english = {k[1:]: v for k, v in rows.items() if k[0] == "english"}
     assert {lab for lab, _ in portuguese} == {Path(n).stem for n in NAMES}
+    assert rows["recife", "lab3-ik", "lab3-check-top-view"] == (1, "passed")
     assert portuguese == english, {k: (v, english.get(k)) for k, v in portuguese.items()
                                    if english.get(k) != v}  # fmt: skip
     assert sum(points for points, _ in portuguese.values()) > 0
 
 
 def test_portuguese_submissions_solved_get_full_marks(graded):
+    graded, _ = graded
     maximum = sum(
         c["metadata"]["jerimun"]["points"]
         for p in SOLUTIONS for c in load(p)["cells"]
         if c["metadata"]["jerimun"]["role"] == "check"
     )  # fmt: skip
     english_lost = [r for r in graded.rows if r.student == "english" and r.status != "passed"]
+    assert graded.total("recife") < graded.total("fortaleza", "lab3-ik")
     if english_lost:  # not a translation matter: the English solution itself loses them
         pytest.xfail(f"the grader takes points from the English solution too: {english_lost}")
     assert graded.total("fortaleza") == maximum
