@@ -28,7 +28,8 @@ __all__ = ["STUDENT_FACING", "extract", "is_term", "student_facing_templates", "
 PACKAGE = Path(__file__).resolve().parent
 
 #: What a student reads, module by module: "all" (every message string of the module), or the
-#: first argument of the kit's exceptions plus every string of the named functions.
+#: first argument of the kit's exceptions ("errors") plus every string of the named functions
+#: and module-level constants.
 STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "checking.py": ("all",),
     "kinematics.py": ("errors",),
@@ -37,10 +38,12 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
     "release.py": ("_stub",),  # the stub a blank answer cell holds
     "grade.py": ("write_feedback",),  # the frame of a student's feedback file
+    "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS"),  # lab 6, the panel
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",
-    "CalibrationError", "CheckFailed",
+    "CalibrationError", "CheckFailed", "LinkError", "ArmNotFound", "ArmNotResponding", "LinkLost",
+    "ArmFault", "WrongArm",
 }  # fmt: skip
 _WORD = re.compile(r"[A-Za-z]{2,}")
 _WORD3 = re.compile(r"[A-Za-z]{3,}")  # "shape {x}" is words, "{name}.md" is not
@@ -143,6 +146,11 @@ def extract(path: Path, what: tuple[str, ...]) -> list[tuple[str, int]]:
     for node in ast.walk(tree):
         if isinstance(node, ast.FunctionDef) and node.name in what:
             found += _strings_in(node, skip)
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id in what for t in node.targets
+        ):
+            found += _strings_in(node.value, skip)
     seen: set[str] = set()
     out = []
     for template, line in found:

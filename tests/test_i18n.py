@@ -409,3 +409,21 @@ def test_jerimun_lab_lang_opens_the_portuguese_start_here_with_the_kernels_in_po
     assert proc.stdout.startswith("JERIMUN_LANG=pt-BR ")
     assert "notebooks/pt-BR/00-start-here.ipynb" in proc.stdout
     assert f"--ServerApp.root_dir={ROOT}" in proc.stdout  # the kit's folder, not notebooks/pt-BR
+
+
+def test_the_links_refusals_and_errors_are_in_portuguese(pt_br):
+    import jerimun
+    from jerimun.errors import ArmNotFound, Rejected
+
+    with jerimun.connect("sim://?baud=0&time_scale=20") as link:
+        link.enable()
+        with pytest.raises(Rejected) as info:
+            link.move([0, 90, 60, 0, 0])
+    said = str(info.value)
+    assert said.startswith("recusado: o movimento para (0, 90, 60, 0, 0) graus: pose final: ")
+    assert not english_words(said), said
+    assert info.value.reasons[0].startswith("pose final: ")
+    with pytest.raises(ArmNotFound) as info:
+        jerimun.connect("/dev/no-such-port-here")
+    said = str(info.value).split("`jerimun ports`")[1]  # after the OS's own (English) words
+    assert "lista as portas seriais" in said and not english_words(said), said
