@@ -121,6 +121,9 @@ def _error_text(rec: dict[str, Any]) -> str:
     return ""
 
 
+RUNNING = "#running"  # key suffix in _repairs: the function a timed-out cell was running
+
+
 def _repairs(folder: Path) -> dict[str, list[str]]:
     found: dict[str, list[str]] = {}
     path = folder / NOTES
@@ -131,6 +134,8 @@ def _repairs(folder: Path) -> dict[str, list[str]]:
             rec = json.loads(line)
             if rec.get("when") == "before":
                 found.setdefault(str(rec["cell"]), []).extend(str(r) for r in rec["repairs"])
+            elif rec.get("when") == "timeout":  # what the cell was running when interrupted
+                found.setdefault(f"{rec['cell']}{RUNNING}", []).append(str(rec["running"]))
         except (ValueError, KeyError, TypeError, AttributeError):
             continue
     return found
@@ -155,6 +160,8 @@ def _compose(base: str, answer: tuple[str, str] | None, fixed: str) -> str:
 
 
 HIDDEN = "[hidden test]"
+# the title of the hidden check that failed (kernel_guard.run_check): a property, shown to students
+_PROPERTY = re.compile(r"^\[hidden test\] \[property: ([^\]]*)\] ")
 _RAISED = re.compile(r"\braised ([A-Za-z_][\w.]*): ")
 _SHOWN = 80  # characters of a student-raised exception's message shown in feedback
 
@@ -215,6 +222,9 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
                     status, message = "crashed", death or "the kernel was not running"
             elif "Timeout" in reason or "timed out" in reason:
                 status, message = "timeout", f"ran past the {timeout:g} s cell timeout"
+                running = (repairs or {}).get(f"{cid}{RUNNING}")
+                if running:
+                    message += f" while running {running[-1]}"
                 if "Failed to interrupt" in reason or "waiting for output" in reason:
                     stopped = stopped or (f"the kernel was stopped after {where} ran past the "
                                           f"{timeout:g} s cell timeout")
@@ -329,9 +339,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             for cid, pts, st, base, answer, fixed in parts:
                 hidden = base.startswith(HIDDEN)
                 msg = _compose(base, answer, fixed)
+                prop = _PROPERTY.match(base) if hidden else None
                 told = _compose(
-                    "a hidden test of this check failed (its details are not shown)" if hidden
-                    else _student_safe(base),
+                    ("a hidden test of this check failed"
+                     + (f": {prop.group(1)}" if prop else "") + " (its details are not shown)")
+                    if hidden else _student_safe(base),
                     (answer[0], _student_safe(answer[1])) if answer else None, fixed)
                 if findings and not allow_flagged:
                     shown = "; ".join(findings[:3]) + ("; …" if len(findings) > 3 else "")
