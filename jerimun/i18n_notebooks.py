@@ -14,8 +14,8 @@ Because each entry carries the English it was written for, a cell edited since i
 ``msgid`` no longer equals the cell's source (or the entry is marked ``fuzzy``). A release in
 that language names the stale cells and fails, as it does for cells with no translation;
 ``jerimun release solutions/ --lang pt-BR --update-catalogues`` rewrites the catalogues with the
-new English, keeping each old translation marked fuzzy, with the English it translated as
-``#| msgid`` (what gettext's msgmerge does, and what Poedit shows a translator).
+new English, keeping each old translation marked fuzzy, with the English it translated in a
+comment above it (as gettext's msgmerge keeps a previous msgid), for the translator to compare.
 
 >>> nb = {"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
 ...     {"cell_type": "markdown", "id": "a", "metadata": {}, "source": "# Rotations"}]}
@@ -275,7 +275,7 @@ def write_catalogue(catalog: Any, path: Path) -> None:
         2000, 1, 1, tzinfo=datetime.timezone.utc
     )  # the dates are taken out below
     buffer = io.BytesIO()
-    write_po(buffer, catalog, width=0, omit_header=False, include_previous=True,
+    write_po(buffer, catalog, width=0, omit_header=False, include_previous=False,
              no_location=True)  # fmt: skip
     text = buffer.getvalue().decode("utf-8")
     text = re.sub(r'"(POT-Creation-Date|PO-Revision-Date|Generated-By): [^"]*\\n"\n', "", text)
@@ -283,11 +283,14 @@ def write_catalogue(catalog: Any, path: Path) -> None:
     path.write_text(text, encoding="utf-8")
 
 
+_PREVIOUS = "was written for this English (revise, then delete this comment):"
+
+
 def update_catalogue(nb: dict[str, Any], catalog: Any, lang: str) -> tuple[Any, list[str]]:
     """A catalogue for ``nb`` as it is now, and what changed in it.
 
     New cells get an empty entry; a cell whose English changed keeps its old translation,
-    marked fuzzy, with the English it was written for as the previous msgid; entries of cells
+    marked fuzzy, with the English it was written for in a comment above it; entries of cells
     that are gone are dropped. Entries still current are kept as they are.
     """
     from babel.messages.catalog import Catalog, Message
@@ -309,10 +312,11 @@ def update_catalogue(nb: dict[str, Any], catalog: Any, lang: str) -> tuple[Any, 
             changes.append(f"{key}: new, to translate")
         elif entry.id == english:
             new[english] = Message(english, entry.string, flags=entry.flags, context=key,
-                                   previous_id=entry.previous_id)  # fmt: skip
+                                   user_comments=entry.user_comments)  # fmt: skip
         else:
+            was = entry.user_comments if entry.fuzzy else [_PREVIOUS, *entry.id.splitlines()]
             new[english] = Message(english, entry.string, flags={"fuzzy"}, context=key,
-                                   previous_id=entry.id)  # fmt: skip
+                                   user_comments=was)  # fmt: skip
             changes.append(f"{key}: the English changed; the old translation is marked fuzzy")
     changes += [f"{key}: the cell is gone; entry dropped" for key in old if key not in seen]
     return new, changes

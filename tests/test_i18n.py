@@ -256,7 +256,9 @@ def test_update_catalogues_keeps_the_old_translation_fuzzy_until_it_is_revised(t
     catalog = read_catalogue(catalogue_for(nb_path, "pt-BR"), "pt-BR")
     end = next(m for m in catalog if m.context == "lab1-end")
     assert end.fuzzy and end.id.endswith("See you in lab 2.") and "Antes de entregar" in end.string
-    assert "See you" not in "".join(end.previous_id)  # the English it was written for
+    previous = " ".join(end.user_comments)  # the old English, for the translator to compare
+    assert previous.startswith("was written for this English")
+    assert "## Before you hand in" in previous and "See you" not in previous
     problems = {(p.cell, p.kind) for p in release_language(course, tmp_path / "l", "pt-BR")
                 .problems["lab1-rotations.ipynb"]}  # fmt: skip
     assert problems == {("lab1-end", "stale"), ("lab1-new", "missing")}
