@@ -190,7 +190,9 @@ class Template:
         runs = _runs(parts)
         if not runs:  # a term or a fixed sentence: a whole word (or phrase), never in a name
             body = re.escape(msgid.replace("{{", "{").replace("}}", "}"))
-            regex = re.compile(rf"(?<![\w.-]){body}(?![\w-])")  # not in lab1-shoulder-x
+            before = r"(?<![\w.-])" if re.match(r"\w", msgid) else ""  # not in lab1-shoulder-x
+            after = r"(?![\w-])" if re.search(r"\w$", msgid) else ""
+            regex = re.compile(before + body + after)
         else:
             pieces, run_start = [], 0
             for index, (kind, value) in enumerate(parts):

@@ -219,6 +219,10 @@ def run_until(nb: dict, check_id: str, answers: dict[str, str]) -> BaseException
 
 
 WRONG = {
+    "the kit's own function handed in as the answer": (
+        "lab1-rotations.ipynb", "lab1-rot-yz", "lab1-check-rot-yz",
+        "rot_y, rot_z = kin.rot_y, kin.rot_z", "que este exercício não permite",
+    ),
     "theta1 = atan(y / x)": (
         "lab3-ik.ipynb", "lab3-theta1", "lab3-check-theta1",
         "def theta1(x, y):\n    return math.degrees(math.atan(y / x))", "use atan2(y, x)",
@@ -228,7 +232,10 @@ WRONG = {
         "def rot_y(theta):\n"
         "    c, s = np.cos(np.radians(theta)), np.sin(np.radians(theta))\n"
         "    return np.array([[c, 0, -s, 0], [0, 1, 0, 0], [s, 0, c, 0], [0, 0, 0, 1.0]])\n"
-        "rot_z = kin.rot_z", "deveria dar",
+        "def rot_z(theta):\n"
+        "    c, s = np.cos(np.radians(theta)), np.sin(np.radians(theta))\n"
+        "    return np.array([[c, -s, 0, 0], [s, c, 0, 0], [0, 0, 1, 0], [0, 0, 0, 1.0]])",
+        "deveria dar",
     ),
     "Python's round() on the wire": (
         "lab6-driving.ipynb", "lab6-to-wire", "lab6-check-to-wire",
