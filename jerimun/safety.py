@@ -39,6 +39,7 @@ import numpy as np
 from .calibration import JOINTS, LIMIT_TOL_DEG
 from .collision import POINTS, SCALAR, VECTOR, Geometry, capsule_margins, display, load_geometry
 from .errors import InvalidInput, NoSafeSolution, Rejected, Unreachable
+from .i18n import translate
 from .kinematics import MAX_ANGLE_DEG, _has_bool, _sincosd, _sincosd_array
 from .statics import TORQUE_JOINTS, hold_limit, torques, validate_payload
 
@@ -480,7 +481,7 @@ class Check:
         pose: np.ndarray | None = None,
     ) -> None:
         self.ok = ok
-        self.reasons = reasons
+        self.reasons = tuple(map(translate, reasons))  # in the student's language (jerimun.i18n)
         self._margins = margins
         self._labels = labels
         self.pose = pose

@@ -337,6 +337,9 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          sandbox=describe(box) if not (remote and lims) else
                          "each kernel sandboxed (bubblewrap) on the dask workers")
     write_outputs(report, out, totals, feedback, labs)
+    from ..i18n_feedback import translate_feedback  # a Portuguese lab's feedback in Portuguese
+
+    translate_feedback(feedback, subs, course)
     report.seconds = time.monotonic() - started
     report.resumed = resumed
     if interrupted:
