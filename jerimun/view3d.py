@@ -36,10 +36,10 @@ is rendered but the widget's plain-text line.
 ['base', 'upper_arm', 'forearm', 'gripper']
 >>> [c["r"] for c in view.scene["capsules"]]          # radii from arm.json, mm
 [40.0, 22.0, 20.0, 20.0]
->>> bool(view.show([0, 40, -30, -10, 60]))
+>>> bool(view.show([0, 15, -30, 15, 60]))
 True
 >>> view.pose["p"][12:]                               # the tool point, mm
-[370.62, 0.0, 144.56]
+[311.74, 0.0, 247.06]
 >>> r = view.show([0, 80, 60, 0, 0])                  # folded into the bench
 >>> view.pose["ok"], view.pose["reasons"][0]
 (False, 'wrist 21.1 mm below the bench')

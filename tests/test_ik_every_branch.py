@@ -258,7 +258,7 @@ def test_move_to_and_send_xyz_reach_the_point_behind_the_base(capsys):
         link.enable()
         link.move_to(p, duration=0.2)
         assert np.allclose(link.state().pose, q, atol=0.05)
-    assert main(["send", "--port", "sim://", "--enable", "--duration", "0.2",
+    assert main(["send", "--port", "sim://", "--enable", "--yes", "--duration", "0.2",
                  "--xyz", *map(str, p)]) == 0, capsys.readouterr()
 
 
