@@ -30,6 +30,8 @@ from matplotlib.figure import Figure
 from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d projection)
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
+from .figures import frame_figure, ik_views, link_frames, path_figure, round_trip_figure  # noqa: F401
+
 __all__ = ["ArmPlot", "draw_arm", "workspace_edge", "gripper_points"]
 
 # How much of the gripper's range the fingers open: half the gap between the fingers, mm.
