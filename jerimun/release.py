@@ -65,6 +65,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from . import hints as _hints
 from .errors import InvalidInput
 
 __all__ = [
@@ -264,6 +265,8 @@ def release_notebook(nb: dict[str, Any], *, name: str = "") -> dict[str, Any]:
             },
             "source": _student_source(cell, meta, where),
         }
+        if meta["role"] == "given" and cell["cell_type"] == "code":  # a hints block goes encoded
+            new["source"] = _hints.released_source(new["source"], nb, where)
         if "id" in cell:
             new["id"] = cell["id"]
         elif student["nbformat_minor"] >= 5:  # nbformat 4.5 wants an id on every cell
