@@ -37,6 +37,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         "(default: such a lab scores 0 and is marked flagged)")
     parser.add_argument("--keep", default=None, metavar="DIR",
                         help="keep the spliced notebooks and the pytest log in DIR")
+    parser.add_argument("--manual", action="append", default=None, metavar="SCORES.csv",
+                        help="the instructor's points for written answers (student, lab, "
+                        "question, points[, comment]: the filled review/<lab>.csv); repeatable")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -44,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
 
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
-                   keep=args.keep)
+                   keep=args.keep, manual=args.manual)
     print(report.scope, file=sys.stderr)
     for warning in report.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -55,6 +58,8 @@ def run(args: argparse.Namespace) -> int:
     for path in report.files[:2]:
         print(f"wrote {path}")
     print(f"wrote {len(report.files) - 2} feedback files")
+    for path in report.reviews:
+        print(f"wrote {path} (written answers to grade by hand)")
     attention = [r for r in report.rows if r.status in ("flagged", "crashed", "error")]
     for r in attention[:20]:
         print(f"needs a look: {r.student} {r.lab} {r.check}: {r.status}: {r.message}",

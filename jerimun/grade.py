@@ -53,7 +53,8 @@ from .grading.submissions import (
 __all__ = ["GradeReport", "Row", "grade", "write_grades", "write_totals"]
 
 COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message")
-STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error")
+STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error",
+            "manual")
 
 
 @dataclass(frozen=True, order=True)
@@ -88,6 +89,8 @@ class GradeReport:
     scope: str = ""
     #: notebooks found but not graded (a name matching no lab): the run needs the instructor
     skipped: list[str] = field(default_factory=list)
+    #: the review files of written answers (jerimun.grading.manual)
+    reviews: list[Path] = field(default_factory=list)
 
     def total(self, student: str, lab: str | None = None) -> int:
         return sum(r.points for r in self.rows
@@ -246,13 +249,17 @@ def _budget(nbs: list[dict[str, Any]], timeout: float, jobs: int) -> float:
 def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades.csv", *,
           jobs: int | None = None, timeout: float = 30.0, totals: str | Path | None = None,
           feedback: str | Path | None = None, allow_flagged: bool = False,
-          output_limit: int = 1_000_000, keep: str | Path | None = None) -> GradeReport:
+          output_limit: int = 1_000_000, keep: str | Path | None = None,
+          manual: Any = None, review: str | Path | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
     (default: ``feedback/`` beside it, ``<student>/<lab>.md``). ``keep``: a folder to keep the
-    spliced notebooks in (they are otherwise deleted). Returns the :class:`GradeReport`.
+    spliced notebooks in (they are otherwise deleted). ``manual``: score CSV(s) for the
+    written answers, ``review``: where their review files go (default: ``review/`` beside
+    ``out``); see :mod:`jerimun.grading.manual`. Returns the :class:`GradeReport`.
     """
+    from .grading.manual import add_manual_rows, read_scores
     from .grading.runner import run_batch
 
     started = time.monotonic()
@@ -265,6 +272,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     if jobs < 1:
         raise InvalidInput(f"jobs {jobs!r}: a positive number is allowed")
     course_labs = load_course(course)
+    scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
     feedback = Path(feedback) if feedback else out.parent / "feedback"
@@ -361,6 +369,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                             feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
+    rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand
+                                    Path(review) if review else out.parent / "review")
     students = sorted({s.student for s in subs})
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
@@ -371,6 +381,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     with open(totals, "w", newline="", encoding="utf-8") as fh:
         write_totals(fh, rows, report.labs, students)
     report.files = [out, totals, *write_feedback(feedback, rows, labs)]
+    report.reviews = reviews
     report.seconds = time.monotonic() - started
     return report
 

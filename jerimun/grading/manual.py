@@ -1,0 +1,271 @@
+"""Written answers, graded by hand: collected into a review file per lab, scored from a CSV.
+
+A *written* answer is a markdown answer cell whose metadata carries the points the instructor
+gives by hand (``manual``), and optionally the question as the review should show it::
+
+    {"id": "lab5-premise2", "role": "answer", "manual": 3,
+     "question": "Is premise 2 (lifting 1 kg) met?"}
+
+The release turns its solution region into ``YOUR ANSWER HERE`` as for any markdown answer.
+``jerimun grade`` then, for every lab that has written answers:
+
+1. collects each student's text into ``review/<lab>.md`` (to read: per question, every student's
+   answer, shown verbatim in a fence so that nothing in it is rendered) and ``review/<lab>.csv``
+   (student, lab, question, max_points, points, comment, answer: the sheet to fill in);
+2. adds one row per student and written answer to ``grades.csv`` with status ``manual``: 0 points
+   until scored; a blank answer is 0 and says so;
+3. with ``--manual scores.csv`` (the filled sheet, or any CSV with the columns student, lab,
+   question, points and optionally comment) gives those rows the instructor's points, so
+   ``totals.csv`` and the feedback files include them. A score for an unknown student, lab or
+   question, or outside 0..max, stops the run before anything is graded (exit 2).
+
+>>> nb = {"cells": [
+...   {"cell_type": "markdown", "source": "**Question.** Why atan2?",
+...    "metadata": {"jerimun": {"id": "l-q", "role": "given"}}},
+...   {"cell_type": "markdown", "source": "### BEGIN SOLUTION\\nSigns.\\n### END SOLUTION",
+...    "metadata": {"jerimun": {"id": "l-why", "role": "answer", "manual": 2}}}]}
+>>> [(w.id, w.points, w.question) for w in written_cells(nb)]
+[('l-why', 2, '**Question.** Why atan2?')]
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import re
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from ..errors import InvalidInput
+
+__all__ = [
+    "REVIEW_COLUMNS",
+    "Written",
+    "add_manual_rows",
+    "read_scores",
+    "read_written",
+    "written_cells",
+]
+
+STATUS = "manual"
+REVIEW_COLUMNS = ("student", "lab", "question", "max_points", "points", "comment", "answer")
+MAX_ANSWER_CHARS = 20_000
+_QUESTION_CHARS = 300
+
+
+@dataclass(frozen=True)
+class Written:
+    """One written answer of a lab: its cell id, points, question and position in the notebook."""
+
+    id: str
+    points: int
+    question: str
+    index: int
+
+
+def _text(cell: Mapping[str, Any]) -> str:
+    src = cell.get("source", "")
+    return "".join(str(s) for s in src) if isinstance(src, list) else str(src)
+
+
+def written_cells(nb: Mapping[str, Any], name: str = "") -> list[Written]:
+    """The written answers of solution notebook ``nb``, in order; raises InvalidInput on a
+    ``manual`` key that is not a positive whole number or sits on another kind of cell."""
+    found = []
+    previous = ""
+    for index, cell in enumerate(nb.get("cells", [])):
+        meta = cell.get("metadata", {}).get("jerimun", {})
+        if "manual" in meta:
+            where = f"{name + ': ' if name else ''}cell {index} ({meta.get('id')})"
+            points = meta["manual"]
+            if isinstance(points, bool) or not isinstance(points, int) or points < 1:
+                raise InvalidInput(f"{where}: 'manual' is the points given by hand, a whole "
+                                   f"number >= 1; got {points!r}")
+            if meta.get("role") != "answer" or cell.get("cell_type") != "markdown":
+                raise InvalidInput(f"{where}: only markdown answer cells are graded by hand "
+                                   f"('manual'); this one is a {cell.get('cell_type')} "
+                                   f"{meta.get('role')} cell")
+            question = meta.get("question") or previous or meta.get("id")
+            found.append(Written(str(meta["id"]), points, str(question)[:_QUESTION_CHARS], index))
+        if cell.get("cell_type") == "markdown" and meta.get("role") == "given":
+            previous = " ".join(_text(cell).split())
+    return found
+
+
+def _blank_texts(nb: Mapping[str, Any]) -> dict[str, str]:
+    from ..release import release_notebook
+
+    student = release_notebook(dict(nb, nbformat=4))
+    return {c["metadata"]["jerimun"]["id"]: _text(c).strip() for c in student["cells"]}
+
+
+def read_written(path: Path, written: Sequence[Written]) -> dict[str, str]:
+    """The student's text of each written answer (by id) in notebook ``path``; an answer whose
+    cell is missing, or is no longer markdown, is left out. Text is cut to 20,000 characters."""
+    try:
+        nb = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, ValueError):
+        return {}
+    wanted = {w.id for w in written}
+    out: dict[str, str] = {}
+    for cell in nb.get("cells", []) if isinstance(nb, dict) else []:
+        if not isinstance(cell, dict) or cell.get("cell_type") != "markdown":
+            continue
+        meta = cell.get("metadata", {})
+        jm = meta.get("jerimun", {}) if isinstance(meta, dict) else {}
+        cid = jm.get("id") if isinstance(jm, dict) else None
+        if cid in wanted and cid not in out:
+            out[cid] = _text(cell)[:MAX_ANSWER_CHARS]
+    return out
+
+
+# ---- the instructor's scores -------------------------------------------------------------------
+def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[Any]
+                ) -> dict[tuple[str, str, str], tuple[int, str]]:
+    """``{(student, lab, question id): (points, comment)}`` from one or more score CSVs.
+
+    Each needs the columns student, lab, question and points (comment optional; other columns,
+    such as the review sheet's answer, are ignored). A row with empty points is not scored yet.
+    Labs and questions are checked against the course ``labs`` (:class:`~jerimun.grading.
+    course.Lab`), points against 0..max, here, before any grading starts.
+    """
+    if paths is None:
+        return {}
+    if isinstance(paths, (str, Path)):
+        paths = [paths]
+    maxima = {(lab.name, w.id): w.points for lab in labs
+              for w in written_cells(lab.nb, lab.name)}
+    scores: dict[tuple[str, str, str], tuple[int, str]] = {}
+    for path in paths:
+        path = Path(path)
+        try:
+            with open(path, newline="", encoding="utf-8-sig") as fh:
+                reader = csv.DictReader(fh)
+                header = list(reader.fieldnames or [])
+                rows = list(reader)
+        except (OSError, UnicodeDecodeError, csv.Error) as exc:
+            raise InvalidInput(f"{path}: cannot read the scores CSV ({exc})") from None
+        missing = [c for c in ("student", "lab", "question", "points") if c not in header]
+        if missing:
+            raise InvalidInput(f"{path}: the scores CSV needs the columns student, lab, question, "
+                               f"points (and may have comment); {', '.join(missing)} missing")
+        for n, row in enumerate(rows, start=2):
+            where = f"{path}, line {n}"
+            student, lab = (row.get("student") or "").strip(), (row.get("lab") or "").strip()
+            qid, raw = (row.get("question") or "").strip(), (row.get("points") or "").strip()
+            if not raw:
+                continue  # not scored yet
+            if (lab, qid) not in maxima:
+                known = ", ".join(f"{la} {q}" for la, q in sorted(maxima)) or "none"
+                raise InvalidInput(f"{where}: no written answer {qid!r} in lab {lab!r}; the "
+                                   f"course has: {known}")
+            most = maxima[lab, qid]
+            if not re.fullmatch(r"\d+", raw) or int(raw) > most:
+                raise InvalidInput(f"{where}: points for {student} {lab} {qid} must be a whole "
+                                   f"number from 0 to {most}; got {raw!r}")
+            if not student:
+                raise InvalidInput(f"{where}: no student named")
+            key = (student, lab, qid)
+            if key in scores:
+                raise InvalidInput(f"{where}: {student} {lab} {qid} is scored twice")
+            scores[key] = (int(raw), " ".join((row.get("comment") or "").split())[:400])
+    return scores
+
+
+# ---- rows and review files ---------------------------------------------------------------------
+def _blank(text: str, stub: str) -> bool:
+    body = text.strip()
+    return not body or body == stub
+
+
+def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
+                    scores: Mapping[tuple[str, str, str], tuple[int, str]],
+                    review: Path | None) -> tuple[list[Any], list[Path]]:
+    """``rows`` (grades.csv's, sorted) with one ``manual`` row per student and written answer
+    merged in at the answer's place in the notebook; and the review files written.
+
+    ``subs``: the :class:`~jerimun.grading.submissions.Submission` list of this run; ``scores``
+    from :func:`read_scores`. A score for a student this run does not know raises InvalidInput.
+    """
+    from ..grade import Row
+
+    graded = {lab.name for lab in labs}
+    known = {(s.student, s.lab) for s in subs}
+    for student, lab, _qid in scores:
+        if lab in graded and (student, lab) not in known:
+            raise InvalidInput(f"the scores name student {student!r} for {lab}, who handed "
+                               f"nothing in here (students: "
+                               f"{', '.join(sorted({s for s, _ in known})) or 'none'})")
+    position: dict[tuple[str, str], int] = {}
+    new_rows: list[Any] = []
+    reviews: list[Path] = []
+    for lab in labs:
+        written = written_cells(lab.nb, lab.name)
+        for c in lab.checks:
+            position[lab.name, c.id] = c.index
+        if not written:
+            continue
+        for w in written:
+            position[lab.name, w.id] = w.index
+        stubs = _blank_texts(lab.nb)
+        sheet: list[dict[str, Any]] = []
+        for sub in (s for s in subs if s.lab == lab.name):
+            texts = read_written(sub.path, written) if sub.path is not None else {}
+            for w in written:
+                text = texts.get(w.id, "")
+                points, comment = scores.get((sub.student, lab.name, w.id), (None, ""))
+                if sub.path is None:
+                    status, message = "missing", "no notebook handed in"
+                elif w.id not in texts:
+                    status, message = STATUS, "the written answer's cell is missing: not answered"
+                elif _blank(text, stubs.get(w.id, "")):
+                    status, message = STATUS, "not answered (the cell is as released)"
+                else:
+                    status, message = STATUS, (f"to be graded by hand: see review/{lab.name}.md, "
+                                               f"score it in review/{lab.name}.csv")
+                if points is not None and status == STATUS:  # the instructor's word is final
+                    message = f"graded by hand: {points} / {w.points}" + (
+                        f": {comment}" if comment else "")
+                got = points if (points is not None and status == STATUS) else 0
+                new_rows.append(Row(sub.student, lab.name, w.id, got, w.points, status, message))
+                if sub.path is not None:
+                    sheet.append({"student": sub.student, "lab": lab.name, "question": w.id,
+                                  "max_points": w.points, "points": "" if points is None
+                                  else points, "comment": comment, "answer": text.strip(),
+                                  "_title": w.question})
+        if review is not None:
+            reviews += _write_review(Path(review), lab.name, written, sheet)
+    merged = sorted([*rows, *new_rows],
+                    key=lambda r: (r.student, r.lab, position.get((r.lab, r.check), 10**9)))
+    return merged, reviews
+
+
+def _fence(text: str) -> str:
+    longest = max((len(m) for m in re.findall(r"`+|~+", text)), default=0)
+    fence = "`" * max(3, longest + 1)
+    return f"{fence}text\n{text}\n{fence}"
+
+
+def _write_review(folder: Path, lab: str, written: Sequence[Written],
+                  sheet: list[dict[str, Any]]) -> list[Path]:
+    folder.mkdir(parents=True, exist_ok=True)
+    table = folder / f"{lab}.csv"
+    with open(table, "w", newline="", encoding="utf-8") as fh:
+        writer = csv.writer(fh, lineterminator="\n")
+        writer.writerow(REVIEW_COLUMNS)
+        for row in sheet:
+            writer.writerow([row[c] for c in REVIEW_COLUMNS])
+    lines = [f"# {lab}: written answers to grade by hand", "",
+             f"Fill in the points (and a comment if you like) in `{table.name}`, then grade again "
+             f"with `--manual {table.as_posix()}`. Answers are shown as the students wrote them, "
+             "unrendered.", ""]
+    for w in written:
+        lines += [f"## {w.id} ({w.points} points)", "", f"> {w.question}", ""]
+        for row in (r for r in sheet if r["question"] == w.id):
+            score = f" — scored {row['points']} / {w.points}" if row["points"] != "" else ""
+            lines += [f"### {row['student']}{score}", "", _fence(row["answer"] or "(blank)"), ""]
+    text_path = folder / f"{lab}.md"
+    text_path.write_text("\n".join(lines), encoding="utf-8")
+    return [text_path, table]
