@@ -1,13 +1,16 @@
 """``sim://``: a pyserial port with the simulated arm (:class:`jerimun.sim.SimArm`) behind it.
 
     sim://[?baud=N][&drop=P][&corrupt=P][&delay_ms=MS][&seed=S][&time_scale=K][&validate=0]
+          [&miscal=SEED][&pot_noise=N]
 
 ``baud``: bytes are paced at N baud, 8N1, both ways (default: the port's ``baudrate``; 0 = no
 pacing). ``drop``/``corrupt``: the probability that a byte is lost or altered, each way.
 ``delay_ms``: latency each way (an HC-05 adds about 50). ``seed``: makes faults repeatable.
 ``time_scale``: motions run K times faster than real time (tests). ``validate=0``: the arm checks
-joint limits only. The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as a
-pulled cable does.
+joint limits only. ``miscal=SEED``: the servos are miscalibrated (repeatably, from SEED) and
+``pot_noise=N``: the master bench's pots read N counts of noise; ``port.hardware``
+(:class:`jerimun.sim_hardware.Hardware`) reads the joints' real angles. The simulated arm is
+``port.sim``; ``port.unplug()`` makes the port fail as a pulled cable does.
 
 >>> import serial
 >>> from jerimun.transports import register
@@ -28,8 +31,10 @@ import urllib.parse
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from jerimun.sim import Endpoint, SimArm
+from jerimun.sim_hardware import from_url_options
 
-_OPTIONS = ("baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate")
+_OPTIONS = ("baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "miscal",
+            "pot_noise")
 
 
 class Serial(SerialBase):
@@ -39,6 +44,7 @@ class Serial(SerialBase):
 
     def __init__(self, *args, **kwargs):  # noqa: ANN002, ANN003 - pyserial's signature
         self.endpoint: Endpoint | None = None
+        self.hardware = None  # jerimun.sim_hardware.Hardware, once open
         self._lock = threading.RLock()
         self._wake = threading.Event()
         self._rx = bytearray()
@@ -66,6 +72,7 @@ class Serial(SerialBase):
             delay=float(o.get("delay_ms", 0.0)) / 1000,
             seed=int(o["seed"]) if "seed" in o else None,
         )
+        self.hardware = from_url_options(o)  # the servos' and pots' physical side (lab 7)
         self.is_open = True
 
     def from_url(self, url: str) -> None:
@@ -88,6 +95,7 @@ class Serial(SerialBase):
             for k in ("delay_ms", "time_scale"):
                 if k in opts and not float(opts[k]) >= 0:
                     raise ValueError(f"{k} must be >= 0, got {opts[k]}")
+            from_url_options(opts)  # miscal, pot_noise
         except ValueError as e:
             raise SerialException(f"bad sim:// URL {url!r}: {e}") from None
         self._opts = opts
