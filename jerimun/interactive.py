@@ -1,0 +1,275 @@
+"""Something to move in every lab: the figures of :mod:`jerimun.figures` under sliders and players.
+
+* :func:`turn_frame` (lab 1): a frame turning about x, y or z under a slider, with its matrix;
+* :func:`chain_sliders` (lab 2): the chain with five joint sliders, every link's frame drawn;
+* :func:`ik_target` (lab 3): a target moved by x, y, z sliders, every IK branch drawn, the ones
+  the validator refuses marked;
+* :func:`round_trip_player` (lab 4): the round trip played step by step (pose, point, each
+  IK solution), for a choice of poses;
+* :func:`path_player` (lab 5): a motion played pose by pose, the first refused pose marked.
+
+Each returns an :class:`Interactive`: show it as a cell's last expression. The picture is the
+figure rendered to a PNG in an ``ipywidgets.Image`` after each change (no ``Output`` widget, so
+under nbval, where no browser moves anything, the cell runs, shows a text and checks nothing).
+``set(name=value)`` moves a control from code, for a lesson or a test.
+
+>>> view = chain_sliders()
+>>> view.set(shoulder=30)
+>>> view.view.origins[4].round(1).tolist()
+[315.0, 0.0, 48.6]
+
+This module imports ipywidgets and matplotlib; ``import jerimun`` does not import it.
+"""
+
+from __future__ import annotations
+
+import html
+import io
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import ipywidgets as W
+import numpy as np
+
+from . import figures
+from . import kinematics as kin
+from .errors import InvalidInput
+
+__all__ = ["Interactive", "chain_sliders", "ik_target", "path_player", "round_trip_player",
+           "turn_frame"]
+
+JOINTS = ("base", "shoulder", "elbow", "wrist", "gripper")
+
+
+def _png(fig: Any) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=fig.dpi)
+    return buf.getvalue()
+
+
+class Interactive:
+    """A figure, its controls and a caption, redrawn on every change of a control.
+
+    ``view``: the figure object (:class:`~jerimun.figures.IKViews`, ...); ``controls``: name ->
+    widget; ``image``: the picture; ``caption``: an HTML line under it; ``widget``: the whole
+    box; ``redraws``: how many times the picture was rendered.
+    """
+
+    def __init__(self, view: Any, controls: dict[str, Any], draw: Callable[[], str]) -> None:
+        self.view = view
+        self.controls = controls
+        self._draw = draw
+        self.image = W.Image(format="png")
+        self.caption = W.HTML()
+        self.redraws = 0
+        rows = [W.HBox(list(controls.values())[i:i + 3]) for i in range(0, len(controls), 3)]
+        self.widget = W.VBox([*rows, self.image, self.caption])
+        for control in controls.values():
+            control.observe(lambda _change: self.redraw(), names="value")
+        self.redraw()
+
+    def redraw(self) -> None:
+        """Apply the controls to the figure and render it."""
+        self.caption.value = self._draw()
+        self.image.value = _png(self.view.fig)
+        self.redraws += 1
+
+    def set(self, **values: Any) -> None:
+        """Move controls from code: ``set(shoulder=30)``."""
+        unknown = sorted(set(values) - set(self.controls))
+        if unknown:
+            raise InvalidInput(f"no control {', '.join(unknown)}; the controls are "
+                               f"{', '.join(self.controls)}")
+        for name, value in values.items():
+            self.controls[name].value = value
+
+    def _ipython_display_(self) -> None:
+        from IPython.display import display
+
+        display(self.widget)
+
+    def __repr__(self) -> str:
+        values = ", ".join(f"{k}={getattr(c, 'value', '')!r}" for k, c in self.controls.items())
+        return f"<{type(self.view).__name__} under {values}>"
+
+
+def _slider(description: str, lo: float, hi: float, value: float, step: float = 1.0) -> Any:
+    return W.FloatSlider(value=value, min=lo, max=hi, step=step, description=description,
+                         continuous_update=False, readout_format=".0f",
+                         layout=W.Layout(width="300px"))
+
+
+def _matrix_html(m: np.ndarray) -> str:
+    rows = "".join("<tr>" + "".join(f"<td style='padding:0 6px'>{v:+.3f}</td>" for v in r)
+                   + "</tr>" for r in m)
+    return f"<table style='font-family:monospace'>{rows}</table>"
+
+
+# ---- lab 1 --------------------------------------------------------------------------------------
+def turn_frame(axis: str = "z", angle: float = 30.0) -> Interactive:
+    """A frame turning under a slider (degrees) about the chosen axis, with its rotation matrix.
+
+    >>> view = turn_frame("y", 90)
+    >>> view.view.tips.round(6)[2].tolist()       # +θ about y turns z onto x (the paper's Ry)
+    [1.0, 0.0, 0.0]
+    """
+    rotations = {"x": kin.rot_x, "y": kin.rot_y, "z": kin.rot_z}
+    if axis not in rotations:
+        raise InvalidInput(f"axis must be 'x', 'y' or 'z'; got {axis!r}")
+    view = figures.frame_figure(rotations[axis](angle))
+    controls = {"axis": W.ToggleButtons(options=["x", "y", "z"], value=axis, description="about"),
+                "angle": _slider("θ (°)", -180, 180, angle)}
+
+    def draw() -> str:
+        m = rotations[controls["axis"].value](controls["angle"].value)
+        view.update(m, redraw=False)
+        return (f"R{controls['axis'].value}({controls['angle'].value:.0f}°) ="
+                + _matrix_html(m[:3, :3]))
+
+    return Interactive(view, controls, draw)
+
+
+# ---- lab 2 --------------------------------------------------------------------------------------
+def _limits(arm: Any) -> list[tuple[float, float]]:
+    try:
+        cal = arm.calibration
+        return [(float(lo), float(hi)) for lo, hi in zip(cal.joint_min_deg, cal.joint_max_deg,
+                                                          strict=True)]
+    except Exception:  # an arm without a calibration: the servo's half turns
+        return [(-90.0, 90.0)] * 5
+
+
+def chain_sliders(arm: Any = None, q: Sequence[float] = (0, 0, 0, 0, 0)) -> Interactive:
+    """The chain with a slider per joint: each link's frame moves with it."""
+    arm = figures._arm(arm)
+    pose = kin.as_pose(q)
+    view = figures.link_frames(pose, arm)
+    controls = {name: _slider(name, lo, hi, float(np.clip(v, lo, hi)))
+                for name, (lo, hi), v in zip(JOINTS, _limits(arm), pose, strict=True)}
+
+    def draw() -> str:
+        view.update([controls[n].value for n in JOINTS], redraw=False)
+        x, y, z = view.origins[4]
+        return f"tool at ({x:.1f}, {y:.1f}, {z:.1f}) mm"
+
+    return Interactive(view, controls, draw)
+
+
+# ---- lab 3 --------------------------------------------------------------------------------------
+def ik_target(p: Sequence[float] = (200, 0, 150), arm: Any = None) -> Interactive:
+    """The top and side views for a target moved by sliders: every branch, valid ones marked.
+
+    >>> view = ik_target((200, 0, 150))
+    >>> view.set(z=250)
+    >>> view.view.p
+    (200.0, 0.0, 250.0)
+    """
+    arm = figures._arm(arm)
+    x, y, z = kin.as_point(p)
+    view = figures.ik_views((x, y, z), arm)
+    reach = arm.a2 + arm.a3 + arm.a4
+    controls = {"x": _slider("x (mm)", -reach, reach, x), "y": _slider("y (mm)", -reach, reach, y),
+                "z": _slider("z (mm)", 0, arm.a1 + arm.a2 + arm.a3, z)}
+
+    def draw() -> str:
+        view.update([controls[c].value for c in "xyz"], redraw=False)
+        if not view.solutions:
+            return "<b style='color:#d62728'>out of reach</b>: no branch gets there"
+        parts = []
+        for name in view.solutions:
+            why = view.refused[name]
+            parts.append(f"<b>{name}</b>: " + ("valid" if not why else
+                         "<span style='color:#d62728'>refused: " + html.escape(why[0])
+                         + "</span>"))
+        return " · ".join(parts)
+
+    return Interactive(view, controls, draw)
+
+
+# ---- lab 4 --------------------------------------------------------------------------------------
+ROUND_TRIP_POSES = {
+    "(30, 10, 20, -30, 0)": (30.0, 10.0, 20.0, -30.0, 0.0),
+    "(0, -20, 40, -20, 0)": (0.0, -20.0, 40.0, -20.0, 0.0),
+    "(-60, 30, 0, 10, 0)": (-60.0, 30.0, 0.0, 10.0, 0.0),
+    "(0, 5, 80, -20, 0), nearly folded": (0.0, 5.0, 80.0, -20.0, 0.0),
+}
+
+
+def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
+                      arm: Any = None) -> Interactive:
+    """§2.1.3 played: the pose, then the point FK gives, then each IK solution for it.
+
+    >>> view = round_trip_player()
+    >>> view.set(step=1)
+    >>> [name for name, line in view.view.lines.items() if line.get_visible()]
+    ['start']
+    """
+    arm = figures._arm(arm)
+    choices = dict(poses or ROUND_TRIP_POSES)
+    if not choices:
+        raise InvalidInput("poses must name at least one pose")
+    first = next(iter(choices.values()))
+    view = figures.round_trip_figure(first, arm)
+    steps = 2 + 4  # the pose; the point; up to four solutions
+    controls = {"pose": W.Dropdown(options=list(choices), description="q"),
+                "step": W.IntSlider(value=steps, min=1, max=steps, description="step",
+                                    continuous_update=False)}
+    play = W.Play(min=1, max=steps, step=1, interval=900, value=steps)
+    W.jslink((play, "value"), (controls["step"], "value"))
+
+    def draw() -> str:
+        view.update(choices[controls["pose"].value], redraw=False)
+        step = controls["step"].value
+        shown = ["start", *[n for n in view.poses if n != "start"][: max(0, step - 2)]]
+        for name, line in view.lines.items():
+            line.set_visible(name in shown and name in view.chains)
+        view.marker.set_visible(step >= 2)
+        if step == 1:
+            return "the start pose q"
+        if step == 2:
+            return "FK(q): the point p (green)"
+        rows = []
+        for name in shown[1:]:
+            back = arm.fk(view.poses[name])[:3, 3]
+            err = float(np.linalg.norm(back - view.point))
+            angles = ", ".join(f"{v:.1f}" for v in view.poses[name])
+            rows.append(f"IK {name}: ({angles})°, FK of it is {err:.1e} mm from p")
+        return "<br>".join(rows)
+
+    out = Interactive(view, controls, draw)
+    out.widget.children = (play, *out.widget.children)
+    out.play = play
+    return out
+
+
+# ---- lab 5 --------------------------------------------------------------------------------------
+def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
+                n: int = 40) -> Interactive:
+    """A joint-space motion played pose by pose; the first pose the validator refuses is marked.
+
+    >>> view = path_player([0, 35, 35, -85, 0], [0, 10, 15, 85, 0], n=20)
+    >>> view.set(pose=view.view.first_refused)
+    >>> "refused" in view.caption.value
+    True
+    """
+    arm = figures._arm(arm)
+    view = figures.path_figure(q0, q1, arm, n=n)
+    controls = {"pose": W.IntSlider(value=0, min=0, max=n, description="pose",
+                                    continuous_update=True)}
+    play = W.Play(min=0, max=n, step=1, interval=120, value=0)
+    W.jslink((play, "value"), (controls["pose"], "value"))
+
+    def draw() -> str:
+        i = controls["pose"].value
+        view.show(i, redraw=False)
+        angles = ", ".join(f"{v:.1f}" for v in view.poses[i])
+        state = ("valid" if view.ok[i] else "<b style='color:#d62728'>refused</b>: "
+                 + html.escape("; ".join(arm.check(view.poses[i]).reasons[:2])))
+        first = ("no pose on this path is refused" if view.first_refused is None else
+                 f"the first refused pose is number {view.first_refused}")
+        return f"pose {i} of {n}: ({angles})° — {state}<br>{first}"
+
+    out = Interactive(view, controls, draw)
+    out.widget.children = (play, *out.widget.children)
+    out.play = play
+    return out
