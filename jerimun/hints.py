@@ -3,7 +3,7 @@
 The instructor declares them once, in the solution notebook, in a given code cell (the *hints
 block*) that holds nothing but this::
 
-    from jerimun.hints import declare_hints, hint, hint_button
+    from jerimun.hints import declare_hints, for_check, hint, hint_button
 
     declare_hints({
         "lab3-ik-up": [
@@ -289,7 +289,7 @@ def released_source(lines: list[str], nb: Mapping[str, Any], where: str = "") ->
         f"# Hints: hint(\"<answer id>\") shows the next one (up to {MAX_HINTS} per answer),\n",
         "# or hint_button(\"<answer id>\") makes a button. They are stored encoded so that\n",
         "# you read each one only when you ask for it.\n",
-        "from jerimun.hints import declare_hints, hint, hint_button\n",
+        "from jerimun.hints import declare_hints, for_check, hint, hint_button\n",
         "\n",
         f"declare_hints({_encode(checked)!r})",
     ]
