@@ -1,16 +1,18 @@
 """``sim://``: a pyserial port with the simulated arm (:class:`jerimun.sim.SimArm`) behind it.
 
     sim://[?baud=N][&drop=P][&corrupt=P][&delay_ms=MS][&seed=S][&time_scale=K][&validate=0]
-          [&miscal=SEED][&pot_noise=N]
+          [&name=arm-3][&protocol=1][&miscal=SEED][&pot_noise=N]
 
 ``baud``: bytes are paced at N baud, 8N1, both ways (default: the port's ``baudrate``; 0 = no
 pacing). ``drop``/``corrupt``: the probability that a byte is lost or altered, each way.
 ``delay_ms``: latency each way (an HC-05 adds about 50). ``seed``: makes faults repeatable.
 ``time_scale``: motions run K times faster than real time (tests). ``validate=0``: the arm checks
-joint limits only. ``miscal=SEED``: the servos are miscalibrated (repeatably, from SEED) and
-``pot_noise=N``: the master bench's pots read N counts of noise; ``port.hardware``
-(:class:`jerimun.sim_hardware.Hardware`) reads the joints' real angles. The simulated arm is
-``port.sim``; ``port.unplug()`` makes the port fail as a pulled cable does.
+joint limits only. ``name``: the arm's name (default: a new board's, ``jerimun-`` and 4 random
+hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). ``miscal=SEED``:
+the servos are miscalibrated (repeatably, from SEED) and ``pot_noise=N``: the master bench's pots
+read N counts of noise; ``port.hardware`` (:class:`jerimun.sim_hardware.Hardware`) reads the
+joints' real angles. The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as
+a pulled cable does.
 
 >>> import serial
 >>> from jerimun.transports import register
@@ -30,11 +32,14 @@ import urllib.parse
 
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
+from jerimun.protocol import PROTOCOL_VERSION, name_error
 from jerimun.sim import Endpoint, SimArm
 from jerimun.sim_hardware import from_url_options
 
-_OPTIONS = ("baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "miscal",
-            "pot_noise")
+_OPTIONS = (
+    "baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "name", "protocol",
+    "miscal", "pot_noise",
+)
 
 
 class Serial(SerialBase):
@@ -62,7 +67,10 @@ class Serial(SerialBase):
         o = self._opts
         baud = int(o["baud"]) if "baud" in o else int(self._baudrate)
         sim = SimArm(
-            time_scale=float(o.get("time_scale", 1.0)), validate=o.get("validate", "1") != "0"
+            time_scale=float(o.get("time_scale", 1.0)),
+            validate=o.get("validate", "1") != "0",
+            name=o.get("name"),
+            protocol=int(o.get("protocol", PROTOCOL_VERSION)),
         )
         self.endpoint = Endpoint(
             sim,
@@ -95,6 +103,10 @@ class Serial(SerialBase):
             for k in ("delay_ms", "time_scale"):
                 if k in opts and not float(opts[k]) >= 0:
                     raise ValueError(f"{k} must be >= 0, got {opts[k]}")
+            if "name" in opts and name_error(opts["name"]):
+                raise ValueError(name_error(opts["name"]))
+            if opts.get("protocol", "2") not in ("1", "2"):
+                raise ValueError(f"protocol is 1 (the old firmware) or 2, got {opts['protocol']}")
             from_url_options(opts)  # miscal, pot_noise
         except ValueError as e:
             raise SerialException(f"bad sim:// URL {url!r}: {e}") from None
