@@ -189,7 +189,7 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
     ``subs``: the :class:`~jerimun.grading.submissions.Submission` list of this run; ``scores``
     from :func:`read_scores`. A score for a student this run does not know raises InvalidInput.
     """
-    from ..grade import Row
+    from .results import Row
 
     graded = {lab.name for lab in labs}
     known = {(s.student, s.lab) for s in subs}
