@@ -173,6 +173,9 @@ def test_an_uncalibrated_file_leaves_the_real_arm_elsewhere():
 
 
 def test_no_hint_shows_in_a_failure_before_it_is_asked_for():
+    from jerimun import hints as registry
+
+    registry.reset()  # which hints were shown is kept for the session: start from none
     hints = json.loads(
         "".join(next(c for c in json.loads((ROOT / "solutions" / LAB).read_text())["cells"]
                      if c["metadata"]["jerimun"]["id"] == "lab7-hints")["source"])
@@ -182,6 +185,7 @@ def test_no_hint_shows_in_a_failure_before_it_is_asked_for():
     assert not any(h in before for h in hints[answer_id])
     assert 'hint("lab7-fit-servo") gives a first hint' in before
     asked = str(run_until(LAB, check_id, {answer_id: 'hint("lab7-fit-servo")\n' + source}))
+    registry.reset()
     assert hints[answer_id][0] in asked and hints[answer_id][1] not in asked
 
 

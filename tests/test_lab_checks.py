@@ -102,8 +102,8 @@ LINKS = ("def links(q):\n    t1, t2, t3, t4, t5 = q\n    M10 = {m10}\n    M21 = 
 M10 = "kin.trans(0, 0, arm.a1) @ kin.rot_z(t1) @ kin.rot_y(t2)"
 M21 = "kin.trans(0, 0, arm.a2) @ kin.rot_y(90 + t3)"
 M43 = "kin.trans(0, 0, arm.a4) @ kin.rot_z(t5)"
-DH = ("def dh_link(theta, d, a, alpha):\n    return {link}\n\ndef fk_from_dh(q):\n    M = np.eye(4)\n"
-      "    for theta, row in zip(q, kin.dh_table()):\n        M = M @ dh_link({theta}, row['d'], row['a'], row['alpha'])\n    return M\n")
+DH = ("def dh_link(theta, d, a, alpha):\n    return {link}\n\ndef fk_from_dh(q, table):\n    M = np.eye(4)\n"
+      "    for theta, row in zip(q, table):\n        M = M @ dh_link({theta}, row['d'], row['a'], row['alpha'])\n    return M\n")
 DH_LINK = "kin.rot_z(theta) @ kin.trans(0, 0, d) @ kin.trans(a, 0, 0) @ kin.rot_x(alpha)"
 SVF = ("def side_view(w, z):\n    a1, a2, a3 = arm.a1, arm.a2, arm.a3\n    h = {h}\n    k = math.hypot(w, h)\n"
        "    alpha = math.degrees(math.atan2(h, w))\n    beta = {beta}\n    gamma = {gamma}\n    return k, alpha, beta, gamma\n")

@@ -266,9 +266,17 @@ def test_a_check_fails_an_answer_that_repeats_the_papers_mistake(mistake):
 
 
 def test_the_side_view_check_says_why_atan_fails_behind_the_shoulder():
+    """The failure names the case to try; why (the quadrant) comes with the hints, once asked."""
+    from jerimun import hints
+
+    hints.reset()  # which hints were shown is kept for the session: start from none
     answer = {"lab3-side-view": SIDE_VIEW_WITH_ATAN}
     failure = run_until("lab3-ik.ipynb", "lab3-check-side-view-behind", answer)
-    assert "side_view(-80, 330)" in str(failure) and "atan2" in str(failure), failure
+    assert "side_view(-80, 330)" in str(failure) and "quadrant" not in str(failure), failure
+    asked = 'hint("lab3-side-view")\nhint("lab3-side-view")\n' + SIDE_VIEW_WITH_ATAN
+    failure = run_until("lab3-ik.ipynb", "lab3-check-side-view-behind", {"lab3-side-view": asked})
+    hints.reset()
+    assert "side_view(-80, 330)" in str(failure) and "quadrant" in str(failure), failure
 
 
 IS_ROTATION = (
