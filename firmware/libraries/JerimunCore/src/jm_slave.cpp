@@ -4,7 +4,6 @@
 #include <string.h>
 
 #include "jm_config.h"
-#include "jm_validate.h"
 
 namespace jm {
 
@@ -60,10 +59,16 @@ void Slave::estop() {
     // frozen at the setpoint the servos were last given
     for (uint8_t j = 0; j < kJoints; j++) motion_.set_q(j, sent_[j]);
     motion_.hold();
+    check_.cancel();
     soft_starting_ = false;  // paused: ENABLE attaches the joints still limp
     motion_seq_ = -1;
     state_ = S_ESTOP;
     save_if_changed();
+  } else if (state_ == S_OFF) {
+    // OFF: every servo is limp already, there is nothing to freeze. Left frozen, the driver
+    // would ignore every width the next ENABLE sets while the arm reports them as done
+    // (docs/protocol.md: "'!' in OFF is reported and changes nothing").
+    p_.servo_freeze(false);
   }
   event("ESTOP", -1);  // every '!' is reported, as the simulated arm does (state OFF stays OFF)
 }
@@ -102,6 +107,11 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     return;
   }
   uint8_t crc = ok ? c.crc : e.crc;
+  if (ok && c.verb == V_K) return;  // the keepalive: it fed the watchdog above, nothing else
+  if (ok && c.verb == V_S && p_.newer_stream_waiting()) {
+    skipped_++;  // superseded by the S frame right behind it: not run, not remembered
+    return;
+  }
   if (ok && c.verb == V_HELLO) {  // HELLO is never a repeat: it starts a session
     execute(c);
     return;
@@ -123,6 +133,9 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     last_seq_ = seq;
     last_crc_ = crc;
   }
+  // the watchdog measures the link's silence, not the arm's own work on this frame: it counts
+  // from the end of its handling (the path check's share of it is bounded, see kUpfrontEvals)
+  last_valid_ms_ = p_.millis();
 }
 
 // RANGE, then DISABLED, then BUSY, then COLLISION; true (and replied) when refused.
@@ -149,24 +162,43 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
       return true;
     }
   }
-  if (state_ == S_OFF || state_ == S_ESTOP) {
-    reply_err(c.seq, "DISABLED", state_name(state_));
+  if (state_ == S_OFF || state_ == S_ESTOP || p_.servo_frozen()) {
+    // (frozen in another state: a '!' is queued behind this frame; it cannot move a servo)
+    reply_err(c.seq, "DISABLED", p_.servo_frozen() ? "ESTOP" : state_name(state_));
     return true;
   }
   if (state_ == S_MOVING || soft_starting_) {
     reply_err(c.seq, "BUSY", "MOVING");
     return true;
   }
-  float q0[kJoints], q1[kJoints];
-  for (uint8_t j = 0; j < kJoints; j++) {
-    q0[j] = motion_.q(j);
-    q1[j] = (float)raw[j];
-  }
-  if (!pose_ok(q1, why, sizeof why) || !path_ok(q0, q1, why, sizeof why)) {
+  // both ends and the first poses between now; the rest as the motion runs (check_ahead)
+  // (into pending_: a refused target leaves the motion under way and its check as they are)
+  if (!pending_.begin(motion_.qs(), raw, why, sizeof why) ||
+      pending_.run(kUpfrontEvals, why, sizeof why) < 0) {
     reply_err(c.seq, "COLLISION", why);
     return true;
   }
   return false;
+}
+
+// Run the path check of the motion under way a little further, and let the setpoint go only
+// as far as it has proven. A pose that fails (only a PC without the validator can send such a
+// path) stops the motion at once on the proven stretch: @HALT <seq>.
+void Slave::check_ahead() {
+  if (!check_.active()) return;
+  char why[24];
+  p_.busy(true);
+  int8_t r = check_.run(kTickEvals, why, sizeof why);
+  p_.busy(false);
+  if (r < 0) {
+    motion_.hold();
+    state_ = S_IDLE;
+    event("HALT", check_seq_);
+    motion_seq_ = -1;
+    save_if_changed();
+    return;
+  }
+  motion_.set_limit(check_.proven());
 }
 
 void Slave::execute(const Command &c) {
@@ -220,6 +252,9 @@ void Slave::execute(const Command &c) {
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)raw[j];
       uint32_t T = motion_.ease_duration(target, (uint32_t)ms, c.verb == V_HOME ? 0.5f : 1.0f);
       motion_.start_ease(target, T, p_.millis());  // now: the path check took its time
+      check_ = pending_;
+      motion_.set_limit(check_.proven());
+      check_seq_ = (int8_t)c.seq;
       state_ = S_MOVING;
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
       at = put_int(words, 0, kWordsCap, (int32_t)T);
@@ -236,6 +271,9 @@ void Slave::execute(const Command &c) {
       int16_t target[kJoints];
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)c.args[j];
       motion_.follow(target, p_.millis());
+      check_ = pending_;
+      motion_.set_limit(check_.proven());
+      check_seq_ = -1;
       state_ = S_STREAM;
       motion_seq_ = -1;
       reply_len_ = 0;  // no reply on success, and none to repeat
@@ -244,6 +282,7 @@ void Slave::execute(const Command &c) {
     case V_STOP:
       if (state_ == S_MOVING || state_ == S_STREAM) {
         motion_.hold();
+        check_.cancel();
         motion_seq_ = -1;  // "the stopped motion gets no @DONE"
         // a soft start is not a motion of the setpoint: the joints still limp get attached
         // on schedule, and the state stays MOVING until they are
@@ -257,6 +296,7 @@ void Slave::execute(const Command &c) {
       attached_ = 0;
       p_.servo_freeze(false);
       motion_.hold();
+      check_.cancel();
       soft_starting_ = false;
       motion_seq_ = -1;
       state_ = S_OFF;
@@ -269,6 +309,11 @@ void Slave::execute(const Command &c) {
         return;
       }
       uint32_t T = 0;
+      if (state_ == S_OFF && p_.servo_frozen()) {
+        // a '!' right behind this frame froze the driver already: no width could be set
+        reply_err(c.seq, "DISABLED", "ESTOP");
+        return;
+      }
       if (state_ == S_OFF) {
         // Soft start: the pose kept in EEPROM (the home pose on a new board), the servos
         // attached one at a time, base first, 200 ms apart.
@@ -285,7 +330,10 @@ void Slave::execute(const Command &c) {
         memcpy(start, usable ? q : kHome, sizeof start);
         motion_.reset(start);
         for (uint8_t j = 0; j < kJoints; j++) {
-          p_.servo_set(j, joint_pulse_us(j, start[j]));
+          if (!p_.servo_set(j, joint_pulse_us(j, start[j]))) {  // never "OK" for an unset servo
+            reply_err(c.seq, "DISABLED", "ESTOP");
+            return;
+          }
           sent_[j] = start[j];
         }
         soft_starting_ = true;
@@ -358,6 +406,9 @@ void Slave::tick() {
       state_ = S_IDLE;
       event("WDT", -1);
     }
+  }
+  if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {
+    check_ahead();
   }
   if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {
     bool arrived = motion_.update(now);
