@@ -26,8 +26,8 @@ def _checks(path: Path) -> list[dict]:
     return [c for c in nb["cells"] if c["metadata"]["jerimun"]["role"] == "check"]
 
 
-def test_there_are_six_labs_and_each_is_released():
-    assert len(SOLUTIONS) == 6 and set(LABS) == {p.name for p in SOLUTIONS}
+def test_there_are_seven_labs_and_each_is_released():
+    assert len(SOLUTIONS) == 7 and set(LABS) == {p.name for p in SOLUTIONS}
 
 
 def _with_answer(course: Path, answers: dict[str, str]) -> dict:
@@ -86,18 +86,18 @@ def graded(tmp_path_factory):
 def test_every_solution_gets_full_marks_serial_and_in_parallel(graded):
     _, parallel, serial = graded
     maximum = sum(c["metadata"]["jerimun"]["points"] for p in SOLUTIONS for c in _checks(p))
-    assert maximum == 73
+    assert maximum == 91
     for report in (parallel, serial):
         assert report.total("solution") == maximum, [
             (r.lab, r.check, r.message) for r in report.rows
-            if r.student == "solution" and r.status != "passed"]
-        assert len([r for r in report.rows if r.student == "solution"]) == sum(
-            len(_checks(p)) for p in SOLUTIONS)
+            if r.student == "solution" and r.status not in ("passed", "manual")]
+        graded_rows = [r for r in report.rows if r.student == "solution" and r.status != "manual"]
+        assert len(graded_rows) == sum(len(_checks(p)) for p in SOLUTIONS)
 
 
 def test_every_released_blank_lab_gets_zero(graded):
     _, parallel, _ = graded
-    blank = [r for r in parallel.rows if r.student == "blank"]
+    blank = [r for r in parallel.rows if r.student == "blank" and r.status != "manual"]
     assert {r.lab for r in blank} == {p.stem for p in SOLUTIONS}
     assert parallel.total("blank") == 0 and {r.status for r in blank} == {"failed"}
     assert all("not answered yet" in r.message for r in blank), [r.message for r in blank]
@@ -118,7 +118,7 @@ def test_the_released_labs_are_what_release_makes_of_the_solutions():
 # ---- the variants of test_lab_checks.py, graded as submissions ---------------------------------
 def test_right_answers_written_another_way_keep_every_point_when_graded(graded):
     _, report, _ = graded
-    rows = [r for r in report.rows if r.student == "right"]
+    rows = [r for r in report.rows if r.student == "right" and r.status != "manual"]
     assert rows and all(r.status == "passed" for r in rows), [
         (r.check, r.message) for r in rows if r.status != "passed"]
 
@@ -131,12 +131,12 @@ def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(grade
         student = f"shortcut{i:02d}"
         name = VARIANTS[check_id][0]
         rows = [r for r in report.rows if r.student == student and r.lab == Path(name).stem]
-        failed = [r for r in rows if r.status != "passed"]
+        failed = [r for r in rows if r.status not in ("passed", "manual")]
         assert [r.check for r in failed] == [check_id], (student, [(r.check, r.message)
                                                                    for r in failed])
         row = failed[0]
         assert row.points == 0 and says in row.message, row.message
-        lab_max = sum(r.max_points for r in rows)
+        lab_max = sum(r.max_points for r in rows if r.status != "manual")
         assert report.total(student, Path(name).stem) == lab_max - row.max_points
         feedback = (tmp / "out" / "feedback" / student / f"{Path(name).stem}.md").read_text(
             encoding="utf-8")
@@ -146,7 +146,8 @@ def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(grade
 def test_a_failing_hidden_case_names_its_property_but_not_its_data(graded):
     tmp, report, _ = graded
     failed = [r for r in report.rows
-              if r.student == "hidden" and r.lab == "lab3-ik" and r.status != "passed"]
+              if r.student == "hidden" and r.lab == "lab3-ik"
+              and r.status not in ("passed", "manual")]
     assert [r.check for r in failed] == ["lab3-check-theta1"]
     assert "theta1(0, -50)" in failed[0].message  # the instructor's CSV has it all
     feedback = (tmp / "out" / "feedback" / "hidden" / "lab3-ik.md").read_text(encoding="utf-8")
