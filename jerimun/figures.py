@@ -60,6 +60,24 @@ BRANCH_COLORS = {"front/up": "#1f4e79", "front/down": "#e08214",
                  "back/up": "#7b3294", "back/down": "#4d9221"}
 
 
+def branch_color(name: str) -> str:
+    """A branch's colour by its reach and elbow (``"front/up"``, or ``"front/up/forward"``)."""
+    return BRANCH_COLORS.get("/".join(name.split("/")[:2]), "#555555")
+
+
+def find_branch(chains: dict[str, Any], reach: str, elbow: str) -> Any:
+    """The entry of ``chains`` for reach/elbow (a4 pointing away from the base when branch names
+    also carry the tool's direction); None if that branch does not reach."""
+    for name, value in chains.items():
+        parts = name.split("/")
+        if parts[:2] == [reach, elbow] and (len(parts) < 3 or parts[2] in ("forward", "out")):
+            return value
+    for name, value in chains.items():
+        if name.split("/")[:2] == [reach, elbow]:
+            return value
+    return None
+
+
 def _arm(arm: Any) -> Any:
     if arm is None:
         from .arm import Arm
@@ -419,7 +437,7 @@ class IKViews:
         _arc(ax, shoulder, 0.25 * max(v["k"], 60.0), 0.0, alpha, "#6a3d9a",
              f"α = {alpha:.1f}°", "alpha")
         for name, chain in self.chains.items():
-            color = BRANCH_COLORS[name] if not self.refused.get(name) else REFUSED_COLOR
+            color = branch_color(name) if not self.refused.get(name) else REFUSED_COLOR
             style = "-" if name.startswith("front") else "-."
             if self.refused.get(name):
                 style = "--"
@@ -431,7 +449,7 @@ class IKViews:
                                    if self.validate else ""))
         if self.reachable:
             for elbow in ("up", "down"):
-                chain = self.chains.get(f"front/{elbow}")
+                chain = find_branch(self.chains, "front", elbow)
                 if chain is None:
                     continue
                 e = chain[2]
@@ -514,6 +532,11 @@ class RoundTripFigure:
         for name, pose in self.poses.items():
             pts = self.arm.joint_positions(pose)
             self.chains[name] = np.column_stack([pts[:, :2] @ u, pts[:, 2]])
+        for name in self.chains:  # a branch this figure has no line for yet
+            if name not in self.lines:
+                self.lines[name] = self.ax.plot([], [], color=branch_color(name), lw=2.2,
+                                                marker="o", ms=4, mfc="white",
+                                                label=f"IK {name}")[0]
         for name, line in self.lines.items():
             chain = self.chains.get(name)
             if chain is None:

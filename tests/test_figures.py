@@ -12,6 +12,7 @@ from jerimun import kinematics as kin
 from jerimun.figures import (
     REFUSED_COLOR,
     chain_frames,
+    find_branch,
     frame_figure,
     ik_views,
     link_frames,
@@ -103,7 +104,7 @@ def test_the_labelled_triangle_is_the_papers_and_matches_ik(arm, p):
         assert view.label(f"beta-{elbow}") == f"β = {beta:.1f}°"
         assert abs(kin.wrap180(90 - alpha - sign * gamma - q[1])) < 1e-6
         assert abs(kin.wrap180(90 - sign * beta - q[2])) < 1e-6
-        chain = view.chains[f"front/{elbow}"]
+        chain = find_branch(view.chains, "front", elbow)
         # the elbow lies a2 from the shoulder and a3 from the wrist; the chain ends on the target
         assert math.isclose(np.linalg.norm(chain[2] - chain[1]), arm.a2, abs_tol=1e-9)
         assert math.isclose(np.linalg.norm(chain[3] - chain[2]), arm.a3, abs_tol=1e-9)
