@@ -61,6 +61,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         "(default: such a lab scores 0 and is marked flagged)")
     parser.add_argument("--keep", default=None, metavar="DIR",
                         help="keep the spliced notebooks and the pytest log in DIR")
+    parser.add_argument("--manual", action="append", default=None, metavar="SCORES.csv",
+                        help="the instructor's points for written answers (student, lab, "
+                        "question, points[, comment]: the filled review/<lab>.csv); repeatable")
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
                         help="run each kernel in a bubblewrap sandbox (default), or 'none': "
                         "student code runs with your rights (said in the summary)")
@@ -82,7 +85,7 @@ def run(args: argparse.Namespace) -> int:
 
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
-                   keep=args.keep, sandbox=args.sandbox, limits=_limits(args),
+                   keep=args.keep, manual=args.manual, sandbox=args.sandbox, limits=_limits(args),
                    scheduler=args.scheduler, resume=args.resume,
                    progress=None if args.no_progress else sys.stderr)
     print(report.scope, file=sys.stderr)
@@ -98,6 +101,8 @@ def run(args: argparse.Namespace) -> int:
     for path in report.files[:2]:
         print(f"wrote {path}")
     print(f"wrote {len(report.files) - 2} feedback files")
+    for path in report.reviews:
+        print(f"wrote {path} (written answers to grade by hand)")
     for r in attention[:20]:
         print(f"needs a look: {r.student} {r.lab} {r.check}: {r.status}: {r.message}",
               file=sys.stderr)

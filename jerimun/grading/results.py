@@ -29,7 +29,8 @@ __all__ = ["COLUMNS", "STATUSES", "GradeReport", "Row", "interpret", "write_feed
            "write_grades", "write_outputs", "write_totals"]
 
 COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message")
-STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error")
+STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error",
+            "manual")
 
 
 @dataclass(frozen=True, order=True)
@@ -70,6 +71,8 @@ class GradeReport:
     resumed: int = 0
     #: why the run stopped before every notebook was graded ("" when it did not)
     interrupted: str = ""
+    #: the review files of written answers (jerimun.grading.manual)
+    reviews: list[Path] = field(default_factory=list)
 
     def total(self, student: str, lab: str | None = None) -> int:
         return sum(r.points for r in self.rows

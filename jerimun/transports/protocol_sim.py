@@ -1,15 +1,18 @@
 """``sim://``: a pyserial port with the simulated arm (:class:`jerimun.sim.SimArm`) behind it.
 
     sim://[?baud=N][&drop=P][&corrupt=P][&delay_ms=MS][&seed=S][&time_scale=K][&validate=0]
-          [&name=arm-3][&protocol=1]
+          [&name=arm-3][&protocol=1][&miscal=SEED][&pot_noise=N]
 
 ``baud``: bytes are paced at N baud, 8N1, both ways (default: the port's ``baudrate``; 0 = no
 pacing). ``drop``/``corrupt``: the probability that a byte is lost or altered, each way.
 ``delay_ms``: latency each way (an HC-05 adds about 50). ``seed``: makes faults repeatable.
 ``time_scale``: motions run K times faster than real time (tests). ``validate=0``: the arm checks
 joint limits only. ``name``: the arm's name (default: a new board's, ``jerimun-`` and 4 random
-hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). The simulated arm
-is ``port.sim``; ``port.unplug()`` makes the port fail as a pulled cable does.
+hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). ``miscal=SEED``:
+the servos are miscalibrated (repeatably, from SEED) and ``pot_noise=N``: the master bench's pots
+read N counts of noise; ``port.hardware`` (:class:`jerimun.sim_hardware.Hardware`) reads the
+joints' real angles. The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as
+a pulled cable does.
 
 >>> import serial
 >>> from jerimun.transports import register
@@ -31,9 +34,11 @@ from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
 from jerimun.protocol import PROTOCOL_VERSION, name_error
 from jerimun.sim import Endpoint, SimArm
+from jerimun.sim_hardware import from_url_options
 
 _OPTIONS = (
-    "baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "name", "protocol"
+    "baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "name", "protocol",
+    "miscal", "pot_noise",
 )
 
 
@@ -44,6 +49,7 @@ class Serial(SerialBase):
 
     def __init__(self, *args, **kwargs):  # noqa: ANN002, ANN003 - pyserial's signature
         self.endpoint: Endpoint | None = None
+        self.hardware = None  # jerimun.sim_hardware.Hardware, once open
         self._lock = threading.RLock()
         self._wake = threading.Event()
         self._rx = bytearray()
@@ -74,6 +80,7 @@ class Serial(SerialBase):
             delay=float(o.get("delay_ms", 0.0)) / 1000,
             seed=int(o["seed"]) if "seed" in o else None,
         )
+        self.hardware = from_url_options(o)  # the servos' and pots' physical side (lab 7)
         self.is_open = True
 
     def from_url(self, url: str) -> None:
@@ -100,6 +107,7 @@ class Serial(SerialBase):
                 raise ValueError(name_error(opts["name"]))
             if opts.get("protocol", "2") not in ("1", "2"):
                 raise ValueError(f"protocol is 1 (the old firmware) or 2, got {opts['protocol']}")
+            from_url_options(opts)  # miscal, pot_noise
         except ValueError as e:
             raise SerialException(f"bad sim:// URL {url!r}: {e}") from None
         self._opts = opts
