@@ -39,6 +39,7 @@ from __future__ import annotations
 import traceback
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
+from fractions import Fraction
 from typing import Any
 
 import numpy as np
@@ -65,12 +66,16 @@ class CheckFailed(AssertionError):
     code raised something unexpected).
     """
 
-    def __init__(self, message: str, detail: Sequence[str] = (), title: str | None = None) -> None:
+    def __init__(self, message: str, detail: Sequence[str] = (), title: str | None = None,
+                 earned: Fraction | None = None) -> None:
         super().__init__(message)
         self.detail = list(detail)
         #: the title of the :func:`check` that failed: the property it tests, which the grader
         #: may show for a hidden check (never its message, code or data)
         self.title = title
+        #: a partial check's share of its points (0 <= earned < 1), None when all or nothing;
+        #: the grader believes it only from a check written in the instructor's check cell
+        self.earned = earned
 
     def _render_traceback_(self) -> list[str]:  # IPython shows this instead of a traceback
         return ["✗ " + str(self), *self.detail]
@@ -397,27 +402,65 @@ class Cases:
     Traceback (most recent call last):
         ...
     jerimun.checking.CheckFailed: square: square(-1) should be 1 (within 1e-06), got -1.
+
+    Inside ``check(title, partial=True)`` each case has a ``weight`` (1 unless given) and the
+    check earns the weight of the cases that passed, as a fraction of their total: see
+    :func:`check`. There a case whose code raises (a ``ValueError``, a ``TypeError``) fails that
+    case only; an unwritten answer (``NotImplementedError``) still fails the whole check.
     """
 
     def __init__(self, hint: str = "") -> None:
         self.hint = hint
         self.failures: list[str] = []
         self.count = 0
+        self._record: Callable[[float, bool], None] | None = None
 
     def __enter__(self) -> Cases:
+        import sys
+
+        opened = _OPEN[-1] if _OPEN else None
+        # only the partial check opened in the same cell (the same frame) takes this block's
+        # weights; a Cases opened anywhere else (an answer's own) tallies nothing there
+        if opened is not None and opened[0] is sys._getframe(1):
+            self._record = opened[1]
         return self
 
     @contextmanager
-    def case(self, label: str = "") -> Iterator[None]:
+    def case(self, label: str = "", *, weight: float = 1) -> Iterator[None]:
+        record = self._record
+        if record is not None and not (
+                isinstance(weight, (int, float)) and not isinstance(weight, bool)
+                and 0 < weight < float("inf")):
+            raise TypeError(f"a case's weight is a positive number, got {weight!r}")
         self.count += 1
         try:
             yield
         except CheckFailed as exc:
             self.failures.append(f"{label}: {exc}" if label else str(exc))
+            if record is not None:
+                record(weight, False)
+            return
+        except NotImplementedError:
+            raise
+        except Exception as exc:
+            if record is None:
+                raise
+            # a partial check: this case fails, the next one runs
+            text = f"your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}"
+            self.failures.append(f"{label}: {text}" if label else text)
+            record(weight, False)
+            return
+        if record is not None:
+            record(weight, True)
 
     def __exit__(self, kind: Any, exc: Any, tb: Any) -> None:
         if kind is None:
             _report(self.failures, self.count, self.hint)
+
+
+_CASE_CODE = Cases.case.__wrapped__.__code__  # type: ignore[attr-defined]
+#: the partial checks open now, innermost last: (the frame of the cell that opened it, its tally)
+_OPEN: list[tuple[Any, Callable[[float, bool], None]]] = []
 
 
 def _arg(value: Any) -> str:
@@ -518,7 +561,8 @@ def _banned(forbid: dict[str, Any], ns: dict[str, Any]) -> tuple[dict, dict]:
 
 
 @contextmanager
-def check(title: str, *, forbid: dict[str, Any] | None = None) -> Iterator[None]:
+def check(title: str, *, forbid: dict[str, Any] | None = None,
+          partial: bool = False) -> Iterator[None]:
     """One graded check: prints ``✓ title`` when the block passes, raises CheckFailed otherwise.
 
     A student's ``NotImplementedError`` becomes "not answered yet", and any other exception from
@@ -537,26 +581,69 @@ def check(title: str, *, forbid: dict[str, Any] | None = None) -> Iterator[None]
         ...
     jerimun.checking.CheckFailed: hyp by hand: hyp uses math.hypot, which this exercise does not \
 allow (write it yourself), so it earns nothing here
-    """
-    wire = None
-    if forbid:
-        import sys
 
-        caller = sys._getframe(2)  # the cell's frame (this generator <- contextmanager <- cell)
+    ``partial=True`` gives partial credit: the check's :class:`Cases` block weighs its cases
+    (``cases.case(label, weight=2)``; 1 unless given) and when some fail, the CheckFailed says
+    which and carries ``earned``, the passed cases' weight over the total (a
+    :class:`fractions.Fraction`); the grader turns it into points. Anything else that fails in
+    the block (an ``expect_...`` outside the cases, an unwritten answer, a ``forbid``) earns 0.
+    Without ``partial`` a check is all or nothing and weights are ignored.
+
+    >>> with check("squares", partial=True), Cases() as cases:
+    ...     for x, want, weight in ((2, 4, 1), (3, 9, 2), (-1, 1, 1)):
+    ...         with cases.case(f"x = {x}", weight=weight):
+    ...             expect_close(x * abs(x), want, f"square({x})")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: squares: x = -1: square(-1) should be 1 (within 1e-06), got -1. \
+(partial credit: cases worth 3 of 4 passed)
+    >>> try:
+    ...     with check("squares", partial=True), Cases() as cases:
+    ...         for x in (2, 3, -1):
+    ...             with cases.case(weight=1 + (x == 3)):
+    ...                 expect_close(x * abs(x), x * x, f"square({x})")
+    ... except CheckFailed as exc:
+    ...     print(exc.earned)
+    3/4
+    """
+    import sys
+
+    wire = None
+    caller = sys._getframe(2)  # the cell's frame (this generator <- contextmanager <- cell)
+    if forbid:
         wire = _Tripwire(*_banned(forbid, caller.f_globals))
         previous = sys.getprofile()
         sys.setprofile(wire)
+    tally = [0.0, 0.0]  # weight passed, weight in all (only the cases of this cell's Cases)
+    tampered: list[str] = []
+    if partial:
+        _OPEN.append((caller, _tally(caller, tally, tampered)))
+        opened = _OPEN[-1]
     try:
         try:
             yield
         finally:
             if wire is not None:
                 sys.setprofile(previous)
+            if partial and opened in _OPEN:
+                _OPEN.remove(opened)
         if wire is not None and wire.found:
             raise CheckFailed(_forbidden(wire.found))
+        if tampered:
+            raise CheckFailed(tampered[0])
     except CheckFailed as exc:
         if wire is not None and wire.found and not str(exc).startswith(_forbidden(wire.found)):
             raise CheckFailed(f"{title}: {_forbidden(wire.found)}", title=title) from None
+        if tampered:
+            raise CheckFailed(f"{title}: {tampered[0]}", title=title) from None
+        earned = None
+        if partial and tally[1] > 0 and tally[0] < tally[1] and not (
+                wire is not None and wire.found):
+            earned = _fraction(tally[0], tally[1])
+        if earned is not None:
+            raise CheckFailed(
+                f"{title}: {exc} (partial credit: cases worth {_num(tally[0])} of "
+                f"{_num(tally[1])} passed)", exc.detail, title=title, earned=earned) from None
         raise CheckFailed(f"{title}: {exc}", exc.detail, title=title) from None
     except NotImplementedError as exc:
         why = str(exc) or "the answer cell still raises NotImplementedError"
@@ -570,6 +657,34 @@ allow (write it yourself), so it earns nothing here
             f"{title}: your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}", _where(exc),
             title=title) from exc
     print(f"✓ {title}")
+
+
+def _fraction(passed: float, total: float) -> Fraction:
+    """``passed / total`` as a fraction (weights may be floats such as 0.5)."""
+    return Fraction(passed).limit_denominator(10**6) / Fraction(total).limit_denominator(10**6)
+
+
+def _tally(owner: Any, tally: list[float], tampered: list[str]) -> Callable[[float, bool], None]:
+    """The callable that counts one case of a partial check, for the cases of ``owner`` only.
+
+    It counts a case only when :meth:`Cases.case` calls it for a ``with`` written in the check's
+    own cell: an answer that opens cases of its own (``with cases.case(weight=99): pass``) or
+    calls it directly spoils the check instead of adding weight.
+    """
+    import sys
+
+    def record(weight: float, passed: bool) -> None:
+        frame = sys._getframe(1)
+        exit_ = frame.f_back if frame.f_code is _CASE_CODE else None
+        if exit_ is None or exit_.f_back is not owner:
+            tampered.append("tampered: a case was counted from outside the check's own cell, "
+                            "so it earns nothing")
+            return
+        tally[1] += weight
+        if passed:
+            tally[0] += weight
+
+    return record
 
 
 def _library(filename: str) -> bool:

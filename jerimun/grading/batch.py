@@ -250,7 +250,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     journal = Journal(Journal.beside(out), workdir)
     interrupted = ""
     try:
-        results: dict[tuple[str, str], list[tuple[str, int, str, str]]] = {}
+        results: dict[tuple[str, str], list[tuple[str, int | float, str, str]]] = {}
         # per graded check: (feedback text, hidden) when it differs from the CSV's message
         student_view: dict[tuple[str, str, str], tuple[str, bool]] = {}
         notes: dict[tuple[str, str], list[str]] = {}

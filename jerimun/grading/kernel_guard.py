@@ -34,10 +34,13 @@ import json
 import sys
 import types
 from collections.abc import Iterable
+from fractions import Fraction
 from importlib import import_module
 from typing import Any
 
 MARKER = "JERIMUN-CHECK-PASSED"
+#: ``JERIMUN-CHECK-PARTIAL <nonce> <n>/<d>``: a partial check failed and earned n/d of its points
+PARTIAL = "JERIMUN-CHECK-PARTIAL"
 NOTES = "_jerimun_guard.jsonl"
 
 _MISSING = object()
@@ -531,6 +534,47 @@ def running_function(exc: BaseException) -> str:
     return found
 
 
+def _certified_fraction(guard: _Guard, cell_id: str, exc: BaseException) -> Fraction | None:
+    """The share of its points a failed partial check earned, or None.
+
+    Believed only when ``exc`` is the kit's own ``CheckFailed``, raised by the kit's own
+    ``check(..., partial=True)`` as it left a ``with`` written in this check cell: its traceback
+    ends cell ``cell_id`` -> ``contextlib``'s ``__exit__`` -> ``check``. An answer that raises a
+    ``CheckFailed`` with an ``earned`` of its own, or runs a partial check of its own, does not
+    match (its own frames sit between the cell and ``check``).
+    """
+    import contextlib
+
+    earned = getattr(exc, "earned", None)
+    if not isinstance(earned, Fraction) or type(earned) is not Fraction or not 0 <= earned < 1:
+        return None
+    trusted = [guard.dicts.get(m, {}) for m in _CHECK_MODULES]
+    classes = [d.get("CheckFailed") for d in trusted if d.get("CheckFailed") is not None]
+    if type(exc) not in classes:
+        return None
+    codes = set()
+    for d in trusted:
+        wrapped = getattr(d.get("check"), "__wrapped__", None)
+        if isinstance(wrapped, types.FunctionType):
+            codes.add(wrapped.__code__)
+    frames = []
+    tb = exc.__traceback__
+    while tb is not None:
+        frames.append(tb.tb_frame.f_code)
+        tb = tb.tb_next
+    cell = [i for i, code in enumerate(frames) if code.co_filename == f"<cell {cell_id}>"]
+    if not cell or len(frames) != cell[0] + 3:
+        return None
+    exit_code = contextlib._GeneratorContextManager.__exit__.__code__
+    if frames[cell[0] + 1] is not exit_code or frames[cell[0] + 2] not in codes:
+        return None
+    return earned
+
+
+# the modules whose ``check`` and ``CheckFailed`` a check cell uses
+_CHECK_MODULES = ("jerimun.checking",)
+
+
 def _shell() -> Any:
     ipython = sys.modules.get("IPython")
     if ipython is None:
@@ -858,6 +902,10 @@ def run_check(cell_id: str, source: str, nonce: str, visible: str | None = None)
             raise CheckFailed(label + "trusted code was replaced while the check ran: "
                               + ", ".join(during[:5]))
         if exc is not None:
+            earned = _certified_fraction(guard, cell_id, exc)
+            if earned is not None:  # a partial check's share, certified like a pass
+                guard.stdout.write(f"{PARTIAL} {nonce} {earned}\n")
+                guard.stdout.flush()
             title = getattr(exc, "title", None) if label else None
             if isinstance(title, str) and title.strip():  # the property the hidden check tests
                 label += f"[property: {' '.join(title.split())[:80].replace(']', ')')}] "

@@ -317,6 +317,7 @@ def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
         elif out.get("output_type") == "stream" and out.get("name") == "stdout":
             stdout += str(out.get("text", ""))
     expected = "".join(str(o.get("text", "")) for o in cell.get("outputs", []))
+    earned = _earned(expected, stdout) if meta.get("kind") == "check" else None
     reason = ""
     if call.excinfo is not None:
         exc = call.excinfo.value
@@ -332,8 +333,33 @@ def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
         "xfail": bool(getattr(report, "wasxfail", None) is not None),
         "errors": errors,
         "marker": bool(expected) and expected in stdout,
+        "earned": earned,
         "reason": reason,
     }
+
+
+def _earned(expected: str, stdout: str) -> str | None:
+    """A failed partial check's certified share (``"1/2"``): the guard's line with this cell's
+    nonce, which only the guard knows besides the grader (answer output never reaches stdout).
+
+    >>> _earned("JERIMUN-CHECK-PASSED ab12\\n", "x\\nJERIMUN-CHECK-PARTIAL ab12 1/2\\n")
+    '1/2'
+    >>> _earned("JERIMUN-CHECK-PASSED ab12\\n", "JERIMUN-CHECK-PARTIAL ff00 1/2\\n") is None
+    True
+    """
+    from .kernel_guard import MARKER, PARTIAL
+
+    head, _, nonce = expected.strip().partition(" ")
+    if head != MARKER or not nonce:
+        return None
+    found = None
+    for line in stdout.splitlines():
+        parts = line.split(" ")
+        if len(parts) == 3 and parts[0] == PARTIAL and parts[1] == nonce:
+            if found is not None:  # printed twice: not the guard's doing
+                return None
+            found = parts[2]
+    return found
 
 
 @pytest.hookimpl(hookwrapper=True)

@@ -20,6 +20,8 @@ import os
 import re
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from decimal import ROUND_HALF_UP, Decimal
+from fractions import Fraction
 from pathlib import Path
 from typing import IO, Any
 
@@ -39,7 +41,8 @@ class Row:
     student: str
     lab: str
     check: str
-    points: int
+    #: an int, or a float with 2 decimals for a partial check's share (:func:`share`)
+    points: int | float
     max_points: int
     status: str
     message: str
@@ -71,7 +74,7 @@ class GradeReport:
     #: why the run stopped before every notebook was graded ("" when it did not)
     interrupted: str = ""
 
-    def total(self, student: str, lab: str | None = None) -> int:
+    def total(self, student: str, lab: str | None = None) -> int | float:
         return sum(r.points for r in self.rows
                    if r.student == student and (lab is None or r.lab == lab))
 
@@ -105,7 +108,7 @@ def _error_text(rec: dict[str, Any]) -> str:
 
 def interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, timeout: float,
               problem: str = "", repairs: dict[str, list[str]] | None = None
-              ) -> list[tuple[str, int, str, str]]:
+              ) -> list[tuple[str, int | float, str, str]]:
     """``(check id, points, status, message)`` for each check of one graded notebook."""
     return [(cid, pts, status, _compose(base, answer, fixed))
             for cid, pts, status, base, answer, fixed in _interpret(
@@ -154,11 +157,11 @@ def _student_safe(text: str) -> str:
 
 def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, timeout: float,
                problem: str = "", repairs: dict[str, list[str]] | None = None
-               ) -> list[tuple[str, int, str, str, tuple[str, str] | None, str]]:
+               ) -> list[tuple[str, int | float, str, str, tuple[str, str] | None, str]]:
     """``(check id, points, status, message, answer error or None, repairs)`` per check."""
     by_id = {rec["id"]: rec for rec in records}
     points = {c.id: c.points for c in lab.checks}
-    out: list[tuple[str, int, str, str, tuple[str, str] | None, str]] = []
+    out: list[tuple[str, int | float, str, str, tuple[str, str] | None, str]] = []
     death = ""          # why the kernel is gone, once it is
     stopped = ""        # the kernel was stopped after a cell ignored the timeout's interrupt
     answer_error: tuple[str, str] | None = None
@@ -207,8 +210,41 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
         shown = ""
         if fixed:
             shown = ", ".join(sorted(set(fixed))[:4]) + (", …" if len(set(fixed)) > 4 else "")
-        out.append((cid, points[cid] if status == "passed" else 0, status, message, blamed, shown))
+        earned: int | float = points[cid] if status == "passed" else 0
+        if status == "failed" and rec is not None and rec.get("earned"):
+            earned = share(points[cid], rec["earned"])
+        out.append((cid, earned, status, message, blamed, shown))
     return out
+
+
+def share(points: int, earned: str) -> int | float:
+    """A partial check's points: ``points`` x ``earned`` (the guard's ``"n/d"``), rounded half
+    up to 2 decimals; a whole number stays an ``int``, so all-or-nothing grades read as before.
+
+    >>> share(3, "1/2"), share(2, "1/3"), share(4, "1/2"), share(1, "1/8"), share(3, "junk")
+    (1.5, 0.67, 2, 0.13, 0)
+    """
+    try:
+        frac = Fraction(earned)
+    except (ValueError, ZeroDivisionError):
+        return 0
+    if not 0 <= frac < 1:
+        return 0
+    value = (Decimal(points * frac.numerator) / Decimal(frac.denominator)).quantize(
+        Decimal("0.01"), rounding=ROUND_HALF_UP)
+    return int(value) if value == value.to_integral_value() else float(value)
+
+
+def points_text(value: float) -> str:
+    """Points as the CSVs and feedback write them: ``2``, ``1.5``, ``0.67`` (sums included).
+
+    >>> points_text(2), points_text(0.1 + 0.2 + 2), points_text(1.50)
+    ('2', '2.3', '1.5')
+    """
+    if isinstance(value, int):
+        return str(value)
+    rounded = round(value, 2)
+    return str(int(rounded)) if rounded == int(rounded) else f"{rounded:.2f}".rstrip("0")
 
 
 def write_grades(fh: IO[str], rows: Iterable[Row]) -> None:
@@ -216,7 +252,8 @@ def write_grades(fh: IO[str], rows: Iterable[Row]) -> None:
     writer = csv.writer(fh, lineterminator="\n")
     writer.writerow(COLUMNS)
     for r in rows:
-        writer.writerow([r.student, r.lab, r.check, r.points, r.max_points, r.status, r.message])
+        writer.writerow([r.student, r.lab, r.check, points_text(r.points), r.max_points, r.status,
+                         r.message])
 
 
 def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],
@@ -228,7 +265,7 @@ def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],
     writer.writerow(["student", *labs, "total"])
     for s in students:
         per_lab = [sum(r.points for r in rows if r.student == s and r.lab == lab) for lab in labs]
-        writer.writerow([s, *per_lab, sum(per_lab)])
+        writer.writerow([s, *map(points_text, per_lab), points_text(sum(per_lab))])
 
 
 _SAFE = re.compile(r"[^A-Za-z0-9._-]+")
@@ -248,11 +285,12 @@ def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]
     for (student, lab), items in groups.items():
         got = sum(r.points for r in items)
         most = sum(r.max_points for r in items)
-        lines = [f"# {lab}: feedback for {student}", "", f"**Score: {got} / {most}**", "",
+        lines = [f"# {lab}: feedback for {student}", "",
+                 f"**Score: {points_text(got)} / {most}**", "",
                  "| check | points | result |", "|---|---|---|"]
         details = []
         for r in items:
-            lines.append(f"| {r.check} | {r.points} / {r.max_points} | {r.status} |")
+            lines.append(f"| {r.check} | {points_text(r.points)} / {r.max_points} | {r.status} |")
             if r.status == "passed":
                 continue
             message = r.feedback
