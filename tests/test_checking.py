@@ -248,3 +248,75 @@ def test_forbid_fails_an_answer_that_is_or_calls_the_reference_but_not_the_check
     import sys
 
     assert sys.getprofile() is None
+
+
+def _partial(square, weights=(1, 1, 1, 1), xs=(2, 3, -1, -2)):
+    from jerimun.checking import Cases
+
+    with check("square", partial=True), Cases() as cases:
+        for x, weight in zip(xs, weights, strict=True):
+            with cases.case(f"x = {x}", weight=weight):
+                expect_close(square(x), x * x, f"square({x})")
+
+
+def test_a_partial_check_carries_the_passed_cases_weight_and_nothing_else():
+    from fractions import Fraction
+
+    with pytest.raises(CheckFailed) as info:
+        _partial(lambda x: x * abs(x))
+    assert info.value.earned == Fraction(1, 2)
+    assert "(partial credit: cases worth 2 of 4 passed)" in str(info.value)
+    with pytest.raises(CheckFailed) as info:
+        _partial(lambda x: x * abs(x), weights=(2, 0.5, 1, 0.5))
+    assert info.value.earned == Fraction(5, 8)
+    # a crash fails its own case only; an unwritten answer fails the whole check, earning 0
+    with pytest.raises(CheckFailed) as info:
+        _partial(lambda x: x * x if x > 0 else [][x])
+    assert info.value.earned == Fraction(1, 2) and "raised IndexError" in str(info.value)
+
+    def stub(x):
+        raise NotImplementedError("write square")
+    with pytest.raises(CheckFailed, match="not answered yet") as info:
+        _partial(stub)
+    assert info.value.earned is None
+    _partial(lambda x: x * x)  # every case right: it passes, no CheckFailed
+    with pytest.raises(CheckFailed, match="a case's weight is a positive number, got 0"):
+        _partial(lambda x: x * x, weights=(1, 0, 1, 1))
+
+
+def test_without_partial_cases_stay_all_or_nothing_and_weights_are_ignored():
+    from jerimun.checking import Cases
+
+    with pytest.raises(CheckFailed) as info:
+        with check("square"), Cases() as cases:
+            for x in (2, -1):
+                with cases.case(weight=5):
+                    expect_close(x * abs(x), x * x, f"square({x})")
+    assert info.value.earned is None
+    with pytest.raises(CheckFailed, match="raised ValueError: boom"):  # a crash stops it
+        with check("square"), Cases() as cases, cases.case():
+            raise ValueError("boom")
+
+
+def test_an_answer_cannot_add_weight_to_a_partial_check():
+    from jerimun.checking import Cases
+
+    holder = {}
+
+    def square(x):  # opens a heavy passing case in the check's own Cases, then answers wrong
+        with holder["cases"].case(weight=1000):
+            pass
+        return -1
+
+    with pytest.raises(CheckFailed, match="tampered") as info:
+        with check("square", partial=True), Cases() as cases:
+            holder["cases"] = cases
+            with cases.case():
+                expect_close(square(2), 4, "square(2)")
+    assert info.value.earned is None
+    with pytest.raises(CheckFailed, match="tampered") as info:  # nor count a case by hand
+        with check("square", partial=True), Cases() as cases:
+            cases._record(1000, True)
+            with cases.case():
+                expect_close(-1, 4, "square(2)")
+    assert info.value.earned is None
