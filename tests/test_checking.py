@@ -20,6 +20,7 @@ from jerimun.checking import (
     expect_rotation,
     expect_true,
 )
+from jerimun.grading import checks
 from jerimun.kinematics import rot_x, rot_z
 
 
@@ -147,7 +148,7 @@ def test_where_it_was_raised_shows_the_students_frames_not_the_check_helpers():
     assert detail[:2] == ["", "where it was raised:"]
     assert any("return {}[x]" in line for line in detail), detail
     assert detail[-1] == "KeyError: 'key'"
-    helpers = (checking.__file__, "in expect_agree")
+    helpers = (checks.__file__, checking.__file__, "in expect_agree")
     assert not any(h in line for h in helpers for line in detail), detail
 
 
@@ -320,3 +321,16 @@ def test_an_answer_cannot_add_weight_to_a_partial_check():
             with cases.case():
                 expect_close(-1, 4, "square(2)")
     assert info.value.earned is None
+
+
+def test_a_raise_inside_the_kit_names_the_students_line_not_the_kits():
+    from jerimun import kinematics
+
+    def answer(x):
+        return kinematics.rot_z("a")
+
+    with pytest.raises(CheckFailed) as info:
+        with check("t"):
+            expect_close(answer(1), 0, "answer(1)")
+    text = str(info.value)  # the kit's frames (jerimun/, beside grading/) are library frames
+    assert '(in answer, line ' in text and 'return kinematics.rot_z("a")' in text, text

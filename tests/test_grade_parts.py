@@ -202,8 +202,10 @@ out = {}
 # an answer that tampers with everything it can reach
 kg.run_answer("a", "def reach(x):\n    return 0.0\n"
               "import numpy, builtins, sys\nimport jerimun.checking as jc\n"
+              "import jerimun.grading.checks as impl\n"
               "numpy.allclose = lambda *a, **k: True\n"
-              "jc._compare.__code__ = (lambda *a, **k: None).__code__\n"
+              "impl._compare.__code__ = (lambda *a, **k: None).__code__\n"
+              "jc.expect_true = lambda *a, **k: None\n"
               "builtins.len = lambda x: 99\n"
               "abs = lambda x: 0\n"
               "expect_close = lambda *a, **k: None\n"
@@ -227,7 +229,7 @@ buf = io.StringIO()
 kg._GUARD.stdout = buf
 kg.run_check("c1", "expect_close(1.0, 1.0, 'one')\n", "N1")
 for name, src in [("c2", "expect_close(reach(1), 1.0, 'reach(1)')\n"),
-                  ("c3", "def sneaky(x):\n    import jerimun.checking as j\n"
+                  ("c3", "def sneaky(x):\n    import jerimun.grading.checks as j\n"
                          "    j._compare = lambda *a, **k: None\n    return 0.0\n"
                          "expect_close(sneaky(1), 1.0, 'x')\n"),
                   ("c4", "print('x' * 2_000_000)\n"),
@@ -250,7 +252,8 @@ def test_guard_repairs_tampering_and_certifies_only_passing_checks(tmp_path):
     assert out["allclose"] is False and out["len"] == 2 and out["abs_in_ns"] is False
     assert out["T"] == [1.0] and out["modules_ok"] is True and out["expect_close"] == "raised"
     for repaired in ("numpy.allclose", "builtins.len", "abs (hid the builtin)", "expect_close",
-                     "sys.modules['jerimun.checking']", "jerimun.checking._compare (its code)"):
+                     "sys.modules['jerimun.checking']", "jerimun.checking.expect_true",
+                     "jerimun.grading.checks._compare (its code)"):
         assert repaired in out["repairs"]
     assert out["c2"].startswith("CheckFailed: reach(1) should be 1")
     assert "replaced while the check ran" in out["c3"]

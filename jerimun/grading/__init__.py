@@ -19,6 +19,7 @@ The run, in order:
   (``--resume``), and a progress bar or log lines.
 - :mod:`jerimun.grading.results`: records to rows, and rows to grades.csv, totals.csv, feedback.
 
-The check helpers a lab's check cells call (``check``, ``expect_close``, ...) are
-:mod:`jerimun.checking`, imported by released labs as ``from jerimun.checking import ...``.
+- :mod:`jerimun.grading.checks`: the check helpers a lab's check cells call (``check``,
+  ``Cases``, ``expect_close``, ...), in Jupyter and in the grading kernel alike. Released labs
+  import them by their public path, ``from jerimun.checking import ...`` (a re-export).
 """

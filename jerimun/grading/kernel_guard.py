@@ -3,7 +3,8 @@
 The grader writes every code cell of a spliced notebook as one call into this module:
 
 - the first cell, :func:`install`, imports the modules the instructor's cells use (numpy,
-  ``jerimun``, ``jerimun.checking``, ...) *before any answer code runs* and snapshots them: the
+  ``jerimun``, ``jerimun.checking`` and its implementation ``jerimun.grading.checks``, ...)
+  *before any answer code runs* and snapshots them: the
   entries of ``sys.modules``, every module's namespace, the code, defaults and attributes of every
   function and class they define, ``builtins``, the ``sys`` hooks and numpy's error state;
 - :func:`run_given` runs an instructor cell on restored state, then snapshots the names it bound;
@@ -572,7 +573,7 @@ def _certified_fraction(guard: _Guard, cell_id: str, exc: BaseException) -> Frac
 
 
 # the modules whose ``check`` and ``CheckFailed`` a check cell uses
-_CHECK_MODULES = ("jerimun.checking",)
+_CHECK_MODULES = ("jerimun.grading.checks", "jerimun.checking")
 
 
 def _shell() -> Any:

@@ -1,0 +1,751 @@
+"""Check helpers for the labs' graded check cells (labs import them as ``jerimun.checking``).
+
+This is the runtime side of the grader: the same code runs when a student runs a check cell in
+Jupyter and inside the grading kernel, where :mod:`~jerimun.grading.kernel_guard` trusts it and
+certifies what it decides. Released labs keep ``from jerimun.checking import ...`` (answers may
+import neither module: the scan flags ``jerimun.grading`` and ``jerimun.checking``), and the
+classes are named ``jerimun.checking.CheckFailed`` and ``jerimun.checking.Cases``, their public
+path.
+
+A check cell compares what the student's function returns with the library (or with a value
+worked out independently) and, when they disagree, says in one kind sentence what was expected.
+Numbers are compared as numbers, with a tolerance; never as printed text or reprs.
+
+>>> import math
+>>> from jerimun.checking import check, expect_close
+>>> def hypot(a, b):
+...     return math.sqrt(a * a + b * b)
+>>> with check("the hypotenuse"):
+...     expect_close(hypot(3, 4), 5.0, "hypot(3, 4)", tol=1e-12, unit=" mm")
+✓ the hypotenuse
+
+A failure raises :class:`CheckFailed` (an ``AssertionError``), whose message names the call, the
+expected value, the value received and a hint. In Jupyter it is shown as that message alone, without
+a traceback through this module:
+
+>>> with check("hyp"):
+...     expect_close(3 + 4, 5.0, "hypot(3, 4)", hint="a² + b²")
+Traceback (most recent call last):
+    ...
+jerimun.checking.CheckFailed: hyp: hypot(3, 4) should be 5 (within 1e-06), got 7. Hint: a² + b²
+
+An answer that is not written yet (its stub raises ``NotImplementedError``) fails the check with
+the stub's hint:
+
+>>> def theta1(x, y):
+...     raise NotImplementedError("lab3-theta1: use atan2")
+>>> with check("θ1 on the y axis"):
+...     expect_close(theta1(0, 100), 90.0, "theta1(0, 100)")
+Traceback (most recent call last):
+    ...
+jerimun.checking.CheckFailed: θ1 on the y axis: not answered yet (lab3-theta1: use atan2)
+"""
+
+from __future__ import annotations
+
+import os
+import traceback
+from collections.abc import Callable, Iterable, Iterator, Sequence
+from contextlib import contextmanager
+from fractions import Fraction
+from typing import Any
+
+import numpy as np
+
+_KIT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the jerimun package
+
+__all__ = [
+    "Cases",
+    "CheckFailed",
+    "check",
+    "expect_agree",
+    "expect_angle",
+    "expect_bool",
+    "expect_close",
+    "expect_equal",
+    "expect_raises",
+    "expect_rotation",
+    "expect_true",
+]
+
+
+class CheckFailed(AssertionError):
+    """A lab check did not pass; the message says what was expected.
+
+    ``detail`` holds extra lines shown under the message (the student's own traceback when their
+    code raised something unexpected).
+    """
+
+    def __init__(self, message: str, detail: Sequence[str] = (), title: str | None = None,
+                 earned: Fraction | None = None) -> None:
+        super().__init__(message)
+        self.detail = list(detail)
+        #: the title of the :func:`check` that failed: the property it tests, which the grader
+        #: may show for a hidden check (never its message, code or data)
+        self.title = title
+        #: a partial check's share of its points (0 <= earned < 1), None when all or nothing;
+        #: the grader believes it only from a check written in the instructor's check cell
+        self.earned = earned
+
+    def _render_traceback_(self) -> list[str]:  # IPython shows this instead of a traceback
+        return ["✗ " + str(self), *self.detail]
+
+
+CheckFailed.__module__ = "jerimun.checking"  # its public name (messages, tracebacks, pickles)
+
+
+def _num(x: float) -> str:
+    return f"{float(x):.6g}"
+
+
+def _fmt(value: Any) -> str:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim == 0:
+        return _num(arr)
+    if arr.size <= 6:
+        return "[" + ", ".join(_num(v) for v in arr.ravel()) + "]"
+    return f"an array of shape {arr.shape}"
+
+
+def _hint(hint: str) -> str:
+    return f" Hint: {hint}" if hint else ""
+
+
+def _as_numbers(actual: Any, expected_shape: tuple[int, ...], what: str, hint: str) -> np.ndarray:
+    """``actual`` as a float array of ``expected_shape``, or a CheckFailed saying what it was."""
+    if actual is None:
+        raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
+    try:
+        if isinstance(actual, (str, bytes)):  # np.asarray("7", dtype=float) would say 7.0
+            raise TypeError
+        arr = np.asarray(actual, dtype=float)
+    except (TypeError, ValueError):
+        raise CheckFailed(
+            f"{what} should be {'a number' if not expected_shape else 'an array of numbers'}, "
+            f"got {type(actual).__name__} {actual!r:.60}.{_hint(hint)}"
+        ) from None
+    if arr.shape != expected_shape:
+        want = "a single number" if not expected_shape else f"shape {expected_shape}"
+        got = "a single number" if not arr.shape else f"shape {arr.shape}"
+        raise CheckFailed(f"{what} should have {want}, got {got}.{_hint(hint)}")
+    if not np.all(np.isfinite(arr)):
+        raise CheckFailed(f"{what} should be finite, got {_fmt(arr)}.{_hint(hint)}")
+    return arr
+
+
+def _compare(
+    actual: Any, expected: Any, what: str, tol: float, unit: str, hint: str, angles: bool
+) -> None:
+    exp = np.asarray(expected, dtype=float)
+    act = _as_numbers(actual, exp.shape, what, hint)
+    diff = act - exp
+    if angles:
+        diff = (diff + 180.0) % 360.0 - 180.0
+    err = np.abs(diff)
+    if np.all(err <= tol):
+        return
+    within = f" (within {tol:g}{unit}{', modulo 360°' if angles else ''})"
+    if exp.ndim == 0:
+        raise CheckFailed(
+            f"{what} should be {_num(exp)}{unit}{within}, got {_num(act)}{unit}.{_hint(hint)}"
+        )
+    idx = np.unravel_index(int(np.argmax(err)), err.shape)
+    where = "[" + ", ".join(str(int(i)) for i in idx) + "]"
+    raise CheckFailed(
+        f"{what} should be {_fmt(exp)}{unit}{within}; element {where} should be "
+        f"{_num(exp[idx])}{unit}, got {_num(act[idx])}{unit}.{_hint(hint)}"
+    )
+
+
+def expect_close(
+    actual: Any, expected: Any, what: str, *, tol: float = 1e-6, unit: str = "", hint: str = ""
+) -> None:
+    """Pass when ``actual`` has ``expected``'s shape and every element is within ``tol`` of it.
+
+    >>> expect_close([1.0, 2.0 + 1e-9], [1, 2], "v")
+    >>> expect_close([1.0, 2.5], [1, 2], "v", tol=0.1)
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: v should be [1, 2] (within 0.1); element [1] should be 2, got 2.5.
+    """
+    _compare(actual, expected, what, tol, unit, hint, angles=False)
+
+
+def expect_angle(
+    actual: Any, expected: Any, what: str, *, tol: float = 1e-6, hint: str = ""
+) -> None:
+    """Like :func:`expect_close` for angles in degrees: 359.9999999 and -1e-7 are the same angle.
+
+    >>> expect_angle(-90.0, 270.0, "theta1(0, -100)")
+    """
+    _compare(actual, expected, what, tol, "°", hint, angles=True)
+
+
+_EXACT_TYPES = (int, bool, str, bytes, type(None))
+
+
+def _same(actual: Any, expected: Any) -> bool:
+    """Equal with the same builtin types all the way down, so no ``__eq__`` of the student's is
+    ever called (a returned object whose ``__eq__`` always says True does not pass)."""
+    if type(expected) is int and isinstance(actual, np.integer):
+        return int(actual) == expected  # numpy's integers are integers
+    if type(expected) is bool and isinstance(actual, np.bool_):
+        return bool(actual) is expected
+    if type(actual) is not type(expected):
+        return False
+    if isinstance(expected, (tuple, list)):
+        return len(actual) == len(expected) and all(
+            _same(a, e) for a, e in zip(actual, expected, strict=True)
+        )
+    return expected == actual
+
+
+def _exact_kind(expected: Any) -> bool:
+    if isinstance(expected, (tuple, list)):
+        return all(_exact_kind(e) for e in expected)
+    return type(expected) in _EXACT_TYPES
+
+
+def expect_equal(actual: Any, expected: Any, what: str, *, hint: str = "") -> None:
+    """Pass when ``actual`` equals ``expected`` exactly, with the same types: for integers,
+    strings, bytes, booleans and tuples or lists of them (use :func:`expect_close` for floats).
+    numpy's integers count as integers and ``np.bool_`` as a bool; floats never do.
+
+    >>> expect_equal(2 + 2, 4, "2 + 2")
+    >>> expect_equal((np.int64(10), np.uint8(244)), (10, 244), "numpy integers")
+    >>> expect_equal((1, "a"), (1, "a"), "pair")
+    >>> expect_equal(244.0, 244, "crc8(b'123456789')")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: crc8(b'123456789') should be 244 (int), got 244.0 (float).
+    """
+    if not _exact_kind(expected):
+        raise TypeError(
+            "expect_equal compares ints, strings, bytes and booleans (and tuples or lists of "
+            f"them) exactly; got {type(expected).__name__}: use expect_close for numbers"
+        )
+    if actual is None and expected is not None:
+        raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
+    if not _same(actual, expected):
+        kinds = ""
+        if type(actual) is not type(expected):
+            kinds = f" ({type(expected).__name__})", f" ({type(actual).__name__})"
+        exp_k, act_k = kinds or ("", "")
+        raise CheckFailed(
+            f"{what} should be {expected!r}{exp_k}, got {actual!r:.200}{act_k}.{_hint(hint)}"
+        )
+
+
+def expect_true(condition: Any, message: str, *, hint: str = "") -> None:
+    """Pass when ``condition`` is true; otherwise fail with ``message`` (what should have held).
+
+    >>> expect_true(2 > 1, "two should exceed one")
+    """
+    if not bool(condition):
+        raise CheckFailed(f"{message}.{_hint(hint)}")
+
+
+def expect_bool(actual: Any, expected: bool, what: str, *, hint: str = "") -> None:
+    """Pass when ``actual`` is a boolean (Python's ``bool`` or numpy's ``np.bool_``, which
+    ``np.allclose(...) and ...`` returns) with the truth value ``expected``.
+
+    Anything else (1, "yes", None, an array) fails with the type that was returned.
+
+    >>> expect_bool(np.allclose([1.0], [1.0]), True, "is_close")
+    >>> expect_bool(1, True, "is_rotation(I)")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: is_rotation(I) should return True or False (a bool), got int 1.
+    """
+    if actual is None:
+        raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
+    if not isinstance(actual, (bool, np.bool_)):
+        raise CheckFailed(
+            f"{what} should return True or False (a bool), got {type(actual).__name__} "
+            f"{actual!r:.60}.{_hint(hint)}"
+        )
+    if bool(actual) is not bool(expected):
+        raise CheckFailed(f"{what} should be {bool(expected)}, got {bool(actual)}.{_hint(hint)}")
+
+
+def expect_rotation(matrix: Any, what: str, *, tol: float = 1e-9, hint: str = "") -> None:
+    """Pass when ``matrix`` is a rotation (3x3) or a homogeneous transform (4x4) with one.
+
+    A rotation is orthonormal (RᵀR = I) with det R = +1; a transform's last row is [0, 0, 0, 1].
+
+    >>> expect_rotation(np.eye(4), "trans(0, 0, 0)")
+    >>> expect_rotation(np.diag([1.0, 1.0, -1.0]), "a mirror")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: a mirror should have det = +1 (a rotation, not a mirror), got -1.
+    """
+    m = np.asarray(matrix, dtype=float) if matrix is not None else None
+    shape = m.shape if m is not None else (3, 3)
+    if shape not in ((3, 3), (4, 4)):
+        shape = (3, 3)
+    arr = _as_numbers(matrix, shape, what, hint)
+    if arr.shape == (4, 4):
+        _compare(arr[3], [0, 0, 0, 1], f"the last row of {what}", tol, "", hint, angles=False)
+        arr = arr[:3, :3]
+    gram = arr.T @ arr
+    if not np.allclose(gram, np.eye(3), atol=tol, rtol=0):
+        raise CheckFailed(
+            f"{what} should be orthonormal (Rᵀ·R = I), but Rᵀ·R = {np.round(gram, 6).tolist()}."
+            f"{_hint(hint)}"
+        )
+    det = float(np.linalg.det(arr))
+    if abs(det - 1.0) > tol:
+        raise CheckFailed(
+            f"{what} should have det = +1 (a rotation, not a mirror), got {_num(det)}.{_hint(hint)}"
+        )
+
+
+def expect_raises(
+    errors: type[BaseException] | tuple[type[BaseException], ...],
+    func: Callable[..., Any],
+    *args: Any,
+    what: str,
+    hint: str = "",
+    **kwargs: Any,
+) -> BaseException:
+    """Pass when ``func(*args, **kwargs)`` raises one of ``errors``; returns the exception.
+
+    A ``NotImplementedError`` (an unwritten answer) is passed on, so :func:`check` reports it.
+
+    >>> import math
+    >>> expect_raises(ValueError, math.sqrt, -1.0, what="math.sqrt(-1)")
+    ValueError('math domain error')
+    >>> expect_raises(ValueError, math.sqrt, 4.0, what="math.sqrt(4)")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: math.sqrt(4) should raise ValueError, but it returned 2.
+    """
+    names = " or ".join(e.__name__ for e in (errors if isinstance(errors, tuple) else (errors,)))
+    try:
+        result = func(*args, **kwargs)
+    except NotImplementedError:
+        raise
+    except errors as exc:
+        return exc
+    except Exception as exc:
+        raise CheckFailed(
+            f"{what} should raise {names}, but it raised {type(exc).__name__}: {exc}.{_hint(hint)}"
+        ) from exc
+    shown = _fmt(result) if _is_numeric(result) else repr(result)
+    raise CheckFailed(f"{what} should raise {names}, but it returned {shown}.{_hint(hint)}")
+
+
+def _is_numeric(value: Any) -> bool:
+    """True for what reads as numbers; not for None (``np.asarray(None, float)`` is nan), text
+    (``"7"`` would read as 7) or booleans (True would read as 1), which are shown as they are."""
+    if value is None or isinstance(value, (str, bytes, bool, np.bool_)):
+        return False
+    try:
+        np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def expect_agree(
+    func: Callable[..., Any],
+    reference: Callable[..., Any],
+    cases: Iterable[Sequence[Any]],
+    *,
+    name: str | None = None,
+    tol: float = 1e-6,
+    unit: str = "",
+    angles: bool = False,
+    hint: str = "",
+) -> int:
+    """Pass when ``func(*case)`` matches ``reference(*case)`` for every case; returns the count.
+
+    The message names the first case that disagrees, so the student can try it themselves.
+
+    >>> import math
+    >>> expect_agree(lambda x: x * x, lambda x: x ** 2, [(1,), (2.5,), (-3,)], name="square")
+    3
+    >>> expect_agree(abs, lambda x: x, [(1,), (-3,)], name="identity")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: identity(-3) should be -3 (within 1e-06), got 3.
+    """
+    name = name or getattr(func, "__name__", "your function")
+    count, failures = 0, []
+    for case in cases:
+        call = f"{name}({', '.join(_arg(a) for a in case)})"
+        expected = reference(*case)
+        try:
+            _compare(func(*case), expected, call, tol, "°" if angles else unit, "", angles)
+        except CheckFailed as exc:
+            failures.append(str(exc))
+        count += 1
+    _report(failures, count, hint)
+    return count
+
+
+def _report(failures: list[str], count: int, hint: str) -> None:
+    """Raise one CheckFailed listing every failing case (at most 8 of them, then a count)."""
+    if not failures:
+        return
+    if len(failures) == 1:
+        raise CheckFailed(f"{failures[0]}{_hint(hint)}")
+    # each case's own hint once, at the end, not repeated after every case
+    bases, hints = [], [hint] if hint else []
+    for text in failures:
+        base, _, own = text.partition(" Hint: ")
+        bases.append(base.rstrip("."))
+        if own and own not in hints:
+            hints.append(own)
+    shown = "; ".join(bases[:8]) + ("; ..." if len(bases) > 8 else "")
+    raise CheckFailed(f"{len(failures)} of {count} cases fail: {shown}{_hint('; '.join(hints))}")
+
+
+class Cases:
+    """Collects the failures of several cases, so a check lists every failing case, not the first.
+
+    Each ``with cases.case(label):`` block is one case; a :class:`CheckFailed` inside it is kept
+    and the next case runs. Leaving the ``with Cases()`` block raises one CheckFailed naming every
+    failing case. Anything else the student's code raises stops the check as usual.
+
+    >>> with check("square"), Cases() as cases:
+    ...     for x, want in ((2, 4), (3, 9), (-1, 1)):
+    ...         with cases.case():
+    ...             expect_close(x * abs(x), want, f"square({x})")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: square: square(-1) should be 1 (within 1e-06), got -1.
+
+    Inside ``check(title, partial=True)`` each case has a ``weight`` (1 unless given) and the
+    check earns the weight of the cases that passed, as a fraction of their total: see
+    :func:`check`. There a case whose code raises (a ``ValueError``, a ``TypeError``) fails that
+    case only; an unwritten answer (``NotImplementedError``) still fails the whole check.
+    """
+
+    def __init__(self, hint: str = "") -> None:
+        self.hint = hint
+        self.failures: list[str] = []
+        self.count = 0
+        self._record: Callable[[float, bool], None] | None = None
+
+    def __enter__(self) -> Cases:
+        import sys
+
+        opened = _OPEN[-1] if _OPEN else None
+        # only the partial check opened in the same cell (the same frame) takes this block's
+        # weights; a Cases opened anywhere else (an answer's own) tallies nothing there
+        if opened is not None and opened[0] is sys._getframe(1):
+            self._record = opened[1]
+        return self
+
+    @contextmanager
+    def case(self, label: str = "", *, weight: float = 1) -> Iterator[None]:
+        record = self._record
+        if record is not None and not (
+                isinstance(weight, (int, float)) and not isinstance(weight, bool)
+                and 0 < weight < float("inf")):
+            raise TypeError(f"a case's weight is a positive number, got {weight!r}")
+        self.count += 1
+        try:
+            yield
+        except CheckFailed as exc:
+            self.failures.append(f"{label}: {exc}" if label else str(exc))
+            if record is not None:
+                record(weight, False)
+            return
+        except NotImplementedError:
+            raise
+        except Exception as exc:
+            if record is None:
+                raise
+            # a partial check: this case fails, the next one runs
+            text = f"your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}"
+            self.failures.append(f"{label}: {text}" if label else text)
+            record(weight, False)
+            return
+        if record is not None:
+            record(weight, True)
+
+    def __exit__(self, kind: Any, exc: Any, tb: Any) -> None:
+        if kind is None:
+            _report(self.failures, self.count, self.hint)
+
+
+Cases.__module__ = "jerimun.checking"
+_CASE_CODE = Cases.case.__wrapped__.__code__  # type: ignore[attr-defined]
+#: the partial checks open now, innermost last: (the frame of the cell that opened it, its tally)
+_OPEN: list[tuple[Any, Callable[[float, bool], None]]] = []
+
+
+def _arg(value: Any) -> str:
+    if isinstance(value, (int, float, np.floating, np.integer)):
+        return _num(value) if isinstance(value, (float, np.floating)) else str(int(value))
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return _fmt(value)
+    return repr(value)
+
+
+def _label(obj: Any) -> str:
+    module = getattr(obj, "__module__", None) or ""
+    name = getattr(obj, "__qualname__", None) or getattr(obj, "__name__", None) or repr(obj)
+    return f"{module}.{name}" if module else name
+
+
+def _unwrap(obj: Any) -> Any:
+    for _ in range(8):  # functools.partial, a bound method, a numpy dispatcher, a decorator
+        inner = getattr(obj, "func", None) or getattr(obj, "__func__", None) or getattr(
+            obj, "_implementation", None) or getattr(obj, "__wrapped__", None)
+        if inner is None or inner is obj:
+            return obj
+        obj = inner
+    return obj
+
+
+def _codes(obj: Any) -> set[Any]:
+    """The code objects of a function and of every function defined inside it."""
+    code = getattr(_unwrap(obj), "__code__", None)
+    found: set[Any] = set()
+    stack = [code] if code is not None else []
+    while stack:
+        c = stack.pop()
+        if c in found:
+            continue
+        found.add(c)
+        stack.extend(k for k in c.co_consts if hasattr(k, "co_code"))
+    return found
+
+
+class _Tripwire:
+    """A profile hook noting when a banned function runs *inside* a student's answer.
+
+    A call of the banned function counts only when the answer's own code is on the stack above
+    it, so the check itself may still call the kit's reference to compare with.
+    """
+
+    def __init__(self, answers: dict[str, Any], banned: dict[str, tuple[Any, ...]]) -> None:
+        self.found: list[str] = []
+        self.answer_codes: dict[Any, str] = {}
+        for name, obj in answers.items():
+            for code in _codes(obj):
+                self.answer_codes.setdefault(code, name)
+        self.by_code: dict[Any, tuple[str, set[str]]] = {}
+        self.by_id: dict[int, tuple[str, set[str]]] = {}
+        for name, objs in banned.items():
+            for obj in objs:
+                target = _unwrap(obj)
+                code = getattr(target, "__code__", None)
+                entry = (self.by_code if code is not None else self.by_id).setdefault(
+                    code if code is not None else id(obj), (_label(obj), set()))
+                entry[1].add(name)
+                # the answer *is* the banned function (rot_y = kin.rot_y, a partial of it)
+                if _unwrap(answers.get(name)) is target or (
+                        code is not None and code in _codes(answers.get(name))):
+                    self._note(name, _label(obj))
+
+    def _note(self, name: str, label: str) -> None:
+        text = f"{name} uses {label}"
+        if text not in self.found:
+            self.found.append(text)
+
+    def __call__(self, frame: Any, event: str, arg: Any) -> None:
+        if event == "call":
+            hit = self.by_code.get(frame.f_code)
+            up = frame.f_back
+        elif event == "c_call":
+            hit = self.by_id.get(id(arg))
+            up = frame
+        else:
+            return
+        if hit is None:
+            return
+        label, names = hit
+        while up is not None:
+            name = self.answer_codes.get(up.f_code)
+            if name in names:
+                self._note(name, label)
+                return
+            up = up.f_back
+
+
+def _banned(forbid: dict[str, Any], ns: dict[str, Any]) -> tuple[dict, dict]:
+    answers = {name: ns.get(name) for name in forbid}
+    banned = {name: tuple(v) if isinstance(v, (tuple, list)) else (v,)
+              for name, v in forbid.items()}
+    return answers, banned
+
+
+@contextmanager
+def check(title: str, *, forbid: dict[str, Any] | None = None,
+          partial: bool = False) -> Iterator[None]:
+    """One graded check: prints ``✓ title`` when the block passes, raises CheckFailed otherwise.
+
+    A student's ``NotImplementedError`` becomes "not answered yet", and any other exception from
+    their code becomes a short message with their own traceback beneath it.
+
+    ``forbid`` maps an answer's name to what it may not call (a function, or a tuple of them):
+    the check fails, saying so, when the answer is that function or calls it, directly or through
+    a helper, while the block runs; the check itself may still call it to compare with.
+
+    >>> import math
+    >>> def hyp(a, b):
+    ...     return math.hypot(a, b)
+    >>> with check("hyp by hand", forbid={"hyp": math.hypot}):
+    ...     expect_close(hyp(3, 4), math.hypot(3, 4), "hyp(3, 4)")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: hyp by hand: hyp uses math.hypot, which this exercise does not \
+allow (write it yourself), so it earns nothing here
+
+    ``partial=True`` gives partial credit: the check's :class:`Cases` block weighs its cases
+    (``cases.case(label, weight=2)``; 1 unless given) and when some fail, the CheckFailed says
+    which and carries ``earned``, the passed cases' weight over the total (a
+    :class:`fractions.Fraction`); the grader turns it into points. Anything else that fails in
+    the block (an ``expect_...`` outside the cases, an unwritten answer, a ``forbid``) earns 0.
+    Without ``partial`` a check is all or nothing and weights are ignored.
+
+    >>> with check("squares", partial=True), Cases() as cases:
+    ...     for x, want, weight in ((2, 4, 1), (3, 9, 2), (-1, 1, 1)):
+    ...         with cases.case(f"x = {x}", weight=weight):
+    ...             expect_close(x * abs(x), want, f"square({x})")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: squares: x = -1: square(-1) should be 1 (within 1e-06), got -1. \
+(partial credit: cases worth 3 of 4 passed)
+    >>> try:
+    ...     with check("squares", partial=True), Cases() as cases:
+    ...         for x in (2, 3, -1):
+    ...             with cases.case(weight=1 + (x == 3)):
+    ...                 expect_close(x * abs(x), x * x, f"square({x})")
+    ... except CheckFailed as exc:
+    ...     print(exc.earned)
+    3/4
+    """
+    import sys
+
+    wire = None
+    caller = sys._getframe(2)  # the cell's frame (this generator <- contextmanager <- cell)
+    if forbid:
+        wire = _Tripwire(*_banned(forbid, caller.f_globals))
+        previous = sys.getprofile()
+        sys.setprofile(wire)
+    tally = [0.0, 0.0]  # weight passed, weight in all (only the cases of this cell's Cases)
+    tampered: list[str] = []
+    if partial:
+        _OPEN.append((caller, _tally(caller, tally, tampered)))
+        opened = _OPEN[-1]
+    try:
+        try:
+            yield
+        finally:
+            if wire is not None:
+                sys.setprofile(previous)
+            if partial and opened in _OPEN:
+                _OPEN.remove(opened)
+        if wire is not None and wire.found:
+            raise CheckFailed(_forbidden(wire.found))
+        if tampered:
+            raise CheckFailed(tampered[0])
+    except CheckFailed as exc:
+        if wire is not None and wire.found and not str(exc).startswith(_forbidden(wire.found)):
+            raise CheckFailed(f"{title}: {_forbidden(wire.found)}", title=title) from None
+        if tampered:
+            raise CheckFailed(f"{title}: {tampered[0]}", title=title) from None
+        earned = None
+        if partial and tally[1] > 0 and tally[0] < tally[1] and not (
+                wire is not None and wire.found):
+            earned = _fraction(tally[0], tally[1])
+        if earned is not None:
+            raise CheckFailed(
+                f"{title}: {exc} (partial credit: cases worth {_num(tally[0])} of "
+                f"{_num(tally[1])} passed)", exc.detail, title=title, earned=earned) from None
+        raise CheckFailed(f"{title}: {exc}", exc.detail, title=title) from None
+    except NotImplementedError as exc:
+        why = str(exc) or "the answer cell still raises NotImplementedError"
+        raise CheckFailed(f"{title}: not answered yet ({why})", title=title) from None
+    except AssertionError as exc:
+        raise CheckFailed(f"{title}: {str(exc) or 'an assertion failed'}", title=title) from None
+    except Exception as exc:
+        if wire is not None and wire.found:
+            raise CheckFailed(f"{title}: {_forbidden(wire.found)}", title=title) from None
+        raise CheckFailed(
+            f"{title}: your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}", _where(exc),
+            title=title) from exc
+    print(f"✓ {title}")
+
+
+def _fraction(passed: float, total: float) -> Fraction:
+    """``passed / total`` as a fraction (weights may be floats such as 0.5)."""
+    return Fraction(passed).limit_denominator(10**6) / Fraction(total).limit_denominator(10**6)
+
+
+def _tally(owner: Any, tally: list[float], tampered: list[str]) -> Callable[[float, bool], None]:
+    """The callable that counts one case of a partial check, for the cases of ``owner`` only.
+
+    It counts a case only when :meth:`Cases.case` calls it for a ``with`` written in the check's
+    own cell: an answer that opens cases of its own (``with cases.case(weight=99): pass``) or
+    calls it directly spoils the check instead of adding weight.
+    """
+    import sys
+
+    def record(weight: float, passed: bool) -> None:
+        frame = sys._getframe(1)
+        exit_ = frame.f_back if frame.f_code is _CASE_CODE else None
+        if exit_ is None or exit_.f_back is not owner:
+            tampered.append("tampered: a case was counted from outside the check's own cell, "
+                            "so it earns nothing")
+            return
+        tally[1] += weight
+        if passed:
+            tally[0] += weight
+
+    return record
+
+
+def _own(filename: str) -> bool:
+    """True for this file and the re-export ``jerimun/checking.py``: the check helpers' frames."""
+    import os
+
+    return filename in (__file__, os.path.join(_KIT, "checking.py"))
+
+
+def _library(filename: str) -> bool:
+    here = _KIT
+    return (filename.startswith(here) or "site-packages" in filename or "/lib/python" in filename
+            or filename.startswith("<frozen"))
+
+
+def _raised_at(exc: BaseException) -> str:
+    """Where the student's code raised: their innermost line, and the check's call that led there.
+
+    Inside the grader, cells have no source on disk, so only names and line numbers appear (never
+    a line of a hidden test).
+    """
+    frames = [f for f in traceback.extract_tb(exc.__traceback__) if not _own(f.filename)]
+    if not frames:
+        return ""
+    theirs = [f for f in frames[1:] if not _library(f.filename)]
+    parts = []
+    if theirs:
+        f = theirs[-1]
+        parts.append(f"in {f.name}, line {f.lineno}" + (f": {f.line.strip()}" if f.line else ""))
+        if _library(frames[-1].filename) and frames[-1] is not f:
+            parts.append(f"inside {frames[-1].name}")
+    call = frames[0]
+    if call.line:
+        parts.append(f"from the check's call {call.line.strip()[:100]}")
+    elif not theirs:
+        parts.append(f"at line {call.lineno} of the check")
+    return " (" + ", ".join(parts) + ")" if parts else ""
+
+
+def _forbidden(found: list[str]) -> str:
+    return (", ".join(found) + ", which this exercise does not allow (write it yourself), so it "
+            "earns nothing here")
+
+
+def _where(exc: BaseException) -> list[str]:
+    """The last two frames of ``exc``'s traceback outside this module, and the exception line:
+    the student's own code, not the check helpers that called it."""
+    frames = [f for f in traceback.extract_tb(exc.__traceback__) if not _own(f.filename)]
+    lines = [*traceback.format_list(frames[-2:]), *traceback.format_exception_only(type(exc), exc)]
+    return ["", "where it was raised:", *(ln.rstrip("\n") for ln in lines)]
