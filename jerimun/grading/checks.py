@@ -703,8 +703,6 @@ def _tally(owner: Any, tally: list[float], tampered: list[str]) -> Callable[[flo
 
 def _own(filename: str) -> bool:
     """True for this file and the re-export ``jerimun/checking.py``: the check helpers' frames."""
-    import os
-
     return filename in (__file__, os.path.join(_KIT, "checking.py"))
 
 
