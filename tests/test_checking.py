@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -334,3 +335,23 @@ def test_a_raise_inside_the_kit_names_the_students_line_not_the_kits():
             expect_close(answer(1), 0, "answer(1)")
     text = str(info.value)  # the kit's frames (jerimun/, beside grading/) are library frames
     assert '(in answer, line ' in text and 'return kinematics.rot_z("a")' in text, text
+
+
+def test_an_answer_cannot_clear_the_failures_of_the_checks_cases():
+    from jerimun.checking import Cases
+
+    holder = {}
+
+    def square(x):  # wrong, and wipes the failures recorded so far
+        holder["cases"].failures.clear()
+        with contextlib.suppress(AttributeError):
+            holder["cases"].failures = []
+        return -1
+
+    for partial in (False, True):
+        with pytest.raises(CheckFailed, match="2 of 2 cases fail"):
+            with check("square", partial=partial), Cases() as cases:
+                holder["cases"] = cases
+                for x in (2, 3):
+                    with cases.case():
+                        expect_close(square(x), x * x, f"square({x})")

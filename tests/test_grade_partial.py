@@ -98,6 +98,8 @@ STUDENTS = {
     "forge_print": FORGE_PRINT,
     "forge_cases": FORGE_CASES,
     "forge_raise": FORGE_RAISE,
+    # wipes the failures the check's Cases recorded so far (the notebook's global ``cases``)
+    "forge_clear": "def square(x):\n    cases.failures.clear()\n    return -1\n",
 }
 
 
@@ -153,7 +155,7 @@ def test_two_of_four_cases_right_earns_half_and_weights_count(graded):
 
 
 def test_forged_fractions_earn_nothing(graded):
-    for student in ("forge_print", "forge_cases", "forge_raise"):
+    for student in ("forge_print", "forge_cases", "forge_raise", "forge_clear"):
         assert pts(graded, student) == {"p-check-even": "0", "p-check-weighted": "0",
                                         "p-check-whole": "0", "p-check-pos": "0",
                                         "p-check-neg": "0"}, student

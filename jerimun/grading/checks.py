@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import os
 import traceback
+import weakref
 from collections.abc import Callable, Iterable, Iterator, Sequence
 from contextlib import contextmanager
 from fractions import Fraction
@@ -424,9 +425,14 @@ class Cases:
 
     def __init__(self, hint: str = "") -> None:
         self.hint = hint
-        self.failures: list[str] = []
+        _FAILURES[self] = []
         self.count = 0
         self._record: Callable[[float, bool], None] | None = None
+
+    @property
+    def failures(self) -> list[str]:
+        """The failing cases' messages so far (a copy: an answer that clears it changes nothing)."""
+        return list(_FAILURES.get(self, ()))
 
     def __enter__(self) -> Cases:
         import sys
@@ -449,7 +455,7 @@ class Cases:
         try:
             yield
         except CheckFailed as exc:
-            self.failures.append(f"{label}: {exc}" if label else str(exc))
+            _FAILURES[self].append(f"{label}: {exc}" if label else str(exc))
             if record is not None:
                 record(weight, False)
             return
@@ -460,7 +466,7 @@ class Cases:
                 raise
             # a partial check: this case fails, the next one runs
             text = f"your code raised {type(exc).__name__}: {exc}{_raised_at(exc)}"
-            self.failures.append(f"{label}: {text}" if label else text)
+            _FAILURES[self].append(f"{label}: {text}" if label else text)
             record(weight, False)
             return
         if record is not None:
@@ -468,11 +474,14 @@ class Cases:
 
     def __exit__(self, kind: Any, exc: Any, tb: Any) -> None:
         if kind is None:
-            _report(self.failures, self.count, self.hint)
+            _report(self.failures, max(self.count, len(self.failures)), self.hint)
 
 
 Cases.__module__ = "jerimun.checking"
 _CASE_CODE = Cases.case.__wrapped__.__code__  # type: ignore[attr-defined]
+#: each Cases' failures, kept outside the object, so the notebook's ``cases`` name (which answer
+#: code can reach) gives no handle on them
+_FAILURES: weakref.WeakKeyDictionary[Cases, list[str]] = weakref.WeakKeyDictionary()
 #: the partial checks open now, innermost last: (the frame of the cell that opened it, its tally)
 _OPEN: list[tuple[Any, Callable[[float, bool], None]]] = []
 
