@@ -31,13 +31,13 @@ PACKAGE = Path(__file__).resolve().parent
 #: first argument of the kit's exceptions ("errors") plus every string of the named functions
 #: and module-level constants.
 STUDENT_FACING: dict[str, tuple[str, ...]] = {
-    "checking.py": ("all",),
+    "grading/checks.py": ("all",),  # jerimun.checking re-exports it
     "kinematics.py": ("errors",),
     "arm.py": ("errors",),
     "workspace.py": ("errors",),
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
     "release.py": ("_stub",),  # the stub a blank answer cell holds
-    "grade.py": ("write_feedback",),  # the frame of a student's feedback file
+    "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
     "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS"),  # lab 6, the panel
 }
 ERRORS = {

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
@@ -20,6 +21,7 @@ from jerimun.checking import (
     expect_rotation,
     expect_true,
 )
+from jerimun.grading import checks
 from jerimun.kinematics import rot_x, rot_z
 
 
@@ -147,7 +149,7 @@ def test_where_it_was_raised_shows_the_students_frames_not_the_check_helpers():
     assert detail[:2] == ["", "where it was raised:"]
     assert any("return {}[x]" in line for line in detail), detail
     assert detail[-1] == "KeyError: 'key'"
-    helpers = (checking.__file__, "in expect_agree")
+    helpers = (checks.__file__, checking.__file__, "in expect_agree")
     assert not any(h in line for h in helpers for line in detail), detail
 
 
@@ -248,3 +250,108 @@ def test_forbid_fails_an_answer_that_is_or_calls_the_reference_but_not_the_check
     import sys
 
     assert sys.getprofile() is None
+
+
+def _partial(square, weights=(1, 1, 1, 1), xs=(2, 3, -1, -2)):
+    from jerimun.checking import Cases
+
+    with check("square", partial=True), Cases() as cases:
+        for x, weight in zip(xs, weights, strict=True):
+            with cases.case(f"x = {x}", weight=weight):
+                expect_close(square(x), x * x, f"square({x})")
+
+
+def test_a_partial_check_carries_the_passed_cases_weight_and_nothing_else():
+    from fractions import Fraction
+
+    with pytest.raises(CheckFailed) as info:
+        _partial(lambda x: x * abs(x))
+    assert info.value.earned == Fraction(1, 2)
+    assert "(partial credit: cases worth 2 of 4 passed)" in str(info.value)
+    with pytest.raises(CheckFailed) as info:
+        _partial(lambda x: x * abs(x), weights=(2, 0.5, 1, 0.5))
+    assert info.value.earned == Fraction(5, 8)
+    # a crash fails its own case only; an unwritten answer fails the whole check, earning 0
+    with pytest.raises(CheckFailed) as info:
+        _partial(lambda x: x * x if x > 0 else [][x])
+    assert info.value.earned == Fraction(1, 2) and "raised IndexError" in str(info.value)
+
+    def stub(x):
+        raise NotImplementedError("write square")
+    with pytest.raises(CheckFailed, match="not answered yet") as info:
+        _partial(stub)
+    assert info.value.earned is None
+    _partial(lambda x: x * x)  # every case right: it passes, no CheckFailed
+    with pytest.raises(CheckFailed, match="a case's weight is a positive number, got 0"):
+        _partial(lambda x: x * x, weights=(1, 0, 1, 1))
+
+
+def test_without_partial_cases_stay_all_or_nothing_and_weights_are_ignored():
+    from jerimun.checking import Cases
+
+    with pytest.raises(CheckFailed) as info:
+        with check("square"), Cases() as cases:
+            for x in (2, -1):
+                with cases.case(weight=5):
+                    expect_close(x * abs(x), x * x, f"square({x})")
+    assert info.value.earned is None
+    with pytest.raises(CheckFailed, match="raised ValueError: boom"):  # a crash stops it
+        with check("square"), Cases() as cases, cases.case():
+            raise ValueError("boom")
+
+
+def test_an_answer_cannot_add_weight_to_a_partial_check():
+    from jerimun.checking import Cases
+
+    holder = {}
+
+    def square(x):  # opens a heavy passing case in the check's own Cases, then answers wrong
+        with holder["cases"].case(weight=1000):
+            pass
+        return -1
+
+    with pytest.raises(CheckFailed, match="tampered") as info:
+        with check("square", partial=True), Cases() as cases:
+            holder["cases"] = cases
+            with cases.case():
+                expect_close(square(2), 4, "square(2)")
+    assert info.value.earned is None
+    with pytest.raises(CheckFailed, match="tampered") as info:  # nor count a case by hand
+        with check("square", partial=True), Cases() as cases:
+            cases._record(1000, True)
+            with cases.case():
+                expect_close(-1, 4, "square(2)")
+    assert info.value.earned is None
+
+
+def test_a_raise_inside_the_kit_names_the_students_line_not_the_kits():
+    from jerimun import kinematics
+
+    def answer(x):
+        return kinematics.rot_z("a")
+
+    with pytest.raises(CheckFailed) as info:
+        with check("t"):
+            expect_close(answer(1), 0, "answer(1)")
+    text = str(info.value)  # the kit's frames (jerimun/, beside grading/) are library frames
+    assert '(in answer, line ' in text and 'return kinematics.rot_z("a")' in text, text
+
+
+def test_an_answer_cannot_clear_the_failures_of_the_checks_cases():
+    from jerimun.checking import Cases
+
+    holder = {}
+
+    def square(x):  # wrong, and wipes the failures recorded so far
+        holder["cases"].failures.clear()
+        with contextlib.suppress(AttributeError):
+            holder["cases"].failures = []
+        return -1
+
+    for partial in (False, True):
+        with pytest.raises(CheckFailed, match="2 of 2 cases fail"):
+            with check("square", partial=partial), Cases() as cases:
+                holder["cases"] = cases
+                for x in (2, 3):
+                    with cases.case():
+                        expect_close(square(x), x * x, f"square({x})")
