@@ -111,9 +111,12 @@ BETA = "math.degrees(math.acos((a2**2 + a3**2 - k**2) / (2 * a2 * a3)))"
 GAMMA = "math.degrees(math.acos((a2**2 + k**2 - a3**2) / (2 * a2 * k)))"
 REACHABLE = "def reachable(x, y, z):\n    k = {k}\n    return {test}\n"
 K = "math.hypot(top_view(x, y), z - arm.a1)"
-ALL = ("def all_solutions(p):\n    found = []\n    for reach in {reaches}:\n        for elbow in {elbows}:\n"
-       "            try:\n                q = kin.ik(p, elbow=elbow, reach=reach)\n            except Unreachable:\n"
-       "                continue\n            if {new}:\n                found.append(q)\n    return found\n")
+ALL = ("def all_solutions(p):\n    found = []\n    for reach in {reaches}:\n        for tool in {tools}:\n"
+       "            for elbow in {elbows}:\n                try:\n"
+       "                    q = kin.ik(p, reach=reach, elbow=elbow, tool=tool)\n"
+       "                except Unreachable:\n                    continue\n"
+       "                if {new}:\n                    found.append(q)\n    return found\n")
+BOTH_TOOLS = "('forward', 'backward')"
 NEW = "not any(np.allclose((q - s + 180) % 360 - 180, 0, atol=1e-9) for s in found)"
 JAC = ("def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    J = np.zeros((3, 4))\n    for i in range(4):\n"
        "        d = np.zeros(5)\n        d[i] = h\n        J[:, i] = {col}\n    return J\n")
@@ -262,6 +265,8 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
         "any instead of all": WITHIN.format("bool(np.any((lo <= q) & (q <= hi)))"),
         "the upper limit alone": WITHIN.format("bool(np.all(q <= hi))"),
         "the first four joints only": WITHIN.format("bool(np.all((lo[:4] <= q[:4]) & (q[:4] <= hi[:4])))"),
+        "a servo's ±90° hard-coded": "def within_limits(q):\n    q = np.asarray(q, dtype=float)\n"
+                                    "    return bool(np.all((-90 <= q) & (q <= 90)) and -90 <= q[2] <= 60)\n",
     }),
     "lab5-check-holds": (L5, "lab5-holds", {
         "numpy's bool": HOLDS.format("np.all(np.abs(t) <= RATING)"),
@@ -376,11 +381,16 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
         "a constant True": "def reachable(x, y, z):\n    return True\n",
     }),
     "lab4-check-all-solutions": (L4, "lab4-all-solutions", {
-        "elbow outer, kin.wrap180": ALL.format(reaches="('back', 'front')", elbows="('down', 'up')", new="all(np.abs(kin.wrap180(q - s)).max() > 1e-9 for s in found)").replace("for reach in ('back', 'front'):\n        for elbow in ('down', 'up'):", "for elbow in ('down', 'up'):\n        for reach in ('back', 'front'):"),
-        "tuples rounded": ALL.format(reaches="['front', 'back']", elbows="['up', 'down']", new="tuple(np.round(kin.wrap180(q), 6)) not in {tuple(np.round(kin.wrap180(s), 6)) for s in found}"),
+        "reach innermost, kin.wrap180": ALL.format(reaches="('back', 'front')", tools="('backward', 'forward')", elbows="('down', 'up')", new="all(np.abs(kin.wrap180(q - s)).max() > 1e-9 for s in found)").replace("for reach in ('back', 'front'):\n        for tool in ('backward', 'forward'):\n            for elbow in ('down', 'up'):", "for elbow in ('down', 'up'):\n        for tool in ('backward', 'forward'):\n            for reach in ('back', 'front'):"),
+        "tuples rounded": ALL.format(reaches="['front', 'back']", tools="['forward', 'backward']", elbows="['up', 'down']", new="tuple(np.round(kin.wrap180(q), 6)) not in {tuple(np.round(kin.wrap180(s), 6)) for s in found}"),
+        "kin.BRANCHES": "def all_solutions(p):\n    found = []\n    for name in kin.BRANCHES:\n        reach, elbow, tool = name.split('/')\n        try:\n"
+                        "            q = kin.ik(p, reach=reach, elbow=elbow, tool=tool)\n        except Unreachable:\n            continue\n"
+                        f"        if {NEW}:\n            found.append(q)\n    return found\n",
     }, {
-        "elbow up only": ALL.format(reaches="('front', 'back')", elbows="('up',)", new=NEW),
-        "front only": ALL.format(reaches="('front',)", elbows="('up', 'down')", new=NEW),
+        "the four tool-forward branches only (before tool=)": ALL.format(reaches="('front', 'back')", tools="('forward',)", elbows="('up', 'down')", new=NEW),
+        "elbow up only": ALL.format(reaches="('front', 'back')", tools=BOTH_TOOLS, elbows="('up',)", new=NEW),
+        "front only": ALL.format(reaches="('front',)", tools=BOTH_TOOLS, elbows="('up', 'down')", new=NEW),
+        "duplicates kept": ALL.format(reaches="('front', 'back')", tools=BOTH_TOOLS, elbows="('up', 'down')", new="True"),
         "the first one only": "def all_solutions(p):\n    try:\n        return [kin.ik(p)]\n    except Unreachable:\n        return []\n",
         "kin.ik_all": "def all_solutions(p):\n    return kin.ik_all(p)\n",
     }),
@@ -537,4 +547,4 @@ def test_a_check_with_several_cases_lists_every_failing_case():
     _, answer_id, _, wrong = VARIANTS["lab5-check-holds"]
     failure = verdict(L5, answer_id, "lab5-check-holds", HOLDS.format("True"))
     text = str(failure)
-    assert "of 6 cases fail" in text and text.count("should be False, got True") >= 2, text
+    assert "of 7 cases fail" in text and text.count("should be False, got True") >= 2, text
