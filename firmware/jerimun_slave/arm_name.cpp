@@ -17,13 +17,14 @@ bool name_load(char name[jm::kNameMax + 1]) {
   if (head[0] != kMagic0 || head[1] != kMagic1 || head[2] < 1 || head[2] > jm::kNameMax)
     return false;
   uint8_t n = head[2];
-  char buf[3 + jm::kNameMax];
-  memcpy(buf, head, 3);
-  eeprom_read_block(buf + 3, addr(3), n);
-  if (jm::crc8(buf, 3 + n) != eeprom_read_byte(addr(3 + n))) return false;
-  if (!jm::name_ok(buf + 3, n)) return false;
-  memcpy(name, buf + 3, n);
+  // straight into name (no copy of the record on the stack), the CRC continued over it
+  eeprom_read_block(name, addr(3), n);
   name[n] = 0;
+  uint8_t crc = jm::crc8(name, n, jm::crc8((const char *)head, 3));
+  if (crc != eeprom_read_byte(addr(3 + n)) || !jm::name_ok(name, n)) {
+    name[0] = 0;
+    return false;
+  }
   return true;
 }
 

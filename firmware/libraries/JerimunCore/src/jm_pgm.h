@@ -10,6 +10,9 @@
 #if defined(__AVR__)
 #include <avr/pgmspace.h>
 #define JM_PROGMEM PROGMEM
+// A string constant kept in flash (read with put_str_P): on the AVR a plain one is copied into
+// the 2 KB of SRAM at boot.
+#define JM_PSTR(s) PSTR(s)
 namespace jm {
 template <typename T>
 inline T cfg_read(const T *p) {
@@ -37,6 +40,7 @@ inline int16_t cfg_read<int16_t>(const int16_t *p) {
 }  // namespace jm
 #else
 #define JM_PROGMEM
+#define JM_PSTR(s) (s)
 namespace jm {
 template <typename T>
 inline T cfg_read(const T *p) {

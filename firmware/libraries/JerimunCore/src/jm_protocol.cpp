@@ -5,6 +5,8 @@
 
 #include <string.h>
 
+#include "jm_pgm.h"
+
 namespace jm {
 
 namespace {
@@ -26,20 +28,21 @@ bool body_char(char c) {
          c == ',' || c == '/';
 }
 
-bool fail(ParseError *err, int8_t seq, const char *code, const char *t1, int32_t num = -1,
-          const char *t2 = nullptr) {
+char hex_digit(uint8_t v) { return (char)(v < 10 ? '0' + v : 'A' + v - 10); }
+
+// t1: a string in flash (JM_PSTR): the reasons' texts cost no SRAM
+bool fail(ParseError *err, int8_t seq, const char *code, const char *t1, int32_t num = -1) {
   err->seq = seq;
   err->code = code;
-  size_t at = put_str(err->text, 0, sizeof err->text, t1);
-  if (num >= 0) at = put_int(err->text, at, sizeof err->text, num);
-  if (t2) put_str(err->text, at, sizeof err->text, t2);
+  size_t at = put_str_P(err->text, 0, sizeof err->text, t1);
+  if (num >= 0) put_int(err->text, at, sizeof err->text, num);
   return false;
 }
 
 }  // namespace
 
-uint8_t crc8(const char *data, size_t n) {
-  uint8_t c = 0;
+uint8_t crc8(const char *data, size_t n, uint8_t crc) {
+  uint8_t c = crc;
   for (size_t i = 0; i < n; i++) {
     c ^= (uint8_t)data[i];
     for (uint8_t k = 0; k < 8; k++) c = (c & 0x80) ? (uint8_t)((c << 1) ^ 0x07) : (uint8_t)(c << 1);
@@ -48,12 +51,11 @@ uint8_t crc8(const char *data, size_t n) {
 }
 
 size_t seal(char *buf, size_t n, size_t cap) {
-  static const char hex[] = "0123456789ABCDEF";
   if (n + 5 > cap) n = cap - 5;  // never write past the buffer (callers size it for kMaxReply)
   uint8_t c = crc8(buf, n);
   buf[n++] = '*';
-  buf[n++] = hex[c >> 4];
-  buf[n++] = hex[c & 15];
+  buf[n++] = hex_digit(c >> 4);
+  buf[n++] = hex_digit(c & 15);
   buf[n++] = '\n';
   buf[n] = 0;
   return n;
@@ -75,6 +77,20 @@ size_t put_str(char *buf, size_t at, size_t cap, const char *s) {
   return at;
 }
 
+size_t put_str_P(char *buf, size_t at, size_t cap, const char *s) {
+#if defined(__AVR__)
+  char ch;
+  while ((ch = (char)pgm_read_byte(s)) != 0 && at + 1 < cap) {
+    buf[at++] = ch;
+    s++;
+  }
+  if (at < cap) buf[at] = 0;
+  return at;
+#else
+  return put_str(buf, at, cap, s);
+#endif
+}
+
 size_t put_int(char *buf, size_t at, size_t cap, int32_t v) {
   char tmp[12];
   uint8_t k = 0;
@@ -94,7 +110,7 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
   err->crc = 0;
   err->text[0] = 0;
   if (n && line[n - 1] == '\r') n--;
-  if (n + 1 > kMaxFrame) return fail(err, -1, "LONG", "");  // docs: "$- ERR LONG", no text
+  if (n + 1 > kMaxFrame) return fail(err, -1, "LONG", JM_PSTR(""));  // docs: "$- ERR LONG", no text
   // the last '*' must leave exactly two characters after it
   size_t star = n;
   for (size_t i = n; i-- > 0;)
@@ -102,21 +118,23 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
       star = i;
       break;
     }
-  if (star == n || n - star != 3) return fail(err, -1, "SYNTAX", "no crc");
+  if (star == n || n - star != 3) return fail(err, -1, "SYNTAX", JM_PSTR("no crc"));
   int h1 = hex_value(line[star + 1]), h2 = hex_value(line[star + 2]);
-  if (h1 < 0 || h2 < 0) return fail(err, -1, "SYNTAX", "bad crc digits");
+  if (h1 < 0 || h2 < 0) return fail(err, -1, "SYNTAX", JM_PSTR("bad crc digits"));
   uint8_t want = crc8(line, star);
   if ((uint8_t)(h1 * 16 + h2) != want) {
-    static const char hex[] = "0123456789ABCDEF";
-    char w[8] = {'w', 'a', 'n', 't', ' ', hex[want >> 4], hex[want & 15], 0};
-    return fail(err, -1, "CRC", w);
+    fail(err, -1, "CRC", JM_PSTR("want "));
+    err->text[5] = hex_digit(want >> 4);
+    err->text[6] = hex_digit(want & 15);
+    err->text[7] = 0;
+    return false;
   }
   err->crc_ok = true;
   err->crc = want;
   out->crc = want;
-  if (star == 0 || line[0] != '#') return fail(err, -1, "SYNTAX", "not a command");
+  if (star == 0 || line[0] != '#') return fail(err, -1, "SYNTAX", JM_PSTR("not a command"));
   for (size_t i = 1; i < star; i++)
-    if (!body_char(line[i])) return fail(err, -1, "SYNTAX", "bad char");
+    if (!body_char(line[i])) return fail(err, -1, "SYNTAX", JM_PSTR("bad char"));
 
   // split body[1:star) on single spaces
   const char *tok[2 + kMaxArgs + 1];
@@ -139,9 +157,9 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
   }
   // sequence number: one or two digits
   if (len[0] < 1 || len[0] > 2 || !is_digit(tok[0][0]) || (len[0] == 2 && !is_digit(tok[0][1])))
-    return fail(err, -1, "SYNTAX", "bad seq");
+    return fail(err, -1, "SYNTAX", JM_PSTR("bad seq"));
   int8_t seq = (int8_t)(len[0] == 1 ? tok[0][0] - '0' : (tok[0][0] - '0') * 10 + tok[0][1] - '0');
-  if (nt < 2 || empty_token) return fail(err, seq, "SYNTAX", "bad spacing");
+  if (nt < 2 || empty_token) return fail(err, seq, "SYNTAX", JM_PSTR("bad spacing"));
   int verb = -1;
   for (uint8_t v = 0; v < V_COUNT; v++) {
     if (JM_PROTOCOL < 2 && (v == V_NAME || v == V_K)) continue;  // the old firmware: no NAME, no K
@@ -158,17 +176,18 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
   }
   uint8_t want_args = kVerbArgs[verb];
   if (too_many || nt - 2 != want_args) {
-    fail(err, seq, "SYNTAX", kVerbNames[verb]);
-    size_t at = put_str(err->text, strlen(err->text), sizeof err->text, " wants ");
+    fail(err, seq, "SYNTAX", JM_PSTR(""));
+    size_t at = put_str(err->text, 0, sizeof err->text, kVerbNames[verb]);
+    at = put_str_P(err->text, at, sizeof err->text, JM_PSTR(" wants "));
     at = put_int(err->text, at, sizeof err->text, want_args);
-    put_str(err->text, at, sizeof err->text, " args");
+    put_str_P(err->text, at, sizeof err->text, JM_PSTR(" args"));
     return false;
   }
   out->seq = (uint8_t)seq;
   out->verb = (Verb)verb;
   out->nargs = want_args;
   if (verb == V_NAME) {  // its one argument is a name, not a number
-    if (!name_ok(tok[2], len[2])) return fail(err, seq, "SYNTAX", "bad name");
+    if (!name_ok(tok[2], len[2])) return fail(err, seq, "SYNTAX", JM_PSTR("bad name"));
     memcpy(out->name, tok[2], len[2]);
     out->name[len[2]] = 0;
     out->nargs = 0;
@@ -185,7 +204,7 @@ bool parse_command(const char *line, size_t n, Command *out, ParseError *err) {
       if (!is_digit(t[k])) ok = false;
       v = v * 10 + (t[k] - '0');
     }
-    if (!ok) return fail(err, seq, "SYNTAX", "bad arg ", a + 1);
+    if (!ok) return fail(err, seq, "SYNTAX", JM_PSTR("bad arg "), a + 1);
     out->args[a] = neg ? -v : v;
   }
   return true;

@@ -55,7 +55,8 @@ struct ParseError {
   char text[24];
 };
 
-uint8_t crc8(const char *data, size_t n);
+// (crc: the CRC of bytes before these, to continue it over a record read in pieces)
+uint8_t crc8(const char *data, size_t n, uint8_t crc = 0);
 // Append "*<crc>\n" and a NUL after the body already in buf[0..n); returns the new length.
 size_t seal(char *buf, size_t n, size_t cap);
 
@@ -89,6 +90,8 @@ class LineAssembler {
 
 // Small formatting helpers that avoid printf (saves flash on the AVR).
 size_t put_str(char *buf, size_t at, size_t cap, const char *s);
+// The same for a string in flash: put_str_P(buf, at, cap, JM_PSTR("bad seq")) (jm_pgm.h).
+size_t put_str_P(char *buf, size_t at, size_t cap, const char *s);
 size_t put_int(char *buf, size_t at, size_t cap, int32_t v);
 
 }  // namespace jm

@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "jm_config.h"
+#include "jm_pgm.h"
 
 namespace jm {
 
@@ -44,9 +45,11 @@ void Slave::begin() {
   last_valid_ms_ = p_.millis();
 #if JM_PROTOCOL >= 2
   // the name kept in EEPROM; a new board (or a damaged record) makes its own once and keeps it
-  if (!p_.load_name(name_) || !name_ok(name_, strlen(name_))) {
-    default_name(p_.name_seed(), name_);
-    p_.save_name(name_);
+  // (no copy in SRAM: HELLO reads it from EEPROM again, see put_name)
+  char name[kNameMax + 1];
+  if (!p_.load_name(name) || !name_ok(name, strlen(name))) {
+    default_name(p_.name_seed(), name);
+    p_.save_name(name);
   }
 #endif
   event("BOOT", JM_PROTOCOL);
@@ -142,9 +145,9 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
 bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
   char why[24];
   if (ms < 0 || ms > 60000) {  // the duration first, then each joint (as the simulated arm)
-    size_t at = put_str(why, 0, sizeof why, "ms ");
+    size_t at = put_str_P(why, 0, sizeof why, JM_PSTR("ms "));
     at = put_int(why, at, sizeof why, ms);
-    put_str(why, at, sizeof why, ms < 0 ? "<0" : ">60000");
+    put_str_P(why, at, sizeof why, ms < 0 ? JM_PSTR("<0") : JM_PSTR(">60000"));
     reply_err(c.seq, "RANGE", why);
     return true;
   }
@@ -201,7 +204,19 @@ void Slave::check_ahead() {
   motion_.set_limit(check_.proven());
 }
 
-void Slave::execute(const Command &c) {
+#if JM_PROTOCOL >= 2
+size_t Slave::put_name(char *buf, size_t at, size_t cap) {
+  // loaded in place (the name is never kept in SRAM), or apart when the buffer is short
+  char apart[kNameMax + 1];
+  char *name = at < cap && cap - at >= (size_t)kNameMax + 1 ? buf + at : apart;
+  // a platform that keeps no name (or an EEPROM that lost it since begin): the default name
+  if (!p_.load_name(name) || !name_ok(name, strlen(name))) default_name(p_.name_seed(), name);
+  if (name == apart) return put_str(buf, at, cap, apart);
+  return at + strlen(name);
+}
+#endif
+
+void Slave::execute(Command &c) {
   uint32_t now = p_.millis();
   // The words of an OK reply are built in place, behind room for its "$<seq> OK " head, in
   // the reply buffer itself: a 100-byte buffer on the stack was the deepest use of the 2 KB.
@@ -226,7 +241,7 @@ void Slave::execute(const Command &c) {
       }
 #if JM_PROTOCOL >= 2
       at = put_str(words, at, kWordsCap, " ");  // protocol 2: the arm's name comes last
-      at = put_str(words, at, kWordsCap, name_);
+      at = put_name(words, at, kWordsCap);
 #endif
       reply_ok_words(c.seq, words);
       last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
@@ -244,9 +259,11 @@ void Slave::execute(const Command &c) {
     }
     case V_M:
     case V_HOME: {
-      static const int32_t kHome32[kJoints] = {0, 0, 0, 0, 0};
-      const int32_t *raw = c.verb == V_M ? c.args : kHome32;
-      int32_t ms = c.verb == V_M ? c.args[kJoints] : 0;
+      // HOME has no arguments: its target (all zeros) and duration 0 go where M's are
+      // (a table of zeros would cost 20 bytes of SRAM)
+      if (c.verb == V_HOME) memset(c.args, 0, sizeof c.args);
+      const int32_t *raw = c.args;
+      int32_t ms = c.args[kJoints];
       if (refuse_motion(c, raw, ms)) return;
       int16_t target[kJoints];  // within the joint limits now, so they fit
       for (uint8_t j = 0; j < kJoints; j++) target[j] = (int16_t)raw[j];
@@ -370,9 +387,8 @@ void Slave::execute(const Command &c) {
         reply_err(c.seq, "BUSY", state_name(state_));
         return;
       }
-      memcpy(name_, c.name, sizeof name_);
-      p_.save_name(name_);
-      reply_ok_words(c.seq, name_);
+      p_.save_name(c.name);
+      reply_ok_words(c.seq, c.name);
       return;
     default:
       reply_err(c.seq, "VERB", "?");

@@ -64,7 +64,6 @@ class Slave {
   State state() const { return state_; }
   const Motion &motion() const { return motion_; }
   uint32_t frames_handled() const { return handled_; }
-  const char *name() const { return name_; }
   uint32_t streams_skipped() const { return skipped_; }
 
   static const uint16_t kWatchdogMs = 500;
@@ -77,7 +76,9 @@ class Slave {
 
  private:
   void handle_line(const char *line, size_t n, bool overflowed);
-  void execute(const Command &c);
+  void execute(Command &c);  // (HOME's args are zeroed in place)
+  // Append the arm's name, read from the platform (EEPROM) on demand; returns the new length.
+  size_t put_name(char *buf, size_t at, size_t cap);
   bool refuse_motion(const Command &c, const int32_t *raw, int32_t ms);
   void reply_ok_words(uint8_t seq, const char *words);
   void reply_err(int8_t seq, const char *code, const char *text);
@@ -101,7 +102,6 @@ class Slave {
   uint8_t reply_len_ = 0;  // 0: the remembered frame had no reply (a successful S)
   bool refused_ = false;   // the frame being executed was answered with ERR
   char reply_[kMaxReply + 2];  // + NUL, + 1: the words are built at reply_ + 8 (see execute)
-  char name_[kNameMax + 1] = {0};
   int8_t motion_seq_ = -1;   // the running motion's seq, for @DONE; -1 none
   int8_t last_motion_seq_ = -1;  // PING's <mseq>
   uint32_t last_valid_ms_ = 0;
