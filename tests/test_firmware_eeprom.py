@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 import test_firmware as tf
 from test_firmware import TOL_US, driver, expected_us
+from test_firmware_names import name_record
 
 board, firmware = tf.board, tf.firmware  # the fixtures of test_firmware.py
 
@@ -39,8 +40,9 @@ POSES = ([20, -10, 30, -20, 15], [-30, 5, 20, 10, -40], [10, -25, 45, -5, 30])
 
 def test_saves_go_round_the_records_and_a_torn_save_falls_back(board, tmp_path):
     eeprom = tmp_path / "eeprom.bin"
-    b = board("first", eeprom)
+    b = board("first", eeprom)  # a new board: it writes its name record at 0x3C0 as it boots
     with driver(b.pty) as link:
+        name = link.arm_name
         for q in POSES:
             tf.done(link.enable(wait=False))
             tf.done(link.move(q, duration=0.3, wait=False))
@@ -57,7 +59,10 @@ def test_saves_go_round_the_records_and_a_torn_save_falls_back(board, tmp_path):
     assert [recs[r][1] for r in order] == [pytest.approx(q) for q in POSES]
     assert len(set(order)) == len(POSES)
     assert [recs[r][0] for r in order] == list(range(recs[order[0]][0], recs[order[0]][0] + 3))
-    assert set(image[NAME_AT:]) == {0xFF}, "the name's 64 bytes are never touched"
+    # the saves never write into the name's 64 bytes: they hold exactly the record the board
+    # wrote at its first boot (the name it reported), the rest still erased
+    made = name_record(name)
+    assert image[NAME_AT:] == made + b"\xff" * (1024 - NAME_AT - len(made)), image[NAME_AT:]
     assert set(image[len(POSES) * STRIDE : NAME_AT]) == {0xFF}
 
     # a reset in the middle of the last save: its CRC never written
