@@ -20,10 +20,11 @@ from test_firmware import F_CPU, TOL_US, Raw, expected_us, settled, words
 #: in simulated seconds: 4 pose evaluations of 4 to 13 ms each (soft float), parsing and the reply
 BOUND_S = 0.060
 
-#: the worst valid path a search of 20 000 random valid pairs found (330 pose evaluations),
-#: a long shoulder/elbow/wrist move and a 60 degree shoulder move, from home
+#: a long valid path a search of random valid pairs under the default (uncalibrated) limits
+#: found (337 pose evaluations: every joint far), a long shoulder/elbow/wrist move to the
+#: shoulder's limit (484) and a 60 degree shoulder move, from home
 LONG_MOVES = (
-    ([9.4, 87.7, -75.3, -46.9, 4.0], [-79.7, -27.8, 58.8, -67.1, 9.9]),
+    ([-73.3, -32.6, 49.8, 45.5, -77.9], [-32.5, -78.4, 35.8, -62.3, -70.8]),
     ([0, 0, 0, 0, 0], [0, -80, 40, 60, 0]),
     ([0, 0, 0, 0, 0], [0, -60, 0, 0, 0]),
 )
@@ -91,14 +92,19 @@ def test_long_moves_are_checked_within_the_bound_and_complete(board):
 
 def test_a_path_refused_halfway_stops_on_the_proven_stretch_and_says_halt(board):
     """A PC without the validator sends a path that is valid at both ends and far into it, but
-    brushes the bench at 43 %: the arm accepts it (its first poses are clear), stops before the
-    refused stretch, and says ``@HALT <seq>``; its pulses never enter the refused stretch."""
+    takes the gripper up to 8 mm into the bench's clearance from 43 %: the arm accepts it (its first
+    poses are clear), stops before the refused stretch, and says ``@HALT <seq>``; its pulses
+    never enter the refused stretch."""
     from jerimun import Arm
 
     arm = Arm()
-    q0 = np.array([-25.4, 76.9, -57.4, -38.9, -69.5])
-    q1 = np.array([-0.5, 31.8, -13.6, 90.0, -19.8])
-    assert arm.check(q0).ok and arm.check(q1).ok and not arm.check_path(q0, q1)
+    q0 = np.array([-32.2, 34.1, 20.8, -59.2, -59.9])
+    q1 = np.array([59.6, -8.2, 33.6, 66.7, 56.8])
+    assert arm.check(q0).ok and arm.check(q1).ok and arm.check_path([0] * 5, q0)
+    refused = arm.check_path(q0, q1)
+    assert not refused and "bench" in refused.reasons[0], refused.reasons
+    u_refused = float(np.median((np.asarray(refused.pose) - q0) / (q1 - q0)))
+    assert 0.42 < u_refused < 0.44, u_refused  # far into the path: not among the first poses
     b = board()
     raw = Raw(b.pty)
     try:
@@ -121,11 +127,12 @@ def test_a_path_refused_halfway_stops_on_the_proven_stretch_and_says_halt(board)
     q = np.array([int(v) / 10 for v in ping[3:8]])
     u = (q - q0) / (q1 - q0)
     assert np.ptp(u) < 0.01, "it stopped on the line"
-    assert 0.0 < u.mean() < 0.43, f"stopped at {u.mean():.2f} of the way, the refusal is at 0.43"
+    assert 0.0 < u.mean() < u_refused, (
+        f"stopped at {u.mean():.3f} of the way, the refusal is at {u_refused:.3f}")
     assert arm.check(q).ok
     assert got == pytest.approx(expected_us(q), abs=TOL_US)
     # no frame went further along the line than the proven stretch (the wrist's widths)
     w0, w1 = expected_us(q0), expected_us(q1)
     frac = [(w[3] - w0[3]) / (w1[3] - w0[3]) for w in frames if not np.isnan(w[3])]
-    assert max(frac) < 0.43, max(frac)
+    assert max(frac) < u_refused, max(frac)
     assert r[1] == "1500"

@@ -14,6 +14,7 @@ Without g++/make this module skips locally and FAILS in CI (env CI set).
 
 from __future__ import annotations
 
+import re
 import subprocess
 from pathlib import Path
 
@@ -22,7 +23,7 @@ import pytest
 from firmware_kit import FIRMWARE, make_firmware, require
 
 from jerimun import protocol as P
-from jerimun.sim import SimArm
+from jerimun.sim import JointLimit, SimArm, limits_from_calibration
 
 LIB = FIRMWARE / "libraries" / "JerimunCore" / "src"
 
@@ -96,6 +97,27 @@ def replay(tmp_path_factory) -> Path:
     return exe
 
 
+def header_limits() -> tuple[JointLimit, ...]:
+    """The joint limits the firmware is built with: the generated jm_config.h's tables."""
+    text = (LIB / "jm_config.h").read_text()
+
+    def table(name: str) -> list[int]:
+        m = re.search(rf"{name}\[\] JM_PROGMEM = \{{([^}}]*)\}};", text)
+        assert m, f"{name} not in jm_config.h"
+        return [int(v) for v in m.group(1).split(",")]
+
+    lo, hi, vmax = table("kLoTenths"), table("kHiTenths"), table("kVmaxWholeDps")
+    return tuple(JointLimit(a, b, float(v)) for a, b, v in zip(lo, hi, vmax, strict=True))
+
+
+def test_the_sim_and_the_firmware_here_share_one_calibration(replay):
+    """The simulated arm below gets the limits the replayed firmware was compiled with; they
+    are the kit's default calibration's (a stale header would make every comparison moot)."""
+    assert header_limits() == limits_from_calibration(), (
+        "firmware/libraries/JerimunCore/src/jm_config.h is not the default calibration's: "
+        "make -C firmware config")
+
+
 def run_both(exe: Path, script: list[tuple[int, bytes]], end_ms: int, stored=None, **kw):
     """(firmware, sim): each an (N, 5) array of the setpoint at every ms, the states and the
     lines written."""
@@ -114,7 +136,7 @@ def run_both(exe: Path, script: list[tuple[int, bytes]], end_ms: int, stored=Non
             fq.append([float(v) for v in w[2:]])
     # the host platform's name seed is 0xbeef (firmware/host/fake_platform.h): a new board
     sim = SimArm(validate=False, stored_pose=tuple(stored) if stored else None,
-                 name="jerimun-beef", **kw)
+                 name="jerimun-beef", limits=header_limits(), **kw)
     sim.receive(b"", now=0.0)
     todo = {}
     for ms, f in script:
