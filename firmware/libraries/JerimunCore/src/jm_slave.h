@@ -6,7 +6,8 @@
 //
 //   jm::Slave arm(platform);
 //   arm.begin();                        // @BOOT 2, state OFF, no pulses; the arm's name is
-//                                       // loaded (a new board makes and keeps its own)
+//                                       // checked in EEPROM (a new board makes and keeps its
+//                                       // own); HELLO reads it from there, no copy in SRAM
 //   for each received byte: arm.on_byte(b);   ('!' included: the UART ISR has already frozen
 //                                              the servos, this sets state ESTOP)
 //   arm.tick();                         // often: motion, soft start, watchdog, EEPROM
@@ -43,7 +44,7 @@ class Platform {
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
   // The arm's name (docs/protocol.md 3.1), kept in EEPROM: load it into name (NUL-terminated;
-  // false when there is none valid), save it (done when it returns: NAME replies after it),
+  // false when there is none valid; read again at every HELLO), save it (done when it returns: NAME replies after it),
   // and 16 bits of noise for a new board's name. A platform without them has no stored name.
   virtual bool load_name(char * /*name[kNameMax + 1]*/) { return false; }
   virtual void save_name(const char * /*name*/) {}
