@@ -6,7 +6,8 @@
 //
 //   jm::Slave arm(platform);
 //   arm.begin();                        // @BOOT 2, state OFF, no pulses; the arm's name is
-//                                       // loaded (a new board makes and keeps its own)
+//                                       // checked in EEPROM (a new board makes and keeps its
+//                                       // own); HELLO reads it from there, no copy in SRAM
 //   for each received byte: arm.on_byte(b);   ('!' included: the UART ISR has already frozen
 //                                              the servos, this sets state ESTOP)
 //   arm.tick();                         // often: motion, soft start, watchdog, EEPROM
@@ -43,7 +44,7 @@ class Platform {
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
   // The arm's name (docs/protocol.md 3.1), kept in EEPROM: load it into name (NUL-terminated;
-  // false when there is none valid), save it (done when it returns: NAME replies after it),
+  // false when there is none valid; read again at every HELLO), save it (done when it returns: NAME replies after it),
   // and 16 bits of noise for a new board's name. A platform without them has no stored name.
   virtual bool load_name(char * /*name[kNameMax + 1]*/) { return false; }
   virtual void save_name(const char * /*name*/) {}
@@ -64,7 +65,6 @@ class Slave {
   State state() const { return state_; }
   const Motion &motion() const { return motion_; }
   uint32_t frames_handled() const { return handled_; }
-  const char *name() const { return name_; }
   uint32_t streams_skipped() const { return skipped_; }
 
   static const uint16_t kWatchdogMs = 500;
@@ -77,7 +77,9 @@ class Slave {
 
  private:
   void handle_line(const char *line, size_t n, bool overflowed);
-  void execute(const Command &c);
+  void execute(Command &c);  // (HOME's args are zeroed in place)
+  // Append the arm's name, read from the platform (EEPROM) on demand; returns the new length.
+  size_t put_name(char *buf, size_t at, size_t cap);
   bool refuse_motion(const Command &c, const int32_t *raw, int32_t ms);
   void reply_ok_words(uint8_t seq, const char *words);
   void reply_err(int8_t seq, const char *code, const char *text);
@@ -101,7 +103,6 @@ class Slave {
   uint8_t reply_len_ = 0;  // 0: the remembered frame had no reply (a successful S)
   bool refused_ = false;   // the frame being executed was answered with ERR
   char reply_[kMaxReply + 2];  // + NUL, + 1: the words are built at reply_ + 8 (see execute)
-  char name_[kNameMax + 1] = {0};
   int8_t motion_seq_ = -1;   // the running motion's seq, for @DONE; -1 none
   int8_t last_motion_seq_ = -1;  // PING's <mseq>
   uint32_t last_valid_ms_ = 0;
