@@ -22,7 +22,7 @@ pyplot); ``jerimun.plot`` re-exports these.
 >>> round(view.values["k"], 3), round(view.values["alpha"], 3)
 (125.176, 44.029)
 >>> sorted(view.chains)
-['front/down', 'front/up']
+['back/down/backward', 'back/up/backward', 'front/down/forward', 'front/up/forward']
 """
 
 from __future__ import annotations
@@ -56,13 +56,23 @@ __all__ = [
 AXIS_COLORS = ("#c0392b", "#27ae60", "#2c6fbb")  # x red, y green, z blue (as everywhere)
 LINK_COLOR = "#1f4e79"
 REFUSED_COLOR = "#d62728"
-BRANCH_COLORS = {"front/up": "#1f4e79", "front/down": "#e08214",
-                 "back/up": "#7b3294", "back/down": "#4d9221"}
+#: One colour per IK branch (reach/elbow/tool); a tool turned backward is the lighter shade.
+BRANCH_COLORS = {"front/up/forward": "#1f4e79", "front/down/forward": "#e08214",
+                 "front/up/backward": "#6baed6", "front/down/backward": "#fdb863",
+                 "back/up/forward": "#7b3294", "back/down/forward": "#4d9221",
+                 "back/up/backward": "#c2a5cf", "back/down/backward": "#a6dba0"}
 
 
 def branch_color(name: str) -> str:
-    """A branch's colour by its reach and elbow (``"front/up"``, or ``"front/up/forward"``)."""
-    return BRANCH_COLORS.get("/".join(name.split("/")[:2]), "#555555")
+    """A branch's colour (``"front/up/forward"``; the old ``"front/up"`` means tool forward).
+
+    >>> branch_color("front/up") == branch_color("front/up/forward") != branch_color("back/up")
+    True
+    """
+    parts = str(name).split("/")
+    if len(parts) == 2:
+        parts.append("forward")
+    return BRANCH_COLORS.get("/".join(parts), "#555555")
 
 
 def find_branch(chains: dict[str, Any], reach: str, elbow: str) -> Any:
@@ -375,8 +385,9 @@ class IKViews:
             self.solutions = kin.ik_branches(p, arm.lengths)
         except Unreachable:
             self.solutions = {}
-        if not self.branches:
-            self.solutions = {b: q for b, q in self.solutions.items() if b.startswith("front")}
+        if not self.branches:  # the paper's two: in front of the base, the tool pointing away
+            self.solutions = {b: q for b, q in self.solutions.items()
+                              if b.startswith("front/") and not b.endswith("/backward")}
         u = side_plane(p)
         self.chains, self.refused = {}, {}
         for name, q in self.solutions.items():
@@ -487,7 +498,8 @@ def ik_views(p: Sequence[float], arm: Any = None, *, branches: bool = True,
 
     The top view shows r, the wrist point w = r - a4 along the arm and θ1; the side view shows
     the shoulder-to-wrist distance k, α, and for each elbow the triangle (a2, a3, k) with γ and β.
-    Every branch IK finds is drawn (``branches=False``: only the two in front); with
+    Every branch IK finds is drawn (``branches=False``: only the paper's two, in front of the base
+    with the tool pointing away from it, elbow up and elbow down); with
     ``validate``, a branch the validator refuses is drawn dashed red. Out of reach, the views say
     by how much instead of drawing a triangle.
 
@@ -561,7 +573,7 @@ def round_trip_figure(q: Any = (30, 10, 20, -30, 0), arm: Any = None, *,
 
     >>> view = round_trip_figure([30, 10, 20, -30, 0])
     >>> sorted(view.poses)
-    ['front/down', 'front/up', 'start']
+    ['back/down/backward', 'back/up/backward', 'front/down/forward', 'front/up/forward', 'start']
     """
     arm = _arm(arm)
     fig = _new_figure(figsize, figure)
@@ -625,7 +637,7 @@ def path_figure(q0: Any, q1: Any, arm: Any = None, *, n: int = 40,
     """The straight joint-space motion q0 -> q1 as ``n`` + 1 poses, in the arm's plane: every
     pose faint, the refused ones red, the first refused one drawn thick with its reasons.
 
-    >>> view = path_figure([0, 35, 35, -85, 0], [0, 10, 15, 85, 0], n=20)
+    >>> view = path_figure([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], n=20)
     >>> view.first_refused is not None and not view.ok[view.first_refused]
     True
     """

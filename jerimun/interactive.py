@@ -210,7 +210,7 @@ def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
         raise InvalidInput("poses must name at least one pose")
     first = next(iter(choices.values()))
     view = figures.round_trip_figure(first, arm)
-    steps = 2 + 4  # the pose; the point; up to four solutions
+    steps = 2 + len(kin.BRANCHES)  # the pose; the point; up to eight solutions
     controls = {"pose": W.Dropdown(options=list(choices), description="q"),
                 "step": W.IntSlider(value=steps, min=1, max=steps, description="step",
                                     continuous_update=False)}
@@ -247,7 +247,7 @@ def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
                 n: int = 40) -> Interactive:
     """A joint-space motion played pose by pose; the first pose the validator refuses is marked.
 
-    >>> view = path_player([0, 35, 35, -85, 0], [0, 10, 15, 85, 0], n=20)
+    >>> view = path_player([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], n=20)
     >>> view.set(pose=view.view.first_refused)
     >>> "refused" in view.caption.value
     True

@@ -185,8 +185,11 @@ class Hardware:
         ``knob_deg`` ((5,) or (N, 5) joint angles): each pot spans its joint's range, as the
         master firmware maps them, plus up to ``pot_noise`` counts of noise.
 
-        >>> Hardware().pot_counts([0, 0, 0, 0, 0]).tolist()     # mid-travel of each range
-        [512, 512, 614, 512, 512]
+        With the default limits (joints -80..80°, the elbow -80..60°), 0° is mid-travel of each
+        pot but the elbow's, which sits 80/140 of the way along: 1023 * 80 / 140 = 584.6.
+
+        >>> Hardware().pot_counts([0, 0, 0, 0, 0]).tolist()
+        [512, 512, 585, 512, 512]
         """
         cal = _cal.load(calibration)
         lo, hi = cal.joint_min_deg, cal.joint_max_deg

@@ -11,6 +11,7 @@ from jerimun import Arm, InvalidInput
 from jerimun import kinematics as kin
 from jerimun.figures import (
     REFUSED_COLOR,
+    branch_color,
     chain_frames,
     find_branch,
     frame_figure,
@@ -118,7 +119,7 @@ def test_the_labelled_triangle_is_the_papers_and_matches_ik(arm, p):
 
 def test_every_branch_is_drawn_and_the_refused_ones_are_marked():
     arm = Arm()
-    p = (0, 0, 300)  # above the base: four branches, some refused by the validator
+    p = (150, 0, 200)  # all eight branches reach; the validator refuses all but front/up/forward
     view = ik_views(p, arm)
     assert set(view.chains) == set(kin.ik_branches(p))
     for name in view.chains:
@@ -127,9 +128,19 @@ def test_every_branch_is_drawn_and_the_refused_ones_are_marked():
         assert (line.get_color() == REFUSED_COLOR) is refused, name
         assert ("refused" in line.get_label()) is refused
         assert bool(view.refused[name]) is refused
-    assert any(view.refused.values()) and not all(view.refused.values())
-    front = ik_views(p, arm, branches=False)
-    assert set(front.chains) == {n for n in view.chains if n.startswith("front")}
+    assert len(view.chains) == 8
+    assert [n for n, why in view.refused.items() if not why] == ["front/up/forward"]
+    assert len({line.get_color() for line in view.side.lines
+                if line.get_gid() and line.get_gid().startswith("chain-")}) == 2  # valid, red
+    front = ik_views(p, arm, branches=False)  # the paper's two: in front, tool forward
+    assert set(front.chains) == {"front/up/forward", "front/down/forward"}
+
+
+def test_every_branch_has_its_own_colour_and_the_old_names_mean_tool_forward():
+    assert len({branch_color(b) for b in kin.BRANCHES}) == len(kin.BRANCHES)
+    for reach in ("front", "back"):
+        for elbow in ("up", "down"):
+            assert branch_color(f"{reach}/{elbow}") == branch_color(f"{reach}/{elbow}/forward")
 
 
 def test_an_unreachable_target_says_so_and_draws_no_triangle():
@@ -139,7 +150,7 @@ def test_an_unreachable_target_says_so_and_draws_no_triangle():
     with pytest.raises(KeyError):
         view.artist("gamma-up")
     view.update((200, 0, 150), redraw=False)  # the student drags it back in reach
-    assert view.reachable and "front/up" in view.chains
+    assert view.reachable and "front/up/forward" in view.chains
 
 
 @pytest.mark.parametrize("q", [[30, 10, 20, -30, 0], [0, -20, 40, -20, 0], [-60, 30, 0, 10, 0]])
@@ -161,7 +172,7 @@ def test_the_round_trip_chains_all_end_at_the_fk_point(q):
 
 def test_the_path_figure_marks_the_first_pose_the_validator_refuses():
     arm = Arm()
-    q0, q1 = np.array([0.0, 35, 35, -85, 0]), np.array([0.0, 10, 15, 85, 0])
+    q0, q1 = np.array([0.0, 35, 35, -75, 0]), np.array([0.0, 10, 15, 75, 0])
     view = path_figure(q0, q1, arm, n=40)
     verdicts = [bool(arm.check(q0 + s * (q1 - q0))) for s in np.linspace(0, 1, 41)]
     assert verdicts[0] and verdicts[-1]  # both ends are valid: only the path is not

@@ -35,8 +35,8 @@ def test_the_joint_sliders_move_every_frame_to_fk():
 
 def test_the_ik_target_follows_its_sliders_and_names_each_branch():
     view = ik_target((200, 0, 150))
-    assert "front/up</b>: valid" in view.caption.value
-    assert "front/down</b>: <span style='color:#d62728'>refused" in view.caption.value
+    assert "front/up/forward</b>: valid" in view.caption.value
+    assert "front/down/forward</b>: <span style='color:#d62728'>refused" in view.caption.value
     view.set(x=0, y=0, z=300)
     assert view.view.p == (0.0, 0.0, 300.0)
     assert set(view.view.chains) == set(kin.ik_branches((0, 0, 300)))
@@ -62,7 +62,7 @@ def test_the_round_trip_plays_pose_point_then_each_solution():
 
 def test_the_path_player_shows_each_pose_and_the_first_refused():
     arm = Arm()
-    view = path_player([0, 35, 35, -85, 0], [0, 10, 15, 85, 0], arm, n=20)
+    view = path_player([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], arm, n=20)
     first = view.view.first_refused
     assert first is not None and f"first refused pose is number {first}" in view.caption.value
     view.set(pose=first)
