@@ -153,7 +153,8 @@ def test_an_unreachable_target_says_so_and_draws_no_triangle():
     assert view.reachable and "front/up/forward" in view.chains
 
 
-@pytest.mark.parametrize("q", [[30, 10, 20, -30, 0], [0, -20, 40, -20, 0], [-60, 30, 0, 10, 0]])
+@pytest.mark.parametrize("q", [[30, 10, 20, -30, 0], [0, -20, 40, -20, 0], [-60, 15, 0, 10, 0],
+                               [0, -20, 55, -35, 0]])
 def test_the_round_trip_chains_all_end_at_the_fk_point(q):
     arm = Arm()
     view = round_trip_figure(q, arm)

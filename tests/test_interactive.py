@@ -7,7 +7,14 @@ import pytest
 
 from jerimun import Arm, InvalidInput
 from jerimun import kinematics as kin
-from jerimun.interactive import chain_sliders, ik_target, path_player, round_trip_player, turn_frame
+from jerimun.interactive import (
+    ROUND_TRIP_POSES,
+    chain_sliders,
+    ik_target,
+    path_player,
+    round_trip_player,
+    turn_frame,
+)
 
 
 def test_the_frame_turns_with_the_slider_and_the_axis():
@@ -55,9 +62,26 @@ def test_the_round_trip_plays_pose_point_then_each_solution():
     shown = {n for n, line in view.view.lines.items() if line.get_visible()}
     assert shown == set(view.view.poses)
     assert view.caption.value.count("mm from p") == len(view.view.poses) - 1
-    view.set(pose="(-60, 30, 0, 10, 0)")
-    np.testing.assert_allclose(view.view.q, [-60, 30, 0, 10, 0])
+    view.set(pose="(-60, 15, 0, 10, 0)")
+    np.testing.assert_allclose(view.view.q, [-60, 15, 0, 10, 0])
     assert view.play.max == view.controls["step"].max
+
+
+def test_the_round_trip_plays_all_eight_solutions_of_a_point_with_eight():
+    view = round_trip_player()
+    view.set(pose="(0, -20, 55, -35, 0), eight solutions", step=view.controls["step"].max)
+    assert set(view.view.poses) == {"start", *kin.BRANCHES}
+    shown = {n for n, line in view.view.lines.items() if line.get_visible()}
+    assert shown == set(view.view.poses)
+    assert view.caption.value.count("mm from p") == 8
+    view.set(step=view.controls["step"].max - 1)
+    assert view.caption.value.count("mm from p") == 7
+
+
+def test_the_round_trip_start_poses_are_ones_the_arm_may_take():
+    arm = Arm()
+    for label, q in ROUND_TRIP_POSES.items():
+        assert arm.check(q), (label, arm.check(q).reasons)
 
 
 def test_the_path_player_shows_each_pose_and_the_first_refused():
