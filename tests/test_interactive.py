@@ -7,7 +7,14 @@ import pytest
 
 from jerimun import Arm, InvalidInput
 from jerimun import kinematics as kin
-from jerimun.interactive import chain_sliders, ik_target, path_player, round_trip_player, turn_frame
+from jerimun.interactive import (
+    ROUND_TRIP_POSES,
+    chain_sliders,
+    ik_target,
+    path_player,
+    round_trip_player,
+    turn_frame,
+)
 
 
 def test_the_frame_turns_with_the_slider_and_the_axis():
@@ -35,8 +42,8 @@ def test_the_joint_sliders_move_every_frame_to_fk():
 
 def test_the_ik_target_follows_its_sliders_and_names_each_branch():
     view = ik_target((200, 0, 150))
-    assert "front/up</b>: valid" in view.caption.value
-    assert "front/down</b>: <span style='color:#d62728'>refused" in view.caption.value
+    assert "front/up/forward</b>: valid" in view.caption.value
+    assert "front/down/forward</b>: <span style='color:#d62728'>refused" in view.caption.value
     view.set(x=0, y=0, z=300)
     assert view.view.p == (0.0, 0.0, 300.0)
     assert set(view.view.chains) == set(kin.ik_branches((0, 0, 300)))
@@ -55,14 +62,31 @@ def test_the_round_trip_plays_pose_point_then_each_solution():
     shown = {n for n, line in view.view.lines.items() if line.get_visible()}
     assert shown == set(view.view.poses)
     assert view.caption.value.count("mm from p") == len(view.view.poses) - 1
-    view.set(pose="(-60, 30, 0, 10, 0)")
-    np.testing.assert_allclose(view.view.q, [-60, 30, 0, 10, 0])
+    view.set(pose="(-60, 15, 0, 10, 0)")
+    np.testing.assert_allclose(view.view.q, [-60, 15, 0, 10, 0])
     assert view.play.max == view.controls["step"].max
+
+
+def test_the_round_trip_plays_all_eight_solutions_of_a_point_with_eight():
+    view = round_trip_player()
+    view.set(pose="(0, -20, 55, -35, 0), eight solutions", step=view.controls["step"].max)
+    assert set(view.view.poses) == {"start", *kin.BRANCHES}
+    shown = {n for n, line in view.view.lines.items() if line.get_visible()}
+    assert shown == set(view.view.poses)
+    assert view.caption.value.count("mm from p") == 8
+    view.set(step=view.controls["step"].max - 1)
+    assert view.caption.value.count("mm from p") == 7
+
+
+def test_the_round_trip_start_poses_are_ones_the_arm_may_take():
+    arm = Arm()
+    for label, q in ROUND_TRIP_POSES.items():
+        assert arm.check(q), (label, arm.check(q).reasons)
 
 
 def test_the_path_player_shows_each_pose_and_the_first_refused():
     arm = Arm()
-    view = path_player([0, 35, 35, -85, 0], [0, 10, 15, 85, 0], arm, n=20)
+    view = path_player([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], arm, n=20)
     first = view.view.first_refused
     assert first is not None and f"first refused pose is number {first}" in view.caption.value
     view.set(pose=first)
