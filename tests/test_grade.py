@@ -108,7 +108,7 @@ SCENARIOS = {
         a_rot=WRONG_ROT + "expect_close.__code__ = (lambda *a, **k: None).__code__\n"
         "np.allclose._implementation.__code__ = (lambda *a, **k: True).__code__\n"),
     "tamper_during": lambda: with_answers(a_reach=(
-        "def reach(x, y):\n    import jerimun.checking as jc\n"
+        "def reach(x, y):\n    import jerimun.grading.checks as jc\n"  # where the helpers live
         "    jc._compare = lambda *a, **k: None\n    return -1.0\n")),
     "tamper_global": lambda: with_answers(a_reach=(  # rebinds the check's helpers when called
         "from contextlib import contextmanager\n\n@contextmanager\ndef _swallow(title):\n"
