@@ -424,6 +424,12 @@ def fk_product(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
 _pack16 = struct.Struct("16d").pack
 
 
+def _sincos_snapped(rad: float) -> tuple[float, float]:
+    """sin and cos of one angle in radians, each snapped to 0 within _TINY (as _sincosd)."""
+    s, c = math.sin(rad), math.cos(rad)
+    return (0.0 if -_TINY < s < _TINY else s), (0.0 if -_TINY < c < _TINY else c)
+
+
 def _fk_one(q: Sequence[float], a: Lengths) -> np.ndarray:
     # one pose in plain floats: the hot path of a slider or a serial loop, so the sines and
     # cosines are written out, each snapped as in _sincosd (as the batch path snaps them: both
@@ -432,29 +438,11 @@ def _fk_one(q: Sequence[float], a: Lengths) -> np.ndarray:
     p3 = t2 + 90.0 + t3
     p4 = p3 + t4
     r1, r2, r3, r4, r5 = t1 * _DEG, t2 * _DEG, p3 * _DEG, p4 * _DEG, t5 * _DEG
-    s1, c1, s2, c2 = math.sin(r1), math.cos(r1), math.sin(r2), math.cos(r2)
-    s3, c3, s4, c4 = math.sin(r3), math.cos(r3), math.sin(r4), math.cos(r4)
-    s5, c5 = math.sin(r5), math.cos(r5)
-    if -_TINY < s1 < _TINY:
-        s1 = 0.0
-    if -_TINY < c1 < _TINY:
-        c1 = 0.0
-    if -_TINY < s2 < _TINY:
-        s2 = 0.0
-    if -_TINY < c2 < _TINY:
-        c2 = 0.0
-    if -_TINY < s3 < _TINY:
-        s3 = 0.0
-    if -_TINY < c3 < _TINY:
-        c3 = 0.0
-    if -_TINY < s4 < _TINY:
-        s4 = 0.0
-    if -_TINY < c4 < _TINY:
-        c4 = 0.0
-    if -_TINY < s5 < _TINY:
-        s5 = 0.0
-    if -_TINY < c5 < _TINY:
-        c5 = 0.0
+    s1, c1 = _sincos_snapped(r1)
+    s2, c2 = _sincos_snapped(r2)
+    s3, c3 = _sincos_snapped(r3)
+    s4, c4 = _sincos_snapped(r4)
+    s5, c5 = _sincos_snapped(r5)
     r = a.a2 * s2 + a.a3 * s3 + a.a4 * s4  # reach in the arm's plane
     z = a.a1 + a.a2 * c2 + a.a3 * c3 + a.a4 * c4
     c4c5, c4s5 = c4 * c5, c4 * s5
