@@ -36,14 +36,15 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "arm.py": ("errors",),
     "workspace.py": ("errors",),
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
+    "statics.py": ("errors",),  # the payload and torque checks the validator calls
     "release.py": ("_stub",),  # the stub a blank answer cell holds
-    "grade.py": ("write_feedback",),  # the frame of a student's feedback file
-    "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS"),  # lab 6, the panel
+    "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
+    "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",
     "CalibrationError", "CheckFailed", "LinkError", "ArmNotFound", "ArmNotResponding", "LinkLost",
-    "ArmFault", "WrongArm",
+    "ArmFault", "WrongArm", "NotConfirmed", "FrameError",
 }  # fmt: skip
 _WORD = re.compile(r"[A-Za-z]{2,}")
 _WORD3 = re.compile(r"[A-Za-z]{3,}")  # "shape {x}" is words, "{name}.md" is not

@@ -136,7 +136,8 @@ def test_the_validators_reasons_and_refusals_are_in_portuguese(pt_br):
     path = arm.check_path([0, 0, 0, 0, 0], [0, 100, 60, 0, 0]).reasons
     assert path[0].startswith("pose final: ombro"), path
     heavy = arm.check([0, 0, 0, 0, 0], payload=2).reasons
-    assert "com uma carga de 2 kg" in heavy[0] and "8,5 kgf·cm do MG995" in heavy[0], heavy
+    assert "com uma carga de 2 kg" in heavy[0], heavy  # held at 60 % of the stall torque:
+    assert "5,1 kgf·cm que um MG995 pode sustentar" in heavy[0] and "8,5 kgf·cm" in heavy[0], heavy
     for point in ([900, 0, 0], [0, 0, 63], [100, 0, -50]):
         with pytest.raises(ValueError) as info:
             arm.ik(point, valid_only=True)
