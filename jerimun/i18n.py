@@ -45,6 +45,7 @@ __all__ = [
     "Template",
     "get_language",
     "gettext",
+    "labels",
     "normalize",
     "parse_fields",
     "set_language",
@@ -190,8 +191,9 @@ class Template:
         runs = _runs(parts)
         if not runs:  # a term or a fixed sentence: a whole word (or phrase), never in a name
             body = re.escape(msgid.replace("{{", "{").replace("}}", "}"))
-            before = r"(?<![\w.-])" if re.match(r"\w", msgid) else ""  # not in lab1-shoulder-x
-            after = r"(?![\w-])" if re.search(r"\w$", msgid) else ""
+            # not in a name (lab1-shoulder-x, arm.wrist) nor a path of values (reach/elbow/tool)
+            before = r"(?<![\w./-])" if re.match(r"\w", msgid) else ""
+            after = r"(?![\w/-])" if re.search(r"\w$", msgid) else ""
             regex = re.compile(before + body + after)
         else:
             pieces, run_start = [], 0
@@ -288,11 +290,38 @@ def templates(lang: str) -> tuple[Template, ...]:
     entries = [
         Template.make(m.id, m.string)
         for m in catalog
-        if m.id and isinstance(m.id, str) and m.string and not m.fuzzy
+        if m.id and isinstance(m.id, str) and m.string and not m.fuzzy and not _is_label(m)
     ]
     entries = [t for t in entries if t.weight]  # a bare "{x}" would match anything
     entries.sort(key=lambda t: (-t.weight, t.msgid))
     return tuple(entries)
+
+
+def _is_label(message: object) -> bool:
+    return any(c.startswith("label") for c in getattr(message, "auto_comments", ()))
+
+
+@functools.cache
+def labels(lang: str) -> dict[str, str]:
+    """``lang``'s label-only entries (comment ``#. label``), for :func:`gettext` alone (cached).
+
+    A label is a word on a button or a toggle ("up", "reach", "rest"): as a :func:`translate`
+    entry it would also change that word inside names and values in messages
+    (``'front/up/forward'``, ``reach/elbow/tool``), so it is looked up only by its whole text.
+    """
+    lang = normalize(lang)
+    path = catalogue_path(lang)
+    if lang == "en" or not path.is_file():
+        return {}
+    from babel.messages.pofile import read_po
+
+    with path.open("rb") as handle:
+        catalog = read_po(handle)
+    return {
+        m.id: m.string
+        for m in catalog
+        if isinstance(m.id, str) and m.string and not m.fuzzy and _is_label(m)
+    }
 
 
 @functools.lru_cache(maxsize=4096)
@@ -339,10 +368,15 @@ def gettext(msgid: str, lang: str | None = None) -> str:
 
     >>> gettext("connect", "pt-BR"), gettext("no such label", "pt-BR")
     ('conectar', 'no such label')
+    >>> gettext("up", "pt-BR"), translate("branch 'front/up/forward'", "pt-BR")  # a label only
+    ('para cima', "branch 'front/up/forward'")
     """
     lang = get_language() if lang is None else normalize(lang)
     if lang == "en":
         return msgid
+    label = labels(lang).get(msgid)
+    if label is not None:
+        return label
     for entry in templates(lang):
         if entry.msgid == msgid:
             return entry.msgstr

@@ -29,7 +29,7 @@ PACKAGE = Path(__file__).resolve().parent
 
 #: What a student reads, module by module: "all" (every message string of the module), or the
 #: first argument of the kit's exceptions ("errors") plus every string of the named functions
-#: and module-level constants.
+#: and module-level constants, plus the strings passed to the functions named "call:<name>".
 STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "checking.py": ("all",),
     "kinematics.py": ("errors",),
@@ -40,6 +40,10 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "release.py": ("_stub",),  # the stub a blank answer cell holds
     "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
     "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
+    "widgets.py": (  # the panel: its labels, its light's headline, its status line
+        "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
+        "call:_status_html",
+    ),
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",
@@ -123,6 +127,17 @@ def _strings_in(node: ast.AST, skip: set[int]) -> list[tuple[str, int]]:
     return found
 
 
+def _called(node: ast.Call) -> str:
+    func = node.func
+    return func.id if isinstance(func, ast.Name) else getattr(func, "attr", "")
+
+
+def _is_text(node: ast.AST) -> bool:
+    return isinstance(node, ast.JoinedStr) or (
+        isinstance(node, ast.Constant) and isinstance(node.value, str)
+    )
+
+
 def extract(path: Path, what: tuple[str, ...]) -> list[tuple[str, int]]:
     """The templates in the module at ``path`` (with line numbers), by the rules ``what``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
@@ -144,6 +159,10 @@ def extract(path: Path, what: tuple[str, ...]) -> list[tuple[str, int]]:
                 and node.args
             ):
                 found.append((template_of(node.args[0]), node.lineno))
+    calls = {w.removeprefix("call:") for w in what if w.startswith("call:")}
+    for node in ast.walk(tree):  # "call:f": the strings passed to f(...), as gettext's keywords
+        if isinstance(node, ast.Call) and _called(node) in calls:
+            found += [(template_of(a), node.lineno) for a in node.args if _is_text(a)]
     for node in ast.walk(tree):
         if isinstance(node, ast.FunctionDef) and node.name in what:
             found += _strings_in(node, skip)
@@ -204,8 +223,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def is_term(message: object) -> bool:
     """True for an entry kept by hand (a word that comes into messages as a field, a label):
-    its extracted comment starts with ``term``."""
-    return any(c.startswith("term") for c in getattr(message, "auto_comments", ()))
+    its extracted comment starts with ``term`` or ``label``."""
+    return any(c.startswith(("term", "label")) for c in getattr(message, "auto_comments", ()))
 
 
 if __name__ == "__main__":

@@ -48,6 +48,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .errors import ArmFault, InvalidInput, JerimunError, LinkError, NotConfirmed, Rejected
+from .i18n import gettext, translate
 from .kinematics import as_point, as_pose
 from .plot import ArmPlot
 
@@ -298,7 +299,7 @@ class ArmPanel:
                 min=math.ceil(lo),
                 max=math.floor(hi),
                 step=1,
-                description=label,
+                description=gettext(label),
                 continuous_update=True,
                 style=style,
                 layout=wide(),
@@ -319,17 +320,20 @@ class ArmPanel:
             )
             for i, (n, (lo, hi)) in enumerate(zip("xyz", XYZ_RANGE, strict=True))
         ]
-        self.elbow = W.ToggleButtons(
-            options=["up", "down"],
+        self.elbow = W.ToggleButtons(  # labels in the student's language, values the API's
+            options=[(gettext("up"), "up"), (gettext("down"), "down")],
             value="up",
-            description="elbow",
+            description=gettext("elbow"),
             style={"description_width": "92px", "button_width": "60px"},
         )
         self.mode = W.ToggleButtons(
-            options=["joints", "xyz"],
+            options=[(gettext("joints"), "joints"), ("xyz", "xyz")],
             value="joints",
             style={"button_width": "80px"},
-            tooltips=["five joint angles, degrees", "a tool point in mm, solved by IK (a4 level)"],
+            tooltips=[
+                gettext("five joint angles, degrees"),
+                gettext("a tool point in mm, solved by IK (a4 level)"),
+            ],
         )
         for s in self.joint_sliders:
             s.observe(self._on_joint, names="value")
@@ -343,9 +347,9 @@ class ArmPanel:
         self.preset_buttons = []
         for name in PRESETS:
             b = W.Button(
-                description=name,
+                description=gettext(name),
                 layout=W.Layout(width="80px"),
-                tooltip=f"the {name} pose: {_fmt_q(PRESETS[name])} deg",
+                tooltip=translate(f"the {gettext(name)} pose: {_fmt_q(PRESETS[name])} deg"),
             )
             b.on_click(lambda _b, n=name: self.preset(n))
             self.preset_buttons.append(b)
@@ -353,24 +357,28 @@ class ArmPanel:
         self.ports = W.Combobox(
             options=port_choices(),
             value="sim://",
-            placeholder="port or URL",
-            description="port",
+            placeholder=gettext("port or URL"),
+            description=gettext("port"),
             ensure_option=False,
             style={"description_width": "40px"},
             layout=W.Layout(width="200px"),
         )
         self.refresh_button = W.Button(
-            icon="refresh", tooltip="list the ports again", layout=W.Layout(width="36px")
+            icon="refresh", tooltip=gettext("list the ports again"), layout=W.Layout(width="36px")
         )
         self.refresh_button.on_click(lambda _b: self.refresh_ports())
-        self.connect_button = W.Button(description="connect", layout=W.Layout(width="96px"))
+        self.connect_button = W.Button(
+            description=gettext("connect"), layout=W.Layout(width="96px")
+        )
         self.connect_button.on_click(self._on_connect_click)
         self.status = W.HTML(value=self._status_html(GREY, "not connected"))
         self.status.add_class("jerimun-status")
         self.report = W.HTML(value="")
         self.report.add_class("jerimun-report")
         # Enable in two steps (a real arm): the first click says where the arm will drive to.
-        self.enable_button = W.Button(description="enable…", layout=W.Layout(width="96px"))
+        self.enable_button = W.Button(
+            description=gettext("enable…"), layout=W.Layout(width="96px")
+        )
         self.enable_button.on_click(lambda _b: self.offer_enable())
         self.confirm_button = W.Button(button_style="warning", layout=W.Layout(width="auto"))
         self.confirm_button.on_click(lambda _b: self.enable())
@@ -528,9 +536,11 @@ class ArmPanel:
             else:
                 reasons = list(getattr(result, "reasons", ()) or ())
                 kept = (
-                    "" if self.commanded is None else f"; the arm keeps [{_fmt_q(self.commanded)}]"
+                    ""
+                    if self.commanded is None
+                    else translate(f"; the arm keeps [{_fmt_q(self.commanded)}]")
                 )
-                self.light.value = self._light_html(RED, "refused — not sent" + kept, reasons)
+                self.light.value = self._light_html(RED, f"refused — not sent{kept}", reasons)
             return result
 
     def _draw(self, q: np.ndarray, result: Any) -> None:
@@ -574,7 +584,7 @@ class ArmPanel:
                 self.plot.update(q, ok=False)
             return False
         except ArmFault as exc:  # the arm refused an earlier target; the link is still up
-            self.status.value = self._status_html(RED, f"the arm said: {html.escape(str(exc))}")
+            self.status.value = self._status_html(RED, f"the arm said: {exc}")
             return False
         except (LinkError, OSError) as exc:
             self._lost(exc)
@@ -638,7 +648,7 @@ class ArmPanel:
         """Open the link to ``url`` (shown in the status; no exception). True when connected."""
         self.disconnect()
         self.ports.value = url
-        self.status.value = self._status_html(GREY, f"connecting to {html.escape(url)} …")
+        self.status.value = self._status_html(GREY, f"connecting to {url} …")
         try:
             import jerimun
 
@@ -647,9 +657,7 @@ class ArmPanel:
             name = None if url.startswith("sim://") else self.arm_name
             link = jerimun.connect(url, arm=self.arm, name=name)
         except Exception as exc:
-            self.status.value = self._status_html(
-                RED, f"could not connect to {html.escape(url)}: {html.escape(str(exc))}"
-            )
+            self.status.value = self._status_html(RED, f"could not connect to {url}: {exc}")
             return False
         self._attach(link, url)
         return True
@@ -657,8 +665,8 @@ class ArmPanel:
     def _attach(self, link: Any, url: str) -> None:
         self.link = link
         self.url = url
-        self.connect_button.description = "disconnect"
-        self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
+        self.connect_button.description = gettext("disconnect")
+        self.status.value = self._status_html(GREEN, f"connected to {url}")
         # Start from where the arm is, so the first nudge does not throw it across the bench.
         try:
             state = _heard(link)
@@ -669,10 +677,10 @@ class ArmPanel:
                 if confirm:
                     self.offer_enable()
                 else:
-                    self.status.value = self._status_html(GREY, f"{html.escape(url)}: soft start …")
+                    self.status.value = self._status_html(GREY, f"{url}: soft start …")
                     link.enable(wait=True)  # the arm's soft start at the pose it kept
                     state = _heard(link)
-                    self.status.value = self._status_html(GREEN, f"connected to {html.escape(url)}")
+                    self.status.value = self._status_html(GREEN, f"connected to {url}")
         except (LinkError, OSError) as exc:
             self._lost(exc)
             return
@@ -725,13 +733,16 @@ class ArmPanel:
         q = self.enable_target()
         if self.link is None:
             return None
-        where = "the pose it reports" if q is None else f"[{_fmt_q(q)}] deg"
+        where = translate("the pose it reports") if q is None else translate(f"[{_fmt_q(q)}] deg")
+        note = html.escape(translate(
+            f"The arm is off (servos not driven). On enable it drives to {where}, one joint at "
+            "a time: is that pose clear?"
+        ))  # fmt: skip
+        pose = f"<b class='jerimun-enable-pose'>{html.escape(where)}</b>"
         self.enable_note.value = (
-            "<span style='color:#555'>The arm is off (servos not driven). On enable it drives to "
-            f"<b class='jerimun-enable-pose'>{html.escape(where)}</b>, one joint at a time: "
-            "is that pose clear?</span>"
+            f"<span style='color:#555'>{note.replace(html.escape(where), pose, 1)}</span>"
         )
-        self.confirm_button.description = f"Confirm: drive to {where}"
+        self.confirm_button.description = translate(f"Confirm: drive to {where}")
         self.confirm_button.layout.display = None
         return q
 
@@ -741,7 +752,7 @@ class ArmPanel:
         link = self.link
         if link is None:
             return False
-        url = html.escape(str(getattr(self, "url", "")))
+        url = str(getattr(self, "url", ""))
         self.status.value = self._status_html(GREY, f"{url}: soft start …")
         try:
             offered = getattr(self, "_offered", None)
@@ -751,11 +762,11 @@ class ArmPanel:
                 link.enable(wait=True)
             state = _heard(link)
         except NotConfirmed as exc:  # the arm's pose changed since the offer: offer again
-            self.status.value = self._status_html(RED, f"enable: {html.escape(str(exc))}")
+            self.status.value = self._status_html(RED, f"enable: {exc}")
             self.offer_enable()
             return False
         except ArmFault as exc:  # the arm refused (busy, e-stop): say so, stay offered
-            self.status.value = self._status_html(RED, f"enable: {html.escape(str(exc))}")
+            self.status.value = self._status_html(RED, f"enable: {exc}")
             return False
         except (LinkError, OSError) as exc:
             self._lost(exc)
@@ -781,7 +792,7 @@ class ArmPanel:
             if watcher is not None:
                 watcher.join(timeout=2.0)
             self.status.value = self._status_html(GREY, "disconnected")
-        self.connect_button.description = "connect"
+        self.connect_button.description = gettext("connect")
         self.enable_box.layout.display = "none"
 
     close = disconnect
@@ -801,17 +812,18 @@ class ArmPanel:
             self._show_report(q)
 
     def _show_report(self, q: np.ndarray) -> None:
+        said, deg = html.escape(gettext("arm reports")), html.escape(gettext("deg"))
         self.report.value = (
-            f"<span style='color:#555'>arm reports: <b class='jerimun-reported'>[{_fmt_q(q)}]</b>"
-            f" deg</span>"
+            f"<span style='color:#555'>{said}: <b class='jerimun-reported'>[{_fmt_q(q)}]</b>"
+            f" {deg}</span>"
         )
 
     def _lost(self, exc: BaseException) -> None:
-        self.status.value = self._status_html(RED, f"link lost: {html.escape(str(exc))}")
+        self.status.value = self._status_html(RED, f"link lost: {exc}")
         self.enable_box.layout.display = "none"
         self._watcher = None
         link, self.link = self.link, None
-        self.connect_button.description = "connect"
+        self.connect_button.description = gettext("connect")
         if link is not None:
             try:
                 link.close()
@@ -837,10 +849,14 @@ class ArmPanel:
     # ---- html bits -------------------------------------------------------------------------
     @staticmethod
     def _status_html(color: str, text: str) -> str:
-        return f"<span style='color:{color}'>●</span> {text}"
+        """The status line: ``text`` (plain, English) in the student's language, escaped."""
+        return f"<span style='color:{color}'>●</span> {html.escape(translate(text))}"
 
     @staticmethod
     def _light_html(color: str, headline: str, reasons: Sequence[str] = ()) -> str:
+        """The light: ``headline`` (English) in the student's language, then the reasons (the
+        validator's, already in it)."""
+        headline = translate(headline)
         items = "".join(f"<li>{html.escape(str(r))}</li>" for r in reasons)
         body = (
             f"<ul style='margin:2px 0 0 18px;padding:0;color:{color}'>{items}</ul>" if items else ""

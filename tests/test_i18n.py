@@ -430,3 +430,110 @@ def test_the_links_refusals_and_errors_are_in_portuguese(pt_br):
         jerimun.connect("/dev/no-such-port-here")
     said = str(info.value).split("`jerimun ports`")[1]  # after the OS's own (English) words
     assert "lista as portas seriais" in said and not english_words(said), said
+
+
+# ---- the panel -----------------------------------------------------------------------------------
+def shown_text(value: str) -> str:
+    """What a student reads in one of the panel's HTML widgets (tags dropped)."""
+    import html
+
+    return " ".join(html.unescape(re.sub(r"<[^>]+>", " ", value)).split())
+
+
+class OffArm:
+    """Stands in for a link to an arm that is off, keeping (12, 20, -10, 5, 30) deg."""
+
+    url = "test://"
+
+    def __init__(self):
+        self.on, self.pose, self.streamed = False, (12.0, 20.0, -10.0, 5.0, 30.0), []
+
+    def state(self, refresh=True):
+        from types import SimpleNamespace
+
+        return SimpleNamespace(state="IDLE" if self.on else "OFF", pose=self.pose)
+
+    def enable(self, wait=True):
+        self.on = True
+
+    def stream(self, q):
+        from jerimun.errors import ArmFault
+
+        if not self.on:
+            raise ArmFault("DISABLED OFF", "DISABLED", "OFF")
+        self.streamed.append(list(q))
+
+    def close(self):
+        pass
+
+
+@pytest.mark.parametrize("view", ["browser", "matplotlib"])
+def test_the_panels_labels_light_and_status_are_in_portuguese(pt_br, view):
+    from jerimun.widgets import ArmPanel
+
+    link = OffArm()
+    panel = ArmPanel(link=link, poll=0, view=view, confirm_enable=True)
+    try:
+        assert [s.description for s in panel.joint_sliders] == [
+            "θ1 base", "θ2 ombro", "θ3 cotovelo", "θ4 punho", "θ5 garra"]  # fmt: skip
+        assert panel.elbow.description == "cotovelo"
+        assert panel.elbow.options == (("para cima", "up"), ("para baixo", "down"))
+        assert panel.mode.options == (("juntas", "joints"), ("xyz", "xyz"))
+        assert [b.description for b in panel.preset_buttons] == ["repouso", "alcance", "pegar"]
+        assert panel.preset_buttons[0].tooltip == "pose repouso: 0.0, 0.0, 0.0, 0.0, 0.0 graus"
+        assert panel.ports.description == "porta" and panel.ports.placeholder == "porta ou URL"
+        assert panel.connect_button.description == "desconectar"  # connected
+        assert panel.enable_button.description == "ligar…"
+        # the offer: where the arm will drive to, in Portuguese, the pose still marked for tests
+        assert panel.confirm_button.description == (
+            "Confirmar: levar o braço até [12.0, 20.0, -10.0, 5.0, 30.0] graus")
+        assert "<b class='jerimun-enable-pose'>[12.0, 20.0, -10.0, 5.0, 30.0] graus</b>" in (
+            panel.enable_note.value)
+        note = shown_text(panel.enable_note.value)
+        assert note.strip().startswith("O braço está desligado") and not english_words(note)
+        assert "o braço informa" in shown_text(panel.report.value)
+        # off: a valid pose is not sent, the light says so and the status says why
+        assert panel.set_joints([16, -5, 25, -20, 0])
+        light = shown_text(panel.light.value)
+        assert "válida — não enviada (veja o estado da conexão abaixo)" in light, light
+        assert "o braço respondeu:" in shown_text(panel.status.value)
+        panel.confirm_button.click()
+        assert link.on and shown_text(panel.status.value).strip() == "● conectado a test://"
+        assert panel.set_joints([16, -5, 25, -20, 0]) and link.streamed
+        assert "válida — enviada" in shown_text(panel.light.value)
+        assert not panel.set_joints([0, 80, 60, -40, 0])  # into the bench: refused
+        light = shown_text(panel.light.value)
+        assert "recusada — não enviada; o braço continua em [16.0, -5.0, 25.0, -20.0, 0.0]" in (
+            light), light
+        assert not english_words(light), light  # the headline and the validator's reasons
+        assert panel.set_target([420, 420, 400], elbow="down") is None  # the values stay the API's
+        assert panel.elbow.value == "down" and panel.mode.value == "xyz"
+        light = shown_text(panel.light.value)
+        assert "fora do alcance — não enviada" in light and "fora do alcance:" in light, light
+        assert not english_words(light), light
+        with pytest.raises(InvalidInput, match=r"^θ2 ombro = 120 graus está fora da sua faixa"):
+            panel.set_joints([0, 120, 0, 0, 0])
+        panel.disconnect()
+        assert panel.connect_button.description == "conectar"
+        assert shown_text(panel.status.value).strip() == "● desconectado"
+    finally:
+        panel.close()
+
+
+def test_the_panel_speaks_english_by_default_and_a_label_never_changes_a_message():
+    from jerimun.widgets import ArmPanel
+
+    i18n.set_language("en")
+    try:
+        panel = ArmPanel(link=OffArm(), poll=0, view="matplotlib", confirm_enable=True)
+        assert panel.elbow.options == (("up", "up"), ("down", "down"))
+        assert [b.description for b in panel.preset_buttons] == ["rest", "reach", "pick"]
+        assert panel.confirm_button.description.startswith("Confirm: drive to [12.0")
+        panel.close()
+    finally:
+        i18n.set_language(None)
+    # "up" and "reach" are labels (gettext), not terms: names and values in messages keep them
+    assert i18n.gettext("up", "pt-BR") == "para cima"
+    assert i18n.gettext("reach", "pt-BR") == "alcance"
+    said = "branch 'front/up/forward' (reach/elbow/tool)"
+    assert i18n.translate(said, "pt-BR") == said
