@@ -43,6 +43,7 @@ from .course import Lab, load_course
 from .distributed import SchedulerLost, parse_scheduler, run_distributed
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
+from .manual import add_manual_rows, read_scores
 from .progress import Progress
 from .results import (
     _PROPERTY,
@@ -189,7 +190,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           feedback: str | Path | None = None, allow_flagged: bool = False,
           output_limit: int = 1_000_000, keep: str | Path | None = None,
           sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
-          resume: bool = False, progress: IO[str] | None = None) -> GradeReport:
+          resume: bool = False, progress: IO[str] | None = None,
+          manual: Any = None, review: str | Path | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
@@ -200,6 +202,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     workers (:mod:`~jerimun.grading.distributed`) instead of ``jobs`` local processes.
     ``resume``: reuse the results a stopped run wrote to ``<out>.journal.jsonl``.
     ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
+    ``manual``: score CSV(s) for the written answers, ``review``: where their review files go
+    (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
     Returns the :class:`GradeReport`; a run stopped by a lost scheduler still writes every file
     (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
     """
@@ -218,6 +222,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     if scheduler is not None:
         parse_scheduler(scheduler)
     course_labs = load_course(course)
+    scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
     feedback = Path(feedback) if feedback else out.parent / "feedback"
@@ -330,12 +335,15 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                             feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
+    rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand
+                                    Path(review) if review else out.parent / "review")
     students = sorted({s.student for s in subs})
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
                          skipped=[w for w in warnings if w.endswith("skipped")],
                          sandbox=describe(box) if not (remote and lims) else
                          "each kernel sandboxed (bubblewrap) on the dask workers")
+    report.reviews = reviews
     write_outputs(report, out, totals, feedback, labs)
     from ..i18n_feedback import translate_feedback  # a Portuguese lab's feedback in Portuguese
 
