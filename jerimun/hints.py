@@ -46,6 +46,7 @@ from collections.abc import Mapping, Sequence
 from typing import Any
 
 from .errors import InvalidInput
+from .i18n import translate
 
 __all__ = [
     "MAX_HINTS",
@@ -60,6 +61,12 @@ __all__ = [
 ]
 
 MAX_HINTS = 3
+#: The comment a released hints block starts with (in a translated lab, in its language).
+RELEASED_NOTE = (
+    f"# Hints: hint(\"<answer id>\") shows the next one (up to {MAX_HINTS} per answer),\n"
+    "# or hint_button(\"<answer id>\") makes a button. They are stored encoded so that\n"
+    "# you read each one only when you ask for it.\n"
+)
 _ENCODED_PREFIX = "jmh1:"
 
 _HINTS: dict[str, list[str]] = {}
@@ -173,7 +180,7 @@ def for_check(answer_id: str) -> str:
     asked, only how to ask (never a hint the student did not ask for)."""
     shown = hints_shown(answer_id) if answer_id in _HINTS else []
     if not shown:
-        return f'hint("{answer_id}") gives a first hint'
+        return translate(f'hint("{answer_id}") gives a first hint')
     return " / ".join(shown)
 
 
@@ -182,9 +189,11 @@ def next_hint(answer_id: str) -> str:
     hints = _hints_of(answer_id)
     n = _SHOWN.get(answer_id, 0)
     if n >= len(hints):
-        return f"No more hints for {answer_id} ({n} of {len(hints)} shown): ask your instructor."
+        return translate(
+            f"No more hints for {answer_id} ({n} of {len(hints)} shown): ask your instructor."
+        )
     _SHOWN[answer_id] = n + 1
-    return f"Hint {n + 1} of {len(hints)} ({answer_id}): {hints[n]}"
+    return translate(f"Hint {n + 1} of {len(hints)} ({answer_id}): ") + hints[n]
 
 
 def hint(answer_id: str) -> None:
@@ -197,21 +206,21 @@ def hint_button(answer_id: str) -> Any:
     import ipywidgets as w
 
     hints = _hints_of(answer_id)
-    button = w.Button(description=f"Hint ({len(hints)} available)", icon="lightbulb-o",
+    button = w.Button(description=translate(f"Hint ({len(hints)} available)"), icon="lightbulb-o",
                       layout=w.Layout(width="auto"))
     shown = w.HTML("")
     for n in range(_SHOWN.get(answer_id, 0)):
-        shown.value += f"<p><b>Hint {n + 1}:</b> {_escape(hints[n])}</p>"
+        shown.value += f"<p><b>{translate(f'Hint {n + 1}:')}</b> {_escape(hints[n])}</p>"
 
     def click(_: Any) -> None:
         n = _SHOWN.get(answer_id, 0)
         text = next_hint(answer_id)
         if n < len(hints):
-            shown.value += f"<p><b>Hint {n + 1}:</b> {_escape(hints[n])}</p>"
+            shown.value += f"<p><b>{translate(f'Hint {n + 1}:')}</b> {_escape(hints[n])}</p>"
         else:
             shown.value += f"<p><i>{_escape(text)}</i></p>"
         left = len(hints) - _SHOWN.get(answer_id, 0)
-        button.description = f"Hint ({left} left)" if left else "No more hints"
+        button.description = translate(f"Hint ({left} left)") if left else translate("No more hints")
         button.disabled = not left
 
     button.on_click(click)
@@ -286,9 +295,7 @@ def released_source(lines: list[str], nb: Mapping[str, Any], where: str = "") ->
                                                       else text)
     checked = validate_hints(spec, answers=answers, where=where or "hints block")
     out = [
-        f"# Hints: hint(\"<answer id>\") shows the next one (up to {MAX_HINTS} per answer),\n",
-        "# or hint_button(\"<answer id>\") makes a button. They are stored encoded so that\n",
-        "# you read each one only when you ask for it.\n",
+        *RELEASED_NOTE.splitlines(keepends=True),
         "from jerimun.hints import declare_hints, for_check, hint, hint_button\n",
         "\n",
         f"declare_hints({_encode(checked)!r})",

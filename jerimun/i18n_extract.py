@@ -40,6 +40,7 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "release.py": ("_stub",),  # the stub a blank answer cell holds
     "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
     "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
+    "hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # a lab's hints
     "widgets.py": (  # the panel: its labels, its light's headline, its status line
         "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
         "call:_status_html",

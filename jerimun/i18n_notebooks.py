@@ -44,7 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from .errors import InvalidInput
-from .i18n import normalize
+from .i18n import normalize, translate
 
 __all__ = [
     "LanguageReport",
@@ -407,6 +407,17 @@ def _stub_line(line: str, lang: str) -> str:
     return line
 
 
+def _hints_note(lines: list[str], lang: str) -> list[str]:
+    """A released hints block's opening comment (:data:`jerimun.hints.RELEASED_NOTE`) in
+    ``lang``; any other cell unchanged."""
+    from .hints import RELEASED_NOTE
+
+    if "".join(lines).startswith(RELEASED_NOTE):
+        note = translate(RELEASED_NOTE, lang)
+        return [*note.splitlines(keepends=True), *lines[len(RELEASED_NOTE.splitlines()) :]]
+    return lines
+
+
 def released_text(path: Path, lang: str) -> tuple[str, list[Problem]]:
     """The released file for ``path`` in ``lang``: a student lab for a solution notebook (stubs,
     no hidden tests, by :func:`jerimun.release.release_notebook`), a stripped copy otherwise."""
@@ -418,6 +429,8 @@ def released_text(path: Path, lang: str) -> tuple[str, list[Problem]]:
         for cell in student["cells"]:
             if cell["metadata"]["jerimun"]["role"] == "answer":
                 cell["source"] = [_stub_line(ln, lang) for ln in cell["source"]]
+            elif cell["cell_type"] == "code":
+                cell["source"] = _hints_note(cell["source"], lang)
     else:
         student = nb
         for cell in student["cells"]:

@@ -379,6 +379,11 @@ def words_in_code(source: str) -> list[str]:
                 value = ast.literal_eval(tok.string)
             except (ValueError, SyntaxError):  # an f-string: its literal text
                 value = re.sub(r"\{[^{}]*\}", " ", tok.string)
+            if isinstance(value, str) and value.startswith("jmh1:"):  # a released hints block:
+                from jerimun.hints import _decode  # its hints, read as the student will
+
+                out += [h for hs in _decode(value).values() for h in hs]
+                continue
             out.append(value if isinstance(value, str) else "")
     return out
 
