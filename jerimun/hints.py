@@ -220,7 +220,9 @@ def hint_button(answer_id: str) -> Any:
         else:
             shown.value += f"<p><i>{_escape(text)}</i></p>"
         left = len(hints) - _SHOWN.get(answer_id, 0)
-        button.description = translate(f"Hint ({left} left)") if left else translate("No more hints")
+        button.description = (
+            translate(f"Hint ({left} left)") if left else translate("No more hints")
+        )
         button.disabled = not left
 
     button.on_click(click)
