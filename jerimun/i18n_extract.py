@@ -31,7 +31,7 @@ PACKAGE = Path(__file__).resolve().parent
 #: first argument of the kit's exceptions ("errors") plus every string of the named functions
 #: and module-level constants, plus the strings passed to the functions named "call:<name>".
 STUDENT_FACING: dict[str, tuple[str, ...]] = {
-    "checking.py": ("all",),
+    "grading/checks.py": ("all",),  # jerimun.checking re-exports it
     "kinematics.py": ("errors",),
     "arm.py": ("errors",),
     "workspace.py": ("errors",),
