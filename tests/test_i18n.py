@@ -542,3 +542,28 @@ def test_the_panel_speaks_english_by_default_and_a_label_never_changes_a_message
     assert i18n.gettext("reach", "pt-BR") == "alcance"
     said = "branch 'front/up/forward' (reach/elbow/tool)"
     assert i18n.translate(said, "pt-BR") == said
+
+
+def test_the_hints_speak_portuguese(pt_br):
+    from jerimun import hints
+
+    hints.declare_hints({"demo-pt": ["a primeira", "a segunda"]})
+    hints.reset("demo-pt")
+    try:
+        assert hints.for_check("demo-pt") == 'hint("demo-pt") dá uma primeira dica'
+        button = hints.hint_button("demo-pt")
+        assert button.children[0].description == "Dica (2 disponíveis)"
+        assert hints.next_hint("demo-pt") == "Dica 1 de 2 (demo-pt): a primeira"
+        button.click(None)  # the second hint, under the button
+        assert "<b>Dica 2:</b> a segunda" in button.children[1].value
+        assert button.children[0].description == "Sem mais dicas"
+        said = hints.next_hint("demo-pt")
+        assert said.startswith("Não há mais dicas para demo-pt") and not english_words(said)
+        with pytest.raises(InvalidInput) as info:
+            hints.hint("no-such-answer")
+        assert str(info.value).startswith("não há dicas para 'no-such-answer'"), str(info.value)
+    finally:
+        hints.reset("demo-pt")
+    released = load(PT / "lab3-ik.ipynb")  # a released hints block opens in Portuguese
+    block = next(c for c in released["cells"] if c["metadata"]["jerimun"]["id"] == "lab3-hints")
+    assert "".join(block["source"]).startswith('# Dicas: hint("<id da resposta>") mostra')
