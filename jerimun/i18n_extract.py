@@ -39,6 +39,7 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "statics.py": ("errors",),  # the payload and torque checks the validator calls
     "release.py": ("_stub",),  # the stub a blank answer cell holds
     "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
+    "grading/manual.py": ("add_manual_rows",),  # a written answer's row in that file
     "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
     "hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # a lab's hints
     "widgets.py": (  # the panel: its labels, its light's headline, its status line

@@ -20,7 +20,7 @@ from pathlib import Path
 import pytest
 from i18n_kit import english_words
 
-from jerimun import i18n
+from jerimun import hints, i18n
 from jerimun.checking import CheckFailed
 from jerimun.i18n_notebooks import translated_notebook
 
@@ -158,12 +158,17 @@ def test_a_portuguese_submissions_feedback_is_in_portuguese_the_csv_in_english(g
     assert "| lab3-check-top-view | 1 / 1 | passou |" in feedback
     said = [ln for ln in feedback.splitlines() if ln.startswith("- **lab3-check-theta1**")]
     assert said and "theta1 em todos os quadrantes" in said[0] and "deveria dar 135°" in said[0]
-    assert "Dica: use atan2(y, x), e não atan(y / x)" in said[0], said  # the lab's own hint
+    # the lab's hints are the student's to ask for (hint("lab3-theta1")): the grader asks none,
+    # so the check says, in Portuguese, how to ask
+    assert 'Dica: hint("lab3-theta1") dá uma primeira dica' in said[0], said
     for line in feedback.splitlines():
         assert not english_words(line), f"English in the Portuguese feedback: {line!r}"
     english = (folder / "english" / "lab3-ik.md").read_text(encoding="utf-8")
     assert english.startswith("# lab3-ik: feedback for english")
-    assert "Every check passed." in english
+    statuses = {ln.split("|")[1].strip(): ln.split("|")[3].strip()
+                for ln in english.splitlines() if ln.startswith("| lab3-")}  # fmt: skip
+    assert statuses["lab3-answer-branch"] == "manual"  # the written answer waits for the teacher
+    assert {v for k, v in statuses.items() if k != "lab3-answer-branch"} == {"passed"}, statuses
     row = next(r for r in graded.rows if (r.student, r.check) == ("recife", "lab3-check-theta1"))
     assert "theta1 in every quadrant" in row.message and "should be 135" in row.message  # CSV
 
@@ -225,7 +230,13 @@ WRONG = {
     ),
     "theta1 = atan(y / x)": (
         "lab3-ik.ipynb", "lab3-theta1", "lab3-check-theta1",
-        "def theta1(x, y):\n    return math.degrees(math.atan(y / x))", "use atan2(y, x)",
+        "def theta1(x, y):\n    return math.degrees(math.atan(y / x))",
+        'Dica: hint("lab3-theta1") dá uma primeira dica',
+    ),
+    "theta1 = atan(y / x), after asking for a hint": (  # the check repeats the hint asked for
+        "lab3-ik.ipynb", "lab3-theta1", "lab3-check-theta1",
+        "def theta1(x, y):\n    return math.degrees(math.atan(y / x))\nhint(\"lab3-theta1\")",
+        "Dica: O atan perde o quadrante; o módulo math tem um arco-tangente",
     ),
     "the sign of Ry flipped": (
         "lab1-rotations.ipynb", "lab1-rot-yz", "lab1-check-rot-yz",
@@ -260,5 +271,6 @@ def test_a_wrong_answer_is_told_what_was_expected_in_portuguese(mistake):
         shown = failure._render_traceback_()[0]
     finally:
         i18n.set_language(None)  # the lab's first cell set it for the whole process
+        hints.reset()  # and the hints asked for
     assert shown.startswith("✗ ") and says in shown, shown
     assert not english_words(shown), f"English in {shown!r}"
