@@ -192,8 +192,14 @@ def test_portuguese_submissions_solved_get_full_marks(graded):
         for p in SOLUTIONS for c in load(p)["cells"]
         if c["metadata"]["jerimun"]["role"] == "check"
     )  # fmt: skip
-    english_lost = [r for r in graded.rows if r.student == "english" and r.status != "passed"]
+    # a written answer is "manual" (0 points until the teacher scores it, not in the maximum)
+    english_lost = [r for r in graded.rows
+                    if r.student == "english" and r.status not in ("passed", "manual")]  # fmt: skip
     assert graded.total("recife") < graded.total("fortaleza", "lab3-ik")
+    pending = {(r.lab, r.check) for r in graded.rows
+               if r.student == "fortaleza" and r.status == "manual"}  # fmt: skip
+    assert pending == {(r.lab, r.check) for r in graded.rows
+                       if r.student == "english" and r.status == "manual"} and pending  # fmt: skip
     if english_lost:  # not a translation matter: the English solution itself loses them
         pytest.xfail(f"the grader takes points from the English solution too: {english_lost}")
     assert graded.total("fortaleza") == maximum
