@@ -29,21 +29,28 @@ PACKAGE = Path(__file__).resolve().parent
 
 #: What a student reads, module by module: "all" (every message string of the module), or the
 #: first argument of the kit's exceptions ("errors") plus every string of the named functions
-#: and module-level constants.
+#: and module-level constants, plus the strings passed to the functions named "call:<name>".
 STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "grading/checks.py": ("all",),  # jerimun.checking re-exports it
     "kinematics.py": ("errors",),
     "arm.py": ("errors",),
     "workspace.py": ("errors",),
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
+    "statics.py": ("errors",),  # the payload and torque checks the validator calls
     "release.py": ("_stub",),  # the stub a blank answer cell holds
     "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
-    "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS"),  # lab 6, the panel
+    "grading/manual.py": ("add_manual_rows",),  # a written answer's row in that file
+    "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
+    "hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # a lab's hints
+    "widgets.py": (  # the panel: its labels, its light's headline, its status line
+        "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
+        "call:_status_html",
+    ),
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",
     "CalibrationError", "CheckFailed", "LinkError", "ArmNotFound", "ArmNotResponding", "LinkLost",
-    "ArmFault", "WrongArm",
+    "ArmFault", "WrongArm", "NotConfirmed", "FrameError",
 }  # fmt: skip
 _WORD = re.compile(r"[A-Za-z]{2,}")
 _WORD3 = re.compile(r"[A-Za-z]{3,}")  # "shape {x}" is words, "{name}.md" is not
@@ -122,6 +129,17 @@ def _strings_in(node: ast.AST, skip: set[int]) -> list[tuple[str, int]]:
     return found
 
 
+def _called(node: ast.Call) -> str:
+    func = node.func
+    return func.id if isinstance(func, ast.Name) else getattr(func, "attr", "")
+
+
+def _is_text(node: ast.AST) -> bool:
+    return isinstance(node, ast.JoinedStr) or (
+        isinstance(node, ast.Constant) and isinstance(node.value, str)
+    )
+
+
 def extract(path: Path, what: tuple[str, ...]) -> list[tuple[str, int]]:
     """The templates in the module at ``path`` (with line numbers), by the rules ``what``."""
     tree = ast.parse(path.read_text(encoding="utf-8"))
@@ -143,6 +161,10 @@ def extract(path: Path, what: tuple[str, ...]) -> list[tuple[str, int]]:
                 and node.args
             ):
                 found.append((template_of(node.args[0]), node.lineno))
+    calls = {w.removeprefix("call:") for w in what if w.startswith("call:")}
+    for node in ast.walk(tree):  # "call:f": the strings passed to f(...), as gettext's keywords
+        if isinstance(node, ast.Call) and _called(node) in calls:
+            found += [(template_of(a), node.lineno) for a in node.args if _is_text(a)]
     for node in ast.walk(tree):
         if isinstance(node, ast.FunctionDef) and node.name in what:
             found += _strings_in(node, skip)
@@ -203,8 +225,8 @@ def main(argv: list[str] | None = None) -> int:
 
 def is_term(message: object) -> bool:
     """True for an entry kept by hand (a word that comes into messages as a field, a label):
-    its extracted comment starts with ``term``."""
-    return any(c.startswith("term") for c in getattr(message, "auto_comments", ()))
+    its extracted comment starts with ``term`` or ``label``."""
+    return any(c.startswith(("term", "label")) for c in getattr(message, "auto_comments", ()))
 
 
 if __name__ == "__main__":
