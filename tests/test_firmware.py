@@ -218,9 +218,10 @@ class Raw:
                 return r
         raise AssertionError("the firmware never answered HELLO")
 
-    def wait_event(self, name: bytes, timeout: float = 5.0, ping_every: float | None = 0.2
+    def wait_event(self, name: bytes, timeout: float = 5.0, ping_every: float | None = 0.1
                    ) -> bytes:
-        """Wait for ``@<name>``, pinging now and then so the watchdog stays quiet."""
+        """Wait for ``@<name>``, pinging every 0.1 s of wall time so the watchdog (500 ms of the
+        simulated AVR's time, which runs up to about 2x faster than the wall clock) stays quiet."""
         end = time.monotonic() + timeout
         while True:
             for e in self.events:
