@@ -9,13 +9,13 @@ from __future__ import annotations
 
 import argparse
 import sys
-import threading
 import time
 import warnings
 from pathlib import Path
 
 import pytest
 import serial
+from pty_kit import PtyArm
 from serial.tools import list_ports_common
 
 import jerimun
@@ -24,46 +24,9 @@ from jerimun import protocol as P
 from jerimun.cli import main
 from jerimun.errors import ArmFault, ArmNotFound, InvalidInput, LinkError, WrongArm
 from jerimun.link import NoNameWarning
-from jerimun.sim import Endpoint, SimArm, open_pty, serve_pty
+from jerimun.sim import SimArm
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
-
-
-class PtyArm:
-    """A simulated arm served on a pty; ``received`` is every byte the arm was sent."""
-
-    def __init__(self, sim: SimArm) -> None:
-        self.sim = sim
-        self.master, self.slave, self.path = open_pty()
-        self.received = bytearray()
-        self._stop: list[int] = []
-        self.thread = threading.Thread(
-            target=serve_pty,
-            args=(Endpoint(sim), self.master),
-            kwargs={"stop": lambda: bool(self._stop), "on_traffic": self._traffic},
-            daemon=True,
-        )
-        self.thread.start()
-
-    def _traffic(self, direction: str, data: bytes) -> None:
-        if direction == "in":
-            self.received += data
-
-    def verbs(self) -> list[str]:
-        """The verbs of the command frames the arm received."""
-        out = []
-        for line in bytes(self.received).split(b"\n"):
-            if line.startswith(b"#"):
-                out.append(P.parse_line(line).verb)
-        return out
-
-    def close(self) -> None:
-        self._stop.append(1)
-        self.thread.join(2)
-        import os
-
-        os.close(self.master)
-        os.close(self.slave)
 
 
 @pytest.fixture

@@ -10,45 +10,19 @@ the firmware in simavr in tests/test_firmware_latency.py.
 
 from __future__ import annotations
 
-import os
 import sys
-import threading
 import time
 
 import pytest
 from hc05_relay import Relay
+from pty_kit import PtyArm
 
 import jerimun
 from jerimun.errors import ArmFault
-from jerimun.sim import Endpoint, SimArm, open_pty, serve_pty
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
 
 LONG = [0, -80, 40, 60, 0]  # a long move: 142 pose evaluations on the arm's own check
-
-
-class PtyArm:
-    """The simulated arm on a pty at real time (time_scale 1), as `jerimun sim` serves it."""
-
-    def __init__(self) -> None:
-        self.sim = SimArm(time_scale=1.0)
-        self.ep = Endpoint(self.sim, baud=9600)
-        self.master, self.slave, self.path = open_pty()
-        self._stop = False
-        self.thread = threading.Thread(
-            target=serve_pty, args=(self.ep, self.master), kwargs={"stop": lambda: self._stop},
-            daemon=True,
-        )
-        self.thread.start()
-
-    def close(self) -> None:
-        self._stop = True
-        self.thread.join(2)
-        for fd in (self.master, self.slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
 
 
 @pytest.fixture
@@ -56,7 +30,7 @@ def relayed():
     made = []
 
     def make(latency: float = 0.1, burst: float = 0.0):
-        arm = PtyArm()
+        arm = PtyArm(time_scale=1.0, baud=9600)  # real time, as `jerimun sim`
         relay = Relay(arm.path, latency=latency, burst=burst)
         made.append((arm, relay))
         return arm, relay

@@ -6,40 +6,15 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 
 import pytest
+from pty_kit import PtyArm
 
 import jerimun
 from jerimun import LinkLost
-from jerimun.sim import Endpoint, SimArm, open_pty, serve_pty
 
 pytestmark = pytest.mark.skipif(sys.platform == "win32", reason="pseudo-terminals are POSIX")
-
-
-class PtyArm:
-    """A simulated arm served on a pty by a thread, like `jerimun sim` does."""
-
-    def __init__(self, **endpoint):
-        self.sim = SimArm(time_scale=endpoint.pop("time_scale", 20.0))
-        self.ep = Endpoint(self.sim, **endpoint)
-        self.master, self.slave, self.path = open_pty()
-        self._stop = False
-        self.thread = threading.Thread(
-            target=serve_pty, args=(self.ep, self.master), kwargs={"stop": lambda: self._stop}
-        )
-        self.thread.daemon = True
-        self.thread.start()
-
-    def close(self):
-        self._stop = True
-        self.thread.join(2)
-        for fd in (self.master, self.slave):
-            try:
-                os.close(fd)
-            except OSError:
-                pass
 
 
 @pytest.fixture
