@@ -10,12 +10,10 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
+from nbval_kit import run_nbval
 
 ROOT = Path(__file__).resolve().parent.parent
 SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
@@ -25,10 +23,6 @@ MACHINE_PATHS = re.compile(r"(/work/|/home/|/root/|/tmp/|/Users/|[A-Z]:\\\\)")
 
 def load(path: Path) -> dict:
     return json.loads(path.read_text(encoding="utf-8"))
-
-
-def code_ids(nb: dict) -> list[str]:
-    return [c["metadata"]["jerimun"]["id"] for c in nb["cells"] if c["cell_type"] == "code"]
 
 
 def roles(nb: dict) -> dict[str, str]:
@@ -43,28 +37,8 @@ def nbval(tmp_path_factory) -> dict[tuple[str, str], dict[str, tuple[str, str]]]
     a process per notebook; run serially, it is also the fastest on a busy two-core machine.
     """
     report = tmp_path_factory.mktemp("nbval") / "nbval.xml"
-    cmd = [
-        sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-current-env",
-        "--nbval-cell-timeout=30", "-p", "no:cacheprovider", "-p", "no:xdist", "-o", "addopts=",
-        "-q", f"--junitxml={report}",
-        *(f"{kind}/{name}" for kind in ("solutions", "labs") for name in NAMES),
-    ]  # fmt: skip
-    proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True, timeout=600)
-    assert report.exists(), f"nbval did not run:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-    ids = {(k, n): code_ids(load(ROOT / k / n)) for k in ("solutions", "labs") for n in NAMES}
-    results: dict[tuple[str, str], dict[str, tuple[str, str]]] = {key: {} for key in ids}
-    for case in ET.parse(report).iter("testcase"):
-        kind, _, name = case.get("classname", "").partition(".")
-        index = int(case.get("name", "").removeprefix("Cell "))
-        outcome, message = "passed", ""
-        for child in case:
-            if child.tag in ("failure", "error", "skipped"):
-                outcome = child.tag
-                message = (child.get("message") or "") + (child.text or "")
-        results[kind, name][ids[kind, name][index]] = (outcome, message)
-    for key, cells in results.items():
-        assert set(cells) == set(ids[key]), f"nbval did not report every cell of {key}"
-    return results
+    notebooks = [f"{kind}/{name}" for kind in ("solutions", "labs") for name in NAMES]
+    return run_nbval(ROOT, notebooks, report, cell_timeout=30, timeout=600)
 
 
 COURSE = (

@@ -12,13 +12,11 @@ from __future__ import annotations
 
 import json
 import re
-import subprocess
-import sys
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import pytest
 from i18n_kit import english_words
+from nbval_kit import run_nbval
 
 from jerimun import hints, i18n
 from jerimun.checking import CheckFailed
@@ -46,10 +44,6 @@ def translated_solution(path: Path) -> dict:
     return nb
 
 
-def code_ids(nb: dict) -> list[str]:
-    return [c["metadata"].get("jerimun", {}).get("id", c.get("id"))
-            for c in nb["cells"] if c["cell_type"] == "code"]  # fmt: skip
-
 
 @pytest.fixture(scope="module")
 def work(tmp_path_factory) -> Path:
@@ -69,31 +63,9 @@ def work(tmp_path_factory) -> Path:
 def nbval(work) -> dict[tuple[str, str], dict[str, tuple[str, str]]]:
     """{(solved|blank|start, name): {cell id: (outcome, message)}} from ONE nbval run of the
     twelve labs and the start-here notebook."""
-    report = work / "nbval.xml"
-    cmd = [
-        sys.executable, "-m", "pytest", "--nbval-lax", "--nbval-current-env",
-        "--nbval-cell-timeout=60", "-p", "no:cacheprovider", "-p", "no:xdist", "-o", "addopts=",
-        "-q", f"--junitxml={report}", "--rootdir", str(work),
-        *(f"{kind}/{name}" for kind in ("solved", "blank") for name in NAMES),
-        "start/00-start-here.ipynb",
-    ]  # fmt: skip
-    proc = subprocess.run(cmd, cwd=work, capture_output=True, text=True, timeout=900)
-    assert report.exists(), f"nbval did not run:\n{proc.stdout[-3000:]}\n{proc.stderr[-3000:]}"
-    ids = {(k, n): code_ids(load(work / k / n)) for k in ("solved", "blank") for n in NAMES}
-    ids["start", "00-start-here.ipynb"] = code_ids(load(work / "start" / "00-start-here.ipynb"))
-    results: dict[tuple[str, str], dict[str, tuple[str, str]]] = {key: {} for key in ids}
-    for case in ET.parse(report).iter("testcase"):
-        kind, _, name = case.get("classname", "").partition(".")
-        index = int(case.get("name", "").removeprefix("Cell "))
-        outcome, message = "passed", ""
-        for child in case:
-            if child.tag in ("failure", "error", "skipped"):
-                outcome = child.tag
-                message = (child.get("message") or "") + (child.text or "")
-        results[kind, name][ids[kind, name][index]] = (outcome, message)
-    for key, cells in results.items():
-        assert set(cells) == set(ids[key]), f"nbval did not report every cell of {key}"
-    return results
+    notebooks = [f"{kind}/{name}" for kind in ("solved", "blank") for name in NAMES]
+    return run_nbval(work, [*notebooks, "start/00-start-here.ipynb"], work / "nbval.xml",
+                     cell_timeout=60, timeout=900, extra=("--rootdir", str(work)))
 
 
 @pytest.mark.parametrize("name", NAMES)
