@@ -555,14 +555,20 @@ def test_protocol_replies_match_the_simulated_arm(board):
     raw = Raw(b.pty)
     try:
         sim.name = words(raw.hello())[-1]  # a new board's name, made by the firmware
-        # the schedule runs on the simulated clock (however fast it goes), from the ENABLE on
-        t0 = None
+        # the schedule runs on the simulated clock (however fast it goes), from the ENABLE on;
+        # a group of frames waits its gap after the previous group's last frame really went
+        # out (on a loaded machine a group's replies can take longer than the gap: the 30°
+        # move resent at 1.3 s must have ended on the firmware's clock too by the 2.1 s PING)
+        enabled = False
+        last_at, last_sent = 0.0, 0.0
         got, want = [], []
         for at, frame in script:
-            while t0 is not None and b.sim_time() - t0 < at:
-                time.sleep(0.005)
-            if b"ENABLE" in frame:
-                t0 = b.sim_time()
+            if enabled and at != last_at:
+                while b.sim_time() - last_sent < at - last_at:
+                    time.sleep(0.005)
+                last_at = at
+            last_sent = b.sim_time()
+            enabled = enabled or b"ENABLE" in frame
             blank = not frame.rstrip(b"\r\n")
             fw = raw.reply(frame, timeout=0.3 if blank else 10.0)
             py = [x for x in sim.receive(frame, now=at).split(b"\n") if x.startswith(b"$")]
