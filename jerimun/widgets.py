@@ -46,6 +46,7 @@ from typing import Any
 import ipywidgets as W
 import numpy as np
 from matplotlib.figure import Figure
+from traitlets import CInt
 
 from .errors import ArmFault, InvalidInput, JerimunError, LinkError, NotConfirmed, Rejected
 from .i18n import gettext, translate
@@ -140,6 +141,26 @@ def _heard(link: Any) -> Any:
 
 def _fmt_q(q: Sequence[float]) -> str:
     return ", ".join(f"{v:.1f}" for v in q)
+
+
+class PanelSlider(W.IntSlider):
+    """An ``IntSlider`` whose moves from the browser are not echoed back.
+
+    ipywidgets 8 answers every value a browser sends with an ``echo_update`` message (so
+    that a second view of the same widget follows); in a drag that is one message more per
+    step, on the kernel's output channel and in the browser, behind the one that matters
+    (the pose and its verdict).  A value set from Python is still sent as usual, and the
+    browser's own view already shows what it sent.  The cost: a second browser tab showing
+    the same panel does not follow a drag in the first one.
+
+    >>> s = PanelSlider(value=5, min=-10, max=10)
+    >>> s.set_state({"value": 30}); s.value        # the bounds still hold
+    10
+    >>> s.trait_metadata("value", "echo_update")
+    False
+    """
+
+    value = CInt(0, help="Int value").tag(sync=True, echo_update=False)
 
 
 class _Watcher(threading.Thread):
@@ -294,7 +315,7 @@ class ArmPanel:
         # that its percent arithmetic cannot reproduce exactly (25 -> 24.999999999999986),
         # late and stale, as if the user had moved it.  The kernel keeps the exact pose.
         self.joint_sliders = [
-            W.IntSlider(
+            PanelSlider(
                 value=int(np.clip(0, math.ceil(lo), math.floor(hi))),
                 min=math.ceil(lo),
                 max=math.floor(hi),
@@ -308,7 +329,7 @@ class ArmPanel:
         ]
         rest = self.arm.fk(np.zeros(5))[:3, 3]
         self.xyz_sliders = [
-            W.IntSlider(
+            PanelSlider(
                 value=int(round(rest[i])),
                 min=int(lo),
                 max=int(hi),

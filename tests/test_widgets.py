@@ -560,3 +560,49 @@ def test_the_panel_confirms_exactly_the_pose_it_showed_and_offers_again_if_it_ch
     assert "not confirmed" in panel.status.value
     assert panel.confirm_button.description == "Confirm: drive to [10.0, 0.0, 0.0, 0.0, 0.0] deg"
     assert panel.enable() is True and link.enables == 1
+
+
+def _record_comm(widget, monkeypatch) -> list[dict]:
+    """Every message ``widget`` sends to the browser, as sent."""
+    sent: list[dict] = []
+    monkeypatch.setattr(widget.comm, "send", lambda data=None, buffers=None, **_: sent.append(data))
+    return sent
+
+
+def _from_browser(widget, **state) -> None:
+    """The message a browser sends when a slider is dragged, handled as ipywidgets does."""
+    data = {"method": "update", "state": state, "buffer_paths": []}
+    widget._handle_msg({"content": {"data": data}, "buffers": []})
+
+
+def test_a_drag_is_answered_by_the_pose_alone_not_an_echo_of_the_slider(monkeypatch):
+    """ipywidgets 8 echoes every value a browser sends; the panel's sliders do not, so a drag
+    step costs one message back (the pose with its verdict), not two.  A plain IntSlider
+    handled the same way does echo: the recording would see it."""
+    pytest.importorskip("anywidget")
+    plain = W.IntSlider(min=-90, max=90)
+    plain_sent = _record_comm(plain, monkeypatch)
+    _from_browser(plain, value=12)
+    assert [m["method"] for m in plain_sent] == ["echo_update"]
+
+    panel = ArmPanel(link=RecordingLink(), view="browser")
+    panel.mode.value = "joints"
+    for i, slider in enumerate(panel.joint_sliders):
+        slider_sent = _record_comm(slider, monkeypatch)
+        view_sent = _record_comm(panel.plot, monkeypatch)
+        q = list(panel.q)
+        q[i] = 7.0 + i
+        _from_browser(slider, value=int(q[i]))
+        assert slider_sent == [], f"joint slider {i} echoed: {slider_sent}"
+        poses = [m["state"]["pose"] for m in view_sent if "pose" in m.get("state", {})]
+        assert len(poses) == 1 and poses[0]["q"] == pytest.approx(q), view_sent
+        assert poses[0]["ok"] is True
+        np.testing.assert_allclose(panel.link.streamed[-1], q)
+
+    # a value set from Python still reaches the browser (an update, not an echo)
+    sent = _record_comm(panel.joint_sliders[0], monkeypatch)
+    panel.set_joints([20, 10, -20, 10, 30])
+    assert {"method": "update", "state": {"value": 20}, "buffer_paths": []} in sent
+    # and the bounds hold for a value from the browser
+    _from_browser(panel.joint_sliders[1], value=10_000)
+    assert panel.joint_sliders[1].value == panel.joint_sliders[1].max
