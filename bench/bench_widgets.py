@@ -15,6 +15,11 @@
    browser view median <= 30 ms and >= 4x faster than the ipympl panel.
 3. A burst on the browser view: 50 key presses a second for 10 s; each press's lag to the
    picture that shows it; goal: median lag of the last second <= 1.5x that of the first.
+4. A mouse drag of the base slider's handle (60 moves a second, as a mouse sends them) on
+   the browser view in JupyterLab, Notebook 7 and Voila: each move that changes the slider's
+   value, to the first frame that shows that value, and to the first frame whose verdict
+   (colour, reasons) is the kernel's answer for it.  Key presses too in Voila (Notebook 7
+   keeps arrow keys for its own shortcuts, so there a teacher drags).
 
 How pixels are detected: in the page, a capture-phase ``keydown`` listener takes
 ``performance.now()``; then each ``requestAnimationFrame`` callback reads the plot's canvas
@@ -22,7 +27,9 @@ How pixels are detected: in the page, a capture-phase ``keydown`` listener takes
 from the hash taken before the key press ends the measurement.  The browser view's canvas also
 carries ``data-drawn`` (the kernel's pose number, or "pending" for a slider's pose drawn before
 the kernel's answer) and ``data-q0`` (θ1 drawn), written by the same draw call: they tell which
-press a picture shows, and whether it is the kernel's checked pose.
+press a picture shows, and whether it is the kernel's checked pose.  For a drag, a
+capture-phase ``pointermove`` listener takes the time and a ``MutationObserver`` on the
+handle's ``aria-valuenow`` pairs it with the value that move gave the slider.
 
 Prints medians; speeds are never asserted in tests.
 """
@@ -216,11 +223,23 @@ def _notebooks(scratch: Path) -> None:
     (scratch / MPL_NB).write_text(mpl, encoding="utf-8")
 
 
-def _open(b, server, nbpath: str, joints: bool):
+def _open(b, server, nbpath: str, joints: bool, kind: str = "lab"):
+    """Open a notebook in JupyterLab, Notebook 7 or Voila, run it, show joint mode."""
     page = bk.new_page(b, [], width=1400, height=1000)
-    page.goto(server.lab_url(nbpath), wait_until="domcontentloaded", timeout=60_000)
-    bk.wait_kernel_idle(page)
-    bk.run_all(page, "lab")
+    if kind == "voila":
+        page.goto(server.url, wait_until="domcontentloaded", timeout=60_000)
+    else:
+        url = server.lab_url(nbpath) if kind == "lab" else server.notebook7_url(nbpath)
+        page.goto(url, wait_until="domcontentloaded", timeout=60_000)
+        if kind == "lab":
+            bk.wait_kernel_idle(page)
+        else:  # Notebook 7 may ask which kernel: take the one offered
+            try:
+                page.get_by_role("button", name="Select", exact=True).click(timeout=10_000)
+            except Exception:  # noqa: BLE001  (no dialog: the kernel was already chosen)
+                pass
+            page.get_by_role("menuitem", name="Run", exact=True).wait_for(timeout=60_000)
+        bk.run_all(page, kind)
     page.get_by_text(re.compile(r"\| angles:")).first.wait_for(timeout=90_000)
     bk.wait_canvas_drawn(page)
     if joints:
@@ -228,43 +247,73 @@ def _open(b, server, nbpath: str, joints: bool):
     return page
 
 
-def browser_part(presses: int, burst_s: float, rate: float) -> dict[str, Any]:
+def _presses(page, handle, name: str, presses: int, results: dict[str, Any]) -> None:
+    """Key presses on the base slider, each to changed pixels (and, for the browser view, to
+    the kernel's checked pose drawn), into ``results[name]``."""
+    got, checked = [], []
+    for i in range(presses + 2):
+        key = "ArrowRight" if (i // 4) % 2 == 0 else "ArrowLeft"
+        if name.startswith("browser view"):
+            ms = bk.view_key_latency_ms(page, handle, key)
+            if i >= 2:
+                got.append(ms["pixels"])
+                checked.append(ms["checked"])
+        else:
+            ms = bk.key_to_pixels_ms(page, handle, key)
+            if i >= 2:  # the first two warm the path up
+                got.append(ms)
+        time.sleep(0.25)  # let the kernel and the browser go idle between presses
+    results[name] = got
+    if checked:
+        results[name + ", kernel's checked pose"] = checked
+
+
+NB7_COPY = "notebooks/00-start-here-notebook7.ipynb"  # its own copy: its own kernel
+
+
+def browser_part(presses: int, burst_s: float, rate: float, drag_s: float) -> dict[str, Any]:
     why = bk.missing()
     if why:
         raise SystemExit(f"browser part: {why}")
     scratch = Path(tempfile.mkdtemp(prefix="jerimun-bench-"))
     _notebooks(scratch)
-    results: dict[str, Any] = {}
+    bk.copy_notebooks(scratch, {NB7_COPY: bk.START_HERE})
+    results: dict[str, Any] = {"drag": {}}
+    slider = ".jerimun-panel [role=slider]"
     with bk.serve("lab", scratch / "server", root=scratch) as server, bk.browser() as b:
         for name, nbpath, slider_sel in (
             ("bare plot", "notebooks/bare-plot.ipynb", ".jerimun-bare [role=slider]"),
-            ("ipympl panel", MPL_NB, ".jerimun-panel [role=slider]"),
-            ("browser view", bk.START_HERE, ".jerimun-panel [role=slider]"),
+            ("ipympl panel", MPL_NB, slider),
+            ("browser view", bk.START_HERE, slider),
         ):
             page = _open(b, server, nbpath, joints=name != "bare plot")
             handle = page.locator(slider_sel).first
             handle.click()
             time.sleep(1.0)
-            got, checked = [], []
-            for i in range(presses + 2):
-                key = "ArrowRight" if (i // 4) % 2 == 0 else "ArrowLeft"
-                if name == "browser view":
-                    ms = bk.view_key_latency_ms(page, handle, key)
-                    if i >= 2:
-                        got.append(ms["pixels"])
-                        checked.append(ms["checked"])
-                else:
-                    ms = bk.key_to_pixels_ms(page, handle, key)
-                    if i >= 2:  # the first two warm the path up
-                        got.append(ms)
-                time.sleep(0.25)  # let the kernel and the browser go idle between presses
-            results[name] = got
-            if checked:
-                results["browser view, kernel's checked pose"] = checked
+            _presses(page, handle, name, presses, results)
             if name == "browser view" and burst_s > 0:
                 time.sleep(1.0)
                 results["burst"] = burst(page, handle, burst_s, rate)
+            if name == "browser view" and drag_s > 0:
+                time.sleep(1.0)
+                results["drag"]["JupyterLab"] = drag(page, handle, drag_s)
             page.context.close()
+        if drag_s > 0:  # Notebook 7, served by the same server
+            page = _open(b, server, NB7_COPY, joints=True, kind="notebook")
+            handle = page.locator(slider).first
+            time.sleep(1.0)
+            results["drag"]["Notebook 7"] = drag(page, handle, drag_s)
+            page.context.close()
+    with bk.serve("voila", scratch / "voila", root=scratch) as server, bk.browser() as b:
+        page = _open(b, server, bk.START_HERE, joints=True, kind="voila")
+        handle = page.locator(slider).first
+        handle.click()
+        time.sleep(1.0)
+        _presses(page, handle, "browser view, Voila", presses, results)
+        if drag_s > 0:
+            time.sleep(1.0)
+            results["drag"]["Voila"] = drag(page, handle, drag_s)
+        page.context.close()
     return results
 
 
@@ -296,53 +345,131 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
     if len(kt) != n or final != want[-1]:
         raise SystemExit(f"burst: {len(kt)} keydowns of {n}, slider at {final} not {want[-1]}")
 
-    def shown_index(t: float, q0: float) -> int:
-        """The latest press before t whose value the frame shows (-1: none)."""
-        j = bisect.bisect_right(kt, t) - 1
-        while j >= 0 and want[j] != q0:
-            j -= 1
-        return j
+    # during a drag the freshest slider pose is drawn at once and takes its colour from the
+    # kernel's latest answer: the verdict lag is to the first frame whose answer is for this
+    # press or a later one
+    pixels = follow_lags(kt, want, frames, verdict=False)
+    checked = follow_lags(kt, want, frames, verdict=True)
+    return {"presses": n, **_seconds(kt, pixels, checked)}
 
-    def lags(verdict: bool) -> list[float]:
-        """Per press: to the first frame showing it (pixels changed, its θ1 stamp), or, with
-        ``verdict``, to the first frame whose verdict came from the kernel's answer to it or
-        to a later press (during a drag the freshest slider pose is drawn at once and takes
-        its colour from the kernel's latest answer)."""
-        out = []
-        f = 0
-        for k, tk in enumerate(kt):
-            before = None
-            while f < len(frames) and frames[f][0] <= tk:
-                before = frames[f][1]
-                f += 1
-            lag = float("nan")
-            for t, h, _drawn, q0, vq0 in frames[f:]:
-                if verdict:
-                    if shown_index(t, vq0) >= k:
-                        lag = t - tk
-                        break
-                elif h != before and shown_index(t, q0) >= k:
-                    lag = t - tk
-                    break
-            out.append(lag)
-        return out
 
-    pixels, checked = lags(False), lags(True)
-    first = [i for i, t in enumerate(kt) if t - kt[0] < 1000]
-    last = [i for i, t in enumerate(kt) if t > kt[-1] - 1000]
-    elapsed = (kt[-1] - kt[0]) / 1000
+DRAG_RECORDER_JS = """
+([sel, hsel]) => {
+  const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
+  const ctx = c.getContext('2d', {willReadFrequently: true});
+  const h = document.querySelector(hsel);
+  const rec = {values: [], frames: [], on: true};
+  window.__jerimunDrag = rec;
+  let last = 0;
+  document.addEventListener('pointermove', () => { if (rec.on) last = performance.now(); }, true);
+  new MutationObserver(() => {
+    if (rec.on) rec.values.push([last, Number(h.getAttribute('aria-valuenow'))]);
+  }).observe(h, {attributes: true, attributeFilter: ['aria-valuenow']});
+  const tick = () => {
+    if (!rec.on) return;
+    const d = ctx.getImageData(0, 0, c.width, c.height).data;
+    let x = 0;
+    for (let i = 0; i < d.length; i += 4) x = (x * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
+    const ds = c.dataset;
+    rec.frames.push([performance.now(), x, ds.drawn, Number(ds.q0), Number(ds.verdictQ0)]);
+    requestAnimationFrame(tick);
+  };
+  requestAnimationFrame(tick);
+  return true;
+}
+"""
+
+
+def _seconds(times: list[float], pixels: list[float], verdict: list[float]) -> dict[str, Any]:
+    """Median lags (ms) of the first second, the last second and all of them; the rate."""
 
     def med(xs: list[float], idx: list[int]) -> float:
         vals = [xs[i] for i in idx if xs[i] == xs[i]]
         return statistics.median(vals) if vals else float("nan")
 
+    first = [i for i, t in enumerate(times) if t - times[0] < 1000]
+    last = [i for i, t in enumerate(times) if t > times[-1] - 1000]
+    every = list(range(len(times)))
+    elapsed = (times[-1] - times[0]) / 1000
     return {
-        "presses": n,
-        "rate": (n - 1) / elapsed if elapsed > 0 else float("nan"),
-        "pixels": (med(pixels, first), med(pixels, last), med(pixels, list(range(n)))),
-        "verdict": (med(checked, first), med(checked, last), med(checked, list(range(n)))),
-        "missed": sum(1 for x in pixels if x != x),
+        "rate": (len(times) - 1) / elapsed if elapsed > 0 else float("nan"),
+        "pixels": (med(pixels, first), med(pixels, last), med(pixels, every)),
+        "verdict": (med(verdict, first), med(verdict, last), med(verdict, every)),
+        "missed": sum(1 for v in pixels if v != v),
     }
+
+
+def follow_lags(
+    times: list[float], values: list[float], frames: list, verdict: bool
+) -> list[float]:
+    """Per slider change (at ``times[k]`` the slider took ``values[k]``): the lag to the first
+    animation frame that shows it, pixels changed and its θ1 stamp that value or a later
+    change's; with ``verdict``, to the first frame whose verdict is the kernel's answer to
+    it or to a later change.  NaN: never shown."""
+
+    def shown_index(t: float, q0: float) -> int:
+        j = bisect.bisect_right(times, t) - 1
+        while j >= 0 and values[j] != q0:
+            j -= 1
+        return j
+
+    out = []
+    f = 0
+    for k, tk in enumerate(times):
+        before = None
+        while f < len(frames) and frames[f][0] <= tk:
+            before = frames[f][1]
+            f += 1
+        lag = float("nan")
+        for t, h, _drawn, q0, vq0 in frames[f:]:
+            if verdict:
+                if shown_index(t, vq0) >= k:
+                    lag = t - tk
+                    break
+            elif h != before and shown_index(t, q0) >= k:
+                lag = t - tk
+                break
+        out.append(lag)
+    return out
+
+
+def drag(page, handle, seconds: float, rate: float = 60.0, steps: int = 2) -> dict[str, Any]:
+    """Drag the handle with the mouse, ``rate`` moves a second for ``seconds``, ``steps``
+    slider steps a move, back and forth within the slider's range; per move that changed
+    the value, the lag to the picture showing it and to the verdict for it."""
+    lo, hi = (float(handle.get_attribute(k)) for k in ("aria-valuemin", "aria-valuemax"))
+    handle.scroll_into_view_if_needed()
+    box = handle.bounding_box()
+    track = handle.locator("xpath=ancestor::*[contains(@class,'noUi-target')]").first
+    width = track.bounding_box()["width"]
+    px = width / (hi - lo) * steps
+    x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+    value = float(handle.get_attribute("aria-valuenow"))
+    page.evaluate(DRAG_RECORDER_JS, [".jerimun-plot", ".jerimun-panel [role=slider]"])
+    page.mouse.move(x, y)
+    page.mouse.down()
+    n = int(round(seconds * rate))
+    direction = 1.0
+    t0 = time.perf_counter()
+    for i in range(n):
+        if not lo + 3 * steps < value + direction * steps < hi - 3 * steps:
+            direction = -direction
+        value += direction * steps
+        x += direction * px
+        delay = t0 + i / rate - time.perf_counter()
+        if delay > 0:
+            time.sleep(delay)
+        page.mouse.move(x, y)
+    page.mouse.up()
+    time.sleep(2.0)  # let the last answers land
+    rec = page.evaluate("(() => { const r = window.__jerimunDrag; r.on = false; return r; })()")
+    times = [v[0] for v in rec["values"]]
+    values = [v[1] for v in rec["values"]]
+    if len(times) < n // 2:
+        raise SystemExit(f"drag: {n} mouse moves changed the slider only {len(times)} times")
+    pixels = follow_lags(times, values, rec["frames"], verdict=False)
+    verdict = follow_lags(times, values, rec["frames"], verdict=True)
+    return {"changes": len(times), **_seconds(times, pixels, verdict)}
 
 
 def main() -> int:
@@ -352,6 +479,7 @@ def main() -> int:
     ap.add_argument("--presses", type=int, default=15, help="key presses per browser figure")
     ap.add_argument("--burst", type=float, default=10.0, help="seconds of the burst (0: none)")
     ap.add_argument("--rate", type=float, default=50.0, help="key presses a second in the burst")
+    ap.add_argument("--drag", type=float, default=5.0, help="seconds of each mouse drag (0: none)")
     args = ap.parse_args()
 
     print("== in the kernel (medians of", args.n, "events) ==")
@@ -366,9 +494,9 @@ def main() -> int:
     if args.kernel:
         return 0
     print(f"== in the browser: key press -> changed plot pixels ({args.presses} presses) ==")
-    br = browser_part(args.presses, args.burst, args.rate)
+    br = browser_part(args.presses, args.burst, args.rate, args.drag)
     for what, ms in br.items():
-        if what == "burst":
+        if what in ("burst", "drag"):
             continue
         bad = sum(1 for v in ms if v < 0)
         ok = [v for v in ms if v >= 0]
@@ -376,7 +504,11 @@ def main() -> int:
             f"{what:36s} median {statistics.median(ok):6.1f} ms  min {min(ok):6.1f}  "
             f"max {max(ok):6.1f}  (no change within 5 s: {bad})"
         )
-    m = {w: statistics.median([v for v in ms if v >= 0]) for w, ms in br.items() if w != "burst"}
+    m = {
+        w: statistics.median([v for v in ms if v >= 0])
+        for w, ms in br.items()
+        if w not in ("burst", "drag")
+    }
     print(
         f"browser view {m['browser view']:.1f} ms vs ipympl panel {m['ipympl panel']:.1f} ms: "
         f"{m['ipympl panel'] / m['browser view']:.1f}x faster (goal >= 4x, and <= 30 ms); "
@@ -392,6 +524,15 @@ def main() -> int:
                 f"{b:6.1f} ms (ratio {b / a:.2f}, goal <= 1.5), all {c:6.1f} ms"
             )
         print(f"presses never shown: {r['missed']}")
+    for where, r in br["drag"].items():
+        print(f"== mouse drag in {where}: {r['changes']} slider changes at {r['rate']:.1f}/s ==")
+        for what in ("pixels", "verdict"):
+            a, b, c = r[what]
+            print(
+                f"lag to the {what:8s} picture: first second {a:6.1f} ms, last second "
+                f"{b:6.1f} ms (ratio {b / a:.2f}), all {c:6.1f} ms"
+            )
+        print(f"changes never shown: {r['missed']}")
     return 0
 
 
