@@ -13,6 +13,11 @@ figure rendered to a PNG in an ``ipywidgets.Image`` after each change (no ``Outp
 under nbval, where no browser moves anything, the cell runs, shows a text and checks nothing).
 ``set(name=value)`` moves a control from code, for a lesson or a test.
 
+Beside the figure, each also draws its scene in 3D in the browser (:class:`jerimun.view3d.
+ArmView`, when anywidget is installed; ``view3d=False`` leaves it out): the turning frame, the
+chain with its frames, every IK branch around a target the mouse can drag, the pose on the
+path with the first refused one.  Orbit and zoom it with the mouse; it follows the controls.
+
 >>> view = chain_sliders()
 >>> view.set(shoulder=30)
 >>> view.view.origins[4].round(1).tolist()
@@ -55,33 +60,53 @@ class Interactive:
     box; ``redraws``: how many times the picture was rendered.
     """
 
-    def __init__(self, view: Any, controls: dict[str, Any], draw: Callable[[], str]) -> None:
+    def __init__(self, view: Any, controls: dict[str, Any], draw: Callable[[], str],
+                 view3d: Any = None, draw3d: Callable[[], None] | None = None) -> None:
         self.view = view
         self.controls = controls
         self._draw = draw
+        self.view3d = view3d  # the 3D scene in the browser (an ArmView), or None
+        self._draw3d = draw3d
         self.image = W.Image(format="png")
         self.caption = W.HTML()
         self.redraws = 0
+        self._holding = False
         rows = [W.HBox(list(controls.values())[i:i + 3]) for i in range(0, len(controls), 3)]
-        self.widget = W.VBox([*rows, self.image, self.caption])
+        pictures = [self.image] if view3d is None else [self.image, view3d]
+        self.widget = W.VBox([*rows, *pictures, self.caption])
         for control in controls.values():
-            control.observe(lambda _change: self.redraw(), names="value")
+            control.observe(lambda _change: self._changed(), names="value")
         self.redraw()
 
+    def _changed(self) -> None:
+        if not self._holding:
+            self.redraw()
+
     def redraw(self) -> None:
-        """Apply the controls to the figure and render it."""
-        self.caption.value = self._draw()
+        """Apply the controls to the figure and render it; the 3D view first (it is cheap, and
+        the browser draws it while the PNG is rendered)."""
+        caption = self._draw()
+        if self._draw3d is not None:
+            self._draw3d()
+        self.caption.value = caption
         self.image.value = _png(self.view.fig)
         self.redraws += 1
 
     def set(self, **values: Any) -> None:
-        """Move controls from code: ``set(shoulder=30)``."""
+        """Move controls from code: ``set(shoulder=30)``; several at once redraw once."""
         unknown = sorted(set(values) - set(self.controls))
         if unknown:
             raise InvalidInput(f"no control {', '.join(unknown)}; the controls are "
                                f"{', '.join(self.controls)}")
-        for name, value in values.items():
-            self.controls[name].value = value
+        before = [c.value for c in self.controls.values()]
+        self._holding = True
+        try:
+            for name, value in values.items():
+                self.controls[name].value = value
+        finally:
+            self._holding = False
+        if [c.value for c in self.controls.values()] != before:
+            self.redraw()
 
     def _ipython_display_(self) -> None:
         from IPython.display import display
@@ -91,6 +116,22 @@ class Interactive:
     def __repr__(self) -> str:
         values = ", ".join(f"{k}={getattr(c, 'value', '')!r}" for k, c in self.controls.items())
         return f"<{type(self.view).__name__} under {values}>"
+
+
+def _view3d(arm: Any, wanted: bool | None, **kwargs: Any) -> Any:
+    """An :class:`~jerimun.view3d.ArmView` of ``arm``: always with ``wanted=True`` (anywidget
+    must be installed), never with False, and with None when anywidget is installed."""
+    if wanted is False:
+        return None
+    if wanted is not None and wanted is not True:
+        raise InvalidInput(f"view3d must be True, False or None; got {wanted!r}")
+    try:
+        from .view3d import ArmView
+    except ImportError:
+        if wanted:
+            raise
+        return None
+    return ArmView(arm, height=340, **kwargs)
 
 
 def _slider(description: str, lo: float, hi: float, value: float, step: float = 1.0) -> Any:
@@ -106,11 +147,15 @@ def _matrix_html(m: np.ndarray) -> str:
 
 
 # ---- lab 1 --------------------------------------------------------------------------------------
-def turn_frame(axis: str = "z", angle: float = 30.0) -> Interactive:
-    """A frame turning under a slider (degrees) about the chosen axis, with its rotation matrix.
+def turn_frame(axis: str = "z", angle: float = 30.0, view3d: bool | None = None) -> Interactive:
+    """A frame turning under a slider (degrees) about the chosen axis, with its rotation matrix;
+    in 3D the turned frame over the world frame (the arm hidden).
 
     >>> view = turn_frame("y", 90)
     >>> view.view.tips.round(6)[2].tolist()       # +θ about y turns z onto x (the paper's Ry)
+    [1.0, 0.0, 0.0]
+    >>> R = view.view3d.frames[1]["R"]            # the same frame in the 3D view (row-major)
+    >>> [R[2], R[5], R[8]]                        # its z axis
     [1.0, 0.0, 0.0]
     """
     rotations = {"x": kin.rot_x, "y": kin.rot_y, "z": kin.rot_z}
@@ -126,7 +171,20 @@ def turn_frame(axis: str = "z", angle: float = 30.0) -> Interactive:
         return (f"R{controls['axis'].value}({controls['angle'].value:.0f}°) ="
                 + _matrix_html(m[:3, :3]))
 
-    return Interactive(view, controls, draw)
+    v3 = _view3d(None, view3d, title="the turned frame (long axes) over the world frame")
+    if v3 is not None:
+        v3.show_arm = False
+        v3.camera = {"azim": 35, "elev": 25, "dist": 520, "center": [0, 0, 60]}
+
+    def draw3d() -> None:
+        m = rotations[controls["axis"].value](controls["angle"].value)
+        turned, world = np.eye(4), np.eye(4)
+        turned[:3, :3] = m[:3, :3]
+        turned[:3, 3] = world[:3, 3] = (0.0, 0.0, 60.0)  # above the bench, where it is seen
+        axis, angle = controls["axis"].value, controls["angle"].value
+        v3.show_frames([world, turned], labels=["", f"R{axis}({angle:.0f}°)"], size=[90, 150])
+
+    return Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
 
 
 # ---- lab 2 --------------------------------------------------------------------------------------
@@ -139,8 +197,16 @@ def _limits(arm: Any) -> list[tuple[float, float]]:
         return [(-90.0, 90.0)] * 5
 
 
-def chain_sliders(arm: Any = None, q: Sequence[float] = (0, 0, 0, 0, 0)) -> Interactive:
-    """The chain with a slider per joint: each link's frame moves with it."""
+def chain_sliders(arm: Any = None, q: Sequence[float] = (0, 0, 0, 0, 0),
+                  view3d: bool | None = None) -> Interactive:
+    """The chain with a slider per joint: each link's frame moves with it; in 3D the arm with
+    the same frames (red, with the validator's reasons, where a pose is refused).
+
+    >>> view = chain_sliders()
+    >>> view.set(shoulder=30)
+    >>> view.view3d.pose["p"][12:]                  # the tool's origin, drawn in the browser
+    [315.0, 0.0, 48.6]
+    """
     arm = figures._arm(arm)
     pose = kin.as_pose(q)
     view = figures.link_frames(pose, arm)
@@ -152,17 +218,30 @@ def chain_sliders(arm: Any = None, q: Sequence[float] = (0, 0, 0, 0, 0)) -> Inte
         x, y, z = view.origins[4]
         return f"tool at ({x:.1f}, {y:.1f}, {z:.1f}) mm"
 
-    return Interactive(view, controls, draw)
+    v3 = _view3d(arm, view3d, title="the chain and its frames 0..4")
+
+    def draw3d() -> None:
+        v3.show(view.q)
+        v3.show_frames(view.frames, labels=[n.split()[0] for n in figures.LinkFrames.NAMES],
+                       size=50)
+
+    return Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
 
 
 # ---- lab 3 --------------------------------------------------------------------------------------
-def ik_target(p: Sequence[float] = (200, 0, 150), arm: Any = None) -> Interactive:
+def ik_target(p: Sequence[float] = (200, 0, 150), arm: Any = None,
+              view3d: bool | None = None) -> Interactive:
     """The top and side views for a target moved by sliders: every branch, valid ones marked.
+    In 3D every branch is drawn around the target (refused ones red, faint), the first valid
+    one solid; drag the target with the mouse (shift-drag: up and down) and the sliders, the
+    views and the caption follow.
 
     >>> view = ik_target((200, 0, 150))
     >>> view.set(z=250)
     >>> view.view.p
     (200.0, 0.0, 250.0)
+    >>> view.view3d.target, [g["label"] for g in view.view3d.ghosts][:2]
+    ([200.0, 0.0, 250.0], ['front/up/forward', 'front/down/forward'])
     """
     arm = figures._arm(arm)
     x, y, z = kin.as_point(p)
@@ -183,7 +262,36 @@ def ik_target(p: Sequence[float] = (200, 0, 150), arm: Any = None) -> Interactiv
                          + "</span>"))
         return " · ".join(parts)
 
-    return Interactive(view, controls, draw)
+    v3 = _view3d(arm, view3d, title="every IK branch; drag the target")
+    out: Interactive
+
+    def draw3d() -> None:
+        v3.show_target([controls[c].value for c in "xyz"], draggable=True)
+        names = list(view.solutions)
+        if not names:
+            v3.show_ghosts([])
+            v3.show_arm = False
+            v3.title = "out of reach: no branch gets there"
+            return
+        valid = [n for n in names if not view.refused[n]]
+        v3.show_arm = bool(valid)
+        if valid:
+            v3.show(view.solutions[valid[0]])
+        v3.show_ghosts([view.solutions[n] for n in names], labels=names)
+        v3.title = (f"{len(valid)} of {len(names)} branches valid"
+                    + (f"; solid: {valid[0]}" if valid else ""))
+
+    def dragged(xyz: list[float]) -> None:
+        """The target was dragged in the browser: move the sliders there (within range)."""
+        values = {c: min(controls[c].max, max(controls[c].min, float(v)))
+                  for c, v in zip("xyz", xyz, strict=True)}
+        if any(controls[c].value != v for c, v in values.items()):
+            out.set(**values)
+
+    out = Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
+    if v3 is not None:
+        v3.on_target(dragged)
+    return out
 
 
 # ---- lab 4 --------------------------------------------------------------------------------------
@@ -196,8 +304,9 @@ ROUND_TRIP_POSES = {
 
 
 def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
-                      arm: Any = None) -> Interactive:
-    """§2.1.3 played: the pose, then the point FK gives, then each IK solution for it.
+                      arm: Any = None, view3d: bool | None = None) -> Interactive:
+    """§2.1.3 played: the pose, then the point FK gives, then each IK solution for it; in 3D
+    the start pose solid, the point marked, and the solutions shown so far as ghosts.
 
     >>> view = round_trip_player()
     >>> view.set(step=1)
@@ -236,7 +345,16 @@ def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
             rows.append(f"IK {name}: ({angles})°, FK of it is {err:.1e} mm from p")
         return "<br>".join(rows)
 
-    out = Interactive(view, controls, draw)
+    v3 = _view3d(arm, view3d, title="start pose (solid), p, and the IK solutions (ghosts)")
+
+    def draw3d() -> None:
+        step = controls["step"].value
+        v3.show(view.q)
+        v3.show_target(view.point if step >= 2 else None)
+        names = [n for n in view.poses if n != "start"][: max(0, step - 2)]
+        v3.show_ghosts([view.poses[n] for n in names], labels=names)
+
+    out = Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
     out.widget.children = (play, *out.widget.children)
     out.play = play
     return out
@@ -244,13 +362,15 @@ def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
 
 # ---- lab 5 --------------------------------------------------------------------------------------
 def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
-                n: int = 40) -> Interactive:
+                n: int = 40, view3d: bool | None = None) -> Interactive:
     """A joint-space motion played pose by pose; the first pose the validator refuses is marked.
+
+    In 3D: the pose on the path, the first refused pose as a red ghost.
 
     >>> view = path_player([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], n=20)
     >>> view.set(pose=view.view.first_refused)
-    >>> "refused" in view.caption.value
-    True
+    >>> "refused" in view.caption.value, view.view3d.ok
+    (True, False)
     """
     arm = figures._arm(arm)
     view = figures.path_figure(q0, q1, arm, n=n)
@@ -269,7 +389,15 @@ def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
                  f"the first refused pose is number {view.first_refused}")
         return f"pose {i} of {n}: ({angles})° — {state}<br>{first}"
 
-    out = Interactive(view, controls, draw)
+    v3 = _view3d(arm, view3d, title="the pose on the path; red ghost: the first refused one")
+    bad = view.first_refused
+
+    def draw3d() -> None:
+        v3.show(view.poses[controls["pose"].value])
+        if bad is not None and not v3.ghosts:
+            v3.show_ghosts([view.poses[bad]], labels=[f"first refused: {bad}"])
+
+    out = Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
     out.widget.children = (play, *out.widget.children)
     out.play = play
     return out

@@ -342,11 +342,31 @@ class ArmView(anywidget.AnyWidget):
 
     # ---- things to show beside the arm -------------------------------------------------------
     def show_frames(
-        self, frames: Sequence[Any], labels: Sequence[str] | None = None, size: float = 60.0
+        self,
+        frames: Sequence[Any],
+        labels: Sequence[str] | None = None,
+        size: float | Sequence[float] = 60.0,
     ) -> None:
         """Draw coordinate frames (4x4 transforms, mm) as x/y/z triads (red, green, blue),
-        replacing those shown before; ``labels`` names them.  ``[]`` clears them."""
+        replacing those shown before; ``labels`` names them; ``size`` is the axes' length in
+        mm, one for all or one per frame.  ``[]`` clears them.
+
+        >>> view = ArmView()
+        >>> view.show_frames([np.eye(4), np.eye(4)], labels=["", "turned"], size=[90, 150])
+        >>> [(f["label"], f["size"]) for f in view.frames]
+        [('', 90.0), ('turned', 150.0)]
+        """
         labels = list(labels or [])
+        frames = list(frames)
+        sizes = [size] * len(frames) if isinstance(size, (int, float)) else list(size)
+        if len(sizes) != len(frames) or not all(
+            isinstance(v, (int, float)) and not isinstance(v, bool) and 0 < v < 5000
+            for v in sizes
+        ):
+            raise InvalidInput(
+                f"size must be a length in mm (0 to 5000), or one per frame ({len(frames)}); "
+                f"got {size!r}"
+            )
         out = []
         for i, T4 in enumerate(frames):
             p, R = _frame(T4, f"frames[{i}]")
@@ -354,7 +374,7 @@ class ArmView(anywidget.AnyWidget):
                 {
                     "p": p,
                     "R": R,
-                    "size": float(size),
+                    "size": float(sizes[i]),
                     "label": str(labels[i]) if i < len(labels) else "",
                 }
             )

@@ -351,3 +351,69 @@ def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
         raise
     finally:
         page.context.close()
+
+
+LAB3 = "solutions/lab3-ik.ipynb"
+
+
+def test_lab3_the_ik_target_drags_in_3d_and_the_sliders_and_views_follow(
+    chromium, jupyter, scratch, tmp_path
+):
+    """Lab 3's "something to move", in the browser: every branch around the target in 3D;
+    dragging the target moves the x, y sliders (not z: it moves on its horizontal plane),
+    redraws the top and side views, and the 3D view draws the new target's branches."""
+    bk.copy_notebooks(scratch, {LAB3: LAB3})
+    blocked: list[str] = []
+    page = bk.new_page(chromium, blocked, width=1400, height=1000)
+    errors: list[str] = []
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    console: list[str] = []
+    page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
+    failed: list[str] = []
+    page.on("response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None)
+    try:
+        page.goto(jupyter.lab_url(LAB3), wait_until="domcontentloaded", timeout=60_000)
+        bk.wait_kernel_idle(page)
+        page.get_by_role("menuitem", name="Run", exact=True).wait_for(timeout=60_000)
+        bk.run_all(page, "lab")
+        title = page.locator(".jerimun-view-info").get_by_text(re.compile(r"branches valid"))
+        title.first.wait_for(timeout=90_000)
+        out = page.locator(".jerimun-view").first.locator(
+            "xpath=ancestor::*[contains(@class,'jp-OutputArea-output')]"
+        ).first
+        out.scroll_into_view_if_needed()
+        sliders = out.locator("[role=slider]")
+        before = [float(sliders.nth(i).get_attribute("aria-valuenow")) for i in range(3)]
+        png = out.locator("img").first.get_attribute("src")
+        bk.wait_view(page, lambda v: v["drawn"] not in ("", "pending"))
+        green = page.evaluate(
+            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
+            const [x, y] = c.dataset.targetXy.split(',').map(Number);
+            const r = c.getBoundingClientRect(); return {x: r.left + x, y: r.top + y}; }"""
+        )
+        assert green["x"] == green["x"], green  # the target marker is drawn
+        xy = "() => document.querySelector('canvas.jerimun-view-canvas').dataset.targetXy"
+        xy0 = page.evaluate(xy)
+        page.mouse.move(green["x"], green["y"])
+        page.mouse.down()
+        page.mouse.move(green["x"] - 60, green["y"] + 30, steps=6)
+        page.mouse.up()
+        deadline = time.monotonic() + 15
+        after = before
+        while time.monotonic() < deadline and after[:2] == before[:2]:
+            time.sleep(0.2)
+            after = [float(sliders.nth(i).get_attribute("aria-valuenow")) for i in range(3)]
+        assert after[:2] != before[:2] and after[2] == before[2], (before, after)
+        end = time.monotonic() + 15  # the top and side views are drawn again for it
+        while time.monotonic() < end and out.locator("img").first.get_attribute("src") == png:
+            time.sleep(0.2)
+        assert out.locator("img").first.get_attribute("src") != png
+        assert page.evaluate(xy) not in ("", xy0)  # the marker is drawn where it was dropped
+        out.screenshot(path=str(tmp_path / "lab3-ik-target.png"))
+        assert not errors, errors
+        assert not unexplained(console, blocked, failed), (console, failed)
+    except Exception:
+        page.screenshot(path=str(tmp_path / "failed-lab3.png"))
+        raise
+    finally:
+        page.context.close()

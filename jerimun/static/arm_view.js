@@ -375,13 +375,16 @@ function render({ model, el }) {
       if (opts.axes) triad(items, P[4], s.R, 55, "", alpha);
     }
     if (opts.label) {
-      const a = cam.p(P[4]);
+      // at the elbow (the branches of one IK target share their tool point), moved down
+      // below any label already there (mirrored branches share their elbow too)
+      const a = cam.p(P[2]);
+      const at = placeLabel(a[0] + 8, a[1] - 8);
       items.push({
         z: a[2] - 40,
         draw: () => {
           ctx.fillStyle = rgb(base, 1);
           ctx.font = "11px sans-serif";
-          ctx.fillText(opts.label, a[0] + 8, a[1] - 8);
+          ctx.fillText(opts.label, at[0], at[1]);
         },
       });
     }
@@ -459,7 +462,15 @@ function render({ model, el }) {
   }
 
   let targetHit = null;
+  let placed = []; // the labels of this frame's arms, so that none is written over another
+  function placeLabel(x, y) {
+    while (placed.some((q) => Math.abs(q[0] - x) < 90 && Math.abs(q[1] - y) < 12)) y += 13;
+    placed.push([x, y]);
+    return [x, y];
+  }
+
   function draw(now) {
+    placed = [];
     size();
     cam.frame(width, height);
     ctx.clearRect(0, 0, width, height);
@@ -536,7 +547,7 @@ function render({ model, el }) {
     // text
     const lines = [];
     if (model.get("title")) lines.push(`<b>${escapeHtml(model.get("title"))}</b>`);
-    if (live && live.p) {
+    if (live && live.p && model.get("show_arm")) {
       const p = pts(live)[4];
       lines.push(`tool at (${p[0].toFixed(0)}, ${p[1].toFixed(0)}, ${p[2].toFixed(0)}) mm`);
     }
