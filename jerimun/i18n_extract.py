@@ -42,6 +42,7 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "grading/manual.py": ("add_manual_rows",),  # a written answer's row in that file
     "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
     "hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # a lab's hints
+    "interactive.py": ("call:translate",),  # the labs' figures to move: captions, 3D titles
     "widgets.py": (  # the panel: its labels, its light's headline, its status line
         "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
         "call:_status_html",

@@ -39,6 +39,7 @@ import numpy as np
 from . import figures
 from . import kinematics as kin
 from .errors import InvalidInput
+from .i18n import translate
 
 __all__ = ["Interactive", "chain_sliders", "ik_target", "path_player", "round_trip_player",
            "turn_frame"]
@@ -171,7 +172,7 @@ def turn_frame(axis: str = "z", angle: float = 30.0, view3d: bool | None = None)
         return (f"R{controls['axis'].value}({controls['angle'].value:.0f}°) ="
                 + _matrix_html(m[:3, :3]))
 
-    v3 = _view3d(None, view3d, title="the turned frame (long axes) over the world frame")
+    v3 = _view3d(None, view3d, title=translate("the turned frame (long axes) over the world frame"))
     if v3 is not None:
         v3.show_arm = False
         v3.camera = {"azim": 35, "elev": 25, "dist": 520, "center": [0, 0, 60]}
@@ -216,9 +217,9 @@ def chain_sliders(arm: Any = None, q: Sequence[float] = (0, 0, 0, 0, 0),
     def draw() -> str:
         view.update([controls[n].value for n in JOINTS], redraw=False)
         x, y, z = view.origins[4]
-        return f"tool at ({x:.1f}, {y:.1f}, {z:.1f}) mm"
+        return translate(f"tool at ({x:.1f}, {y:.1f}, {z:.1f}) mm")
 
-    v3 = _view3d(arm, view3d, title="the chain and its frames 0..4")
+    v3 = _view3d(arm, view3d, title=translate("the chain and its frames 0..4"))
 
     def draw3d() -> None:
         v3.show(view.q)
@@ -253,16 +254,18 @@ def ik_target(p: Sequence[float] = (200, 0, 150), arm: Any = None,
     def draw() -> str:
         view.update([controls[c].value for c in "xyz"], redraw=False)
         if not view.solutions:
-            return "<b style='color:#d62728'>out of reach</b>: no branch gets there"
+            return (f"<b style='color:#d62728'>{translate('out of reach')}</b>: "
+                    + translate("no branch gets there"))
         parts = []
         for name in view.solutions:
             why = view.refused[name]
-            parts.append(f"<b>{name}</b>: " + ("valid" if not why else
-                         "<span style='color:#d62728'>refused: " + html.escape(why[0])
+            parts.append(f"<b>{name}</b>: " + (translate("valid") if not why else
+                         "<span style='color:#d62728'>" + translate("refused") + ": "
+                         + html.escape(translate(why[0]))
                          + "</span>"))
         return " · ".join(parts)
 
-    v3 = _view3d(arm, view3d, title="every IK branch; drag the target")
+    v3 = _view3d(arm, view3d, title=translate("every IK branch; drag the target"))
     out: Interactive
 
     def draw3d() -> None:
@@ -271,15 +274,15 @@ def ik_target(p: Sequence[float] = (200, 0, 150), arm: Any = None,
         if not names:
             v3.show_ghosts([])
             v3.show_arm = False
-            v3.title = "out of reach: no branch gets there"
+            v3.title = translate("out of reach") + ": " + translate("no branch gets there")
             return
         valid = [n for n in names if not view.refused[n]]
         v3.show_arm = bool(valid)
         if valid:
             v3.show(view.solutions[valid[0]])
         v3.show_ghosts([view.solutions[n] for n in names], labels=names)
-        v3.title = (f"{len(valid)} of {len(names)} branches valid"
-                    + (f"; solid: {valid[0]}" if valid else ""))
+        v3.title = (translate(f"{len(valid)} of {len(names)} branches valid")
+                    + ("; " + translate(f"solid: {valid[0]}") if valid else ""))
 
     def dragged(xyz: list[float]) -> None:
         """The target was dragged in the browser: move the sliders there (within range)."""
@@ -334,18 +337,19 @@ def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
             line.set_visible(name in shown and name in view.chains)
         view.marker.set_visible(step >= 2)
         if step == 1:
-            return "the start pose q"
+            return translate("the start pose q")
         if step == 2:
-            return "FK(q): the point p (green)"
+            return translate("FK(q): the point p (green)")
         rows = []
         for name in shown[1:]:
             back = arm.fk(view.poses[name])[:3, 3]
             err = float(np.linalg.norm(back - view.point))
             angles = ", ".join(f"{v:.1f}" for v in view.poses[name])
-            rows.append(f"IK {name}: ({angles})°, FK of it is {err:.1e} mm from p")
+            rows.append(translate(f"IK {name}: ({angles})°, FK of it is {err:.1e} mm from p"))
         return "<br>".join(rows)
 
-    v3 = _view3d(arm, view3d, title="start pose (solid), p, and the IK solutions (ghosts)")
+    v3 = _view3d(arm, view3d,
+                 title=translate("start pose (solid), p, and the IK solutions (ghosts)"))
 
     def draw3d() -> None:
         step = controls["step"].value
@@ -383,19 +387,22 @@ def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
         i = controls["pose"].value
         view.show(i, redraw=False)
         angles = ", ".join(f"{v:.1f}" for v in view.poses[i])
-        state = ("valid" if view.ok[i] else "<b style='color:#d62728'>refused</b>: "
-                 + html.escape("; ".join(arm.check(view.poses[i]).reasons[:2])))
-        first = ("no pose on this path is refused" if view.first_refused is None else
-                 f"the first refused pose is number {view.first_refused}")
-        return f"pose {i} of {n}: ({angles})° — {state}<br>{first}"
+        reasons = [translate(r) for r in arm.check(view.poses[i]).reasons[:2]]
+        state = (translate("valid") if view.ok[i] else
+                 f"<b style='color:#d62728'>{translate('refused')}</b>: "
+                 + html.escape("; ".join(reasons)))
+        first = (translate("no pose on this path is refused") if view.first_refused is None
+                 else translate(f"the first refused pose is number {view.first_refused}"))
+        return translate(f"pose {i} of {n}: ({angles})°") + f" — {state}<br>{first}"
 
-    v3 = _view3d(arm, view3d, title="the pose on the path; red ghost: the first refused one")
+    v3 = _view3d(arm, view3d,
+                 title=translate("the pose on the path; red ghost: the first refused one"))
     bad = view.first_refused
 
     def draw3d() -> None:
         v3.show(view.poses[controls["pose"].value])
         if bad is not None and not v3.ghosts:
-            v3.show_ghosts([view.poses[bad]], labels=[f"first refused: {bad}"])
+            v3.show_ghosts([view.poses[bad]], labels=[translate(f"first refused: {bad}")])
 
     out = Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
     out.widget.children = (play, *out.widget.children)

@@ -278,3 +278,25 @@ def test_several_controls_set_at_once_render_once():
     assert view.redraws == before + 1
     view.set(base=10)  # nothing changed: nothing rendered
     assert view.redraws == before + 1
+
+
+def test_in_portuguese_the_captions_and_the_3d_titles_are_portuguese():
+    from jerimun import i18n
+
+    i18n.set_language("pt-BR")
+    try:
+        view = ik_target((200, 0, 150))
+        assert "ramos válidos" in view.view3d.title and "sólido: front/up/forward" in (
+            view.view3d.title)
+        assert ("front/down/forward</b>: <span style='color:#d62728'>recusada: ombro 43,6° além"
+                in view.caption.value) and "refused" not in view.caption.value
+        view.set(x=420, z=300)
+        assert "fora de alcance" in view.caption.value and "nenhum ramo" in view.view3d.title
+        path = path_player([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], n=20)
+        assert "primeira pose recusada é a de número" in path.caption.value
+        assert path.view3d.ghosts[0]["label"].startswith("primeira recusada: ")
+        assert "referencial girado" in turn_frame().view3d.title
+    finally:
+        i18n.set_language(None)
+    view = ik_target((200, 0, 150))  # and English again
+    assert "branches valid" in view.view3d.title and "valid" in view.caption.value
