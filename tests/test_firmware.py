@@ -71,7 +71,8 @@ class Board:
         self.err = open(self.err_path, "w")  # noqa: SIM115 - closed in close()
         # -r: never faster than the wall clock, so the driver's keep-alive (200 ms of wall time)
         # always beats the firmware's 500 ms watchdog (simulated time); on a loaded machine the
-        # simulation may run slower than real time, which only makes the keep-alive safer.
+        # simulation may run slower than real time, which only makes the keep-alive safer (and
+        # once behind it goes on at real time: it does not sprint to catch up).
         args = [str(BUILD / "jerimun_sim"), "-r", "-p", str(self.log), "-t", "120"]
         if eeprom is not None:
             args += ["-e", str(eeprom)]
@@ -221,7 +222,7 @@ class Raw:
     def wait_event(self, name: bytes, timeout: float = 5.0, ping_every: float | None = 0.1
                    ) -> bytes:
         """Wait for ``@<name>``, pinging every 0.1 s of wall time so the watchdog (500 ms of the
-        simulated AVR's time, which runs up to about 2x faster than the wall clock) stays quiet."""
+        simulated AVR's time, never less than 500 ms of wall time with ``-r``) stays quiet."""
         end = time.monotonic() + timeout
         while True:
             for e in self.events:

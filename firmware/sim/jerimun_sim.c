@@ -20,7 +20,9 @@
  * -r         pace the simulation to the wall clock (1 simulated second = 1 s at most). Without
  *            it the simulation runs as fast as the host allows (several times real time while
  *            the firmware sleeps between interrupts); with it, a host (the Python driver) whose
- *            keep-alive runs on the wall clock sees the firmware's 500 ms watchdog as 500 ms.
+ *            keep-alive runs on the wall clock sees the firmware's 500 ms watchdog as 500 ms or
+ *            more: a simulation that fell behind (a busy machine) goes on at real time from
+ *            where it is, it never sprints to catch up.
  * -t SECONDS stop after this much simulated time (a safety net against orphans).
  *
  * SIGTERM/SIGINT (or the parent dying) stop it: the pulse file is flushed, the EEPROM
@@ -217,7 +219,7 @@ int main(int argc, char **argv) {
 				on_uart, (void *)&tx);
 
 	const avr_cycle_count_t limit = limit_s > 0 ? (avr_cycle_count_t)(limit_s * F_CPU_HZ) : 0;
-	const double t0 = wall_seconds();
+	double t0 = wall_seconds(); /* wall time at simulated time 0, moved on when the simulation falls behind */
 	avr_cycle_count_t next_check = 0, next_clock = 0;
 	int state = cpu_Running;
 	while (!stop_requested && state != cpu_Done && state != cpu_Crashed) {
@@ -235,6 +237,12 @@ int main(int argc, char **argv) {
 				double ahead = (double)avr->cycle / F_CPU_HZ - (wall_seconds() - t0);
 				if (ahead > 0.0005)
 					usleep((useconds_t)(ahead * 1e6));
+				else if (ahead < -0.005)
+					/* fell behind (the host was busy): go on from here at real time, not
+					 * faster, so that no stretch of simulated time (the firmware's 500 ms
+					 * watchdog) ever passes quicker than on the wall clock, where the
+					 * host's keep-alive runs; catching up would sprint through it */
+					t0 += -ahead - 0.005;
 			}
 		}
 	}
