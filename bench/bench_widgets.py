@@ -203,17 +203,8 @@ MPL_NB = "notebooks/start-here-matplotlib.ipynb"
 def _notebooks(scratch: Path) -> None:
     """The bare plot, and the start-here notebook with the panel's ipympl view, beside the
     start-here notebook itself (the browser view)."""
-    import nbformat
-
     bk.copy_notebooks(scratch)
-    nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_code_cell(BARE_CELL)]
-    nb.metadata["kernelspec"] = {
-        "name": "python3",
-        "display_name": "Python 3",
-        "language": "python",
-    }
-    nbformat.write(nb, scratch / "notebooks" / "bare-plot.ipynb")
+    bk.write_notebook(scratch / "notebooks" / "bare-plot.ipynb", BARE_CELL)
     text = (scratch / bk.START_HERE).read_text(encoding="utf-8")
     if text.count("ArmPanel(link=PORT)") != 1:
         raise SystemExit(
@@ -331,7 +322,7 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
         v = min(hi, max(lo, v + step))
         want.append(v)
     handle.focus()
-    page.evaluate(bk.BURST_RECORDER_JS, [".jerimun-plot"])
+    page.evaluate(bk.BURST_RECORDER_JS, [".jerimun-plot", None])
     t0 = time.perf_counter()
     for i, key in enumerate(keys):
         delay = t0 + i / rate - time.perf_counter()
@@ -339,7 +330,7 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
             time.sleep(delay)
         page.keyboard.press(key)
     time.sleep(2.0)  # let the last answers land
-    rec = page.evaluate("(() => { const r = window.__jerimunBurst; r.on = false; return r; })()")
+    rec = page.evaluate(bk.STOP_RECORDER_JS)
     final = float(handle.get_attribute("aria-valuenow"))
     kt, frames = rec["keys"], rec["frames"]
     if len(kt) != n or final != want[-1]:
@@ -351,33 +342,6 @@ def burst(page, handle, seconds: float, rate: float) -> dict[str, Any]:
     pixels = follow_lags(kt, want, frames, verdict=False)
     checked = follow_lags(kt, want, frames, verdict=True)
     return {"presses": n, **_seconds(kt, pixels, checked)}
-
-
-DRAG_RECORDER_JS = """
-([sel, hsel]) => {
-  const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
-  const ctx = c.getContext('2d', {willReadFrequently: true});
-  const h = document.querySelector(hsel);
-  const rec = {values: [], frames: [], on: true};
-  window.__jerimunDrag = rec;
-  let last = 0;
-  document.addEventListener('pointermove', () => { if (rec.on) last = performance.now(); }, true);
-  new MutationObserver(() => {
-    if (rec.on) rec.values.push([last, Number(h.getAttribute('aria-valuenow'))]);
-  }).observe(h, {attributes: true, attributeFilter: ['aria-valuenow']});
-  const tick = () => {
-    if (!rec.on) return;
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
-    let x = 0;
-    for (let i = 0; i < d.length; i += 4) x = (x * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
-    const ds = c.dataset;
-    rec.frames.push([performance.now(), x, ds.drawn, Number(ds.q0), Number(ds.verdictQ0)]);
-    requestAnimationFrame(tick);
-  };
-  requestAnimationFrame(tick);
-  return true;
-}
-"""
 
 
 def _seconds(times: list[float], pixels: list[float], verdict: list[float]) -> dict[str, Any]:
@@ -445,7 +409,7 @@ def drag(page, handle, seconds: float, rate: float = 60.0, steps: int = 2) -> di
     px = width / (hi - lo) * steps
     x, y = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
     value = float(handle.get_attribute("aria-valuenow"))
-    page.evaluate(DRAG_RECORDER_JS, [".jerimun-plot", ".jerimun-panel [role=slider]"])
+    page.evaluate(bk.BURST_RECORDER_JS, [".jerimun-plot", ".jerimun-panel [role=slider]"])
     page.mouse.move(x, y)
     page.mouse.down()
     n = int(round(seconds * rate))
@@ -462,7 +426,7 @@ def drag(page, handle, seconds: float, rate: float = 60.0, steps: int = 2) -> di
         page.mouse.move(x, y)
     page.mouse.up()
     time.sleep(2.0)  # let the last answers land
-    rec = page.evaluate("(() => { const r = window.__jerimunDrag; r.on = false; return r; })()")
+    rec = page.evaluate(bk.STOP_RECORDER_JS)
     times = [v[0] for v in rec["values"]]
     values = [v[1] for v in rec["values"]]
     if len(times) < n // 2:
@@ -516,24 +480,22 @@ def main() -> int:
     )
     if "burst" in br:
         r = br["burst"]
-        print(f"== burst: {r['presses']} presses at {r['rate']:.1f}/s ==")
-        for what in ("pixels", "verdict"):
-            a, b, c = r[what]
-            print(
-                f"lag to the {what:8s} picture: first second {a:6.1f} ms, last second "
-                f"{b:6.1f} ms (ratio {b / a:.2f}, goal <= 1.5), all {c:6.1f} ms"
-            )
+        _print_lags(f"burst: {r['presses']} presses at {r['rate']:.1f}/s", r, ", goal <= 1.5")
         print(f"presses never shown: {r['missed']}")
     for where, r in br["drag"].items():
-        print(f"== mouse drag in {where}: {r['changes']} slider changes at {r['rate']:.1f}/s ==")
-        for what in ("pixels", "verdict"):
-            a, b, c = r[what]
-            print(
-                f"lag to the {what:8s} picture: first second {a:6.1f} ms, last second "
-                f"{b:6.1f} ms (ratio {b / a:.2f}), all {c:6.1f} ms"
-            )
+        _print_lags(f"mouse drag in {where}: {r['changes']} slider changes at {r['rate']:.1f}/s", r)
         print(f"changes never shown: {r['missed']}")
     return 0
+
+
+def _print_lags(title: str, r: dict[str, Any], goal: str = "") -> None:
+    print(f"== {title} ==")
+    for what in ("pixels", "verdict"):
+        a, b, c = r[what]
+        print(
+            f"lag to the {what:8s} picture: first second {a:6.1f} ms, last second "
+            f"{b:6.1f} ms (ratio {b / a:.2f}{goal}), all {c:6.1f} ms"
+        )
 
 
 if __name__ == "__main__":

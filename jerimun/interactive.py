@@ -177,10 +177,8 @@ def turn_frame(axis: str = "z", angle: float = 30.0, view3d: bool | None = None)
         v3.show_arm = False
         v3.camera = {"azim": 35, "elev": 25, "dist": 520, "center": [0, 0, 60]}
 
-    def draw3d() -> None:
-        m = rotations[controls["axis"].value](controls["angle"].value)
-        turned, world = np.eye(4), np.eye(4)
-        turned[:3, :3] = m[:3, :3]
+    def draw3d() -> None:  # after draw(): view.m is the frame just drawn
+        turned, world = np.array(view.m, dtype=float), np.eye(4)
         turned[:3, 3] = world[:3, 3] = (0.0, 0.0, 60.0)  # above the bench, where it is seen
         axis, angle = controls["axis"].value, controls["angle"].value
         v3.show_frames([world, turned], labels=["", f"R{axis}({angle:.0f}°)"], size=[90, 150])
@@ -398,11 +396,11 @@ def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
     v3 = _view3d(arm, view3d,
                  title=translate("the pose on the path; red ghost: the first refused one"))
     bad = view.first_refused
+    if v3 is not None and bad is not None:
+        v3.show_ghosts([view.poses[bad]], labels=[translate(f"first refused: {bad}")])
 
     def draw3d() -> None:
         v3.show(view.poses[controls["pose"].value])
-        if bad is not None and not v3.ghosts:
-            v3.show_ghosts([view.poses[bad]], labels=[translate(f"first refused: {bad}")])
 
     out = Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
     out.widget.children = (play, *out.widget.children)

@@ -154,6 +154,11 @@ def arm_state(
     }
 
 
+def _check_fps(fps: Any) -> None:
+    if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not 0.1 <= fps <= 120:
+        raise InvalidInput(f"fps must be a number from 0.1 to 120; got {fps!r}")
+
+
 def _frame(T4: Any, what: str) -> tuple[list[float], list[float]]:
     a = np.asarray(T4, dtype=float)
     if a.shape != (4, 4) or not np.all(np.isfinite(a)):
@@ -473,8 +478,7 @@ class ArmView(anywidget.AnyWidget):
         refused pose stays shown as a red ghost with its reasons.  Returns the index of the
         first refused pose, or None when every pose is valid.  The kernel sends the path
         once; :meth:`stop` ends it (the live pose comes back)."""
-        if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not 0.1 <= fps <= 120:
-            raise InvalidInput(f"fps must be a number from 0.1 to 120; got {fps!r}")
+        _check_fps(fps)
         qs = _poses(poses)
         checks = self.arm.check(qs, reasons=True)
         bad = np.flatnonzero(~np.asarray(checks.ok))
@@ -483,15 +487,7 @@ class ArmView(anywidget.AnyWidget):
             arm_state(self.arm, q, bool(checks.ok[i]), checks.reasons[i], self.gripper_range)
             for i, q in enumerate(qs)
         ]
-        self._seq += 1
-        self.animation = {
-            "frames": frames,
-            "fps": float(fps),
-            "loop": bool(loop),
-            "first_refused": first,
-            "id": self._seq,
-        }
-        self.playing = True
+        self._animate(frames, fps, loop, first)
         self.play_checks = checks
         return first
 
@@ -522,8 +518,7 @@ class ArmView(anywidget.AnyWidget):
         """Animate coordinate frames in the browser (a rotating frame, a chain's frames moving):
         ``steps`` is a list with, per step, one 4x4 transform (mm) or a list of them; the
         arm stays as it is (``view.show_arm = False`` hides it).  Returns the step count."""
-        if isinstance(fps, bool) or not isinstance(fps, (int, float)) or not 0.1 <= fps <= 120:
-            raise InvalidInput(f"fps must be a number from 0.1 to 120; got {fps!r}")
+        _check_fps(fps)
         rows = list(steps)
         if not rows or len(rows) > MAX_POSES:
             raise InvalidInput(f"steps must hold 1 to {MAX_POSES} steps; got {len(rows)}")
@@ -543,16 +538,20 @@ class ArmView(anywidget.AnyWidget):
                 label = str(labels[j]) if j < len(labels) else ""
                 triads.append({"p": p, "R": R, "size": float(size), "label": label})
             frames.append({"triads": triads})
+        self._animate(frames, fps, loop, None)
+        return len(frames)
+
+    def _animate(self, frames: list[dict], fps: float, loop: bool, first: int | None) -> None:
+        """Send an animation: the browser plays ``frames`` at ``fps``."""
         self._seq += 1
         self.animation = {
             "frames": frames,
             "fps": float(fps),
             "loop": bool(loop),
-            "first_refused": None,
+            "first_refused": first,
             "id": self._seq,
         }
         self.playing = True
-        return len(frames)
 
     def stop(self) -> None:
         """End an animation; the live pose is drawn again."""

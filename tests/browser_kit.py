@@ -106,6 +106,22 @@ def copy_notebooks(dest: Path, names: dict[str, str] | None = None) -> Path:
     return dest
 
 
+
+def write_notebook(path: Path, *cells: str) -> Path:
+    """A notebook of these code cells, on the python3 kernel, at ``path``."""
+    import nbformat
+
+    nb = nbformat.v4.new_notebook()
+    nb.cells = [nbformat.v4.new_code_cell(c) for c in cells]
+    nb.metadata["kernelspec"] = {
+        "name": "python3",
+        "display_name": "Python 3",
+        "language": "python",
+    }
+    path.parent.mkdir(parents=True, exist_ok=True)
+    nbformat.write(nb, path)
+    return path
+
 @contextlib.contextmanager
 def serve(
     kind: str, workdir: Path, notebook: str = START_HERE, root: Path = ROOT, env: dict | None = None
@@ -344,19 +360,26 @@ def wait_reported(page, index: int, value: float, timeout_s: float = 10.0, tol: 
     raise AssertionError(f"the arm reported {got}, not θ{index + 1} = {value}")
 
 
-# Arms a watcher inside the page: the time of the next real keydown (capture phase) to the
-# first animation frame whose plot pixels differ from before.  performance.now on both ends.
-ARM_LATENCY_JS = """
-([sel]) => {
-  const cs = [...document.querySelectorAll(sel + ' canvas')];
-  const c = cs.sort((a, b) => b.width * b.height - a.width * a.height)[0];
-  const ctx = c.getContext('2d', {willReadFrequently: true});
-  const snap = () => {
+# The pixels' fingerprint the latency measurements compare from frame to frame: a hash of the
+# RGB of every pixel of a canvas (a JS function, put inside the page functions below).
+PIXEL_HASH_JS = """
+  const pixelHash = (ctx, c) => {
     const d = ctx.getImageData(0, 0, c.width, c.height).data;
     let h = 0;
     for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
     return h;
-  };
+  };"""
+
+
+# Arms a watcher inside the page: the time of the next real keydown (capture phase) to the
+# first animation frame whose plot pixels differ from before.  performance.now on both ends.
+ARM_LATENCY_JS = """
+([sel]) => {
+""" + PIXEL_HASH_JS + """
+  const cs = [...document.querySelectorAll(sel + ' canvas')];
+  const c = cs.sort((a, b) => b.width * b.height - a.width * a.height)[0];
+  const ctx = c.getContext('2d', {willReadFrequently: true});
+  const snap = () => pixelHash(ctx, c);
   const before = snap();
   window.__jerimunLatency = new Promise((resolve) => {
     const onKey = () => {
@@ -405,14 +428,10 @@ def wait_reported_steady(page, steady_s: float = 1.0, timeout_s: float = 30.0) -
 # draw call, turns to a new pose number) with pixels differing from before the key press.
 VIEW_LATENCY_JS = """
 ([sel]) => {
+""" + PIXEL_HASH_JS + """
   const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
   const ctx = c.getContext('2d', {willReadFrequently: true});
-  const snap = () => {
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
-    let h = 0;
-    for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
-    return h;
-  };
+  const snap = () => pixelHash(ctx, c);
   const before = snap();
   const drawnBefore = c.dataset.drawn;
   window.__jerimunLatency = new Promise((resolve) => {
@@ -451,27 +470,35 @@ def view_key_latency_ms(
     return page.evaluate("window.__jerimunLatency")
 
 
-# Records, until stopped, every keydown's time and every animation frame's time, pixel hash
-# and the view's stamps: data-drawn, data-q0 (θ1 drawn), data-verdict-q0 (θ1 of the kernel's
-# latest pose, whose verdict the frame's colour and reasons show) (for the burst).
+# Records, until stopped, every keydown's time, every value the slider handle ``hsel`` takes
+# (with the time of the pointermove that gave it, for a drag; no handle: none), and every
+# animation frame's time, pixel hash and the view's stamps: data-drawn, data-q0 (θ1 drawn),
+# data-verdict-q0 (θ1 of the kernel's latest pose, whose verdict the frame's colour and
+# reasons show). For the burst and the drags of bench/bench_widgets.py.
 BURST_RECORDER_JS = """
-([sel]) => {
+([sel, hsel]) => {
+""" + PIXEL_HASH_JS + """
   const c = document.querySelector(sel + ' canvas.jerimun-view-canvas');
   const ctx = c.getContext('2d', {willReadFrequently: true});
-  const rec = {keys: [], frames: [], on: true};
+  const rec = {keys: [], values: [], frames: [], on: true};
   window.__jerimunBurst = rec;
   const onKey = () => { if (rec.on) rec.keys.push(performance.now()); };
   document.addEventListener('keydown', onKey, true);
+  let moved = 0;
+  document.addEventListener('pointermove', () => { if (rec.on) moved = performance.now(); }, true);
+  const h = hsel ? document.querySelector(hsel) : null;
+  if (h) new MutationObserver(() => {
+    if (rec.on) rec.values.push([moved, Number(h.getAttribute('aria-valuenow'))]);
+  }).observe(h, {attributes: true, attributeFilter: ['aria-valuenow']});
   const tick = () => {
     if (!rec.on) return;
-    const d = ctx.getImageData(0, 0, c.width, c.height).data;
-    let h = 0;
-    for (let i = 0; i < d.length; i += 4) h = (h * 31 + d[i] + d[i + 1] + d[i + 2]) >>> 0;
     const ds = c.dataset;
-    rec.frames.push([performance.now(), h, ds.drawn, Number(ds.q0), Number(ds.verdictQ0)]);
+    rec.frames.push([performance.now(), pixelHash(ctx, c), ds.drawn, Number(ds.q0),
+                     Number(ds.verdictQ0)]);
     requestAnimationFrame(tick);
   };
   requestAnimationFrame(tick);
   return true;
 }
 """
+STOP_RECORDER_JS = "(() => { const r = window.__jerimunBurst; r.on = false; return r; })()"

@@ -1,8 +1,20 @@
-"""What the Portuguese tests share: a detector of English prose left in a translated text."""
+"""What the Portuguese tests share: the course's paths, and a detector of English prose left in a
+translated text."""
 
 from __future__ import annotations
 
+import json
 import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parent.parent
+SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
+NAMES = [p.name for p in SOLUTIONS]
+PT = ROOT / "labs" / "pt-BR"
+
+
+def load(path: Path) -> dict:
+    return json.loads(path.read_text(encoding="utf-8"))
 
 # Words of English prose that Portuguese never uses (so a hit is an untranslated sentence).
 ENGLISH = {

@@ -25,6 +25,7 @@ import re
 import shutil
 import time
 from pathlib import Path
+from typing import Any, NamedTuple
 
 import browser_kit as bk
 import pytest
@@ -46,6 +47,36 @@ def chromium():
 
 def slider_value(handle) -> float:
     return float(handle.get_attribute("aria-valuenow"))
+
+
+class Watched(NamedTuple):
+    """A page and what it said: the off-machine requests its guard aborted, page errors, console
+    errors, and the server's error answers (their URLs say whose)."""
+
+    page: Any
+    blocked: list[str]
+    errors: list[str]
+    console: list[str]
+    failed: list[str]
+
+
+def watched_page(chromium) -> Watched:
+    """A fresh 1400x1000 page that records its errors (see :class:`Watched`)."""
+    blocked: list[str] = []
+    w = Watched(bk.new_page(chromium, blocked, width=1400, height=1000), blocked, [], [], [])
+    w.page.on("pageerror", lambda exc: w.errors.append(str(exc)))
+    w.page.on("console", lambda m: w.console.append(m.text) if m.type == "error" else None)
+    w.page.on(
+        "response", lambda r: w.failed.append(f"{r.status} {r.url}") if r.status >= 400 else None
+    )
+    return w
+
+
+# where the browser view draws its target marker, in page pixels (the canvas's data-target-xy
+# is in the canvas's own CSS pixels)
+TARGET_XY_JS = """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
+  const [x, y] = c.dataset.targetXy.split(',').map(Number);
+  const r = c.getBoundingClientRect(); return {x: r.left + x, y: r.top + y}; }"""
 
 
 def wait_value(handle, want: float, timeout_s: float = 10.0) -> float:
@@ -139,16 +170,7 @@ def test_a_key_press_moves_the_plotted_arm_and_the_simulated_arm(
 ):
     t0 = time.monotonic()
     with server_for(kind, request, scratch, tmp_path) as (server, url):
-        blocked: list[str] = []
-        page = bk.new_page(chromium, blocked, width=1400, height=1000)
-        errors: list[str] = []
-        page.on("pageerror", lambda exc: errors.append(str(exc)))
-        console: list[str] = []
-        page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
-        failed: list[str] = []  # the server's error answers: their URLs say whose
-        page.on(
-            "response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None
-        )
+        page, blocked, errors, console, failed = watched_page(chromium)
         try:
             page.goto(url, wait_until="domcontentloaded", timeout=60_000)
             if kind == "lab":
@@ -288,24 +310,8 @@ view"""
 def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
     chromium, jupyter, scratch, tmp_path
 ):
-    import nbformat
-
-    nb = nbformat.v4.new_notebook()
-    nb.cells = [nbformat.v4.new_code_cell(VIEW_CELL)]
-    nb.metadata["kernelspec"] = {
-        "name": "python3",
-        "display_name": "Python 3",
-        "language": "python",
-    }
-    nbformat.write(nb, scratch / VIEW_NB)
-    blocked: list[str] = []
-    page = bk.new_page(chromium, blocked, width=1400, height=1000)
-    errors: list[str] = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    console: list[str] = []
-    page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
-    failed: list[str] = []  # the server's error answers: their URLs say whose
-    page.on("response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None)
+    bk.write_notebook(scratch / VIEW_NB, VIEW_CELL)
+    page, blocked, errors, console, failed = watched_page(chromium)
     try:
         page.goto(jupyter.lab_url(VIEW_NB), wait_until="domcontentloaded", timeout=60_000)
         bk.wait_kernel_idle(page)
@@ -328,11 +334,7 @@ def test_lab_the_view_plays_a_sweep_shows_a_cloud_and_its_target_drags(
         )
         assert purple > 400, purple  # the workspace's point cloud
         # drag the green target marker 80 px right: the kernel hears where it went
-        green = page.evaluate(
-            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
-            const [x, y] = c.dataset.targetXy.split(',').map(Number);
-            const r = c.getBoundingClientRect(); return {x: r.left + x, y: r.top + y}; }"""
-        )
+        green = page.evaluate(TARGET_XY_JS)
         assert green["x"] == green["x"], green  # the view says where its marker is drawn
         page.mouse.move(green["x"], green["y"])
         page.mouse.down()
@@ -363,14 +365,7 @@ def test_lab3_the_ik_target_drags_in_3d_and_the_sliders_and_views_follow(
     dragging the target moves the x, y sliders (not z: it moves on its horizontal plane),
     redraws the top and side views, and the 3D view draws the new target's branches."""
     bk.copy_notebooks(scratch, {LAB3: LAB3})
-    blocked: list[str] = []
-    page = bk.new_page(chromium, blocked, width=1400, height=1000)
-    errors: list[str] = []
-    page.on("pageerror", lambda exc: errors.append(str(exc)))
-    console: list[str] = []
-    page.on("console", lambda m: console.append(m.text) if m.type == "error" else None)
-    failed: list[str] = []
-    page.on("response", lambda r: failed.append(f"{r.status} {r.url}") if r.status >= 400 else None)
+    page, blocked, errors, console, failed = watched_page(chromium)
     try:
         page.goto(jupyter.lab_url(LAB3), wait_until="domcontentloaded", timeout=60_000)
         bk.wait_kernel_idle(page)
@@ -386,11 +381,7 @@ def test_lab3_the_ik_target_drags_in_3d_and_the_sliders_and_views_follow(
         before = [float(sliders.nth(i).get_attribute("aria-valuenow")) for i in range(3)]
         png = out.locator("img").first.get_attribute("src")
         bk.wait_view(page, lambda v: v["drawn"] not in ("", "pending"))
-        green = page.evaluate(
-            """() => { const c = document.querySelector('canvas.jerimun-view-canvas');
-            const [x, y] = c.dataset.targetXy.split(',').map(Number);
-            const r = c.getBoundingClientRect(); return {x: r.left + x, y: r.top + y}; }"""
-        )
+        green = page.evaluate(TARGET_XY_JS)
         assert green["x"] == green["x"], green  # the target marker is drawn
         xy = "() => document.querySelector('canvas.jerimun-view-canvas').dataset.targetXy"
         xy0 = page.evaluate(xy)

@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from i18n_kit import english_words
+from i18n_kit import NAMES, PT, ROOT, english_words, load
 
 from jerimun import Arm, i18n
 from jerimun.checking import (
@@ -39,14 +39,6 @@ from jerimun.i18n_notebooks import (
     translate_notebook,
     write_catalogue,
 )
-
-ROOT = Path(__file__).resolve().parent.parent
-SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
-NAMES = [p.name for p in SOLUTIONS]
-PT = ROOT / "labs" / "pt-BR"
-
-def load(path: Path) -> dict:
-    return json.loads(path.read_text(encoding="utf-8"))
 
 
 @pytest.fixture

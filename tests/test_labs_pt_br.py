@@ -15,21 +15,12 @@ import re
 from pathlib import Path
 
 import pytest
-from i18n_kit import english_words
+from i18n_kit import NAMES, PT, ROOT, SOLUTIONS, english_words, load
 from nbval_kit import run_nbval
 
 from jerimun import hints, i18n
 from jerimun.checking import CheckFailed
 from jerimun.i18n_notebooks import translated_notebook
-
-ROOT = Path(__file__).resolve().parent.parent
-SOLUTIONS = sorted((ROOT / "solutions").glob("lab*.ipynb"))
-NAMES = [p.name for p in SOLUTIONS]
-PT = ROOT / "labs" / "pt-BR"
-
-
-def load(path: Path) -> dict:
-    return json.loads(path.read_text(encoding="utf-8"))
 
 
 def translated_solution(path: Path) -> dict:
@@ -42,7 +33,6 @@ def translated_solution(path: Path) -> dict:
         tags = cell["metadata"].get("tags", [])  # the English outputs are not compared here
         cell["metadata"]["tags"] = [t for t in tags if t != "nbval-check-output"]
     return nb
-
 
 
 @pytest.fixture(scope="module")
