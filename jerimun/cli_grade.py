@@ -32,7 +32,8 @@ import sys
 NEEDS_A_LOOK = ("flagged", "timeout", "crashed", "error")
 EXIT_CODES = {
     0: "every submission graded, no row needs a look (whatever the marks)",
-    1: "some row needs a look (" + ", ".join(NEEDS_A_LOOK) + ") or a notebook was skipped",
+    1: "some row needs a look (" + ", ".join(NEEDS_A_LOOK) + "), a notebook was skipped, or "
+       "two names differ only in case or accents",
     2: "bad input, or the sandbox cannot run on this machine (the message says what to do)",
     3: "stopped before the end (the dask scheduler was lost): finished rows are written, "
        "the rest are error rows; run again with --resume",
@@ -43,8 +44,9 @@ EPILOG = "exit status:\n" + "\n".join(f"  {code}  {text}" for code, text in EXIT
 def configure(parser: argparse.ArgumentParser) -> None:
     parser.formatter_class = argparse.RawDescriptionHelpFormatter
     parser.epilog = EPILOG
-    parser.add_argument("submissions", help="folder of submissions: one folder per student, "
-                        "or <student>_<lab>.ipynb files")
+    parser.add_argument("submissions", help="folder of submissions (one folder per student, "
+                        "<student>_<lab>.ipynb files, or Canvas's / Moodle's download names), "
+                        "or the LMS's download zip")
     parser.add_argument("--course", required=True,
                         help="the solution notebooks (folder or one .ipynb), e.g. solutions/")
     parser.add_argument("--out", default="grades.csv", help="the grades CSV (default grades.csv)")
@@ -109,12 +111,16 @@ def run(args: argparse.Namespace) -> int:
     if report.skipped:
         print(f"not graded: {len(report.skipped)} notebook(s) matched no student and lab "
               "(see the warnings above); rename them <student>_<lab>.ipynb", file=sys.stderr)
+    if report.clashes:
+        print(f"check: {len(report.clashes)} name(s) differ only in case or accents (see the "
+              "warnings above); give the course file a roster to tell students apart",
+              file=sys.stderr)
     if report.interrupted:
         print(f"stopped: {report.interrupted}; the rows finished are written, the others are "
               "error rows: run the same command with --resume to grade only those",
               file=sys.stderr)
         return 3
-    return 1 if attention or report.skipped else 0
+    return 1 if attention or report.skipped or report.clashes else 0
 
 
 def _limits(args: argparse.Namespace) -> object:

@@ -58,7 +58,7 @@ def test_discover_folders_flat_files_nested_and_missing(tmp_path):
         ("ann", "lab1"): "ann/work/lab1.ipynb", ("ann", "lab2"): None, ("ann", "lab2_ik"): None,
         ("bob_smith", "lab1"): "bob_smith_lab1.ipynb", ("bob_smith", "lab2"): None,
         ("bob_smith", "lab2_ik"): "bob_smith_lab2_ik.ipynb"}
-    assert any("2 copies" in n for s in subs for n in s.notes)
+    assert any("graded lab1.ipynb (the shallower copy)" in n for s in subs for n in s.notes)
     assert warnings == ["readme.ipynb: not <student>_<lab>.ipynb for a known lab; skipped"]
 
 
@@ -73,11 +73,12 @@ def test_discover_skips_the_graders_own_output_inside_the_submissions(tmp_path):
     assert [(s.student, s.lab) for s in subs] == [("ann", "lab1")] and warnings == []
 
 
-def test_discover_reads_lms_resubmission_names_and_keeps_the_newest(tmp_path):
+def test_discover_reads_lms_resubmission_names_and_keeps_the_latest_copy(tmp_path):
     import os
 
+    # modification times say the opposite of the copy numbers: they are never used
     for name, when in [("mike_lab7-test-1", 1), ("nina_lab7-test (1)", 1), ("Otto_Lab7-Test", 1),
-                       ("pat_lab7-test", 1), ("pat_lab7-test (2)", 2), ("pat_lab7-test-1", 0)]:
+                       ("pat_lab7-test", 3), ("pat_lab7-test (2)", 0), ("pat_lab7-test-1", 2)]:
         path = tmp_path / f"{name}.ipynb"
         path.write_text("{}")
         os.utime(path, (when * 1e9, when * 1e9))
@@ -87,7 +88,8 @@ def test_discover_reads_lms_resubmission_names_and_keeps_the_newest(tmp_path):
                    "Otto": "Otto_Lab7-Test.ipynb", "pat": "pat_lab7-test (2).ipynb"}
     assert warnings == []
     pat = next(s for s in subs if s.student == "pat")
-    assert any("graded the newer pat_lab7-test (2).ipynb" in n for n in pat.notes), pat.notes
+    assert any("graded pat_lab7-test (2).ipynb (the LMS's later copy)" in n
+               for n in pat.notes), pat.notes
 
 
 def test_cli_exits_1_when_a_notebook_was_skipped(monkeypatch, capsys, tmp_path):

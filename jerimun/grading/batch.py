@@ -43,6 +43,7 @@ from .course import Lab, load_course
 from .distributed import SchedulerLost, parse_scheduler, run_distributed
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
+from .lms import CLASH, unpack
 from .manual import add_manual_rows, read_scores
 from .progress import Progress
 from .results import (
@@ -191,8 +192,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           output_limit: int = 1_000_000, keep: str | Path | None = None,
           sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
           resume: bool = False, progress: IO[str] | None = None,
-          manual: Any = None, review: str | Path | None = None) -> GradeReport:
-    """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
+          manual: Any = None, review: str | Path | None = None,
+          _times: dict[Path, Any] | None = None) -> GradeReport:
+    """Grade every submission in ``submissions`` (a folder, or an LMS's download zip) against
+    the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
     (default: ``feedback/`` beside it, ``<student>/<lab>.md``). ``keep``: a folder to keep the
@@ -208,8 +211,19 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
     """
 
-    started = time.monotonic()
     sub_root = Path(submissions)
+    if sub_root.is_file() and sub_root.suffix.lower() == ".zip":  # the LMS's download as it is
+        unzipped = Path(tempfile.mkdtemp(prefix="jerimun-unzip-"))
+        try:
+            times = unpack(sub_root, unzipped)
+            return grade(unzipped, course, out, jobs=jobs, timeout=timeout, totals=totals,
+                         feedback=feedback, allow_flagged=allow_flagged,
+                         output_limit=output_limit, keep=keep, sandbox=sandbox, limits=limits,
+                         scheduler=scheduler, resume=resume, progress=progress, manual=manual,
+                         review=review, _times=times)
+        finally:
+            shutil.rmtree(unzipped, ignore_errors=True)
+    started = time.monotonic()
     if not sub_root.is_dir():
         raise InvalidInput(f"{sub_root}: no such folder of submissions")
     if timeout <= 0:
@@ -235,7 +249,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         if not remote:  # before any work: a machine without it is told at once
             box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
                                 *([keep] if keep else [])], lims)
-    subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own)
+    subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own,
+                              times=_times)
     # only the labs handed in here: a gradebook import must not get zeros for the others
     handed = {s.lab for s in subs if s.path is not None}
     labs = [lab for lab in course_labs if lab.name in handed]
@@ -341,6 +356,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
                          skipped=[w for w in warnings if w.endswith("skipped")],
+                         clashes=[w for w in warnings if CLASH in w],
                          sandbox=describe(box) if not (remote and lims) else
                          "each kernel sandboxed (bubblewrap) on the dask workers")
     report.reviews = reviews

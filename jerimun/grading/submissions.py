@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-from . import kernel_guard
+from . import kernel_guard, lms
 from .course import Lab, cell_source, to_python
 from .scan import scan
 
@@ -34,6 +34,11 @@ class Submission:
     lab: str
     path: Path | None
     notes: list[str] = field(default_factory=list)
+    #: what the LMS said (jerimun.grading.lms): its user id, "canvas"/"moodle", late marker, time
+    user_id: str = ""
+    lms: str = ""
+    late: bool = False
+    submitted: Any = None
 
 
 class Unreadable(Exception):
@@ -64,50 +69,59 @@ def _hidden(path: Path) -> bool:
     return any(part.startswith(".") for part in path.parts)
 
 
-def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = ()
-             ) -> tuple[list[Submission], list[str]]:
+def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = (),
+             times: dict[Path, Any] | None = None) -> tuple[list[Submission], list[str]]:
     """Every student x lab in ``root`` (missing ones included), sorted; and warnings.
 
     ``exclude``: the grader's own outputs (a feedback folder inside ``root`` is no student).
+    ``times``: the LMS's submission time of files unpacked from its zip (:func:`lms.unpack`).
+    Whose each file is, and which copy is graded: :mod:`~jerimun.grading.lms`.
     A warning that ends in ``skipped`` names a notebook that was not graded.
     """
     root = Path(root)
-    found: dict[tuple[str, str], Path] = {}
-    notes: dict[tuple[str, str], list[str]] = {}
+    found: dict[tuple[str, str], list[lms.Found]] = {}
     warnings: list[str] = []
-    students: set[str] = set()
+    names: dict[str, set[str]] = {}
     own = {Path(p).resolve() for p in exclude}
+    times = {Path(k).resolve(): v for k, v in (times or {}).items()}
     for entry in sorted(root.iterdir()):
         if entry.name.startswith(".") or entry.resolve() in own:
             continue
         if entry.is_dir():
-            students.add(entry.name)
-            for lab in labs:
-                hits = sorted(p for p in entry.rglob(f"{lab}.ipynb")
-                              if not _hidden(p.relative_to(entry)))
-                if hits:
-                    hits.sort(key=lambda p: (len(p.relative_to(entry).parts), str(p)))
-                    found[(entry.name, lab)] = hits[0]
-                    if len(hits) > 1:
-                        notes.setdefault((entry.name, lab), []).append(
-                            f"{len(hits)} copies of {lab}.ipynb; graded "
-                            f"{hits[0].relative_to(root).as_posix()}")
+            student, system, uid = lms.parse_folder(entry.name)
+            who = lms.identity(student, system, uid)
+            names.setdefault(who, set()).add(student)
+            for path in sorted(p for p in entry.rglob("*.ipynb")
+                               if not _hidden(p.relative_to(entry))):
+                named = lms.parse_name(path.name, labs)
+                lab = lms._lab_of(path.stem, labs) if named is None or named.system else None
+                if lab is not None:  # a folder holds the files as the student named them
+                    named = lms.LmsName(student, lab[0], system, uid, copy=lab[1])
+                elif named is None or named.student.casefold() != student.casefold():
+                    continue
+                found.setdefault((who, named.lab), []).append(lms.Found(
+                    path, named, len(path.relative_to(entry).parts), times.get(path.resolve())))
         elif entry.suffix == ".ipynb":
-            pair = split_flat_name(entry.stem, labs)
-            if pair is None:
+            named = lms.parse_name(entry.name, labs)
+            if named is None:
                 warnings.append(f"{entry.name}: not <student>_<lab>.ipynb for a known lab; skipped")
                 continue
-            students.add(pair[0])
-            if pair in found:  # a resubmission (or a folder beside it): the newest is graded
-                old, new = sorted((found[pair], entry), key=lambda p: (p.stat().st_mtime, str(p)))
-                notes.setdefault(pair, []).append(
-                    f"two notebooks for {pair[1]}: graded the newer "
-                    f"{new.relative_to(root).as_posix()}, not {old.relative_to(root).as_posix()}")
-                found[pair] = new
-                continue
-            found[pair] = entry
-    subs = [Submission(s, lab, found.get((s, lab)), notes.get((s, lab), []))
-            for s in sorted(students) for lab in labs]
+            who = lms.identity(named.student, named.system, named.user_id)
+            found.setdefault((who, named.lab), []).append(
+                lms.Found(entry, named, 0, times.get(entry.resolve())))
+    for who in {w for w, _ in found}:
+        names.setdefault(who, set())
+    shown, chosen, notes = lms.merge(found, names)
+    warnings += lms.clashes(shown, names)
+    subs = []
+    for who in sorted(shown, key=lambda w: (shown[w], w)):
+        for lab in labs:
+            got = chosen.get((who, lab))
+            subs.append(Submission(
+                shown[who], lab, got.path if got else None, notes.get((who, lab), []),
+                user_id=who.split(":", 1)[1] if not who.startswith("name:") else "",
+                lms=got.name.system if got else "", late=bool(got and got.name.late),
+                submitted=got.submitted if got else None))
     return subs, warnings
 
 
