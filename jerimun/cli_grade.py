@@ -66,6 +66,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--manual", action="append", default=None, metavar="SCORES.csv",
                         help="the instructor's points for written answers (student, lab, "
                         "question, points[, comment]: the filled review/<lab>.csv); repeatable")
+    parser.add_argument("--course-file", default=None, metavar="COURSE.toml",
+                        help="due dates, extensions, the late rule, the roster and hand-grading "
+                        "precision (default: course.toml beside the solutions, if there)")
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
                         help="run each kernel in a bubblewrap sandbox (default), or 'none': "
                         "student code runs with your rights (said in the summary)")
@@ -87,7 +90,8 @@ def run(args: argparse.Namespace) -> int:
 
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
-                   keep=args.keep, manual=args.manual, sandbox=args.sandbox, limits=_limits(args),
+                   keep=args.keep, manual=args.manual, course_file=args.course_file,
+                   sandbox=args.sandbox, limits=_limits(args),
                    scheduler=args.scheduler, resume=args.resume,
                    progress=None if args.no_progress else sys.stderr)
     print(report.scope, file=sys.stderr)

@@ -40,6 +40,7 @@ from typing import IO, Any
 
 from ..errors import InvalidInput
 from .course import Lab, load_course
+from .course_file import add_late_rows, find_course_file
 from .distributed import SchedulerLost, parse_scheduler, run_distributed
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
@@ -193,6 +194,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
           resume: bool = False, progress: IO[str] | None = None,
           manual: Any = None, review: str | Path | None = None,
+          course_file: str | Path | None = None,
           _times: dict[Path, Any] | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` (a folder, or an LMS's download zip) against
     the solution notebooks in ``course``.
@@ -207,6 +209,9 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
     ``manual``: score CSV(s) for the written answers, ``review``: where their review files go
     (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
+    ``course_file``: the course's ``course.toml`` (default: beside the solutions, if there):
+    due dates and the late rule, the roster, hand-grading precision
+    (:mod:`jerimun.grading.course_file`).
     Returns the :class:`GradeReport`; a run stopped by a lost scheduler still writes every file
     (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
     """
@@ -220,7 +225,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          feedback=feedback, allow_flagged=allow_flagged,
                          output_limit=output_limit, keep=keep, sandbox=sandbox, limits=limits,
                          scheduler=scheduler, resume=resume, progress=progress, manual=manual,
-                         review=review, _times=times)
+                         review=review, course_file=course_file, _times=times)
         finally:
             shutil.rmtree(unzipped, ignore_errors=True)
     started = time.monotonic()
@@ -236,6 +241,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     if scheduler is not None:
         parse_scheduler(scheduler)
     course_labs = load_course(course)
+    course_file = find_course_file(course, course_file)  # due dates, the late rule, the roster
     scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
@@ -352,6 +358,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
     rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand
                                     Path(review) if review else out.parent / "review")
+    rows = add_late_rows(rows, subs, course_file)  # a late lab's deduction, a row of its own
     students = sorted({s.student for s in subs})
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,

@@ -32,7 +32,7 @@ __all__ = ["COLUMNS", "STATUSES", "GradeReport", "Row", "interpret", "write_feed
 
 COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message")
 STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error",
-            "manual")
+            "manual", "late")
 
 
 @dataclass(frozen=True, order=True)
