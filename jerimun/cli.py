@@ -30,6 +30,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
     "lab": ("jerimun.cli_lab", "open JupyterLab on the start-here notebook (the arm panel demo)"),
     "grade": ("jerimun.cli_grade", "autograde submissions against the solution notebooks (nbval)"),
+    "gradebook": ("jerimun.cli_gradebook", "a graded class as Canvas's or Moodle's grade import"),
 }
 
 

@@ -69,6 +69,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--course-file", default=None, metavar="COURSE.toml",
                         help="due dates, extensions, the late rule, the roster and hand-grading "
                         "precision (default: course.toml beside the solutions, if there)")
+    parser.add_argument("--gradebook", choices=("canvas", "moodle"), default=None,
+                        help="also write gradebook-<format>.csv beside --out, for the LMS's "
+                        "grade import (needs the roster in the course file)")
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
                         help="run each kernel in a bubblewrap sandbox (default), or 'none': "
                         "student code runs with your rights (said in the summary)")
@@ -91,6 +94,7 @@ def run(args: argparse.Namespace) -> int:
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
                    keep=args.keep, manual=args.manual, course_file=args.course_file,
+                   gradebook=args.gradebook,
                    sandbox=args.sandbox, limits=_limits(args),
                    scheduler=args.scheduler, resume=args.resume,
                    progress=None if args.no_progress else sys.stderr)
@@ -107,6 +111,8 @@ def run(args: argparse.Namespace) -> int:
     for path in report.files[:2]:
         print(f"wrote {path}")
     print(f"wrote {len(report.files) - 2} feedback files")
+    if report.gradebook is not None:
+        print(f"wrote {report.gradebook} (import it into the LMS's gradebook as it is)")
     for path in report.reviews:
         print(f"wrote {path} (written answers to grade by hand)")
     for r in attention[:20]:

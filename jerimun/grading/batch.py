@@ -42,6 +42,7 @@ from ..errors import InvalidInput
 from .course import Lab, load_course
 from .course_file import add_late_rows, find_course_file
 from .distributed import SchedulerLost, parse_scheduler, run_distributed
+from .gradebook import write_gradebook
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .lms import CLASH, unpack
@@ -194,7 +195,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
           resume: bool = False, progress: IO[str] | None = None,
           manual: Any = None, review: str | Path | None = None,
-          course_file: str | Path | None = None,
+          course_file: str | Path | None = None, gradebook: str | None = None,
           _times: dict[Path, Any] | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` (a folder, or an LMS's download zip) against
     the solution notebooks in ``course``.
@@ -209,6 +210,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
     ``manual``: score CSV(s) for the written answers, ``review``: where their review files go
     (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
+    ``gradebook``: ``"canvas"`` or ``"moodle"``: also write ``gradebook-<format>.csv`` beside
+    ``out``, for the LMS's grade import (:mod:`jerimun.grading.gradebook`).
     ``course_file``: the course's ``course.toml`` (default: beside the solutions, if there):
     due dates and the late rule, the roster, hand-grading precision
     (:mod:`jerimun.grading.course_file`).
@@ -225,7 +228,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          feedback=feedback, allow_flagged=allow_flagged,
                          output_limit=output_limit, keep=keep, sandbox=sandbox, limits=limits,
                          scheduler=scheduler, resume=resume, progress=progress, manual=manual,
-                         review=review, course_file=course_file, _times=times)
+                         review=review, course_file=course_file, gradebook=gradebook,
+                         _times=times)
         finally:
             shutil.rmtree(unzipped, ignore_errors=True)
     started = time.monotonic()
@@ -242,6 +246,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         parse_scheduler(scheduler)
     course_labs = load_course(course)
     course_file = find_course_file(course, course_file)  # due dates, the late rule, the roster
+    if gradebook is not None and course_file.roster is None:  # before grading, not after
+        write_gradebook([], course_file, gradebook, Path(os.devnull))
     scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
@@ -368,6 +374,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          "each kernel sandboxed (bubblewrap) on the dask workers")
     report.reviews = reviews
     write_outputs(report, out, totals, feedback, labs)
+    if gradebook is not None:  # the file the LMS imports (jerimun.grading.gradebook)
+        book = out.with_name(f"gradebook-{gradebook}.csv")
+        report.warnings += write_gradebook(rows, course_file, gradebook, book,
+                                           {s.student: s.user_id for s in subs if s.user_id})
+        report.gradebook = book
     from ..i18n_feedback import translate_feedback  # a Portuguese lab's feedback in Portuguese
 
     translate_feedback(feedback, subs, course)

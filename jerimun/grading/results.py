@@ -68,6 +68,8 @@ class GradeReport:
     scope: str = ""
     #: notebooks found but not graded (a name matching no lab): the run needs the instructor
     skipped: list[str] = field(default_factory=list)
+    #: the LMS gradebook written (--gradebook), or None
+    gradebook: Path | None = None
     #: names that differ only in case or accents (jerimun.grading.lms): the instructor checks
     clashes: list[str] = field(default_factory=list)
     #: how the kernels ran (sandboxed, or not and said so)

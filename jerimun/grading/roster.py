@@ -40,6 +40,7 @@ __all__ = ["CANVAS_IDENTITY", "MOODLE_IDENTITY", "Roster", "RosterEntry", "parse
 CANVAS_IDENTITY = ("Student", "ID", "SIS User ID", "SIS Login ID", "Section")
 #: Moodle's grade import maps one column onto users: these are the headers it maps by itself
 MOODLE_IDENTITY = {"email": "Email address", "idnumber": "ID number", "username": "Username"}
+_MOODLE_ITEM = re.compile(r"^[^:]+: (?P<title>.+) \((?:Real|Percentage|Letter)\)$")
 _CANVAS_ASSIGNMENT = re.compile(r"^(?P<title>.+) \((?P<id>\d+)\)$")
 
 
@@ -84,7 +85,8 @@ class Roster:
     path: Path
     header: list[str]
     entries: list[RosterEntry] = field(default_factory=list)
-    #: Canvas: assignment title -> its column header ("Lab 1" -> "Lab 1 (123)")
+    #: assignment title -> its column header (Canvas: "Lab 1" -> "Lab 1 (123)"; Moodle's grades
+    #: export: the grade item's name, "Lab 1")
     assignments: dict[str, str] = field(default_factory=dict)
 
     def find(self, student: str, user_id: str = "") -> RosterEntry | None:
@@ -126,6 +128,10 @@ def parse_roster(fh: IO[str], name: str) -> Roster:
         return roster
     if "First name" in col and "Last name" in col:
         roster = Roster("moodle", Path(name), header)
+        for h in header:  # the grades export: "Assignment: Lab 3 (Real)" is grade item "Lab 3"
+            found = _MOODLE_ITEM.match(h)
+            if found:
+                roster.assignments.setdefault(found.group("title"), found.group("title"))
         for row in rows[1:]:
             first, last = get(row, "First name"), get(row, "Last name")
             if not (first or last):

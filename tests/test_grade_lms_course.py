@@ -1,0 +1,251 @@
+"""A course run through Canvas and through Moodle, end to end with kernels: the LMS's download
+zip in, the late rule from course.toml, the gradebook out, checked against each format's
+published column rules.
+
+The rules checked (the sources):
+
+- Canvas, "How do I import grades in the Gradebook?" (Canvas Instructor Guide; restated by
+  OSU's "Import a CSV file into Carmen Grades"): the file needs one of Student / ID / SIS User ID,
+  plus SIS Login ID and Section; a column whose name is no existing assignment creates a new
+  assignment; read-only columns (Current/Final Score, totals) are ignored, so none is written; the
+  export (and the import) has a "Points Possible" row under the header; an assignment column is
+  named "<title> (<assignment id>)".
+- Moodle, grade/import/csv (grade_import_mapping_form and gradeimport_csv_load_data in
+  moodle/moodle): one column is mapped onto users as userid, username, useridnumber or
+  useremail, chosen by itself when its header is "User ID", "Username", "ID number" or
+  "Email address"; a grade column is mapped by itself when its header is a grade item's name
+  (or "<name> (Real)"); grades are numbers.
+
+One small lab (the grading fixture plus a written answer) and three or four students per LMS.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import copy
+import csv
+import io
+import json
+import os
+import re
+import zipfile
+from pathlib import Path
+
+import pytest
+
+from jerimun.cli import main
+from jerimun.grading.roster import CANVAS_IDENTITY, read_roster
+from jerimun.grading.sandbox import availability
+from jerimun.release import release_notebook
+
+FIXTURE = Path(__file__).parent / "fixtures" / "grading" / "solutions" / "lab_a.ipynb"
+SANDBOX = ["--sandbox", "bwrap" if availability() is None or os.environ.get("CI") else "none"]
+RUBRIC = [{"points": 1, "text": "names the signs of x and y"},
+          {"points": 1, "text": "says which quadrant is lost"}]
+MODEL = "y/x forgets the signs of x and y, so (-3, -4) looks like (3, 4)."
+
+CANVAS_EXPORT = (
+    "Student,ID,SIS User ID,SIS Login ID,Section,Lab A (4401),Quiz 1 (4402),"
+    "Current Points,Final Points,Current Score,Final Score\n"
+    "    Points Possible,,,,,8,10,(read only),(read only),(read only),(read only)\n"
+    '"Smith, Bob",12345,S0001,bsmith,PHYS 101 A,,8,8,8,80,80\n'
+    '"Souza, José",12346,S0002,jsouza,PHYS 101 B,,9,9,9,90,90\n'
+    '"Lee, Ann",12399,S0003,alee,PHYS 101 A,,7,7,7,70,70\n')
+MOODLE_EXPORT = (
+    '"First name","Last name","ID number",Institution,Department,"Email address",'
+    '"Assignment: Lab A (Real)","Course total (Real)","Last downloaded from this course"\n'
+    "Ana,Souza,2026001,,,ana@example.edu,-,0.00,1767000000\n"
+    "Bruno,Lima,2026002,,,bruno@example.edu,-,0.00,1767000000\n"
+    "Frank,Ocean,2026003,,,frank@example.edu,-,0.00,1767000000\n"
+    "frank,ocean,2026004,,,frank2@example.edu,-,0.00,1767000000\n")
+COURSE_TOML = """
+[late]
+percent_per_day = 10
+cap_percent = 50
+grace_minutes = 30
+[grading]
+manual_precision = "half"
+[roster]
+file = "{roster}"
+[labs.lab_a]
+due = 2026-03-01T23:59:00-03:00
+title = "Lab A"
+[extensions.alee]
+lab_a = 3
+"""
+
+
+def course_notebook() -> dict:
+    nb = json.loads(FIXTURE.read_text(encoding="utf-8"))
+    question = {"cell_type": "markdown", "metadata": {"jerimun": {"id": "a-q-why",
+                                                                  "role": "given"}},
+                "source": "**Question.** Why does atan(y/x) lose the quadrant?\n"}
+    written = {"cell_type": "markdown",
+               "metadata": {"jerimun": {"id": "a-why", "role": "answer", "manual": 2,
+                                        "rubric": RUBRIC}},
+               "source": f"### BEGIN SOLUTION: a few sentences\n{MODEL}\n### END SOLUTION\n"}
+    nb["cells"][3:3] = [question, written]
+    return nb
+
+
+NB = course_notebook()
+BLANK = release_notebook(NB, name="lab_a.ipynb")
+WRONG_ROT = "def rot_z_deg(theta):\n    return np.eye(4)\n"
+
+
+def submission(base: dict, **texts: str) -> bytes:
+    out = copy.deepcopy(base)
+    for cell in out["cells"]:
+        cid = cell["metadata"]["jerimun"]["id"]
+        if cid in texts:
+            cell["source"] = texts[cid]
+    return json.dumps(out).encode()
+
+
+def zipped(path: Path, members: dict[str, tuple[bytes, tuple[int, ...]]]) -> Path:
+    with zipfile.ZipFile(path, "w") as zf:
+        for name, (data, when) in members.items():
+            zf.writestr(zipfile.ZipInfo(name, when), data)
+    return path
+
+
+def run(*args: str) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main([*args, "--jobs", "2", "--timeout", "10", "--no-progress", *SANDBOX]
+                    if args[0] == "grade" else list(args))
+    return code, err.getvalue()
+
+
+def table(path: Path) -> list[dict]:
+    with open(path, encoding="utf-8", newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+def canvas_rules(path: Path, export: Path) -> list[list[str]]:
+    """The gradebook passes Canvas's import rules; its rows."""
+    with open(path, encoding="utf-8", newline="") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    assert set(header) & {"Student", "ID", "SIS User ID"}, header
+    assert {"SIS Login ID", "Section"} <= set(header), header
+    assert rows[1][0].strip() == "Points Possible"
+    roster = read_roster(export)
+    labs = [h for h in header if h not in CANVAS_IDENTITY]
+    assert labs and set(labs) <= set(roster.assignments.values()), labs  # none creates one
+    assert not [h for h in header if re.search(r"total|score|points|grade", h, re.I)]
+    by_id = {e.id: e for e in roster.entries}
+    for row in rows[2:]:
+        got = dict(zip(header, row, strict=True))
+        entry = by_id[got["ID"]]
+        assert (got["Student"], got["SIS User ID"], got["SIS Login ID"], got["Section"]) == (
+            entry.name, entry.sis_user_id, entry.login, entry.section)
+        for lab, most in zip(labs, rows[1][len(CANVAS_IDENTITY):], strict=True):
+            assert 0 <= float(got[lab]) <= float(most)
+    return rows
+
+
+def moodle_rules(path: Path, export: Path) -> list[list[str]]:
+    """The gradebook passes Moodle's CSV import rules (mapped by itself); its rows."""
+    with open(path, encoding="utf-8", newline="") as fh:
+        rows = list(csv.reader(fh))
+    header = rows[0]
+    auto = {"User ID": "userid", "Username": "username", "ID number": "useridnumber",
+            "Email address": "useremail"}
+    assert header[0] in auto and not set(header[1:]) & set(auto), header  # one identifier
+    roster = read_roster(export)
+    items = set(roster.assignments.values())
+    assert header[1:] and all(h in items or h.removesuffix(" (Real)") in items
+                              for h in header[1:]), header
+    field = {"Username": "login", "ID number": "idnumber", "Email address": "email"}[header[0]]
+    known = {getattr(e, field) for e in roster.entries}
+    for row in rows[1:]:
+        assert row[0] in known, row
+        assert all(re.fullmatch(r"\d+(\.\d+)?", v) for v in row[1:]), row
+    return rows
+
+
+@pytest.fixture(scope="module")
+def canvas(tmp_path_factory) -> dict:
+    root = tmp_path_factory.mktemp("canvas")
+    (root / "course").mkdir()
+    (root / "course" / "lab_a.ipynb").write_text(json.dumps(NB), encoding="utf-8")
+    (root / "course" / "export.csv").write_text(CANVAS_EXPORT, encoding="utf-8")
+    (root / "course" / "course.toml").write_text(COURSE_TOML.format(roster="export.csv"))
+    on_time, two_days_late = (2026, 3, 1, 20, 0, 0), (2026, 3, 3, 20, 0, 0)
+    download = zipped(root / "submissions.zip", {
+        "smithbob_12345_67890_lab_a.ipynb": (submission(BLANK), on_time),
+        # resubmitted two days late, with the right answers: this one is graded, and late
+        "smithbob_LATE_12345_67999_lab_a-1.ipynb": (submission(NB, **{"a-why": MODEL}),
+                                                   two_days_late),
+        "souzajose_12346_67100_lab_a.ipynb": (submission(NB, **{
+            "a-rot": WRONG_ROT, "a-why": "Because y/x forgets the signs of x and y!"}), on_time),
+        "leeann_LATE_12399_67200_lab_a.ipynb": (submission(NB), two_days_late),  # extension
+    })
+    out = root / "grades" / "grades.csv"
+    code, err = run("grade", str(download), "--course", str(root / "course"), "--out", str(out),
+                    "--gradebook", "canvas")
+    return {"root": root, "out": out, "code": code, "err": err,
+            "export": root / "course" / "export.csv"}
+
+
+def test_a_canvas_download_grades_into_a_gradebook_canvas_imports(canvas):
+    assert canvas["code"] == 0, canvas["err"]
+    rows = canvas_rules(canvas["out"].with_name("gradebook-canvas.csv"), canvas["export"])
+    assert rows[0] == [*CANVAS_IDENTITY, "Lab A (4401)"]
+    assert rows[1][5] == "8"  # 6 points of checks + 2 by hand
+    got = {r[1]: r[5] for r in rows[2:]}
+    # bob: the late resubmission (6 of 6), 2 started days late at 10 % a day; ann: on time by
+    # her extension; josé: rot wrong (3 of 6), hand score not given yet
+    assert got == {"12345": "4.8", "12346": "3", "12399": "6"}
+
+
+def test_a_late_lab_shows_points_earned_and_points_deducted(canvas):
+    rows = table(canvas["out"])
+    bob = [r for r in rows if r["student"] == "smithbob"]
+    assert bob[-1]["check"] == "late-penalty" and bob[-1]["status"] == "late"
+    assert bob[-1]["points"] == "-1.2"
+    assert "handed in 2 day(s) late: 20% of the 6 points earned deducted" in bob[-1]["message"]
+    assert any("the newer Canvas submission (67999 after 67890)" in r["message"] for r in bob)
+    assert not [r for r in rows if r["student"] == "leeann" and r["status"] == "late"]
+    feedback = (canvas["out"].parent / "feedback" / "smithbob" / "lab_a.md").read_text()
+    assert "late-penalty | -1.2 / 0 | late" in feedback and "Score: 4.8 / 8" in feedback
+
+
+@pytest.fixture(scope="module")
+def moodle(tmp_path_factory) -> dict:
+    root = tmp_path_factory.mktemp("moodle")
+    (root / "course").mkdir()
+    (root / "course" / "lab_a.ipynb").write_text(json.dumps(NB), encoding="utf-8")
+    (root / "grades-export.csv").write_text(MOODLE_EXPORT, encoding="utf-8")
+    toml = root / "moodle.toml"
+    toml.write_text(COURSE_TOML.format(roster="grades-export.csv"))
+    when = (2026, 3, 1, 12, 0, 0)
+    download = zipped(root / "Lab A-12-download.zip", {  # "Download submissions in folders"
+        "Ana Souza_4321_assignsubmission_file_/lab_a.ipynb": (submission(NB), when),
+        "Bruno Lima_4322_assignsubmission_file_/work/Lab_A.ipynb": (submission(BLANK), when),
+        "Frank Ocean_4323_assignsubmission_file_/lab_a.ipynb": (submission(BLANK), when),
+        "frank ocean_4324_assignsubmission_file_/lab_a.ipynb": (submission(BLANK), when),
+    })
+    out = root / "grades" / "grades.csv"
+    code, err = run("grade", str(download), "--course", str(root / "course"), "--out", str(out),
+                    "--course-file", str(toml))
+    book_code, book_err = run("gradebook", str(out.parent), "--format", "moodle",
+                              "--course-file", str(toml))
+    return {"root": root, "out": out, "code": code, "err": err, "book": book_code,
+            "book_err": book_err, "export": root / "grades-export.csv"}
+
+
+def test_a_moodle_download_grades_into_a_gradebook_moodle_imports(moodle):
+    assert moodle["book"] == 0, moodle["book_err"]
+    rows = moodle_rules(moodle["out"].with_name("gradebook-moodle.csv"), moodle["export"])
+    assert rows[0] == ["Email address", "Lab A"]
+    got = dict(rows[1:])
+    assert got["ana@example.edu"] == "6" and got["bruno@example.edu"] == "0"
+
+
+def test_names_that_differ_only_in_case_are_reported_and_exit_1(moodle):
+    assert moodle["code"] == 1
+    assert "'Frank Ocean' and 'frank ocean' differ only in case or accents" in moodle["err"]
+    students = {r["student"] for r in table(moodle["out"])}
+    assert students == {"Ana Souza", "Bruno Lima", "Frank Ocean", "frank ocean"}
