@@ -69,6 +69,11 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--course-file", default=None, metavar="COURSE.toml",
                         help="due dates, extensions, the late rule, the roster and hand-grading "
                         "precision (default: course.toml beside the solutions, if there)")
+    parser.add_argument("--student", default=None, metavar="NAME",
+                        help="regrade only this student (any case, or their LMS user id) and "
+                        "update the class's files beside --out in place; every other row stays")
+    parser.add_argument("--lab", default=None, metavar="LAB",
+                        help="regrade only this lab (with --student: only that student's)")
     parser.add_argument("--gradebook", choices=("canvas", "moodle"), default=None,
                         help="also write gradebook-<format>.csv beside --out, for the LMS's "
                         "grade import (needs the roster in the course file)")
@@ -94,7 +99,7 @@ def run(args: argparse.Namespace) -> int:
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
                    keep=args.keep, manual=args.manual, course_file=args.course_file,
-                   gradebook=args.gradebook,
+                   gradebook=args.gradebook, student=args.student, lab=args.lab,
                    sandbox=args.sandbox, limits=_limits(args),
                    scheduler=args.scheduler, resume=args.resume,
                    progress=None if args.no_progress else sys.stderr)

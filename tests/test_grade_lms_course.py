@@ -183,10 +183,13 @@ def canvas(tmp_path_factory) -> dict:
         "leeann_LATE_12399_67200_lab_a.ipynb": (submission(NB), two_days_late),  # extension
     })
     out = root / "grades" / "grades.csv"
+    stale = out.parent / "feedback" / "dropped_student" / "lab_a.md"  # from an earlier run
+    stale.parent.mkdir(parents=True)
+    stale.write_text("# old")
     code, err = run("grade", str(download), "--course", str(root / "course"), "--out", str(out),
                     "--gradebook", "canvas")
-    return {"root": root, "out": out, "code": code, "err": err,
-            "export": root / "course" / "export.csv"}
+    return {"root": root, "out": out, "code": code, "err": err, "stale": stale,
+            "export": root / "course" / "export.csv", "download": download}
 
 
 def test_a_canvas_download_grades_into_a_gradebook_canvas_imports(canvas):
@@ -249,3 +252,64 @@ def test_names_that_differ_only_in_case_are_reported_and_exit_1(moodle):
     assert "'Frank Ocean' and 'frank ocean' differ only in case or accents" in moodle["err"]
     students = {r["student"] for r in table(moodle["out"])}
     assert students == {"Ana Souza", "Bruno Lima", "Frank Ocean", "frank ocean"}
+
+
+def snapshot(folder: Path) -> dict[str, bytes]:
+    return {p.relative_to(folder).as_posix(): p.read_bytes()
+            for p in sorted(folder.rglob("*")) if p.is_file()}
+
+
+def lines_of(data: bytes, who: str) -> tuple[list[bytes], list[bytes]]:
+    """(lines about ``who``, every other line) of a CSV's bytes."""
+    lines = data.split(b"\n")
+    return ([ln for ln in lines if who.encode() in ln],
+            [ln for ln in lines if who.encode() not in ln])
+
+
+@pytest.fixture(scope="module")
+def regraded(canvas) -> dict:
+    root, out = canvas["root"], canvas["out"]
+    before = snapshot(out.parent)
+    fixed = zipped(root / "again.zip", {  # josé resubmits the rotation right
+        **{n: (zipfile.ZipFile(canvas["download"]).read(n), (2026, 3, 1, 20, 0, 0))
+           for n in zipfile.ZipFile(canvas["download"]).namelist()},
+        "souzajose_12346_67300_lab_a-1.ipynb": (submission(NB, **{
+            "a-why": "Because y/x forgets the signs of x and y!"}), (2026, 3, 1, 21, 0, 0))})
+    code, err = run("grade", str(fixed), "--course", str(root / "course"), "--out", str(out),
+                    "--gradebook", "canvas", "--student", "SouzaJose")
+    after_jose = snapshot(out.parent)
+    (root / "subs" / "diego").mkdir(parents=True)  # one student's own folder
+    (root / "subs" / "diego" / "lab_a.ipynb").write_bytes(submission(NB))
+    code2, err2 = run("grade", str(root / "subs" / "diego"), "--course", str(root / "course"),
+                      "--out", str(out))
+    return {"before": before, "after": after_jose, "code": code, "err": err, "code2": code2,
+            "err2": err2, "final": snapshot(out.parent)}
+
+
+def test_a_regrade_changes_only_its_students_rows(regraded):
+    before, after = regraded["before"], regraded["after"]
+    assert regraded["code"] == 0, regraded["err"]
+    for name in ("grades.csv", "totals.csv", "gradebook-canvas.csv", "review/lab_a.csv"):
+        who = "12346" if name.startswith("gradebook") else "souzajose"
+        old_jose, old_rest = lines_of(before[name], who)
+        new_jose, new_rest = lines_of(after[name], who)
+        assert new_rest == old_rest, name          # every other line byte-identical
+        assert new_jose != old_jose or name.startswith("review"), name
+    assert b"souzajose,6,6" in after["totals.csv"] or b"souzajose,6\n" in after["totals.csv"]
+    changed = {k for k in after if after[k] != before.get(k)}
+    assert changed == {"grades.csv", "totals.csv", "gradebook-canvas.csv",
+                       "feedback/souzajose/lab_a.md", "review/lab_a.md"} or changed == {
+        "grades.csv", "totals.csv", "gradebook-canvas.csv", "feedback/souzajose/lab_a.md"}
+
+
+def test_one_students_folder_is_graded_into_the_class(regraded, canvas):
+    assert regraded["code2"] == 0, regraded["err2"]
+    final, after = regraded["final"], regraded["after"]
+    new, rest = lines_of(final["grades.csv"], "diego")
+    assert len(new) == 4 and rest == lines_of(after["grades.csv"], "diego")[1]
+    assert "feedback/diego/lab_a.md" in final and "feedback/smithbob/lab_a.md" in final
+
+
+def test_stale_feedback_folders_are_removed(canvas):
+    assert not canvas["stale"].exists()
+    assert (canvas["out"].parent / "feedback" / "smithbob" / "lab_a.md").is_file()

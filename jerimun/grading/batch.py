@@ -29,6 +29,7 @@ jerimun.errors.InvalidInput: no-such-folder: no such folder of submissions
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import shutil
@@ -39,17 +40,20 @@ from pathlib import Path
 from typing import IO, Any
 
 from ..errors import InvalidInput
+from . import lms
 from .course import Lab, load_course
 from .course_file import add_late_rows, find_course_file
 from .distributed import SchedulerLost, parse_scheduler, run_distributed
-from .gradebook import write_gradebook
+from .gradebook import read_grades, write_gradebook
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .lms import CLASH, unpack
 from .manual import add_manual_rows, read_scores
 from .progress import Progress
+from .regrade import merge_reviews, merge_rows, remove_stale_feedback, select
 from .results import (
     _PROPERTY,
+    _SAFE,
     HIDDEN,
     RUNNING,
     GradeReport,
@@ -183,6 +187,17 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
     return outcome, interrupted, resumed
 
 
+def _old_labs(totals: Path, labs: list[str]) -> list[str]:
+    """The labs of the class's totals.csv, with ``labs`` added at the end if new."""
+    try:
+        with open(totals, newline="", encoding="utf-8") as fh:
+            header = next(csv.reader(fh))
+    except (OSError, StopIteration, csv.Error):
+        return labs
+    old = [h for h in header[1:-1]]
+    return old + [lab for lab in labs if lab not in old]
+
+
 def _budget(nbs: list[dict[str, Any]], timeout: float, jobs: int) -> float:
     cells = sum(len(nb["cells"]) for nb in nbs)
     return (cells * (timeout + 6.0) + 20.0 * len(nbs)) / max(1, jobs) + 120.0
@@ -196,6 +211,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           resume: bool = False, progress: IO[str] | None = None,
           manual: Any = None, review: str | Path | None = None,
           course_file: str | Path | None = None, gradebook: str | None = None,
+          student: str | None = None, lab: str | None = None,
           _times: dict[Path, Any] | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` (a folder, or an LMS's download zip) against
     the solution notebooks in ``course``.
@@ -212,6 +228,9 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
     ``gradebook``: ``"canvas"`` or ``"moodle"``: also write ``gradebook-<format>.csv`` beside
     ``out``, for the LMS's grade import (:mod:`jerimun.grading.gradebook`).
+    ``student``, ``lab``: regrade only that student (name in any case, or LMS user id) and/or
+    lab, and update the class's files beside ``out`` in place (:mod:`jerimun.grading.regrade`);
+    a ``submissions`` folder that is one student's own (it holds the lab notebooks) does the same.
     ``course_file``: the course's ``course.toml`` (default: beside the solutions, if there):
     due dates and the late rule, the roster, hand-grading precision
     (:mod:`jerimun.grading.course_file`).
@@ -229,7 +248,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          output_limit=output_limit, keep=keep, sandbox=sandbox, limits=limits,
                          scheduler=scheduler, resume=resume, progress=progress, manual=manual,
                          review=review, course_file=course_file, gradebook=gradebook,
-                         _times=times)
+                         student=student, lab=lab, _times=times)
         finally:
             shutil.rmtree(unzipped, ignore_errors=True)
     started = time.monotonic()
@@ -261,8 +280,15 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         if not remote:  # before any work: a machine without it is told at once
             box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
                                 *([keep] if keep else [])], lims)
-    subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own,
-                              times=_times)
+    names = [lab.name for lab in course_labs]
+    if student is None and any(lms.lab_of_file(p.name, names) for p in sub_root.glob("*.ipynb")):
+        # one student's own folder (submissions/diego): regrade diego among the class
+        student, sub_root = lms.parse_folder(sub_root.resolve().name)[0], sub_root.resolve().parent
+    subs, warnings = discover(sub_root, names, exclude=own, times=_times)
+    regrading = student is not None or lab is not None
+    if regrading:
+        subs = select(subs, student, lab)
+        warnings = [w for w in warnings if not w.endswith("skipped")]  # others' files: not now
     # only the labs handed in here: a gradebook import must not get zeros for the others
     handed = {s.lab for s in subs if s.path is not None}
     labs = [lab for lab in course_labs if lab.name in handed]
@@ -362,18 +388,34 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                             feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
-    rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand
-                                    Path(review) if review else out.parent / "review")
+    review = Path(review) if review else out.parent / "review"
+    fresh = Path(tempfile.mkdtemp(prefix="jerimun-review-")) if regrading else review
+    rows, reviews = add_manual_rows(rows, labs, subs, scores, fresh)  # graded by hand
     rows = add_late_rows(rows, subs, course_file)  # a late lab's deduction, a row of its own
     students = sorted({s.student for s in subs})
-    report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
+    lab_names = [lab.name for lab in labs]
+    new_rows = rows
+    if regrading:  # the class's files, with only these students' rows replaced
+        keys = {(s.student, s.lab) for s in subs}
+        old = read_grades(out) if out.is_file() else []
+        rows = merge_rows(old, rows, keys)
+        students = sorted({r.student for r in rows} | set(students))
+        lab_names = _old_labs(totals, lab_names)
+        reviews = merge_reviews(review, fresh, labs, keys)
+        shutil.rmtree(fresh, ignore_errors=True)
+        for key in keys:  # the regraded lab's old feedback file goes, a new one is written
+            (feedback / _SAFE.sub("_", key[0]) / f"{_SAFE.sub('_', key[1])}.md").unlink(
+                missing_ok=True)
+    report = GradeReport(rows=rows, labs=lab_names, students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
                          skipped=[w for w in warnings if w.endswith("skipped")],
                          clashes=[w for w in warnings if CLASH in w],
                          sandbox=describe(box) if not (remote and lims) else
                          "each kernel sandboxed (bubblewrap) on the dask workers")
     report.reviews = reviews
-    write_outputs(report, out, totals, feedback, labs)
+    write_outputs(report, out, totals, feedback, labs, feedback_rows=new_rows)
+    if not regrading:  # feedback folders of students an earlier run had and this one has not
+        remove_stale_feedback(feedback, students)
     if gradebook is not None:  # the file the LMS imports (jerimun.grading.gradebook)
         book = out.with_name(f"gradebook-{gradebook}.csv")
         report.warnings += write_gradebook(rows, course_file, gradebook, book,

@@ -90,6 +90,14 @@ def _lab_of(stem: str, labs: list[str]) -> tuple[str, int] | None:
     return None
 
 
+def lab_of_file(filename: str, labs: list[str]) -> str | None:
+    """The lab a file named as the student's own copy is (``lab3-ik.ipynb``, ``Lab3-IK-1``)."""
+    if not filename.endswith(".ipynb"):
+        return None
+    found = _lab_of(filename[: -len(".ipynb")], labs)
+    return found[0] if found else None
+
+
 def _flat(stem: str, labs: list[str]) -> tuple[str, str, int] | None:
     folded = stem.casefold()
     found = _COPY.search(folded)

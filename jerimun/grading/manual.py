@@ -249,7 +249,7 @@ def _fence(text: str) -> str:
 
 
 def _write_review(folder: Path, lab: str, written: Sequence[Written],
-                  sheet: list[dict[str, Any]]) -> list[Path]:
+                  sheet: list[dict[str, Any]], lab_nb: Any = None) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     table = folder / f"{lab}.csv"
     with open(table, "w", newline="", encoding="utf-8") as fh:

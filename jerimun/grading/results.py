@@ -318,13 +318,14 @@ def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]
 
 
 def write_outputs(report: GradeReport, out: Path, totals: Path, feedback: Path,
-                  labs: list[Lab]) -> None:
-    """Write ``report.rows`` as ``out`` (grades.csv), ``totals`` and the ``feedback`` files;
-    ``report.files`` lists them."""
+                  labs: list[Lab], feedback_rows: list[Row] | None = None) -> None:
+    """Write ``report.rows`` as ``out`` (grades.csv), ``totals`` and the ``feedback`` files
+    (of ``feedback_rows`` only, when given: a regrade); ``report.files`` lists them."""
     out.parent.mkdir(parents=True, exist_ok=True)
     with open(out, "w", newline="", encoding="utf-8") as fh:
         write_grades(fh, report.rows)
     totals.parent.mkdir(parents=True, exist_ok=True)
     with open(totals, "w", newline="", encoding="utf-8") as fh:
         write_totals(fh, report.rows, report.labs, report.students)
-    report.files = [out, totals, *write_feedback(feedback, report.rows, labs)]
+    report.files = [out, totals, *write_feedback(
+        feedback, report.rows if feedback_rows is None else feedback_rows, labs)]
