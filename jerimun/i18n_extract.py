@@ -40,6 +40,8 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "release.py": ("_stub",),  # the stub a blank answer cell holds
     "grading/results.py": ("write_feedback",),  # the frame of a student's feedback file
     "grading/manual.py": ("add_manual_rows",),  # a written answer's row in that file
+    "grading/student_notes.py": ("notes",),  # notes about the notebook, appended to its rows
+    "grading/course_file.py": ("late_row",),  # a late lab's penalty row
     "link.py": ("errors", "_refusal", "OPEN_HINTS", "CHECK_HINTS", "describe"),  # lab 6, panel
     "hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # a lab's hints
     "interactive.py": ("call:translate",),  # the labs' figures to move: captions, 3D titles

@@ -34,7 +34,8 @@ What the release does
   (split over several lines when the hint would make it longer than 100 characters). In markdown
   answer cells it becomes ``YOUR ANSWER HERE``.
 - Hidden-test regions are removed, markers included.
-- Outputs and execution counts are cleared; cell metadata keeps only ``jerimun`` and ``tags``;
+- Outputs and execution counts are cleared; cell metadata keeps only ``jerimun`` (without a
+  written answer's ``rubric``, which is the grader's) and ``tags``;
   check cells are marked read-only (``editable``/``deletable`` false), answer cells undeletable.
 - Notebook metadata keeps ``kernelspec``, ``language_info`` and ``jerimun``.
 - The output is a pure function of the solution file, written as Jupyter writes notebooks
@@ -271,6 +272,7 @@ def release_notebook(nb: dict[str, Any], *, name: str = "") -> dict[str, Any]:
             new["id"] = cell["id"]
         elif student["nbformat_minor"] >= 5:  # nbformat 4.5 wants an id on every cell
             new["id"] = meta["id"]
+        new["metadata"]["jerimun"].pop("rubric", None)  # the grader's, not the student's
         if meta["role"] == "check":
             new["metadata"].update(editable=False, deletable=False)
         elif meta["role"] == "answer":

@@ -102,6 +102,15 @@ def submission(base: dict, **texts: str) -> bytes:
     return json.dumps(out).encode()
 
 
+def portuguese(data: bytes) -> bytes:
+    """The notebook as released in pt-BR, with a cell the student added."""
+    nb = json.loads(data)
+    nb["metadata"]["jerimun"] = {"lang": "pt-BR"}
+    nb["cells"].append({"cell_type": "code", "metadata": {}, "outputs": [],
+                        "execution_count": None, "source": "print('teste')"})
+    return json.dumps(nb).encode()
+
+
 def zipped(path: Path, members: dict[str, tuple[bytes, tuple[int, ...]]]) -> Path:
     with zipfile.ZipFile(path, "w") as zf:
         for name, (data, when) in members.items():
@@ -180,7 +189,10 @@ def canvas(tmp_path_factory) -> dict:
                                                    two_days_late),
         "souzajose_12346_67100_lab_a.ipynb": (submission(NB, **{
             "a-rot": WRONG_ROT, "a-why": "Because y/x forgets the signs of x and y!"}), on_time),
-        "leeann_LATE_12399_67200_lab_a.ipynb": (submission(NB), two_days_late),  # extension
+        # late by the LMS, on time by her extension; in Portuguese; her answers are josé's
+        "leeann_LATE_12399_67200_lab_a.ipynb": (portuguese(submission(NB, **{
+            "a-rot": WRONG_ROT + "# mine\n", "a-why": "because Y/X forgets the signs of x and y"
+        })), two_days_late),
     })
     out = root / "grades" / "grades.csv"
     stale = out.parent / "feedback" / "dropped_student" / "lab_a.md"  # from an earlier run
@@ -199,8 +211,8 @@ def test_a_canvas_download_grades_into_a_gradebook_canvas_imports(canvas):
     assert rows[1][5] == "8"  # 6 points of checks + 2 by hand
     got = {r[1]: r[5] for r in rows[2:]}
     # bob: the late resubmission (6 of 6), 2 started days late at 10 % a day; ann: on time by
-    # her extension; josé: rot wrong (3 of 6), hand score not given yet
-    assert got == {"12345": "4.8", "12346": "3", "12399": "6"}
+    # her extension; josé and ann: rot wrong (3 of 6); hand scores not given yet
+    assert got == {"12345": "4.8", "12346": "3", "12399": "3"}
 
 
 def test_a_late_lab_shows_points_earned_and_points_deducted(canvas):
@@ -275,8 +287,12 @@ def regraded(canvas) -> dict:
            for n in zipfile.ZipFile(canvas["download"]).namelist()},
         "souzajose_12346_67300_lab_a-1.ipynb": (submission(NB, **{
             "a-why": "Because y/x forgets the signs of x and y!"}), (2026, 3, 1, 21, 0, 0))})
+    scores = root / "scores.csv"  # half points, as the course file allows
+    scores.write_text("student,lab,question,points,comment\n"
+                      "souzajose,lab_a,a-why,1.5,the quadrant is not named\n"
+                      "smithbob,lab_a,a-why,2,\n", encoding="utf-8")  # not regraded: ignored
     code, err = run("grade", str(fixed), "--course", str(root / "course"), "--out", str(out),
-                    "--gradebook", "canvas", "--student", "SouzaJose")
+                    "--gradebook", "canvas", "--student", "SouzaJose", "--manual", str(scores))
     after_jose = snapshot(out.parent)
     (root / "subs" / "diego").mkdir(parents=True)  # one student's own folder
     (root / "subs" / "diego" / "lab_a.ipynb").write_bytes(submission(NB))
@@ -295,11 +311,11 @@ def test_a_regrade_changes_only_its_students_rows(regraded):
         new_jose, new_rest = lines_of(after[name], who)
         assert new_rest == old_rest, name          # every other line byte-identical
         assert new_jose != old_jose or name.startswith("review"), name
-    assert b"souzajose,6,6" in after["totals.csv"] or b"souzajose,6\n" in after["totals.csv"]
+    assert b"souzajose,7.5,7.5" in after["totals.csv"]  # 6 by the checks + 1.5 by hand
+    assert b"souzajose,lab_a,a-why,1.5,2,manual," in after["grades.csv"]
     changed = {k for k in after if after[k] != before.get(k)}
-    assert changed == {"grades.csv", "totals.csv", "gradebook-canvas.csv",
-                       "feedback/souzajose/lab_a.md", "review/lab_a.md"} or changed == {
-        "grades.csv", "totals.csv", "gradebook-canvas.csv", "feedback/souzajose/lab_a.md"}
+    assert changed == {"grades.csv", "totals.csv", "gradebook-canvas.csv",  # josé's score in
+                       "feedback/souzajose/lab_a.md", "review/lab_a.csv", "review/lab_a.md"}
 
 
 def test_one_students_folder_is_graded_into_the_class(regraded, canvas):
@@ -313,3 +329,27 @@ def test_one_students_folder_is_graded_into_the_class(regraded, canvas):
 def test_stale_feedback_folders_are_removed(canvas):
     assert not canvas["stale"].exists()
     assert (canvas["out"].parent / "feedback" / "smithbob" / "lab_a.md").is_file()
+
+
+def test_the_review_shows_model_answer_rubric_and_answers_alike(canvas):
+    text = (canvas["out"].parent / "review" / "lab_a.md").read_text(encoding="utf-8")
+    assert "**Model answer** (from the solution):" in text and MODEL in text
+    assert "- [1] names the signs of x and y" in text and "- [1] says which quadrant" in text
+    assert "- leeann, souzajose: the same text" in text
+    alike = (canvas["out"].parent / "review" / "lab_a-alike.md").read_text(encoding="utf-8")
+    assert "## a-rot\n\n- leeann, souzajose: the same text" in alike  # a comment apart
+    assert "smithbob" not in alike  # the solution's own code is no one's to share
+
+
+def test_feedback_shows_no_instructor_paths_and_is_in_the_students_language(canvas):
+    folder = canvas["out"].parent / "feedback"
+    bob = (folder / "smithbob" / "lab_a.md").read_text(encoding="utf-8")
+    assert "a-why | 0 / 2 | manual" in bob and "to be graded by hand" in bob
+    ann = (folder / "leeann" / "lab_a.md").read_text(encoding="utf-8")
+    assert "a ser corrigida à mão" in ann
+    assert "1 célula(s) que você acrescentou foram ignoradas" in ann
+    for text in (bob, ann):
+        assert "review/" not in text and ".csv" not in text
+    assert "cell(s) the student added" not in ann and "graded by hand" not in ann
+    rows = table(canvas["out"])  # the instructor's CSV keeps saying where to score it
+    assert any("score it in review/lab_a.csv" in r["message"] for r in rows)

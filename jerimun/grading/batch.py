@@ -187,6 +187,42 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
     return outcome, interrupted, resumed
 
 
+def write_alike(review: Path, labs: list[Lab], answers: dict[tuple[str, str], dict[str, str]]
+                ) -> list[Path]:
+    """``review/<lab>-alike.md``: per answer cell, students whose code is the same or nearly
+    (:mod:`jerimun.grading.similar`), the released stub and the solution itself set aside."""
+    from .course import cell_source
+    from .similar import normal_code, similar_groups
+
+    written = []
+    for lab in labs:
+        solution = {c["metadata"]["jerimun"]["id"]: cell_source(c) for c in lab.nb["cells"]}
+        lines = [f"# {lab.name}: code answers alike across students, for a look", "",
+                 "Compared without comments, blank lines or spacing; the released stub and the "
+                 "solution's own code are left out. Alike is not copied: read them.", ""]
+        found = False
+        for cid in lab.answers:
+            groups = similar_groups(answers.get((lab.name, cid), {}), normal_code,
+                                    ignore=(lab.blank[cid], _solved(solution.get(cid, ""))))
+            if groups:
+                found = True
+                lines += [f"## {cid}", "", *(f"- {', '.join(g.students)}: {g.how}"
+                                             for g in groups), ""]
+        path = review / f"{lab.name}-alike.md"
+        if found:
+            review.mkdir(parents=True, exist_ok=True)
+            path.write_text("\n".join(lines), encoding="utf-8")
+            written.append(path)
+        elif path.is_file():
+            path.unlink()  # an earlier run's list
+    return written
+
+
+def _solved(source: str) -> str:
+    """An answer cell of the solution as a student who solved it would hand it in."""
+    return "\n".join(line for line in source.splitlines() if "### " not in line)
+
+
 def _old_labs(totals: Path, labs: list[str]) -> list[str]:
     """The labs of the class's totals.csv, with ``labs`` added at the end if new."""
     try:
@@ -267,7 +303,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     course_file = find_course_file(course, course_file)  # due dates, the late rule, the roster
     if gradebook is not None and course_file.roster is None:  # before grading, not after
         write_gradebook([], course_file, gradebook, Path(os.devnull))
-    scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
+    # a bad score sheet stops the run before grading
+    scores = read_scores(manual, course_labs, course_file.precision)
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
     feedback = Path(feedback) if feedback else out.parent / "feedback"
@@ -313,6 +350,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         student_view: dict[tuple[str, str, str], tuple[str, bool]] = {}
         notes: dict[tuple[str, str], list[str]] = {}
         jobs_list: list[_Job] = []
+        code_answers: dict[tuple[str, str], dict[str, str]] = {}  # for the alike list
         settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
                     "limits": asdict(lims) if lims else None}
         for n, sub in enumerate(subs):
@@ -328,6 +366,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 results[key] = [(c.id, 0, "corrupt", _clean(str(exc))) for c in lab.checks]
                 continue
             notes[key] += extra
+            for cid, source in answers.items():
+                code_answers.setdefault((sub.lab, cid), {})[sub.student] = source
             nb, findings = splice(lab, answers, output_limit=output_limit)
             folder = workdir / f"{n:05d}"
             path = folder / f"{sub.lab}.ipynb"
@@ -388,6 +428,9 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                             feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
+    if regrading:  # scores of the others are the class's, already in its files
+        mine = {lms.fold(s.student) for s in subs}
+        scores = {k: v for k, v in scores.items() if lms.fold(k[0]) in mine}
     review = Path(review) if review else out.parent / "review"
     fresh = Path(tempfile.mkdtemp(prefix="jerimun-review-")) if regrading else review
     rows, reviews = add_manual_rows(rows, labs, subs, scores, fresh)  # graded by hand
@@ -412,6 +455,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          clashes=[w for w in warnings if CLASH in w],
                          sandbox=describe(box) if not (remote and lims) else
                          "each kernel sandboxed (bubblewrap) on the dask workers")
+    if not regrading:  # code answers alike across the class, for a look
+        reviews += write_alike(review, labs, code_answers)
     report.reviews = reviews
     write_outputs(report, out, totals, feedback, labs, feedback_rows=new_rows)
     if not regrading:  # feedback folders of students an earlier run had and this one has not

@@ -39,6 +39,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInput
+from .similar import similar_groups
 
 __all__ = [
     "REVIEW_COLUMNS",
@@ -63,6 +64,39 @@ class Written:
     points: int
     question: str
     index: int
+    #: the instructor's answer (the solution region), and the rubric: ((points, text), ...)
+    model: str = ""
+    rubric: tuple[tuple[float, str], ...] = ()
+
+
+def _model(text: str) -> str:
+    """The text between ``### BEGIN SOLUTION`` and ``### END SOLUTION`` (every region)."""
+    out, inside = [], False
+    for line in text.splitlines():
+        if line.strip().startswith("### BEGIN SOLUTION"):
+            inside = True
+        elif line.strip().startswith("### END SOLUTION"):
+            inside = False
+        elif inside:
+            out.append(line)
+    return "\n".join(out).strip()
+
+
+def _rubric(meta: Mapping[str, Any], where: str) -> tuple[tuple[float, str], ...]:
+    items = meta.get("rubric", [])
+    if not isinstance(items, list):
+        raise InvalidInput(f"{where}: 'rubric' is a list of {{\"points\": 1, \"text\": "
+                           f"\"...\"}} items; got {items!r}")
+    out = []
+    for item in items:
+        points = item.get("points") if isinstance(item, dict) else None
+        text = item.get("text") if isinstance(item, dict) else None
+        if (isinstance(points, bool) or not isinstance(points, (int, float)) or points < 0
+                or not isinstance(text, str) or not text.strip()):
+            raise InvalidInput(f"{where}: a rubric item needs points >= 0 and a text; got "
+                               f"{item!r}")
+        out.append((points, " ".join(text.split())))
+    return tuple(out)
 
 
 def _text(cell: Mapping[str, Any]) -> str:
@@ -88,7 +122,8 @@ def written_cells(nb: Mapping[str, Any], name: str = "") -> list[Written]:
                                    f"('manual'); this one is a {cell.get('cell_type')} "
                                    f"{meta.get('role')} cell")
             question = meta.get("question") or previous or meta.get("id")
-            found.append(Written(str(meta["id"]), points, str(question)[:_QUESTION_CHARS], index))
+            found.append(Written(str(meta["id"]), points, str(question)[:_QUESTION_CHARS], index,
+                                 _model(_text(cell)), _rubric(meta, where)))
         if cell.get("cell_type") == "markdown" and meta.get("role") == "given":
             previous = " ".join(_text(cell).split())
     return found
@@ -122,14 +157,35 @@ def read_written(path: Path, written: Sequence[Written]) -> dict[str, str]:
 
 
 # ---- the instructor's scores -------------------------------------------------------------------
-def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[Any]
-                ) -> dict[tuple[str, str, str], tuple[int, str]]:
+PRECISION_WORDS = {"whole": "a whole number", "half": "a multiple of 0.5",
+                   "hundredths": "a number with at most two decimals"}
+
+
+def _score(raw: str, precision: str) -> int | float | None:
+    """``raw`` as points at ``precision`` (whole, half, hundredths), or None if it is not."""
+    from decimal import Decimal, InvalidOperation
+
+    if not re.fullmatch(r"\d+(?:[.,]\d+)?", raw):
+        return None
+    try:
+        value = Decimal(raw.replace(",", "."))
+    except InvalidOperation:
+        return None
+    step = {"whole": Decimal(1), "half": Decimal("0.5"), "hundredths": Decimal("0.01")}[precision]
+    if value % step:
+        return None
+    return int(value) if value == value.to_integral_value() else float(value)
+
+
+def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[Any],
+                precision: str = "whole") -> dict[tuple[str, str, str], tuple[int | float, str]]:
     """``{(student, lab, question id): (points, comment)}`` from one or more score CSVs.
 
     Each needs the columns student, lab, question and points (comment optional; other columns,
     such as the review sheet's answer, are ignored). A row with empty points is not scored yet.
     Labs and questions are checked against the course ``labs`` (:class:`~jerimun.grading.
-    course.Lab`), points against 0..max, here, before any grading starts.
+    course.Lab`), points against 0..max at the course file's ``precision`` ("whole", "half":
+    1.5, "hundredths": 1.25; a decimal comma is read too), here, before any grading starts.
     """
     if paths is None:
         return {}
@@ -137,7 +193,7 @@ def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[
         paths = [paths]
     maxima = {(lab.name, w.id): w.points for lab in labs
               for w in written_cells(lab.nb, lab.name)}
-    scores: dict[tuple[str, str, str], tuple[int, str]] = {}
+    scores: dict[tuple[str, str, str], tuple[int | float, str]] = {}
     for path in paths:
         path = Path(path)
         try:
@@ -162,15 +218,18 @@ def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[
                 raise InvalidInput(f"{where}: no written answer {qid!r} in lab {lab!r}; the "
                                    f"course has: {known}")
             most = maxima[lab, qid]
-            if not re.fullmatch(r"\d+", raw) or int(raw) > most:
-                raise InvalidInput(f"{where}: points for {student} {lab} {qid} must be a whole "
-                                   f"number from 0 to {most}; got {raw!r}")
+            value = _score(raw, precision)
+            if value is None or value > most:
+                raise InvalidInput(f"{where}: points for {student} {lab} {qid} must be "
+                                   f"{PRECISION_WORDS[precision]} from 0 to {most} (the course "
+                                   f"file's grading.manual_precision is {precision!r}); "
+                                   f"got {raw!r}")
             if not student:
                 raise InvalidInput(f"{where}: no student named")
             key = (student, lab, qid)
             if key in scores:
                 raise InvalidInput(f"{where}: {student} {lab} {qid} is scored twice")
-            scores[key] = (int(raw), " ".join((row.get("comment") or "").split())[:400])
+            scores[key] = (value, " ".join((row.get("comment") or "").split())[:400])
     return scores
 
 
@@ -181,7 +240,7 @@ def _blank(text: str, stub: str) -> bool:
 
 
 def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
-                    scores: Mapping[tuple[str, str, str], tuple[int, str]],
+                    scores: Mapping[tuple[str, str, str], tuple[int | float, str]],
                     review: Path | None) -> tuple[list[Any], list[Path]]:
     """``rows`` (grades.csv's, sorted) with one ``manual`` row per student and written answer
     merged in at the answer's place in the notebook; and the review files written.
@@ -216,6 +275,7 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
             for w in written:
                 text = texts.get(w.id, "")
                 points, comment = scores.get((sub.student, lab.name, w.id), (None, ""))
+                told = None  # the student's feedback says the same, but no instructor's paths
                 if sub.path is None:
                     status, message = "missing", "no notebook handed in"
                 elif w.id not in texts:
@@ -225,11 +285,14 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
                 else:
                     status, message = STATUS, (f"to be graded by hand: see review/{lab.name}.md, "
                                                f"score it in review/{lab.name}.csv")
+                    told = "to be graded by hand"
                 if points is not None and status == STATUS:  # the instructor's word is final
                     message = f"graded by hand: {points} / {w.points}" + (
                         f": {comment}" if comment else "")
+                    told = None
                 got = points if (points is not None and status == STATUS) else 0
-                new_rows.append(Row(sub.student, lab.name, w.id, got, w.points, status, message))
+                new_rows.append(Row(sub.student, lab.name, w.id, got, w.points, status, message,
+                                    feedback=told))
                 if sub.path is not None:
                     sheet.append({"student": sub.student, "lab": lab.name, "question": w.id,
                                   "max_points": w.points, "points": "" if points is None
@@ -242,6 +305,12 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
     return merged, reviews
 
 
+def points_text(value: float) -> str:
+    from .results import points_text as text
+
+    return text(value)
+
+
 def _fence(text: str) -> str:
     longest = max((len(m) for m in re.findall(r"`+|~+", text)), default=0)
     fence = "`" * max(3, longest + 1)
@@ -249,7 +318,7 @@ def _fence(text: str) -> str:
 
 
 def _write_review(folder: Path, lab: str, written: Sequence[Written],
-                  sheet: list[dict[str, Any]], lab_nb: Any = None) -> list[Path]:
+                  sheet: list[dict[str, Any]]) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     table = folder / f"{lab}.csv"
     with open(table, "w", newline="", encoding="utf-8") as fh:
@@ -263,6 +332,17 @@ def _write_review(folder: Path, lab: str, written: Sequence[Written],
              "unrendered.", ""]
     for w in written:
         lines += [f"## {w.id} ({w.points} points)", "", f"> {w.question}", ""]
+        if w.model:
+            lines += ["**Model answer** (from the solution):", "", _fence(w.model), ""]
+        if w.rubric:
+            lines += ["**Rubric:**", "", *(f"- [{points_text(p)}] {t}" for p, t in w.rubric), ""]
+        looks = similar_groups({r["student"]: r["answer"] for r in sheet
+                                if r["question"] == w.id and str(r["answer"]).strip()
+                                and not str(r["answer"]).startswith("YOUR ANSWER HERE")})
+        if looks:
+            lines += ["**Answers alike, for a look** (the same text once case, accents, "
+                      "punctuation and spacing are set aside, or nearly):", ""]
+            lines += [f"- {', '.join(g.students)}: {g.how}" for g in looks] + [""]
         for row in (r for r in sheet if r["question"] == w.id):
             score = f" — scored {row['points']} / {w.points}" if row["points"] != "" else ""
             lines += [f"### {row['student']}{score}", "", _fence(row["answer"] or "(blank)"), ""]

@@ -76,7 +76,7 @@ def merge_reviews(review: Path, fresh: Path, labs: Iterable[Any],
         titles = {w.id: w.question for w in written}
         sheet = [{**{c: r.get(c, "") for c in REVIEW_COLUMNS}, "_title": titles.get(r["question"])}
                  for r in rows]
-        written_files += _write_review(review, lab.name, written, sheet, lab.nb)
+        written_files += _write_review(review, lab.name, written, sheet)
     return written_files
 
 
