@@ -7,6 +7,8 @@
     jerimun release solutions/ labs/ --lang pt-BR   # the labs in Portuguese, into labs/pt-BR/
     jerimun release solutions/ --lang pt-BR --update-catalogues
                                                 # new/changed cells into solutions/i18n/pt-BR/*.po
+    jerimun release solutions/ --student-repo ../course-student
+                                                # the students' copy: labs, start-here, the kit
 
 The rules (markers, cell metadata) are in :mod:`jerimun.release`; languages, catalogues and stale
 translations in :mod:`jerimun.i18n_notebooks`.
@@ -41,6 +43,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
         "SOURCE/i18n/<lang>/; stale or missing translations are named and nothing is written",
     )
     parser.add_argument(
+        "--student-repo",
+        default=None,
+        metavar="DIR",
+        help="instead of releasing into DEST: write the students' copy of the course into DIR "
+        "(the labs in every language, the start-here notebooks, the kit's package, "
+        "environment.txt, a README; nothing of SOURCE), for nbgitpuller or a hub",
+    )
+    parser.add_argument(
         "--update-catalogues",
         action="store_true",
         help="with --lang, instead of releasing: add new cells to the catalogues and mark the "
@@ -53,6 +63,8 @@ def run(args: argparse.Namespace) -> int:
 
     if args.fill_metadata:
         return _fill(args)
+    if args.student_repo is not None:
+        return _student_repo(args)
     if args.lang is not None or args.update_catalogues:
         return _language(args)
     if args.dest is None:
@@ -71,6 +83,19 @@ def run(args: argparse.Namespace) -> int:
             return 0
         return 1
     print(f"{len(report.written)} written, {len(report.unchanged)} unchanged")
+    return 0
+
+
+def _student_repo(args: argparse.Namespace) -> int:
+    from .student_repo import write_student_repo
+
+    if args.dest is not None or args.check or args.lang is not None:
+        print("jerimun release: error: --student-repo takes only SOURCE (the solutions folder)",
+              file=sys.stderr)
+        return 2
+    written = write_student_repo(args.source, args.student_repo)
+    print(f"wrote {len(written)} files into {args.student_repo}: the students' copy, without "
+          f"{args.source}; point nbgitpuller or the hub at it")
     return 0
 
 
