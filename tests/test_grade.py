@@ -202,8 +202,8 @@ def test_lms_resubmission_names_are_graded_and_the_newest_copy_wins(graded):
     for student in ("mike", "nina", "Otto", "flat_student"):  # -1, (1), another case
         assert points(graded, student) == FULL, student
     notes = graded["by"]["flat_student"]["a-check-reach"]["message"]
-    assert ("two notebooks for lab_a: graded the newer flat_student_lab_a (1).ipynb, "
-            "not flat_student_lab_a.ipynb") in notes
+    assert ("two notebooks for lab_a: graded flat_student_lab_a (1).ipynb (the LMS's later "
+            "copy), not flat_student_lab_a.ipynb") in notes
     # a notebook matching no lab is named, and makes the run need the instructor (exit 1)
     assert ("notes.ipynb: not <student>_<lab>.ipynb for a known lab; skipped" in graded["err"])
     assert "not graded: 1 notebook(s) matched no student and lab" in graded["err"]

@@ -275,6 +275,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     """
 
     sub_root = Path(submissions)
+    only_lab = lab  # (the name ``lab`` is the loops' below)
     if sub_root.is_file() and sub_root.suffix.lower() == ".zip":  # the LMS's download as it is
         unzipped = Path(tempfile.mkdtemp(prefix="jerimun-unzip-"))
         try:
@@ -303,6 +304,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     course_file = find_course_file(course, course_file)  # due dates, the late rule, the roster
     if gradebook is not None and course_file.roster is None:  # before grading, not after
         write_gradebook([], course_file, gradebook, Path(os.devnull))
+    if student is None and any(lms.lab_of_file(p.name, [lab.name for lab in course_labs])
+                               for p in sub_root.glob("*.ipynb")):
+        # one student's own folder (submissions/diego): regrade diego among the class
+        student, sub_root = lms.parse_folder(sub_root.resolve().name)[0], sub_root.resolve().parent
     # a bad score sheet stops the run before grading
     scores = read_scores(manual, course_labs, course_file.precision)
     out = Path(out)
@@ -318,13 +323,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
                                 *([keep] if keep else [])], lims)
     names = [lab.name for lab in course_labs]
-    if student is None and any(lms.lab_of_file(p.name, names) for p in sub_root.glob("*.ipynb")):
-        # one student's own folder (submissions/diego): regrade diego among the class
-        student, sub_root = lms.parse_folder(sub_root.resolve().name)[0], sub_root.resolve().parent
     subs, warnings = discover(sub_root, names, exclude=own, times=_times)
-    regrading = student is not None or lab is not None
+    regrading = student is not None or only_lab is not None
     if regrading:
-        subs = select(subs, student, lab)
+        subs = select(subs, student, only_lab)
         warnings = [w for w in warnings if not w.endswith("skipped")]  # others' files: not now
     # only the labs handed in here: a gradebook import must not get zeros for the others
     handed = {s.lab for s in subs if s.path is not None}
