@@ -177,7 +177,8 @@ def pick(a: Found, b: Found) -> tuple[Found, Found, str]:
     def rank(f: Found) -> tuple[Any, ...]:
         return (f.name.submission_id, f.submitted or datetime.min, f.name.copy, -f.depth)
 
-    first, second = sorted((a, b), key=lambda f: (rank(f), f.path.as_posix()), reverse=True)
+    by_name = sorted((a, b), key=lambda f: f.path.as_posix())
+    first, second = sorted(by_name, key=rank, reverse=True)  # stable: a tie keeps name order
     ra, rb = rank(first), rank(second)
     if ra[0] != rb[0]:
         why = f"the newer Canvas submission ({ra[0]} after {rb[0]})"
