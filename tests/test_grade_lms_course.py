@@ -294,11 +294,15 @@ def regraded(canvas) -> dict:
     code, err = run("grade", str(fixed), "--course", str(root / "course"), "--out", str(out),
                     "--gradebook", "canvas", "--student", "SouzaJose", "--manual", str(scores))
     after_jose = snapshot(out.parent)
+    code3, err3 = run("grade", str(fixed), "--course", str(root / "course"), "--out", str(out),
+                      "--gradebook", "canvas", "--student", "12346", "--lab", "lab_a")
+    again = snapshot(out.parent)  # the same regrade, no --manual: the sheet's 1.5 stays
     (root / "subs" / "diego").mkdir(parents=True)  # one student's own folder
     (root / "subs" / "diego" / "lab_a.ipynb").write_bytes(submission(NB))
     code2, err2 = run("grade", str(root / "subs" / "diego"), "--course", str(root / "course"),
                       "--out", str(out))
     return {"before": before, "after": after_jose, "code": code, "err": err, "code2": code2,
+            "code3": code3, "err3": err3, "again": again,
             "err2": err2, "final": snapshot(out.parent)}
 
 
@@ -316,6 +320,11 @@ def test_a_regrade_changes_only_its_students_rows(regraded):
     changed = {k for k in after if after[k] != before.get(k)}
     assert changed == {"grades.csv", "totals.csv", "gradebook-canvas.csv",  # josé's score in
                        "feedback/souzajose/lab_a.md", "review/lab_a.csv", "review/lab_a.md"}
+
+
+def test_the_same_regrade_again_changes_nothing_and_keeps_the_hand_score(regraded):
+    assert regraded["code3"] == 0, regraded["err3"]
+    assert regraded["again"] == regraded["after"]  # by the LMS user id; every byte the same
 
 
 def test_one_students_folder_is_graded_into_the_class(regraded, canvas):

@@ -430,10 +430,14 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                             feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
+    review = Path(review) if review else out.parent / "review"
     if regrading:  # scores of the others are the class's, already in its files
         mine = {lms.fold(s.student) for s in subs}
-        scores = {k: v for k, v in scores.items() if lms.fold(k[0]) in mine}
-    review = Path(review) if review else out.parent / "review"
+        # this student's points already in the class's review sheets stay, unless given anew
+        sheets = [review / f"{lab.name}.csv" for lab in labs
+                  if (review / f"{lab.name}.csv").is_file()]
+        kept = read_scores(sheets, course_labs, course_file.precision) if sheets else {}
+        scores = {k: v for k, v in {**kept, **scores}.items() if lms.fold(k[0]) in mine}
     fresh = Path(tempfile.mkdtemp(prefix="jerimun-review-")) if regrading else review
     rows, reviews = add_manual_rows(rows, labs, subs, scores, fresh)  # graded by hand
     rows = add_late_rows(rows, subs, course_file)  # a late lab's deduction, a row of its own
