@@ -13,6 +13,16 @@ docs/instructor.md.
     jerimun grade submissions/ --course solutions/ --out grades.csv --scheduler tcp://lab01:8786
     jerimun grade submissions/ --course solutions/ --out grades.csv --scheduler local:4 --resume
 
+A course through an LMS (docs/instructor.md, sections 3, 4.3, 4.4 and 5c):
+
+    jerimun grade canvas-download.zip --course solutions/ --out grades/grades.csv --gradebook canvas
+    jerimun grade submissions/ --course solutions/ --out grades/grades.csv --student diego
+    jerimun grade submissions/diego --course solutions/ --out grades/grades.csv
+
+SUBMISSIONS may be Canvas's or Moodle's download (the zip, or its folder); ``course.toml``
+beside the solutions (or ``--course-file``) gives due dates, the late rule, the roster and the
+hand-grading precision; ``--gradebook`` writes the LMS's import file.
+
 Results are journaled as they arrive (``grades.csv.journal.jsonl``): ``--resume`` regrades only
 what a stopped run did not finish. Progress goes to stderr: a bar on a terminal, a line per tenth
 of the batch otherwise.

@@ -19,6 +19,18 @@ The run, in order:
   (``--resume``), and a progress bar or log lines.
 - :mod:`jerimun.grading.results`: records to rows, and rows to grades.csv, totals.csv, feedback.
 
+The course around it (issue 25):
+
+- :mod:`jerimun.grading.lms`: Canvas's and Moodle's download names and zips, one student per
+  person, which copy is graded (:mod:`jerimun.grading.student_notes` lists the notes it writes,
+  for translation).
+- :mod:`jerimun.grading.course_file`: ``course.toml``: due dates, extensions, the late rule and
+  its rows, hand-grading precision; :mod:`jerimun.grading.roster`: the LMS's own class export.
+- :mod:`jerimun.grading.gradebook`: the CSV Canvas's or Moodle's grade import takes as it is.
+- :mod:`jerimun.grading.regrade`: one student or lab regraded into the class's files in place.
+- :mod:`jerimun.grading.manual`: written answers graded by hand (model answer, rubric), and
+  :mod:`jerimun.grading.similar`: answers alike across students, for a look.
+
 - :mod:`jerimun.grading.checks`: the check helpers a lab's check cells call (``check``,
   ``Cases``, ``expect_close``, ...), in Jupyter and in the grading kernel alike. Released labs
   import them by their public path, ``from jerimun.checking import ...`` (a re-export).
