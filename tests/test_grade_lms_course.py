@@ -50,7 +50,8 @@ CANVAS_EXPORT = (
     "    Points Possible,,,,,8,10,(read only),(read only),(read only),(read only)\n"
     '"Smith, Bob",12345,S0001,bsmith,PHYS 101 A,,8,8,8,80,80\n'
     '"Souza, José",12346,S0002,jsouza,PHYS 101 B,,9,9,9,90,90\n'
-    '"Lee, Ann",12399,S0003,alee,PHYS 101 A,,7,7,7,70,70\n')
+    '"Lee, Ann",12399,S0003,alee,PHYS 101 A,,7,7,7,70,70\n'
+    '"Absent, Al",12400,S0004,aabsent,PHYS 101 B,,0,0,0,0,0\n')
 MOODLE_EXPORT = (
     '"First name","Last name","ID number",Institution,Department,"Email address",'
     '"Assignment: Lab A (Real)","Course total (Real)","Last downloaded from this course"\n'
@@ -205,14 +206,15 @@ def canvas(tmp_path_factory) -> dict:
 
 
 def test_a_canvas_download_grades_into_a_gradebook_canvas_imports(canvas):
-    assert canvas["code"] == 0, canvas["err"]
+    assert canvas["code"] == 0, canvas["err"]  # graded, nothing needs a look
     rows = canvas_rules(canvas["out"].with_name("gradebook-canvas.csv"), canvas["export"])
     assert rows[0] == [*CANVAS_IDENTITY, "Lab A (4401)"]
     assert rows[1][5] == "8"  # 6 points of checks + 2 by hand
     got = {r[1]: r[5] for r in rows[2:]}
     # bob: the late resubmission (6 of 6), 2 started days late at 10 % a day; ann: on time by
     # her extension; josé and ann: rot wrong (3 of 6); hand scores not given yet
-    assert got == {"12345": "4.8", "12346": "3", "12399": "3"}
+    assert got == {"12345": "4.8", "12346": "3", "12399": "3", "12400": "0"}  # al: nothing
+    assert "1 student(s) of the roster handed nothing in here: Absent, Al" in canvas["err"]
 
 
 def test_a_late_lab_shows_points_earned_and_points_deducted(canvas):
@@ -262,8 +264,12 @@ def test_a_moodle_download_grades_into_a_gradebook_moodle_imports(moodle):
 def test_names_that_differ_only_in_case_are_reported_and_exit_1(moodle):
     assert moodle["code"] == 1
     assert "'Frank Ocean' and 'frank ocean' differ only in case or accents" in moodle["err"]
-    students = {r["student"] for r in table(moodle["out"])}
-    assert students == {"Ana Souza", "Bruno Lima", "Frank Ocean", "frank ocean"}
+    rows = table(moodle["out"])
+    assert {r["student"] for r in rows} == {"Ana Souza", "Bruno Lima", "Frank Ocean",
+                                            "frank ocean"}
+    assert len(rows) == 4 * 4 and "handed nothing in" not in moodle["err"]  # no one twice
+    book = moodle["book_err"]  # the roster cannot tell the two Franks apart: said, left out
+    assert "Frank Ocean: could be any of Frank Ocean, frank ocean in grades-export.csv" in book
 
 
 def snapshot(folder: Path) -> dict[str, bytes]:

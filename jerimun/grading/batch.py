@@ -325,6 +325,13 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     names = [lab.name for lab in course_labs]
     subs, warnings = discover(sub_root, names, exclude=own, times=_times)
     regrading = student is not None or only_lab is not None
+    if course_file.roster is not None and not regrading:  # who handed nothing in gets 0
+        absent = course_file.roster.absent(subs)
+        subs += [Submission(e.name, name, None, user_id=e.id) for e in absent for name in names]
+        if absent:
+            warnings.append(f"{len(absent)} student(s) of the roster handed nothing in here: "
+                            + ", ".join(e.name for e in absent[:10])
+                            + (", …" if len(absent) > 10 else "") + " (missing rows, 0 points)")
     if regrading:
         subs = select(subs, student, only_lab)
         warnings = [w for w in warnings if not w.endswith("skipped")]  # others' files: not now

@@ -102,9 +102,14 @@ def write_gradebook(rows: list[Row], course: CourseFile, fmt: str, path: Path,
     for student in students:
         entry = roster.find(student, (user_ids or {}).get(student, ""))
         if entry is None:
-            warnings.append(f"{student}: not in the roster {roster.path.name}; left out of the "
-                            "gradebook (add the student in the LMS and export it again, or "
-                            "rename the submission)")
+            many = roster.matches(student)
+            warnings.append(
+                f"{student}: " + (f"could be any of {', '.join(e.name for e in many)} in "
+                                  f"{roster.path.name}; left out of the gradebook (give their "
+                                  "scores by hand)" if len(many) > 1 else
+                                  f"not in the roster {roster.path.name}; left out of the "
+                                  "gradebook (add the student in the LMS and export it again, "
+                                  "or rename the submission)"))
             continue
         matched.append((student, entry))
     columns = [_column(lab, course, roster, warnings) for lab in labs]

@@ -28,7 +28,7 @@ import csv
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 from ..errors import InvalidInput
 from .lms import fold
@@ -95,9 +95,21 @@ class Roster:
             for entry in self.entries:
                 if entry.id == user_id:
                     return entry
-        wanted = {fold(student), _compact(student)}
-        hits = [e for e in self.entries if wanted & e.keys()]
+        hits = self.matches(student)
         return hits[0] if len(hits) == 1 else None
+
+    def matches(self, student: str) -> list[RosterEntry]:
+        """Every row a student's name (or login, e-mail, ID number) could be."""
+        wanted = {fold(student), _compact(student)}
+        return [e for e in self.entries if wanted & e.keys()]
+
+
+    def absent(self, subs: list[Any]) -> list[RosterEntry]:
+        """The students of the roster that no submission (``.student``, ``.user_id``) is."""
+        matched = {id(e) for s in subs if (e := self.find(s.student, s.user_id)) is not None}
+        names = {k for s in subs for k in (fold(s.student), _compact(s.student))}
+        # an entry whose name a submission has (two rows alike: not matched) is not absent
+        return [e for e in self.entries if id(e) not in matched and not e.keys() & names]
 
 
 def parse_roster(fh: IO[str], name: str) -> Roster:
