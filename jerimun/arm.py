@@ -110,6 +110,7 @@ class Arm:
         theta5: float | None = None,
         valid_only: bool = False,
         near: Any = None,
+        pitch: float = 0.0,
     ) -> np.ndarray:
         """Joint angles (degrees) that put the tool at ``p`` (mm), a4 parallel to the bench.
 
@@ -126,33 +127,52 @@ class Arm:
         :class:`~jerimun.errors.Unreachable`; either names the branches not asked for that
         would have a valid pose.  θ5 (the gripper) is ``theta5``; when None, 0 — or, with
         ``near``, kept from ``near`` so moving never opens the gripper.  On the base axis
-        (x = y = 0) θ1 is ``near``'s, else 0.
+        (x = y = 0) θ1 is ``near``'s, else 0.  ``pitch`` (degrees, 0: level) tips a4 that
+        many degrees below the bench (90: the tool straight down), on every branch.
 
         >>> Arm().ik([200, 0, 150], elbow="down").round(3).tolist()
         [0.0, 123.573, 135.985, 100.442, 0.0]
         >>> Arm().ik([-255, 0, 320], valid_only=True).round(3).tolist()   # behind the base
         [0.0, -51.688, -48.897, -79.415, 0.0]
+        >>> Arm().ik([200, 0, 60], pitch=90, valid_only=True).round(3).tolist()  # pointing down
+        [0.0, 13.339, -1.771, 78.433, 0.0]
         """
         if valid_only or near is not None:
             from .safety import choose_ik
 
             return choose_ik(
-                self, p, elbow=elbow, reach=reach, tool=tool, near=near, theta5=theta5
+                self, p, elbow=elbow, reach=reach, tool=tool, near=near, theta5=theta5,
+                pitch=pitch,
             )
         t5 = 0.0 if theta5 is None else theta5
         return kin.ik(p, self.lengths, elbow=elbow or "up", reach=reach or "front",
-                      tool=tool or "forward", theta5=t5)
+                      tool=tool or "forward", theta5=t5, pitch=pitch)
 
-    def ik_all(self, p: Any, *, theta5: float = 0.0, near: Any = None) -> list[np.ndarray]:
+    def ik_all(
+        self, p: Any, *, theta5: float = 0.0, near: Any = None, pitch: float = 0.0
+    ) -> list[np.ndarray]:
         """Every IK solution for one point with a4 level (up to eight): a list of (5,) arrays.
 
-        See :func:`jerimun.kinematics.ik_branches` for the branches and their order.
+        See :func:`jerimun.kinematics.ik_branches` for the branches and their order;
+        ``pitch`` tips a4 that many degrees below the bench.
         """
-        return kin.ik_all(p, self.lengths, theta5=theta5, near=near)
+        return kin.ik_all(p, self.lengths, theta5=theta5, near=near, pitch=pitch)
 
-    def ik_branches(self, p: Any, *, theta5: float = 0.0, near: Any = None) -> kin.Branches:
+    def ik_branches(
+        self, p: Any, *, theta5: float = 0.0, near: Any = None, pitch: float = 0.0
+    ) -> kin.Branches:
         """Every IK solution for one point by branch name (``"reach/elbow/tool"``)."""
-        return kin.ik_branches(p, self.lengths, theta5=theta5, near=near)
+        return kin.ik_branches(p, self.lengths, theta5=theta5, near=near, pitch=pitch)
+
+    def jacobian(self, q: Any) -> np.ndarray:
+        """The geometric Jacobian (6, 5) at pose ``q``: mm/° over °/°.  See
+        :func:`jerimun.kinematics.jacobian`."""
+        return kin.jacobian(q, self.lengths)
+
+    def manipulability(self, q: Any) -> Any:
+        """Yoshikawa's manipulability with a4's pitch held (0 at a singularity).  See
+        :func:`jerimun.kinematics.manipulability`."""
+        return kin.manipulability(q, self.lengths)
 
     def round_trip(self, q: Any) -> kin.RoundTrip:
         """The paper's §2.1.3 validation for one pose; ``.max_error_mm`` is the position error."""

@@ -78,6 +78,9 @@ def configure_ik(p: argparse.ArgumentParser) -> None:
     p.add_argument("--tool", choices=("forward", "backward"),
                    help="a4 level, pointing forward (the paper's, default) or back along the "
                    "arm's plane")
+    p.add_argument("--pitch", type=_number, default=0.0, metavar="DEG",
+                   help="a4's angle below the bench in degrees (default 0: level, the paper's; "
+                   "90: the tool pointing straight down)")
     p.add_argument("--all", action="store_true",
                    help="print every solution (up to eight: reach x elbow x tool)")
     p.add_argument("--valid", action="store_true",
@@ -120,20 +123,21 @@ def run_ik(args: argparse.Namespace) -> int:
 
     arm = _arm(args)
     if args.all:
-        solutions = dict(arm.ik_branches(args.xyz))
+        solutions = dict(arm.ik_branches(args.xyz, pitch=args.pitch))
     elif args.valid:
-        q = arm.ik(args.xyz, args.elbow, args.reach, tool=args.tool, valid_only=True)
-        name = next(k for k, s in arm.ik_branches(args.xyz).items()
+        q = arm.ik(args.xyz, args.elbow, args.reach, tool=args.tool, valid_only=True,
+                   pitch=args.pitch)
+        name = next(k for k, s in arm.ik_branches(args.xyz, pitch=args.pitch).items()
                     if all(abs(wrap180(a - b)) < 1e-9 for a, b in zip(s, q, strict=True)))
         solutions = {name: q}
     else:
         elbow, reach, tool = args.elbow or "up", args.reach or "front", args.tool or "forward"
-        q = arm.ik(args.xyz, elbow=elbow, reach=reach, tool=tool)
+        q = arm.ik(args.xyz, elbow=elbow, reach=reach, tool=tool, pitch=args.pitch)
         solutions = {branch_name(reach, elbow, tool): q}
     # IK is geometry only; say which solutions the validator would refuse (limits, bench, ...)
     verdicts = {name: arm.check(q) for name, q in solutions.items()}
     if args.json:
-        print(json.dumps({"xyz_mm": args.xyz,
+        print(json.dumps({"xyz_mm": args.xyz, "pitch_deg": args.pitch,
                           "solutions_deg": {k: q.tolist() for k, q in solutions.items()},
                           "refused": {k: list(v.reasons) for k, v in verdicts.items() if not v}}))
         return 0

@@ -70,6 +70,16 @@ __all__ = [
     "as_pose",
     "as_point",
     "MAX_ANGLE_DEG",
+    "tool_pitch",
+    "joint_axes",
+    "jacobian",
+    "pitch_jacobian",
+    "manipulability",
+    "velocity_ellipsoid",
+    "rpy_matrix",
+    "rpy",
+    "axis_angle_matrix",
+    "axis_angle",
 ]
 
 
@@ -594,19 +604,24 @@ BRANCHES: tuple[str, ...] = tuple(
 )
 
 
-def _wrist_w(r: float, reach: str, tool: str, a4: float) -> float:
+def _wrist_w(r: float, reach: str, tool: str, a4: float, c_pitch: float = 1.0) -> float:
     """The wrist's coordinate along the arm's plane, from the tool's reach r from the base axis.
 
     Turned to the front the tool sits at +r in the arm's plane, turned back over the base at −r;
-    a4 points forward (+) or backward (−) along the plane, so the wrist is a4 behind it.
+    a4 points forward (+) or backward (−) along the plane, so the wrist is a4 behind it (a4·cos
+    of the tool pitch, when a4 is tipped by a pitch: eq. 1.1 generalised).
     """
     rp = r if reach == "front" else -r
-    return rp - a4 if tool == "forward" else rp + a4
+    return rp - a4 * c_pitch if tool == "forward" else rp + a4 * c_pitch
+
+
+def _pitch_error_text(pitch: float) -> str:
+    return f" with a4 pitched {pitch:g}° below the bench" if pitch else ""
 
 
 def _reach_error(
     p: Sequence[float], k: float, a2: float, a3: float, reach: str = "front",
-    tool: str = "forward",
+    tool: str = "forward", pitch: float = 0.0,
 ) -> Unreachable:
     x, y, z = p
     where = f"({x:g}, {y:g}, {z:g}) mm"
@@ -614,6 +629,7 @@ def _reach_error(
         where += " leaning back over the base"
     if tool == "backward":
         where += " with the tool pointing backward"
+    where += _pitch_error_text(pitch)
     if k > a2 + a3:
         return Unreachable(
             f"point {where} is out of reach: the wrist would be {k:.3f} mm from the shoulder, "
@@ -639,21 +655,22 @@ def _axis_theta1(near: Any) -> float:
 
 def _ik_one(
     p: list[float], a: Lengths, elbow: str, reach: str, tool: str, theta5: float,
-    axis_t1: float = 0.0,
+    axis_t1: float = 0.0, pitch: float = 0.0,
 ) -> np.ndarray:
     x, y, z = p
     a1, a2, a3, a4 = a
+    sp, cp = _sincosd(pitch)  # a4 tipped `pitch` below the bench: the wrist a4·sin above the tool
     r = math.hypot(x, y)
     if r <= _AXIS_TOL_MM:  # on the base axis: every θ1 reaches it (and atan2(0, -0.0) is 180)
         r, phi = 0.0, axis_t1
     else:
         phi = wrap180(math.atan2(y, x) * _RAD)  # eq. 1.2 with atan2: every quadrant, x = 0 too
     t1 = phi if reach == "front" else wrap180(phi + 180.0)  # back: the base half a turn round
-    w = _wrist_w(r, reach, tool, a4)  # eq. 1.1 (front, tool forward: w = r − a4)
-    h = z - a1
+    w = _wrist_w(r, reach, tool, a4, cp)  # eq. 1.1 (front, tool forward, level: w = r − a4)
+    h = z + a4 * sp - a1 if sp else z - a1  # the wrist's height above the shoulder
     k = math.hypot(w, h)  # eq. 1.3
     if not _reaches(k, a2, a3):
-        raise _reach_error(p, k, a2, a3, reach, tool)
+        raise _reach_error(p, k, a2, a3, reach, tool, pitch)
     alpha = math.atan2(h, w) * _RAD  # eq. 1.6 with atan2
     area16, num_g, num_b = _triangle(k, a2, a3)
     area4 = math.sqrt(area16) if area16 > 0.0 else 0.0
@@ -665,16 +682,17 @@ def _ik_one(
         t2, t3 = 90.0 - alpha + gamma, 90.0 + beta  # the mirror triangle
     t2, t3 = wrap180(t2), wrap180(t3)
     # eq. 1.9: θ4 = −θ2 − θ3 keeps a4 level pointing forward (φ4 = 90°); −180 − θ2 − θ3 keeps
-    # it level pointing backward (φ4 = −90°)
-    t4 = wrap180((0.0 if tool == "forward" else -180.0) - t2 - t3)
+    # it level pointing backward (φ4 = −90°); a pitch ψ tips it down: φ4 = ±(90° + ψ)
+    t4 = wrap180((pitch if tool == "forward" else -180.0 - pitch) - t2 - t3)
     return np.array([t1 + 0.0, t2 + 0.0, t3 + 0.0, t4 + 0.0, theta5])
 
 
 def _ik_many(
     p: np.ndarray, a: Lengths, elbow: str, reach: str, tool: str, theta5: float,
-    axis_t1: float = 0.0,
+    axis_t1: float = 0.0, pitch: float = 0.0,
 ) -> np.ndarray:
     a1, a2, a3, a4 = a
+    sp, cp = _sincosd(pitch)
     x, y, z = p.T
     r = np.hypot(x, y)
     axis = r <= _AXIS_TOL_MM
@@ -682,8 +700,8 @@ def _ik_many(
     phi = np.where(axis, axis_t1, wrap180(np.degrees(np.arctan2(y, x))))  # eq. 1.2 with atan2
     t1 = phi if reach == "front" else wrap180(phi + 180.0)
     rp = r if reach == "front" else -r
-    w = rp - a4 if tool == "forward" else rp + a4  # eq. 1.1
-    h = z - a1
+    w = rp - a4 * cp if tool == "forward" else rp + a4 * cp  # eq. 1.1
+    h = z + a4 * sp - a1 if sp else z - a1
     k = np.hypot(w, h)  # eq. 1.3
     ok = (k <= a2 + a3 + _REACH_TOL_MM) & (k >= abs(a2 - a3) - _REACH_TOL_MM)
     alpha = np.degrees(np.arctan2(h, w))  # eq. 1.6 with atan2
@@ -696,26 +714,33 @@ def _ik_many(
     else:
         t2, t3 = 90.0 - alpha + gamma, 90.0 + beta
     t2, t3 = wrap180(t2), wrap180(t3)
-    t4 = wrap180((0.0 if tool == "forward" else -180.0) - t2 - t3)  # eq. 1.9 (see _ik_one)
+    t4 = wrap180((pitch if tool == "forward" else -180.0 - pitch) - t2 - t3)  # eq. 1.9
     out = np.stack((t1, t2, t3, t4, np.full_like(k, theta5)), axis=-1) + 0.0
     out[~ok] = np.nan
     return out
 
 
-def reaching_branches(p: Any, lengths: Sequence[float] | None = None) -> list[str]:
+def reaching_branches(
+    p: Any, lengths: Sequence[float] | None = None, *, pitch: float = 0.0
+) -> list[str]:
     """The names of the branches that reach one point (geometry only, no validator).
+
+    ``pitch``: a4's angle below the bench in degrees (0, level, by default; see :func:`ik`).
 
     >>> reaching_branches([200, 0, 150])
     ['front/up/forward', 'front/down/forward', 'back/up/backward', 'back/down/backward']
     """
     x, y, z = as_point(p)
     a = _lengths(lengths)
+    pitch = _check_number(pitch, "pitch", "an angle in degrees")
+    sp, cp = _sincosd(pitch)
     r = math.hypot(x, y)
     r = 0.0 if r <= _AXIS_TOL_MM else r
+    zw = z + a.a4 * sp - a.a1 if sp else z - a.a1
     out = []
     for name in BRANCHES:
         reach, _, tool = name.split("/")
-        if _reaches(math.hypot(_wrist_w(r, reach, tool, a.a4), z - a.a1), a.a2, a.a3):
+        if _reaches(math.hypot(_wrist_w(r, reach, tool, a.a4, cp), zw), a.a2, a.a3):
             out.append(name)
     return out
 
@@ -729,6 +754,7 @@ def ik(
     tool: str = "forward",
     theta5: float = 0.0,
     near: Any = None,
+    pitch: float = 0.0,
 ) -> np.ndarray:
     """Inverse kinematics from the paper's triangles (eqs. 1.1–1.9), with a4 parallel to the bench.
 
@@ -746,6 +772,11 @@ def ik(
     passed through.  One unreachable point raises :class:`~jerimun.errors.Unreachable`, naming
     the branches that do reach it; for N points the unreachable rows are NaN.
 
+    ``pitch`` (degrees, 0 by default: the paper's level a4) tips a4 that many degrees below the
+    bench (90: the tool points straight down; negative: up): the wrist is then found a4·cos ψ
+    behind the tool and a4·sin ψ above it, and θ4 = ψ − θ2 − θ3 (tool forward) or
+    −180 − ψ − θ2 − θ3 (tool backward).  :func:`tool_pitch` reads it back from a pose.
+
     >>> ik([280, 0, 208]).round(9).tolist()           # the rest pose comes back
     [0.0, 0.0, 0.0, 0.0, 0.0]
     >>> ik([0, 200, 150]).round(3).tolist()           # x = 0: atan(y/x) would divide by zero
@@ -754,6 +785,8 @@ def ik(
     [0.0, 2.093, -16.43, -165.663, 0.0]
     >>> float(ik([0, 0, 300], near=[40, 0, 0, 0, 0])[0])   # on the base axis θ1 is near's
     40.0
+    >>> ik([200, 0, 50], pitch=90).round(3).tolist()     # the tool pointing straight down
+    [0.0, 14.241, 0.6, 75.159, 0.0]
     >>> ik([500, 0, 100])
     Traceback (most recent call last):
     ...
@@ -765,17 +798,18 @@ def ik(
     _check_choice(reach, "reach", REACHES)
     _check_choice(tool, "tool", TOOLS)
     theta5 = _check_number(theta5, "theta5", "an angle in degrees")
+    pitch = _check_number(pitch, "pitch", "an angle in degrees")
     axis_t1 = _axis_theta1(near)
     one = _scalar_args(p, 3)
     if one is None:
         arr = _as_array(p, "p", 3, "tool coordinates in mm")
         if arr.ndim != 1:
-            return _ik_many(arr, a, elbow, reach, tool, theta5, axis_t1)
+            return _ik_many(arr, a, elbow, reach, tool, theta5, axis_t1, pitch)
         one = arr.tolist()
     try:
-        return _ik_one(one, a, elbow, reach, tool, theta5, axis_t1)
+        return _ik_one(one, a, elbow, reach, tool, theta5, axis_t1, pitch)
     except Unreachable as exc:
-        others = reaching_branches(one, a)
+        others = reaching_branches(one, a, pitch=pitch)
         if not others:
             raise
         raise Unreachable(f"{exc}; the point is reached by the branches "
@@ -809,16 +843,18 @@ class Branches(dict):
 
 
 def ik_branches(
-    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0, near: Any = None
+    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0, near: Any = None,
+    pitch: float = 0.0,
 ) -> Branches:
-    """Every IK solution for one point with a4 level, by branch name (up to eight).
+    """Every IK solution for one point with a4 level (or at ``pitch``), by branch name (up to 8).
 
     Names are ``"reach/elbow/tool"`` (see :func:`ik`), in the order of :data:`BRANCHES`:
     front/up/forward, front/down/forward, front/up/backward, front/down/backward, then the
     same four with reach back.  Branches that cannot reach the point are left out, and one
     that coincides with an earlier one (a straight elbow makes up and down the same) is listed
-    once.  On the base axis θ1 is ``near``'s, else 0.  Raises
-    :class:`~jerimun.errors.Unreachable` when no branch reaches the point.
+    once (so does a tool pointing straight down, ``pitch=90``: forward and backward meet).  On
+    the base axis θ1 is ``near``'s, else 0.  ``pitch``: a4's angle below the bench (see
+    :func:`ik`).  Raises :class:`~jerimun.errors.Unreachable` when no branch reaches the point.
 
     >>> {name: q.round(3).tolist() for name, q in ik_branches([200, 0, 150]).items()}
     {'front/up/forward': [0.0, -31.631, 44.015, -12.384, 0.0], 'front/down/forward': [0.0, \
@@ -835,13 +871,14 @@ def ik_branches(
         one = arr.tolist()
     a = _lengths(lengths)
     theta5 = _check_number(theta5, "theta5", "an angle in degrees")
+    pitch = _check_number(pitch, "pitch", "an angle in degrees")
     axis_t1 = _axis_theta1(near)
     solutions = Branches()
     first_error: Unreachable | None = None
     for name in BRANCHES:
         reach, elbow, tool = name.split("/")
         try:
-            q = _ik_one(one, a, elbow, reach, tool, theta5, axis_t1)
+            q = _ik_one(one, a, elbow, reach, tool, theta5, axis_t1, pitch)
         except Unreachable as exc:
             first_error = first_error or exc
             continue
@@ -854,16 +891,20 @@ def ik_branches(
 
 
 def ik_all(
-    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0, near: Any = None
+    p: Any, lengths: Sequence[float] | None = None, *, theta5: float = 0.0, near: Any = None,
+    pitch: float = 0.0,
 ) -> list[np.ndarray]:
     """Every IK solution for one point, a4 parallel to the bench: up to eight (5,) arrays.
 
     The values of :func:`ik_branches`, in its order; on the base axis θ1 is ``near``'s, else 0.
+    ``pitch`` tips a4 that many degrees below the bench (see :func:`ik`).
 
     >>> len(ik_all([0, 0, 300])), len(ik_all([200, 0, 150])), len(ik_all([60, 0, 250]))
     (8, 4, 8)
+    >>> len(ik_all([200, 0, 50], pitch=90))      # pointing down: forward and backward meet
+    4
     """
-    return list(ik_branches(p, lengths, theta5=theta5, near=near).values())
+    return list(ik_branches(p, lengths, theta5=theta5, near=near, pitch=pitch).values())
 
 
 # ---- validation of the calculations (section 2.1.3) ---------------------------------------------
@@ -952,3 +993,261 @@ def fk_dh(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
         m = m @ rot_z(theta + row["offset"]) @ trans(0, 0, row["d"]) @ trans(row["a"], 0, 0)
         m = m @ rot_x(np.full_like(theta, row["alpha"]))
     return m
+
+
+# ---- velocity kinematics: the geometric Jacobian ------------------------------------------------
+# Units follow the kit's rule (angles in degrees, lengths in mm): joint rates are in °/s, the tool's
+# linear velocity in mm/s and its angular velocity in °/s, so the top three rows of J are mm per
+# degree and the bottom three degrees per degree.  (Radians would make the top rows mm per rad:
+# 180/π ≈ 57.3 times larger.)
+def _tool_axis_and_points(q: np.ndarray, a: Lengths) -> tuple[np.ndarray, np.ndarray]:
+    p = joint_positions(q, a)  # (N, 5, 3): base, shoulder, elbow, wrist, tool
+    _, _, _, p4, _ = _plane_angles(q)
+    s1, c1 = _sincosd_array(q[:, 0])
+    s4, c4 = _sincosd_array(p4)
+    return p, np.stack((c1 * s4, s1 * s4, c4), axis=-1)
+
+
+def joint_axes(q: Any, lengths: Sequence[float] | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Each joint's axis z_i (unit vector) and a point p_i on it, in the base frame (eq. J.1).
+
+    Read from the chain of eq. 5: θ1 turns about the base's z through the origin (Rz(θ1));
+    θ2, θ3 and θ4 about the arm's y axis (−sin θ1, cos θ1, 0) (Ry in M1_0, M2_1, M3_2) through
+    the shoulder, the elbow and the wrist; θ5 about the tool axis (the third column of M4_0,
+    Rz(θ5) in M4_3) through the tool point.  Returns (axes, points), each (5, 3) or (N, 5, 3).
+
+    >>> z, p = joint_axes([0, 0, 0, 0, 0])
+    >>> z.tolist(), p[1:4].tolist()
+    ([[0.0, 0.0, 1.0], [-0.0, 1.0, 0.0], [-0.0, 1.0, 0.0], [-0.0, 1.0, 0.0], [1.0, 0.0, 0.0]], \
+[[0.0, 0.0, 63.0], [0.0, 0.0, 208.0], [170.0, 0.0, 208.0]])
+    """
+    a = _lengths(lengths)
+    qa = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
+    q2 = np.atleast_2d(qa)
+    p, tool_axis = _tool_axis_and_points(q2, a)
+    s1, c1 = _sincosd_array(q2[:, 0])
+    y_arm = np.stack((-s1, c1, np.zeros_like(s1)), axis=-1)
+    axes = np.stack((np.broadcast_to([0.0, 0.0, 1.0], y_arm.shape), y_arm, y_arm, y_arm,
+                     tool_axis), axis=1)
+    points = np.stack((p[:, 0], p[:, 1], p[:, 2], p[:, 3], p[:, 4]), axis=1)
+    if qa.ndim == 1:
+        return axes[0], points[0]
+    return axes, points
+
+
+def jacobian(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
+    """The geometric Jacobian J(q), 6×5: (tool velocity, angular velocity) = J · q̇.
+
+    Column i, for a revolute joint with axis z_i through p_i (:func:`joint_axes`, eq. J.1):
+
+    * linear part  J_v,i = z_i × (p_tool − p_i) · π/180   (eq. J.2, mm per degree)
+    * angular part J_ω,i = z_i                          (eq. J.3, degrees per degree)
+
+    Joint rates in °/s give the tool's velocity in mm/s and its angular velocity in °/s.  The
+    gripper's column (θ5) has no linear part: it turns about the tool axis, through the tool.
+    ``q`` (5,) or (N, 5) degrees; the result (6, 5) or (N, 6, 5).  A test holds it equal to
+    central differences of :func:`fk` to 1e-9 on 1e4 poses.
+
+    Worked example, the rest pose (tool at (280, 0, 208)): turning the base moves the tool
+    sideways by 280·π/180 = 4.887 mm per degree; the shoulder (axis y through (0, 0, 63)) moves
+    it by y × (280, 0, 145) · π/180 = (145, 0, −280) · π/180.
+
+    >>> J = jacobian([0, 0, 0, 0, 0])
+    >>> J[:3].round(3).tolist()
+    [[0.0, 2.531, 0.0, 0.0, 0.0], [4.887, 0.0, 0.0, 0.0, 0.0], [0.0, -4.887, -4.887, -1.92, 0.0]]
+    >>> J[3:].round(3).tolist()
+    [[0.0, 0.0, 0.0, 0.0, 1.0], [0.0, 1.0, 1.0, 1.0, 0.0], [1.0, 0.0, 0.0, 0.0, 0.0]]
+    """
+    axes, points = joint_axes(q, lengths)
+    tool = points[..., 4:5, :]  # p_tool, broadcast over the five columns
+    lin = np.cross(axes, tool - points) * _DEG  # eq. J.2
+    return np.concatenate((np.swapaxes(lin, -1, -2), np.swapaxes(axes, -1, -2)), axis=-2) + 0.0
+
+
+def tool_pitch(q: Any, tool: str = "forward") -> Any:
+    """a4's angle below the bench in degrees, the ``pitch`` that :func:`ik` takes.
+
+    Tool forward: θ2 + θ3 + θ4 (0: level, the paper's eq. 1.9; 90: straight down).  Tool
+    backward (a4 pointing back along the arm's plane): −180 − (θ2 + θ3 + θ4).  Wrapped to
+    (−180, 180]; (5,) gives a float, (N, 5) an array.
+
+    >>> tool_pitch([0, 10, 20, -30, 0]), round(tool_pitch(ik([200, 0, 50], pitch=35)), 9)
+    (0.0, 35.0)
+    """
+    _check_choice(tool, "tool", TOOLS)
+    qa = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
+    s = qa[..., 1] + qa[..., 2] + qa[..., 3]
+    out = wrap180(s if tool == "forward" else -180.0 - s) + 0.0
+    return float(out) if qa.ndim == 1 else out
+
+
+def pitch_jacobian(q: Any, lengths: Sequence[float] | None = None) -> np.ndarray:
+    """The 4×4 Jacobian of (x, y, z, pitch) in θ1 … θ4: the task the pitch IK solves (eq. J.4).
+
+    Rows 0–2 are J_v's first four columns (mm/°); row 3 is the pitch rate, ψ̇ = θ̇2 + θ̇3 + θ̇4
+    (the angular velocity about the arm's y axis: y · J_ω).  It is singular exactly where the
+    arm loses a direction while a4 keeps its pitch: a straight or folded elbow (θ3 = −90° or
+    90°: a2 and a3 in one line) and the tool point on the base axis (θ1 then moves nothing).
+
+    >>> pitch_jacobian([0, 0, 0, 0, 0])[3].tolist()
+    [0.0, 1.0, 1.0, 1.0]
+    """
+    J = jacobian(q, lengths)
+    axes, _ = joint_axes(q, lengths)
+    y_arm = axes[..., 1, :]
+    pitch_row = np.einsum("...k,...kj->...j", y_arm, J[..., 3:, :4])
+    return np.concatenate((J[..., :3, :4], pitch_row[..., None, :]), axis=-2) + 0.0
+
+
+def manipulability(q: Any, lengths: Sequence[float] | None = None) -> Any:
+    """Yoshikawa's manipulability w = sqrt(det(J Jᵀ)) = |det J| of :func:`pitch_jacobian` (eq. J.5).
+
+    In mm³ per degree³ (three rows of mm/°, one of °/°).  Zero at the arm's singularities with a4's
+    pitch held: a straight or folded elbow, and the tool point on the base axis; it grows with
+    the reach (the base's column is r·π/180).  (N, 5) gives (N,).
+
+    >>> round(float(manipulability([0, 0, 0, 0, 0])), 3)
+    36.695
+    >>> float(manipulability([0, 0, -90, 90, 0]))      # the elbow straight
+    0.0
+    """
+    w = np.abs(np.linalg.det(pitch_jacobian(q, lengths)))
+    w = np.where(w < 1e-9, 0.0, w)  # rounding left of an exact zero
+    return float(w) if np.ndim(w) == 0 else w
+
+
+def velocity_ellipsoid(
+    q: Any, lengths: Sequence[float] | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """The tool's velocity ellipsoid with a4's pitch held: radii (mm/°) and axes (columns).
+
+    The tool velocities v = J_v q̇ reached by joint rates of norm 1 °/s that keep the pitch
+    (θ̇2 + θ̇3 + θ̇4 = 0): with N an orthonormal basis of those rates, the ellipsoid's axes are
+    the left singular vectors of J_v N and its radii the singular values, largest first.  A
+    radius 0 is a direction the tool cannot move in: a singularity (see :func:`pitch_jacobian`).
+
+    >>> radii, axes = velocity_ellipsoid([0, 0, -90, 90, 0])
+    >>> float(radii[-1].round(9)), axes[:, -1].round(6).tolist()    # straight elbow: not along it
+    (0.0, [0.0, 0.0, 1.0])
+    """
+    qa = _as_array(q, "q", 5, "joint angles in degrees", MAX_ANGLE_DEG)
+    if qa.ndim != 1:
+        raise InvalidInput(f"q must be one pose of shape (5,) here; got shape {qa.shape}")
+    Jv = jacobian(qa, lengths)[:3, :4]
+    # rates that hold the pitch: orthonormal basis of the null space of [0, 1, 1, 1]
+    null = np.array([[1.0, 0.0, 0.0], [0.0, 1 / math.sqrt(2), 1 / math.sqrt(6)],
+                     [0.0, -1 / math.sqrt(2), 1 / math.sqrt(6)], [0.0, 0.0, -2 / math.sqrt(6)]])
+    u, sv, _ = np.linalg.svd(Jv @ null)
+    return sv + 0.0, u
+
+
+# ---- orientation: roll-pitch-yaw and axis-angle --------------------------------------------------
+def _rotation_part(m: Any, name: str = "R") -> np.ndarray:
+    if isinstance(m, (str, bytes)) or _has_bool(m):
+        raise InvalidInput(f"{name} must be a 3×3 rotation (or a 4×4 frame); got {_describe(m)}")
+    try:
+        arr = np.asarray(m, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidInput(f"{name} must be a 3×3 rotation (or a 4×4 frame) of numbers; "
+                           f"got {_describe(m)}") from None
+    if arr.shape not in ((3, 3), (4, 4)):
+        raise InvalidInput(f"{name} must be a 3×3 rotation (or a 4×4 frame); got shape "
+                           f"{arr.shape}")
+    r = arr[:3, :3]
+    if not np.isfinite(r).all():
+        raise InvalidInput(f"{name} must hold finite numbers; got {_describe(m)}")
+    if np.abs(r.T @ r - np.eye(3)).max() > 1e-6 or np.linalg.det(r) < 0:
+        raise InvalidInput(f"{name} is not a rotation (RᵀR = I and det R = +1 within 1e-6); "
+                           f"got {_describe(r.round(6).tolist())}")
+    return r
+
+
+def rpy_matrix(roll: float, pitch: float, yaw: float) -> np.ndarray:
+    """The rotation R = Rz(yaw) · Ry(pitch) · Rx(roll) (eq. O.1), 3×3, angles in degrees.
+
+    Roll about x, then pitch about y, then yaw about z, each about the fixed base axes (the
+    same as z-y′-x″ about the turning ones).  Note Ry's sign (section 2.1.1): +pitch turns z
+    towards +x, so the kit's tool pitch below the bench is not this pitch.
+
+    >>> rpy_matrix(0, 0, 90).round(12).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    r = _check_number(roll, "roll", "an angle in degrees")
+    p = _check_number(pitch, "pitch", "an angle in degrees")
+    y = _check_number(yaw, "yaw", "an angle in degrees")
+    return (rot_z(y) @ rot_y(p) @ rot_x(r))[:3, :3]
+
+
+def rpy(m: Any) -> tuple[float, float, float]:
+    """(roll, pitch, yaw) in degrees of a rotation (or a frame's): :func:`rpy_matrix` undone.
+
+    pitch = atan2(−r31, √(r11² + r21²)) in [−90, 90], yaw = atan2(r21, r11), roll =
+    atan2(r32, r33) (eq. O.2), each in (−180, 180].  At pitch ±90° (gimbal lock) only yaw ∓
+    roll is defined: roll is taken as 0 and yaw carries it, so rpy_matrix(*rpy(R)) is R
+    everywhere, and rpy(rpy_matrix(r, p, y)) is (r, p, y) whenever |p| < 90.
+
+    >>> [round(a, 9) for a in rpy(rpy_matrix(10, -20, 30))]
+    [10.0, -20.0, 30.0]
+    >>> [round(a, 9) + 0.0 for a in rpy(rpy_matrix(10, 90, 30))]     # gimbal lock: yaw − roll
+    [0.0, 90.0, 20.0]
+    """
+    r = _rotation_part(m)
+    cp = math.hypot(r[0, 0], r[1, 0])
+    pitch = math.degrees(math.atan2(-r[2, 0], cp))
+    if cp > 1e-9:
+        yaw = math.degrees(math.atan2(r[1, 0], r[0, 0]))
+        roll = math.degrees(math.atan2(r[2, 1], r[2, 2]))
+    else:  # gimbal lock: R = Rz(yaw)·Ry(±90)·Rx(roll) depends on yaw ∓ roll only
+        roll = 0.0
+        yaw = math.degrees(math.atan2(-r[0, 1], r[1, 1]))
+        pitch = 90.0 if r[2, 0] < 0 else -90.0
+    return wrap180(roll) + 0.0, pitch + 0.0, wrap180(yaw) + 0.0
+
+
+def axis_angle_matrix(axis: Any, angle: float) -> np.ndarray:
+    """Rodrigues' formula (eq. O.3): R = I + sin θ K + (1 − cos θ) K², K = [k]×, θ in degrees.
+
+    ``axis`` need not be unit length (it is normalised), but not zero.
+
+    >>> axis_angle_matrix([0, 0, 2], 90).round(12).tolist()
+    [[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]
+    """
+    k = np.asarray(as_point(axis, "axis"))
+    n = float(np.linalg.norm(k))
+    if n < 1e-12:
+        raise InvalidInput(f"axis must not be zero (it has no direction); got {k.tolist()}")
+    k = k / n
+    s, c = _sincosd(_check_number(angle, "angle", "an angle in degrees"))
+    K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + s * K + (1.0 - c) * (K @ K) + 0.0
+
+
+def axis_angle(m: Any) -> tuple[np.ndarray, float]:
+    """(unit axis, angle in degrees, 0 to 180) of a rotation: the inverse of Rodrigues (eq. O.4).
+
+    θ = atan2(|v| / 2, (tr R − 1) / 2) with v = (r32 − r23, r13 − r31, r21 − r12), and the axis
+    v / |v|; near 180°, where v vanishes, from the symmetric part (R + Rᵀ)/2 − cos θ·I = (1 − cos θ)
+    k kᵀ instead (its sign then is free: the first nonzero component positive).  At θ = 0
+    every axis is right: (0, 0, 1) is returned.
+
+    >>> k, a = axis_angle(axis_angle_matrix([1, 1, 0], 60))
+    >>> k.round(9).tolist(), round(a, 9)
+    ([0.707106781, 0.707106781, 0.0], 60.0)
+    """
+    r = _rotation_part(m)
+    v = np.array([r[2, 1] - r[1, 2], r[0, 2] - r[2, 0], r[1, 0] - r[0, 1]])
+    sin2 = float(np.linalg.norm(v))  # 2 sin θ
+    cos_ = (float(np.trace(r)) - 1.0) / 2.0
+    angle = math.degrees(math.atan2(sin2 / 2.0, cos_))
+    if sin2 < 1e-12 and cos_ > 0:
+        return np.array([0.0, 0.0, 1.0]), 0.0
+    if cos_ > -0.5:
+        k = v / sin2
+    else:  # near 180°: v is small and inaccurate; the symmetric part gives k kᵀ
+        b = (r + r.T) / 2.0 - cos_ * np.eye(3)
+        i = int(np.argmax(np.diag(b)))
+        k = b[:, i] / math.sqrt(b[i, i])
+        if float(k @ v) < 0 or (sin2 < 1e-12 and k[np.flatnonzero(np.abs(k) > 1e-12)[0]] < 0):
+            k = -k
+        k = k / np.linalg.norm(k)
+    return k + 0.0, angle + 0.0

@@ -675,6 +675,7 @@ def choose_ik(
     tool: str | None = None,
     near: Any = None,
     theta5: float | None = None,
+    pitch: float = 0.0,
 ) -> np.ndarray:
     """The valid IK solution for point ``p`` (mm) nearest the pose ``near`` (default: rest).
 
@@ -683,6 +684,7 @@ def choose_ik(
     solved and checked; among the valid ones the one the servos reach soonest from ``near``
     (at the calibrated max speeds) wins, ties broken by joint-space distance.  On the base
     axis θ1 is ``near``'s.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.
+    ``pitch`` (degrees below the bench, 0: level) is a4's on every branch searched.
 
     No branch reaches ``p``: :class:`~jerimun.errors.Unreachable`.  Some do but the validator
     refuses each: :class:`~jerimun.errors.NoSafeSolution` with every branch's reasons.  When
@@ -714,6 +716,7 @@ def choose_ik(
     else:
         t5 = kin._check_number(theta5, "theta5", "an angle in degrees")
     pt = kin.as_point(p)  # text, NaN or a wrong shape refused by name
+    pitch = kin._check_number(pitch, "pitch", "an angle in degrees")
     m = model(arm)
     axis_t1 = float(kin.wrap180(start[0]) + 0.0)
     solutions: list[np.ndarray] = []
@@ -724,7 +727,7 @@ def choose_ik(
         rch, elb, tl = name.split("/")
         asked = rch in reaches and elb in elbows and tl in tools
         try:
-            q = kin._ik_one(pt, arm.lengths, elb, rch, tl, t5, axis_t1)
+            q = kin._ik_one(pt, arm.lengths, elb, rch, tl, t5, axis_t1, pitch)
         except Unreachable as exc:
             if asked:
                 unreachable = unreachable or exc
@@ -753,7 +756,7 @@ def choose_ik(
     if not rejected:  # no branch asked for reaches the point
         assert unreachable is not None
         if not others:
-            reached = kin.reaching_branches(pt, arm.lengths)
+            reached = kin.reaching_branches(pt, arm.lengths, pitch=pitch)
             if reached:
                 hint = ("; it is reached (by poses the validator refuses) on the branches "
                         + ", ".join(reached) + " (reach/elbow/tool)")
