@@ -48,10 +48,12 @@ COURSE = (
     "lab4-round-trip",
     "lab5-safety",
     "lab6-driving",
+    "lab7-real-arm",
+    "lab8-velocity",
 )
 
 
-def test_the_six_labs_exist_with_released_versions():
+def test_the_course_labs_exist_with_released_versions():
     assert set(f"{n}.ipynb" for n in COURSE) <= set(NAMES), NAMES
     assert sorted(p.name for p in (ROOT / "labs").glob("*.ipynb")) == NAMES
 
