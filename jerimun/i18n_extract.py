@@ -44,6 +44,7 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # a lab's hints
     "interactive.py": ("call:translate",),  # the labs' figures to move: captions, 3D titles
     "motion_views.py": ("call:translate",),  # labs 8 and 9's figures to move
+    "trajectory.py": ("errors",),  # lab 9's trajectories
     "widgets.py": (  # the panel: its labels, its light's headline, its status line
         "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
         "call:_status_html",

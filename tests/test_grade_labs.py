@@ -26,8 +26,8 @@ def _checks(path: Path) -> list[dict]:
     return [c for c in nb["cells"] if c["metadata"]["jerimun"]["role"] == "check"]
 
 
-def test_there_are_eight_labs_and_each_is_released():
-    assert len(SOLUTIONS) == 8 and set(LABS) == {p.name for p in SOLUTIONS}
+def test_there_are_nine_labs_and_each_is_released():
+    assert len(SOLUTIONS) == 9 and set(LABS) == {p.name for p in SOLUTIONS}
 
 
 def _with_answer(course: Path, answers: dict[str, str]) -> dict:
@@ -86,7 +86,7 @@ def graded(tmp_path_factory):
 def test_every_solution_gets_full_marks_serial_and_in_parallel(graded):
     _, parallel, serial = graded
     maximum = sum(c["metadata"]["jerimun"]["points"] for p in SOLUTIONS for c in _checks(p))
-    assert maximum == 105
+    assert maximum == 118
     for report in (parallel, serial):
         assert report.total("solution") == maximum, [
             (r.lab, r.check, r.message) for r in report.rows

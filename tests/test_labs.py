@@ -50,6 +50,7 @@ COURSE = (
     "lab6-driving",
     "lab7-real-arm",
     "lab8-velocity",
+    "lab9-trajectories",
 )
 
 
