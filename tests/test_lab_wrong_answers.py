@@ -48,8 +48,13 @@ def test_every_graded_answer_of_labs_8_and_9_has_three_wrong_answers():
             assert len(files) >= 3, f"{answer_id}: {len(files)} wrong answers kept"
 
 
+@pytest.mark.parametrize("seed", [None, "3"])
 @pytest.mark.parametrize("answer_id", GRADED)
-def test_the_solution_passes_its_check(answer_id):
+def test_the_solution_passes_its_check(answer_id, seed, monkeypatch):
+    """With the checks' default inputs and with others (JERIMUN_CHECK_SEED: seed 3 once drew an
+    ill-conditioned matrix that a too strict tolerance failed)."""
+    if seed is not None:
+        monkeypatch.setenv("JERIMUN_CHECK_SEED", seed)
     name = LABS[answer_id.split("-")[0]]
     assert verdict(name, answer_id, check_of(answer_id), None) is None
 
