@@ -47,6 +47,7 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
         "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
         "call:_status_html",
     ),
+    "panel_recording.py": ("call:gettext", "call:translate"),  # the panel's record button
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",

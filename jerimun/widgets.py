@@ -410,6 +410,9 @@ class ArmPanel:
             [W.HBox([self.enable_button, self.confirm_button]), self.enable_note]
         )
         self.enable_box.layout.display = "none"
+        from .panel_recording import RecordButton  # hook: the record button
+
+        self.recorder = RecordButton(self)
 
         # The joint sliders stay on screen (in XYZ mode, disabled, they show what IK chose).
         # The x, y, z sliders show only in XYZ mode, and get values only while shown: a slider
@@ -425,6 +428,7 @@ class ArmPanel:
                 self.status,
                 self.report,
                 self.enable_box,
+                self.recorder.widget,
             ],
             layout=W.Layout(border="1px solid #ddd", padding="4px", margin="6px 0 0 0"),
         )
@@ -804,6 +808,7 @@ class ArmPanel:
         watcher, self._watcher = self._watcher, None
         if watcher is not None:
             watcher.halt.set()
+        self.recorder.stop()  # write the recording before its link closes
         link, self.link = self.link, None
         if link is not None:
             try:
