@@ -27,6 +27,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "ports": ("jerimun.cli_link", "list serial/Bluetooth ports and probe each for the arm (HELLO)"),
     "name": ("jerimun.cli_link", "show or set an arm's name (and the HC-05 AT commands to match)"),
     "record": ("jerimun.cli_record", "drive the arm from the prompt, record every frame"),
+    "replay": ("jerimun.cli_record", "play a recording on the simulated or real arm"),
     "check": ("jerimun.cli_safety", "is a pose valid? OK, or the reasons it is refused (exit 1)"),
     "release": ("jerimun.cli_release", "write the student labs from the solution notebooks"),
     "lab": ("jerimun.cli_lab", "open JupyterLab on the start-here notebook (the arm panel demo)"),
