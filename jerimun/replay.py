@@ -132,16 +132,21 @@ class Replayer:
     """Replay ``recording`` on ``link``: :meth:`run` it (in any thread), :meth:`stop` it from
     another. ``ease_speed``: deg/s of the ease-in and the return to rest; ``rest``: return to
     rest at the end; ``confirm_enable``: passed to ``link.enable`` if the arm is off;
-    ``expect``: the arm's name the recording must carry; ``clock``: the monotonic clock."""
+    ``expect``: the arm's name the recording must carry; ``speed``: play ``speed`` times faster
+    (times and durations divided by it: the grader's simulated arm runs that much faster too);
+    ``clock``: the monotonic clock."""
 
     def __init__(self, link: Any, recording: Recording, *, ease_speed: float = EASE_SPEED_DPS,
                  rest: bool = True, confirm_enable: Any = True, expect: str | None = None,
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 speed: float = 1.0, clock: Callable[[], float] = time.monotonic) -> None:
         if not (isinstance(ease_speed, (int, float)) and 0 < ease_speed <= 500):
             raise InvalidInput(f"ease_speed must be 0 < deg/s <= 500, got {ease_speed!r}")
         self.link, self.recording = link, recording
         self.ease_speed, self.rest, self.confirm_enable = float(ease_speed), rest, confirm_enable
         self.expect = expect
+        if not (isinstance(speed, (int, float)) and 0 < speed <= 100):
+            raise InvalidInput(f"speed must be 0 < speed <= 100 (1: as recorded), got {speed!r}")
+        self.speed = float(speed)
         self.clock = clock
         self.steps = plan(recording)
         self._halt = threading.Event()
@@ -164,7 +169,8 @@ class Replayer:
     def _ease(self, target: Sequence[float]) -> None:
         here = self.link.state().pose
         far = max(abs(a - b) for a, b in zip(here, target, strict=True))
-        m = self.link.move(list(target), duration=max(0.5, far / self.ease_speed), wait=False)
+        m = self.link.move(list(target), duration=max(0.5, far / self.ease_speed) / self.speed,
+                           wait=False)
         self._wait(m)
 
     def _wait(self, m: Any) -> None:
@@ -209,7 +215,7 @@ class Replayer:
         first = self.steps[0].t
         last_motion = None
         for step in self.steps:
-            deadline = step.t - first
+            deadline = (step.t - first) / self.speed
             if step.verb in ("M", "HOME") and last_motion is not None:
                 self._wait(last_motion)  # the arm takes one motion at a time (as recorded)
             if self._halt.wait(max(0.0, t0 + deadline - self.clock())):
@@ -222,8 +228,8 @@ class Replayer:
                     last_motion = self.link.home(wait=False)
                 elif step.verb == "M":
                     assert step.target is not None
-                    last_motion = self.link.move(list(step.target), duration=step.duration,
-                                                 wait=False)
+                    last_motion = self.link.move(list(step.target),
+                                                 duration=step.duration / self.speed, wait=False)
                 elif step.verb == "S":
                     assert step.target is not None
                     self.link.stream(list(step.target))

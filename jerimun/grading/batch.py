@@ -45,6 +45,7 @@ from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .manual import add_manual_rows, read_scores
 from .progress import Progress
+from .recording import recording_rows
 from .results import (
     _PROPERTY,
     HIDDEN,
@@ -335,6 +336,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                             feedback=told, hidden=hidden))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
+    rows += recording_rows(subs, lab_by_name)  # lab 7's recording: grading/recording.py
     rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand
                                     Path(review) if review else out.parent / "review")
     students = sorted({s.student for s in subs})
