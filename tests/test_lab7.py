@@ -8,6 +8,7 @@ import contextlib
 import csv
 import io
 import json
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -25,34 +26,40 @@ RP = "def repeatability(points):\n    p = np.asarray(points, dtype=float)\n"
 
 def run_until(name: str, check_id: str, answers: dict[str, str]) -> BaseException | None:
     """Run the solution in-process with some answers replaced, up to check ``check_id``; return
-    what that check raised (None: passed). Earlier checks may fail: only this one is judged."""
+    what that check raised (None: passed). Earlier checks may fail: only this one is judged.
+    It runs in a scratch folder: lab 7 writes my-arm.json and its recording beside itself."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
     namespace: dict = {"__name__": "__lab__"}
-    try:
-        for c in json.loads((ROOT / "solutions" / name).read_text(encoding="utf-8"))["cells"]:
-            if c["cell_type"] != "code":
-                continue
-            meta = c["metadata"]["jerimun"]
-            source = answers.get(meta["id"], "".join(c["source"]))
-            code = compile("\n".join(ln for ln in source.splitlines() if not ln.startswith("%")),
-                           meta["id"], "exec")
-            if meta["id"] == check_id:
+    cells = json.loads((ROOT / "solutions" / name).read_text(encoding="utf-8"))["cells"]
+    with tempfile.TemporaryDirectory() as scratch, contextlib.chdir(scratch):
+        try:
+            for c in cells:
+                if c["cell_type"] != "code":
+                    continue
+                meta = c["metadata"]["jerimun"]
+                source = answers.get(meta["id"], "".join(c["source"]))
+                code = compile("\n".join(ln for ln in source.splitlines()
+                                         if not ln.startswith("%")), meta["id"], "exec")
+                if meta["id"] == check_id:
+                    try:
+                        exec(code, namespace)
+                    except BaseException as exc:  # noqa: BLE001 - the verdict is the point
+                        return exc
+                    return None
                 try:
                     exec(code, namespace)
-                except BaseException as exc:  # noqa: BLE001 - the verdict is the point
-                    return exc
-                return None
-            try:
-                exec(code, namespace)
-            except CheckFailed:
-                if meta["role"] != "check":
-                    raise
-    finally:
-        plt.close("all")
+                except CheckFailed:
+                    if meta["role"] != "check":
+                        raise
+        finally:
+            plt.close("all")
+            link = namespace.get("link")
+            if hasattr(link, "close"):
+                link.close()
     raise AssertionError(f"{name} has no check {check_id}")
 
 
@@ -165,6 +172,41 @@ def test_a_check_passes_another_right_answer(way):
     assert run_until(LAB, check_id, {answer_id: source}) is None
 
 
+ANSWERS = ROOT / "tests" / "answers"
+WRONG_FILES = sorted(ANSWERS.glob("lab7-*/wrong-*.py"))
+
+
+def test_every_graded_answer_has_three_wrong_answers_written_down():
+    answers = [c["metadata"]["jerimun"]["id"] for c in json.loads(
+        (ROOT / "solutions" / LAB).read_text(encoding="utf-8"))["cells"]
+        if c["metadata"]["jerimun"]["role"] == "answer" and c["cell_type"] == "code"]
+    for answer in answers:
+        assert len(list((ANSWERS / answer).glob("wrong-*.py"))) >= 3, answer
+
+
+@pytest.mark.parametrize("path", WRONG_FILES, ids=lambda p: f"{p.parent.name}/{p.stem}")
+def test_each_written_down_wrong_answer_fails_its_check(path):
+    answer_id = path.parent.name
+    check_id = answer_id.replace("lab7-", "lab7-check-", 1)
+    failure = run_until(LAB, check_id, {answer_id: path.read_text(encoding="utf-8")})
+    assert isinstance(failure, CheckFailed), f"{check_id} let {path.name} pass ({failure!r})"
+    assert "not answered yet" not in str(failure)
+
+
+def test_the_zero_from_the_middle_reading_fails_uses_every_noisy_reading():
+    path = ANSWERS / "lab7-fit-servo" / "wrong-zero-from-the-middle-reading.py"
+    failure = run_until(LAB, "lab7-check-fit-servo", {"lab7-fit-servo": path.read_text()})
+    assert "fit_servo uses every noisy reading" in str(failure), failure
+
+
+def test_the_hidden_checks_draw_their_inputs_from_the_seed(monkeypatch):
+    """JERIMUN_CHECK_SEED changes the inputs: the solution passes with any seed."""
+    for seed in ("1", "99"):
+        monkeypatch.setenv("JERIMUN_CHECK_SEED", seed)
+        for check_id in ("lab7-check-fit-servo", "lab7-check-master-frames"):
+            assert run_until(LAB, check_id, {}) is None, (seed, check_id)
+
+
 def test_an_uncalibrated_file_leaves_the_real_arm_elsewhere():
     """The drive check fails the kit's default file: the miscalibration is real."""
     keep_default = CAL + "    return data\n"
@@ -202,11 +244,22 @@ def graded(tmp_path_factory):
     mp.setattr(runner, "kernel_env", lambda workdir: {**clean_env(workdir),
                                                        "PYTHONPATH": str(ROOT)})
 
+    from test_labs_pt_br import translated_solution
+
+    from jerimun import lab7
+    from jerimun.recording import HANDIN_NAME
+
     root = tmp_path_factory.mktemp("lab7")
     solution = json.loads((ROOT / "solutions" / LAB).read_text(encoding="utf-8"))
-    for name, nb in (("sol", solution), ("blank", release_notebook(solution, name=LAB))):
+    pt_blank = json.loads((ROOT / "labs" / "pt-BR" / LAB).read_text(encoding="utf-8"))
+    for name, nb in (("sol", solution), ("blank", release_notebook(solution, name=LAB)),
+                     ("sol-pt", translated_solution(ROOT / "solutions" / LAB)),
+                     ("blank-pt", pt_blank)):
         (root / "subs" / name).mkdir(parents=True)
         (root / "subs" / name / LAB).write_text(json.dumps(nb), encoding="utf-8")
+    lab7.record_session(root / "subs" / "sol" / HANDIN_NAME)  # the session, handed in
+    (root / "subs" / "sol-pt" / HANDIN_NAME).write_bytes((root / "subs" / "sol" / HANDIN_NAME)
+                                                         .read_bytes())
     out = root / "out" / "grades.csv"
     with contextlib.redirect_stdout(io.StringIO()), contextlib.redirect_stderr(io.StringIO()):
         code = main(["grade", str(root / "subs"), "--course", str(ROOT / "solutions" / LAB),
@@ -217,21 +270,28 @@ def graded(tmp_path_factory):
     return code, rows, root
 
 
-def test_the_grader_gives_the_solution_full_marks_and_the_blank_lab_none(graded):
+@pytest.mark.parametrize("lang", ["", "-pt"])
+def test_the_grader_gives_the_solution_full_marks_and_the_blank_lab_none(graded, lang):
     code, rows, _ = graded
     auto = [r for r in rows if r["status"] != "manual"]
-    sol = {r["check"]: r for r in auto if r["student"] == "sol"}
+    sol = {r["check"]: r for r in auto if r["student"] == "sol" + lang}
     assert {r["status"] for r in sol.values()} == {"passed"}, sol
-    assert sum(int(r["points"]) for r in sol.values()) == 13
-    blank = [r for r in auto if r["student"] == "blank"]
-    assert {r["status"] for r in blank} == {"failed"} and all(r["points"] == "0" for r in blank)
+    assert sum(int(r["points"]) for r in sol.values()) == 13 + 6  # the notebook, the recording
+    assert "simulated arm" in sol["lab7-recording-arm"]["message"]  # no hardware: it says so
+    assert "RP = " in sol["lab7-recording-repeatability"]["message"]
+    blank = [r for r in auto if r["student"] == "blank" + lang]
+    notebook = [r for r in blank if not r["check"].startswith("lab7-recording")]
+    assert {r["status"] for r in notebook} == {"failed"}
+    assert {r["status"] for r in blank if r not in notebook} == {"missing"}  # no recording
+    assert all(r["points"] == "0" for r in blank)
     assert code == 0
 
 
 def test_the_written_answer_goes_to_review(graded):
     _, rows, root = graded
     manual = {r["student"]: r for r in rows if r["status"] == "manual"}
-    assert set(manual) == {"sol", "blank"} and manual["sol"]["max_points"] == "3"
+    assert set(manual) == {"sol", "blank", "sol-pt", "blank-pt"}
+    assert manual["sol"]["max_points"] == "3"
     assert "not answered" in manual["blank"]["message"]
     text = (root / "out" / "review" / "lab7-real-arm.md").read_text(encoding="utf-8")
     assert "Repeatability is limited by backlash" in text

@@ -1,0 +1,3 @@
+def counts_to_deg(counts, lo, hi):
+    lo, hi = np.asarray(lo, dtype=float), np.asarray(hi, dtype=float)
+    return lo + (hi - lo) * (np.asarray(counts, dtype=int) * 1000 // 1023) / 1000
