@@ -1,6 +1,6 @@
-"""Lab 7's handed-in recording, graded by replaying it on the simulated arm (jerimun.grading.recording):
-the rows pass a whole session, fail another arm's recording or one with a refused frame, and say
-when the session ran on the simulated arm."""
+"""Lab 7's handed-in recording, graded by replaying it on the simulated arm: the rows pass a
+whole session, fail another arm's recording or one with a refused frame, and say when the
+session ran on the simulated arm (jerimun.grading.recording)."""
 
 from __future__ import annotations
 

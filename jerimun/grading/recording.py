@@ -86,6 +86,7 @@ def _refused_when_recorded(r: Recording) -> list[str]:
 
 def _replay(r: Recording) -> tuple[bool, str]:
     import jerimun
+
     from ..errors import JerimunError
     from ..replay import Replayer
 
