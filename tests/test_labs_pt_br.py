@@ -97,6 +97,11 @@ def graded(work, tmp_path_factory):
         (subs / student).mkdir(parents=True)
         for name in NAMES:
             (subs / student / name).write_bytes((folder / name).read_bytes())
+    from jerimun import lab7  # lab 7's recorded session, handed in beside its notebook
+
+    lab7.record_session(subs / "english" / "lab7-recording.jsonl")
+    (subs / "fortaleza" / "lab7-recording.jsonl").write_bytes(
+        (subs / "english" / "lab7-recording.jsonl").read_bytes())
     # a Portuguese lab 3 with two answers written, one of them the paper's atan(y / x)
     nb = load(PT / "lab3-ik.ipynb")
     for cell in nb["cells"]:
@@ -154,6 +159,9 @@ def test_portuguese_submissions_solved_get_full_marks(graded):
         for p in SOLUTIONS for c in load(p)["cells"]
         if c["metadata"]["jerimun"]["role"] == "check"
     )  # fmt: skip
+    from jerimun.grading.recording import CHECKS  # lab 7's recording adds its own rows
+
+    maximum += sum(points for _, points in CHECKS)
     # a written answer is "manual" (0 points until the teacher scores it, not in the maximum)
     english_lost = [r for r in graded.rows
                     if r.student == "english" and r.status not in ("passed", "manual")]  # fmt: skip
