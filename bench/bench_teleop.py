@@ -280,21 +280,28 @@ def sweep_rate(slave: Slave, master: Master, seconds: float = 6.0) -> dict:
     S and K frames per second and bytes per second."""
     slave.pulses()
     start_rx = len(_slave_rx(slave))
+    start_tx = len(master.tx)
     start = time.monotonic()
     while (now := time.monotonic()) - start < seconds:
         phase = ((now - start) % 2.0) / 2.0  # 2 s up and back: 3000 mV/s
         master.set(0, int(1000 + 3000 * (2 * phase if phase < 0.5 else 2 - 2 * phase)))
         time.sleep(0.005)
         slave.pulses()
-    lines = [x for x in _lines(_slave_rx(slave)[start_rx:]) if x[2].startswith(b"#")]
-    if len(lines) < 3:
-        return {"s": 0.0, "k": 0.0, "bytes": 0.0, "s_bytes": 0.0}
-    span = (lines[-1][1] - lines[0][1]) / F_CPU
-    s_frames = [ln for _, _, ln in lines[1:] if b" S " in ln]
-    k_frames = [ln for _, _, ln in lines[1:] if b" K*" in ln]
-    nbytes = sum(len(ln) for _, _, ln in lines[1:])
-    return {"s": len(s_frames) / span, "k": len(k_frames) / span, "bytes": nbytes / span,
-            "s_bytes": statistics.mean(len(x) for x in s_frames) if s_frames else 0.0}
+    def count(stream: list[tuple[int, int]]) -> dict:
+        lines = [x for x in _lines(stream) if x[2].startswith(b"#")]
+        if len(lines) < 3:
+            return {"s": 0.0, "k": 0.0, "bytes": 0.0, "s_bytes": 0.0}
+        span = (lines[-1][1] - lines[0][1]) / F_CPU
+        s_frames = [ln for _, _, ln in lines[1:] if b" S " in ln]
+        k_frames = [ln for _, _, ln in lines[1:] if b" K*" in ln]
+        nbytes = sum(len(ln) for _, _, ln in lines[1:])
+        return {"s": len(s_frames) / span, "k": len(k_frames) / span, "bytes": nbytes / span,
+                "s_bytes": statistics.mean(len(x) for x in s_frames) if s_frames else 0.0}
+
+    # each board counts on its own clock: the master what it sent, the slave what it received
+    # (when one simulation runs slower than the other, bytes queue between them)
+    return {"sent": count(list(master.tx)[start_tx:]),
+            "received": count(_slave_rx(slave)[start_rx:])}
 
 
 def sim_speed(slave: Slave, wall: float) -> float:
@@ -348,12 +355,13 @@ def report(name: str, r: dict) -> None:
               f"{statistics.median(x['hop'] for x in lat) * 1000:.0f} + slave "
               f"{statistics.median(x['slave'] for x in lat) * 1000:.1f} ms, medians)")
         print(histogram([x["total"] for x in lat]))
-    q = r["rate"]
     cap = BAUD / 10
-    print(f"  while the pot sweeps, the slave receives {q['s']:.1f} S frames/s ({q['s_bytes']:.1f} "
-          f"bytes each) and {q['k']:.1f} K frames/s: {q['bytes']:.0f} bytes/s of the {cap:.0f} "
-          f"the link carries at {BAUD} baud ({q['bytes'] / cap * 100:.0f} %); S frames alone "
-          f"could come {P.frames_per_second(round(q['s_bytes']) or 1, BAUD):.1f} /s")
+    for who, q in (("the master sends", r["rate"]["sent"]),
+                   ("the slave receives", r["rate"]["received"])):
+        print(f"  while the pot sweeps, {who} {q['s']:.1f} S frames/s ({q['s_bytes']:.1f} bytes "
+              f"each) and {q['k']:.1f} K frames/s: {q['bytes']:.0f} bytes/s of the {cap:.0f} the "
+              f"link carries at {BAUD} baud ({q['bytes'] / cap * 100:.0f} %); S frames alone "
+              f"could come {P.frames_per_second(round(q['s_bytes']) or 1, BAUD):.1f} /s")
 
 
 def main() -> int:
