@@ -101,7 +101,7 @@ class Recording:
 
         ``M`` and ``HOME`` with an ``OK`` reply (the target and duration the arm echoed),
         ``ENABLE`` (target None), ``S`` stream targets the arm did not refuse, and ``STOP``.
-        A frame sent again with the same sequence number (a resend) counts once.
+        A command resent with the same sequence number before its reply came counts once.
         """
         out: list[tuple[float, str, tuple[float, ...] | None, float]] = []
         pending: dict[int, tuple[float, str]] = {}  # seq -> (time sent, verb), awaiting a reply
@@ -113,7 +113,7 @@ class Recording:
             if e.dir == ">" and f.kind == "#":
                 if f.verb in ("M", "HOME", "ENABLE", "STOP") and f.seq not in pending:
                     pending[f.seq] = (e.t, f.verb)  # type: ignore[index]
-                elif f.verb == "S" and f.seq not in seen_streams:
+                elif f.verb == "S":  # never resent: each one counts (its seq comes round again)
                     seen_streams[f.seq] = len(out)  # type: ignore[index]
                     out.append((e.t, "S", P.joints_from_wire(f.args), 0.0))
             elif e.dir == "<" and f.kind == "$" and f.seq is not None:

@@ -94,3 +94,14 @@ def test_the_panels_record_button_writes_the_panels_session(tmp_path):
         assert "panel.jsonl" in panel.recorder.note.value
     finally:
         panel.close()
+
+
+def test_stream_targets_count_even_when_their_sequence_numbers_come_round_again():
+    from jerimun.recording import FORMAT, VERSION, Entry, Recording
+
+    entries = [Entry(0.05 * i, ">", P.encode_command(i % 100, "S", 10 * (i % 7), 0, 0, 0, 0)
+                     .decode().strip()) for i in range(1, 230)]
+    entries.append(Entry(20.0, "<", P.encode_reply(29, False, "COLLISION", "bench").decode()
+                         .strip()))  # refuses the newest #29 only
+    r = Recording({"format": FORMAT, "version": VERSION}, entries)
+    assert len(r.motions()) == 228
