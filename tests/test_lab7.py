@@ -295,3 +295,11 @@ def test_the_written_answer_goes_to_review(graded):
     assert "not answered" in manual["blank"]["message"]
     text = (root / "out" / "review" / "lab7-real-arm.md").read_text(encoding="utf-8")
     assert "Repeatability is limited by backlash" in text
+
+
+def test_the_recordings_rows_speak_the_students_language(graded):
+    _, _, root = graded
+    pt = (root / "out" / "feedback" / "blank-pt" / "lab7-real-arm.md").read_text(encoding="utf-8")
+    assert "nenhum lab7-recording.jsonl entregue junto com o notebook" in pt, pt
+    en = (root / "out" / "feedback" / "blank" / "lab7-real-arm.md").read_text(encoding="utf-8")
+    assert "no lab7-recording.jsonl handed in beside the notebook" in en

@@ -35,6 +35,7 @@ CHECKS = (("lab7-recording-arm", 1), ("lab7-recording-replay", 2),
 SPEED = 20.0  # the replay runs this much faster than recorded, on a simulated arm as fast
 _ARM_NAME = re.compile(r"""^ARM_NAME\s*=\s*["']([a-z0-9-]{1,20})["']""", re.MULTILINE)
 _REACHED_MM = 2.0
+_SIM_URL = "sim://?baud=0&time_scale={speed:g}&name={name}"
 
 
 def find_recording(notebook: Path) -> Path | None:
@@ -64,7 +65,7 @@ def declared_arm(notebook: Path) -> str | None:
 
 
 def _where(r: Recording) -> str:
-    return ("on the simulated arm, no hardware" if r.simulated
+    return ("on the simulated arm without hardware" if r.simulated
             else f"on the real arm {r.arm_name!r}")
 
 
@@ -91,7 +92,7 @@ def _replay(r: Recording) -> tuple[bool, str]:
     from ..replay import Replayer
 
     arm = jerimun.Arm(calibration=r.calibration())
-    url = f"sim://?baud=0&time_scale={SPEED:g}&name={r.arm_name or 'simulated'}"
+    url = _SIM_URL.format(speed=SPEED, name=r.arm_name or "simulated")
     try:
         with jerimun.connect(url, arm=arm) as link:
             report = Replayer(link, r, speed=SPEED, expect=r.arm_name).run()
@@ -125,7 +126,8 @@ def _targets(r: Recording) -> tuple[bool, str, np.ndarray]:
     elif not placed:
         missing.append(f"the object left at {lab7.PLACE} mm with the gripper open")
     if missing:
-        return False, "it does not reach " + "; ".join(missing), arrivals
+        what = "; ".join(missing)
+        return False, f"it does not reach {what}", arrivals
     return True, (f"reached the repeatability pose {at_target} times, took the object at PICK "
                   "and left it at PLACE"), arrivals
 
