@@ -51,6 +51,9 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
         "errors", "JOINT_LABELS", "call:gettext", "call:translate", "call:_light_html",
         "call:_status_html",
     ),
+    "panel_recording.py": ("call:gettext", "call:translate"),  # the panel's record button
+    # lab 7's recording rows, in a student's feedback
+    "grading/recording.py": ("_where", "_replay", "_targets", "grade_recording"),
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",

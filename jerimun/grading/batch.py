@@ -50,6 +50,7 @@ from .kernel_guard import NOTES
 from .lms import CLASH, unpack
 from .manual import add_manual_rows, read_scores
 from .progress import Progress
+from .recording import recording_rows
 from .regrade import merge_reviews, merge_rows, remove_stale_feedback, select
 from .results import (
     _PROPERTY,
@@ -445,6 +446,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                   if (review / f"{lab.name}.csv").is_file()]
         kept = read_scores(sheets, course_labs, course_file.precision) if sheets else {}
         scores = {k: v for k, v in {**kept, **scores}.items() if lms.fold(k[0]) in mine}
+    rows += recording_rows(subs, lab_by_name)  # lab 7's recording: grading/recording.py
     fresh = Path(tempfile.mkdtemp(prefix="jerimun-review-")) if regrading else review
     rows, reviews = add_manual_rows(rows, labs, subs, scores, fresh)  # graded by hand
     rows = add_late_rows(rows, subs, course_file)  # a late lab's deduction, a row of its own
