@@ -18,9 +18,12 @@ what a stopped run did not finish. Progress goes to stderr: a bar on a terminal,
 of the batch otherwise.
 
 Exit status (see :data:`EXIT_CODES`): 0 every submission graded and no row needs a look
-(whatever the marks); 1 some row needs a look (flagged, timeout, crashed, error) or a notebook was
-skipped (a name matching no lab); 2 bad input, or the sandbox cannot run here; 3 the run stopped
-before the end (the dask scheduler was lost): what finished is written, rerun with ``--resume``.
+(whatever the marks); 1 some row needs a look (flagged, timeout, crashed, error) or a
+notebook was skipped (a name matching no lab); 2 bad input, or the sandbox cannot run here; 3 the
+run stopped before the end (the dask scheduler was lost): nothing but the journal is written,
+rerun with ``--resume``; 4 the grader itself crashed (a bug: the message and the journal say
+where it was); 130 / 143 interrupted by Ctrl-C / SIGTERM (the journal keeps what finished, the
+scratch folder is removed; rerun with ``--resume``).
 """
 
 from __future__ import annotations
@@ -34,8 +37,11 @@ EXIT_CODES = {
     0: "every submission graded, no row needs a look (whatever the marks)",
     1: "some row needs a look (" + ", ".join(NEEDS_A_LOOK) + ") or a notebook was skipped",
     2: "bad input, or the sandbox cannot run on this machine (the message says what to do)",
-    3: "stopped before the end (the dask scheduler was lost): finished rows are written, "
-       "the rest are error rows; run again with --resume",
+    3: "stopped before the end (the dask scheduler was lost): only the journal is written; "
+       "run again with --resume",
+    4: "the grader crashed (a bug, not a student's doing): the message says where",
+    130: "interrupted (Ctrl-C): the journal keeps what finished; run again with --resume",
+    143: "terminated (SIGTERM): the same, and the scratch folder was removed",
 }
 EPILOG = "exit status:\n" + "\n".join(f"  {code}  {text}" for code, text in EXIT_CODES.items())
 
@@ -80,7 +86,52 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         help="sandbox: processes and threads a kernel may have (default 256)")
 
 
+class Terminated(BaseException):
+    """SIGTERM, raised in the main thread so every ``finally`` (the scratch folder, the pytest
+    runs and their kernels) runs before the grader exits."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise Terminated
+
+
 def run(args: argparse.Namespace) -> int:
+    import signal
+    import threading
+
+    from .errors import JerimunError
+    from .grading.journal import Journal
+
+    journal = Journal.beside(__import__("pathlib").Path(args.out))
+    resume = (f"the notebooks graded so far are kept in {journal}: run the same command with "
+              "--resume to grade only the rest")
+    old = None
+    if threading.current_thread() is threading.main_thread():
+        old = signal.signal(signal.SIGTERM, _on_sigterm)
+    try:
+        return _run(args)
+    except KeyboardInterrupt:
+        print(f"\ninterrupted: {resume}", file=sys.stderr)
+        return 130
+    except Terminated:
+        print(f"terminated: {resume}", file=sys.stderr)
+        return 143
+    except JerimunError:
+        raise
+    except Exception as exc:  # noqa: BLE001 (a bug: one line, its own exit code)
+        import traceback
+
+        where = traceback.extract_tb(exc.__traceback__)[-1]
+        print(f"jerimun grade: crashed: {type(exc).__name__}: {exc} (at {where.filename}:"
+              f"{where.lineno}); this is a bug in the grader, not a student's doing; "
+              f"{resume}", file=sys.stderr)
+        return 4
+    finally:
+        if old is not None:
+            signal.signal(signal.SIGTERM, old)
+
+
+def _run(args: argparse.Namespace) -> int:
     from .grade import grade
 
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
@@ -88,6 +139,12 @@ def run(args: argparse.Namespace) -> int:
                    keep=args.keep, manual=args.manual, sandbox=args.sandbox, limits=_limits(args),
                    scheduler=args.scheduler, resume=args.resume,
                    progress=None if args.no_progress else sys.stderr)
+    if report.interrupted:  # one line: no summary of rows it does not have
+        print(f"stopped: {report.interrupted}; nothing but the journal was written: run the same "
+              "command with --resume to grade only the rest", file=sys.stderr)
+        for event in report.events:
+            print(f"note: {event}", file=sys.stderr)
+        return 3
     print(report.scope, file=sys.stderr)
     for warning in report.warnings:
         print(f"warning: {warning}", file=sys.stderr)
@@ -98,22 +155,24 @@ def run(args: argparse.Namespace) -> int:
           f"{len(report.labs)} labs in {report.seconds:.1f} s ({per:.2f} s per notebook): "
           f"{counts}; {len(attention)} rows need a look; {report.sandbox}"
           + (f"; {report.resumed} taken from the journal (--resume)" if report.resumed else ""))
+    if report.limits:
+        print(report.limits + (f"; the grader's pytest peaked at {report.grader_peak_mb:.0f} MB"
+                               if report.grader_peak_mb else ""))
+    for event in report.events:
+        print(f"note: {event}")
     for path in report.files[:2]:
         print(f"wrote {path}")
     print(f"wrote {len(report.files) - 2} feedback files")
     for path in report.reviews:
         print(f"wrote {path} (written answers to grade by hand)")
     for r in attention[:20]:
-        print(f"needs a look: {r.student} {r.lab} {r.check}: {r.status}: {r.message}",
+        print(f"needs a look: {r.student!r} {r.lab} {r.check}: {r.status}: {r.message}"
+              if not r.student.isprintable() else
+              f"needs a look: {r.student} {r.lab} {r.check}: {r.status}: {r.message}",
               file=sys.stderr)
     if report.skipped:
         print(f"not graded: {len(report.skipped)} notebook(s) matched no student and lab "
               "(see the warnings above); rename them <student>_<lab>.ipynb", file=sys.stderr)
-    if report.interrupted:
-        print(f"stopped: {report.interrupted}; the rows finished are written, the others are "
-              "error rows: run the same command with --resume to grade only those",
-              file=sys.stderr)
-        return 3
     return 1 if attention or report.skipped else 0
 
 

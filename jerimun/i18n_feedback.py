@@ -105,6 +105,7 @@ def submission_language(path: Path | None) -> str:
 def translate_feedback(folder: Path, submissions: list[Any], course: str | Path) -> list[Path]:
     """Rewrite, in its language, the feedback file of each submission released in another
     language; return the files rewritten. ``course``: the solutions folder (or one notebook)."""
+    from .grading.results import student_folder
     from .i18n_notebooks import catalogue_for, read_catalogue
 
     course = Path(course)
@@ -113,7 +114,7 @@ def translate_feedback(folder: Path, submissions: list[Any], course: str | Path)
     cache: dict[tuple[str, str], tuple[Template, ...]] = {}
     for sub in submissions:
         lang = submission_language(getattr(sub, "path", None))
-        target = Path(folder) / _SAFE.sub("_", sub.student) / f"{_SAFE.sub('_', sub.lab)}.md"
+        target = Path(folder) / student_folder(sub.student) / f"{_SAFE.sub('_', sub.lab)}.md"
         if lang == "en" or not target.is_file():
             continue
         if (sub.lab, lang) not in cache:

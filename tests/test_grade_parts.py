@@ -398,7 +398,7 @@ def test_oversized_submission_is_not_read(tmp_path, lab, monkeypatch):
     monkeypatch.setattr(subs, "MAX_BYTES", 100)
     path = tmp_path / "lab_a.ipynb"
     path.write_text(json.dumps(SOLUTION), encoding="utf-8")
-    with pytest.raises(Unreadable, match="over 0 MB"):
+    with pytest.raises(Unreadable, match="over 100 bytes"):
         read_answers(path, lab)
 
 

@@ -97,7 +97,10 @@ def tree_sums(*roots: Path) -> dict[str, str]:
 
 
 def our_processes() -> list[str]:
-    """Processes whose command line holds this run's token, or that run as a kernel's user."""
+    """Processes whose command line holds this run's token, or that run as one of this run's
+    kernel users (the grader runs in this process: its kernels' uids are its range, and no
+    other run on the machine uses them)."""
+    ours = sandbox_mod.kernel_uid_range(os.getpid())
     found = []
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
@@ -107,7 +110,7 @@ def our_processes() -> list[str]:
             uid = os.stat(f"/proc/{entry}").st_uid
         except OSError:
             continue
-        if TOKEN.encode() in cmd or (os.geteuid() == 0 and uid >= 1_700_000_000):
+        if TOKEN.encode() in cmd or (os.geteuid() == 0 and uid in ours):
             found.append(f"{entry}: {cmd[:80]!r}")
     return found
 

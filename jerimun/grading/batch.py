@@ -32,7 +32,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import tempfile
 import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -55,9 +54,11 @@ from .results import (
     _compose,
     _interpret,
     _student_safe,
+    student_folders,
     write_outputs,
 )
-from .sandbox import MODES, SANDBOX_NOTE, Limits, Sandbox, describe
+from .sandbox import MODES, SANDBOX_NOTE, Limits, Sandbox, describe, describe_limits
+from .scratch import make_scratch, sweep_scratch
 from .submissions import Submission, Unreadable, discover, read_answers, splice, write_spliced
 
 __all__ = ["grade"]
@@ -110,7 +111,8 @@ class _Job:
 
 def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool, jobs: int,
          timeout: float, box: Sandbox | None, scheduler: str | None, progress: IO[str] | None,
-         limits: Limits | None) -> tuple[dict[str, dict[str, Any]], str, int]:
+         limits: Limits | None, events: list[str] | None = None,
+         output_cap: int | None = None) -> tuple[dict[str, dict[str, Any]], str, int]:
     """Run what the journal does not hold; ``(results by job key, why it stopped, resumed)``.
 
     Each result (``records``, ``problem``, ``repairs``, ``notes``) is journaled as it arrives.
@@ -146,12 +148,16 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
             payloads = [(job, {"nb": job.nb, "lab": job.sub.lab, "folder": job.path.parent.name,
                                "workdir": str(workdir), "timeout": timeout,
                                "sandbox": "bwrap" if limits else "none",
-                               "limits": asdict(limits) if limits else None})
+                               "limits": asdict(limits) if limits else None,
+                               "output_cap": output_cap})
                         for job in todo]
             try:
-                run_distributed(payloads, scheduler, on_result=arrived)
+                said = run_distributed(payloads, scheduler, on_result=arrived)
             except SchedulerLost as exc:
                 interrupted = str(exc)
+                said = getattr(exc, "events", [])
+            if events is not None:
+                events += said or []
         elif todo:
             by_path = {str(job.path.resolve()): job for job in todo}
             for job in todo:
@@ -167,7 +173,7 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
             records, problem = run_batch(
                 [job.path for job in todo], jobs=jobs, timeout=timeout, workdir=workdir,
                 budget=_budget([job.nb for job in todo], timeout, jobs), sandbox=box,
-                on_done=done)
+                on_done=done, output_cap=output_cap)
             for job in todo:  # a run stopped by its budget: what it has, and why
                 if job.key not in outcome:
                     folder = job.path.parent
@@ -191,7 +197,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           output_limit: int = 1_000_000, keep: str | Path | None = None,
           sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
           resume: bool = False, progress: IO[str] | None = None,
-          manual: Any = None, review: str | Path | None = None) -> GradeReport:
+          manual: Any = None, review: str | Path | None = None,
+          output_cap: int | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
@@ -204,8 +211,17 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
     ``manual``: score CSV(s) for the written answers, ``review``: where their review files go
     (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
-    Returns the :class:`GradeReport`; a run stopped by a lost scheduler still writes every file
-    (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
+    ``output_cap``: bytes of output one cell may keep on the grader's side (default
+    :data:`~jerimun.grading.cell_limits.OUTPUT_CAP`, 2 MB; past it the cell's output is cut).
+
+    Every submission is read defensively (:mod:`~jerimun.grading.reading`): whatever one file
+    is or holds, it becomes that student's ``corrupt`` rows with the reason, never a stopped run.
+    A lab that fewer than half of the students handed in is graded for those who did; the others
+    get no row for it (an empty cell in totals.csv), and ``report.scope`` says so.
+
+    Returns the :class:`GradeReport`. A run stopped by a lost scheduler writes no grades, totals
+    or feedback (it does not have every row): the journal keeps what finished, for ``--resume``,
+    and ``report.interrupted`` says why.
     """
 
     started = time.monotonic()
@@ -236,6 +252,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             box = Sandbox.plan([course, sub_root, out.parent, totals.parent, feedback,
                                 *([keep] if keep else [])], lims)
     subs, warnings = discover(sub_root, [lab.name for lab in course_labs], exclude=own)
+    student_folders(s.student for s in subs)  # two names sharing a folder stop the run here
     # only the labs handed in here: a gradebook import must not get zeros for the others
     handed = {s.lab for s in subs if s.path is not None}
     labs = [lab for lab in course_labs if lab.name in handed]
@@ -246,14 +263,28 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     lab_by_name = {lab.name: lab for lab in labs}
     counts = {lab.name: sum(s.lab == lab.name and s.path is not None for s in subs)
               for lab in labs}
+    class_size = len({s.student for s in subs})
+    # a lab only a few handed in (fewer than half the class): graded for them, and the others
+    # get no row for it (an empty cell in totals.csv), never a column of zeros
+    few = [name for name, n in counts.items() if 2 * n < class_size]
+    subs = [s for s in subs if s.path is not None or s.lab not in few]
     scope = "grading " + ", ".join(f"{n} ({counts[n]} submissions)" for n in counts)
     left_out = [lab.name for lab in course_labs if lab.name not in handed]
     if left_out:
         scope += f"; no submissions for {', '.join(left_out)}: left out"
+    if few:
+        scope += "; " + ", ".join(few) + f" handed in by fewer than half of the {class_size} " \
+                 "students: graded for them only (no row, an empty cell in totals.csv, for " \
+                 "the others)"
 
-    workdir = Path(tempfile.mkdtemp(prefix="jerimun-grade-")).resolve()
+    swept = sweep_scratch()  # a killed run's scratch (hidden checks included) goes now
+    workdir, lock = make_scratch()
     journal = Journal(Journal.beside(out), workdir)
     interrupted = ""
+    events: list[str] = []
+    unread: set[tuple[str, str]] = set()
+    if swept:
+        events.append(f"removed {swept} scratch folder(s) a killed grading run left behind")
     try:
         results: dict[tuple[str, str], list[tuple[str, int | float, str, str]]] = {}
         # per graded check: (feedback text, hidden) when it differs from the CSV's message
@@ -261,7 +292,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         notes: dict[tuple[str, str], list[str]] = {}
         jobs_list: list[_Job] = []
         settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
-                    "limits": asdict(lims) if lims else None}
+                    "limits": asdict(lims) if lims else None,
+                    **({"output_cap": output_cap} if output_cap else {})}
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
@@ -269,24 +301,42 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             if sub.path is None:
                 results[key] = [(c.id, 0, "missing", "no notebook handed in") for c in lab.checks]
                 continue
-            try:
-                answers, extra = read_answers(sub.path, lab)
+            try:  # whatever one file does, it is that student's corrupt row, never a stopped run
+                if sub.refused:
+                    raise Unreadable(sub.refused)
+                answers, extra = read_answers(sub.path, lab, root=sub_root)
+                nb, findings = splice(lab, answers, output_limit=output_limit)
+                job_id = job_key(sub.student, sub.lab, answers, lab.nb, settings)
             except Unreadable as exc:
+                unread.add(key)
                 results[key] = [(c.id, 0, "corrupt", _clean(str(exc))) for c in lab.checks]
                 continue
+            except Exception as exc:  # noqa: BLE001 (a reader's bug must not stop the class)
+                unread.add(key)
+                why = _clean(f"not graded: reading it failed ({type(exc).__name__}: {exc})")
+                results[key] = [(c.id, 0, "corrupt", why) for c in lab.checks]
+                continue
             notes[key] += extra
-            nb, findings = splice(lab, answers, output_limit=output_limit)
             folder = workdir / f"{n:05d}"
             path = folder / f"{sub.lab}.ipynb"
             if keep:
                 kept = Path(keep) / folder.name / path.name
                 kept.parent.mkdir(parents=True, exist_ok=True)
                 kept.write_text(json.dumps(nb, indent=1), encoding="utf-8")
-            jobs_list.append(_Job(sub, path, nb, findings,
-                                  job_key(sub.student, sub.lab, answers, lab.nb, settings)))
+            jobs_list.append(_Job(sub, path, nb, findings, job_id))
         outcome, interrupted, resumed = _run(jobs_list, journal, workdir, resume=resume, jobs=jobs,
-                                    timeout=timeout, box=box, scheduler=scheduler,
-                                    progress=progress, limits=lims)
+                                             timeout=timeout, box=box, scheduler=scheduler,
+                                             progress=progress, limits=lims, events=events,
+                                             output_cap=output_cap)
+        if interrupted:  # no totals or feedback for rows it does not have: the journal has them
+            report = GradeReport(rows=[], labs=[lab.name for lab in labs],
+                                 students=sorted({s.student for s in subs}), warnings=warnings,
+                                 notebooks=len(jobs_list), scope=scope, events=events)
+            report.interrupted = interrupted
+            report.resumed = resumed
+            report.seconds = time.monotonic() - started
+            report.files = [journal.path]
+            return report
         for job in jobs_list:
             sub, path, nb, findings = job.sub, job.path, job.nb, job.findings
             lab = lab_by_name[sub.lab]
@@ -318,8 +368,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             results[key] = got
         if keep and (workdir / "pytest.log").exists():
             shutil.copy2(workdir / "pytest.log", Path(keep) / "pytest.log")
+        peak = _grader_peak(workdir)
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
+        lock.close()
 
     rows = []
     for (student, lab_name), checks in results.items():
@@ -336,7 +388,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
     rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand
-                                    Path(review) if review else out.parent / "review")
+                                    Path(review) if review else out.parent / "review",
+                                    root=sub_root, unread=unread)
     students = sorted({s.student for s in subs})
     report = GradeReport(rows=rows, labs=[lab.name for lab in labs], students=students,
                          warnings=warnings, notebooks=len(jobs_list), scope=scope,
@@ -344,14 +397,29 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          sandbox=describe(box) if not (remote and lims) else
                          "each kernel sandboxed (bubblewrap) on the dask workers")
     report.reviews = reviews
+    report.events = events
+    report.limits = describe_limits(box if box is not None else lims)
+    report.grader_peak_mb = peak
     write_outputs(report, out, totals, feedback, labs)
     from ..i18n_feedback import translate_feedback  # a Portuguese lab's feedback in Portuguese
 
-    translate_feedback(feedback, subs, course)
+    # only the files read as notebooks are read again (never a refused or corrupt one)
+    translate_feedback(feedback, [s for s in subs if s.path is not None and not s.refused
+                                  and (s.student, s.lab) not in unread], course)
     report.seconds = time.monotonic() - started
     report.resumed = resumed
-    if interrupted:
-        report.interrupted = interrupted
-    else:
-        journal.finish()
+    journal.finish()
     return report
+
+
+def _grader_peak(workdir: Path) -> float:
+    """The largest resident memory any of the run's pytest processes reported, MB."""
+    from .runner import PEAK_SUFFIX
+
+    peak = 0.0
+    for path in workdir.glob("*" + PEAK_SUFFIX):
+        try:
+            peak = max(peak, float(path.read_text(encoding="utf-8")))
+        except (OSError, ValueError):
+            continue
+    return peak

@@ -19,9 +19,7 @@ on the worker); a lost scheduler raises :class:`SchedulerLost` after the results
 from __future__ import annotations
 
 import shutil
-import tempfile
 from collections.abc import Callable, Iterable
-from pathlib import Path
 from typing import Any
 
 from ..errors import InvalidInput, JerimunError
@@ -63,14 +61,16 @@ def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
     from .journal import swap
     from .runner import run_batch
     from .sandbox import Limits, Sandbox
+    from .scratch import make_scratch, sweep_scratch
     from .submissions import write_spliced
 
     first = payloads[0]
-    workdir = Path(tempfile.mkdtemp(prefix="jerimun-grade-")).resolve()
+    sweep_scratch()  # a killed worker's folder (its hidden checks) goes at the next task here
+    workdir, lock = make_scratch()
     try:
         box = None
-        if first["sandbox"] == "bwrap":
-            box = Sandbox.plan([workdir], Limits(**first["limits"]))
+        if first["sandbox"] == "bwrap":  # the kit's package only: never a PYTHONPATH entry
+            box = Sandbox.plan([workdir], Limits(**first["limits"]), caller_pythonpath="")
         paths = []
         for payload in payloads:
             folder = workdir / payload["folder"]
@@ -80,7 +80,7 @@ def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
         records, problem = run_batch(
             paths, jobs=1, timeout=first["timeout"], workdir=workdir,
             budget=_budget([p["nb"] for p in payloads], first["timeout"], 1), sandbox=box,
-            die_with_parent=True)
+            die_with_parent=True, output_cap=first.get("output_cap"))
         results = [{"records": records.get(str(path.resolve()), []), "problem": problem,
                     "repairs": _repairs(path.parent), "notes": _sandbox_notes(path.parent)}
                    for path in paths]
@@ -88,6 +88,7 @@ def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
         return swap(results, str(workdir), first["workdir"])
     finally:
         shutil.rmtree(workdir, ignore_errors=True)
+        lock.close()
 
 
 def group_size(notebooks: int, workers: int) -> int:
@@ -101,11 +102,13 @@ def group_size(notebooks: int, workers: int) -> int:
 
 
 def run_distributed(payloads: Iterable[tuple[Any, dict[str, Any]]], scheduler: str, *,
-                    on_result: Callable[[Any, dict[str, Any]], None]) -> None:
+                    on_result: Callable[[Any, dict[str, Any]], None]) -> list[str]:
     """Send every ``(tag, payload)`` to the workers; ``on_result(tag, result)`` as each arrives.
 
+    Returns what the summary must say about the run (each dask worker lost mid-run, by address).
     Raises :class:`SchedulerLost` if the scheduler goes away (results already delivered stay
-    delivered), or :class:`~jerimun.errors.InvalidInput` if it cannot be reached at all.
+    delivered; its ``events`` says the same), or :class:`~jerimun.errors.InvalidInput` if it
+    cannot be reached at all.
     """
     import dask
     from distributed import Client, LocalCluster, as_completed
@@ -136,7 +139,7 @@ def run_distributed(payloads: Iterable[tuple[Any, dict[str, Any]]], scheduler: s
                                "`dask scheduler` and workers with `dask worker ADDRESS`, or use "
                                "--scheduler local:N") from None
         try:
-            _submit_all(client, items, on_result, scheduler, as_completed)
+            return _submit_all(client, items, on_result, scheduler, as_completed)
         finally:
             try:
                 client.close(timeout=10)
@@ -148,13 +151,30 @@ def run_distributed(payloads: Iterable[tuple[Any, dict[str, Any]]], scheduler: s
 
 def _submit_all(client: Any, items: list[tuple[Any, dict[str, Any]]],
                 on_result: Callable[[Any, dict[str, Any]], None], scheduler: str,
-                as_completed: Any) -> None:
+                as_completed: Any) -> list[str]:
     from distributed import KilledWorker
 
     try:
-        workers = sum(client.nthreads().values())
+        nthreads = client.nthreads()
+        workers = sum(nthreads.values())
     except Exception:
-        workers = 1
+        nthreads, workers = {}, 1
+    seen = set(nthreads)
+    lost: list[str] = []
+
+    def look() -> None:  # workers that were there and are gone
+        try:
+            now = set(client.nthreads())
+        except Exception:
+            return
+        for address in sorted(seen - now):
+            if address not in lost:
+                lost.append(address)
+        seen.update(now)
+
+    def said() -> list[str]:
+        return [f"dask worker {a} was lost mid-run; its notebooks were graded again on the "
+                "others" for a in lost]
     size = group_size(len(items), workers)
     futures = {}
     for i in range(0, len(items), size):
@@ -182,11 +202,16 @@ def _submit_all(client: Any, items: list[tuple[Any, dict[str, Any]]],
             for tag, result in zip(tags, results, strict=True):
                 on_result(tag, result)
             done += len(tags)
+            look()
     except Exception as exc:
-        if _is_lost(exc):
-            raise SchedulerLost(f"the dask scheduler {scheduler} was lost after {done} of "
-                                f"{len(items)} notebooks") from None
+        if _is_lost(exc) or getattr(client, "status", "running") != "running":
+            lost_ = SchedulerLost(f"the dask scheduler {scheduler} was lost after {done} of "
+                                  f"{len(items)} notebooks")
+            lost_.events = said()
+            raise lost_ from None
         raise
+    look()
+    return said()
 
 
 def _is_lost(exc: BaseException) -> bool:

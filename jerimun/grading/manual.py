@@ -31,7 +31,6 @@ The release turns its solution region into ``YOUR ANSWER HERE`` as for any markd
 from __future__ import annotations
 
 import csv
-import json
 import re
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
@@ -101,12 +100,17 @@ def _blank_texts(nb: Mapping[str, Any]) -> dict[str, str]:
     return {c["metadata"]["jerimun"]["id"]: _text(c).strip() for c in student["cells"]}
 
 
-def read_written(path: Path, written: Sequence[Written]) -> dict[str, str]:
+def read_written(path: Path, written: Sequence[Written], *, root: str | Path | None = None
+                 ) -> dict[str, str]:
     """The student's text of each written answer (by id) in notebook ``path``; an answer whose
-    cell is missing, or is no longer markdown, is left out. Text is cut to 20,000 characters."""
+    cell is missing, or is no longer markdown, is left out. Text is cut to 20,000 characters.
+    The file is read as :func:`~jerimun.grading.reading.load_notebook` reads it (``root``: the
+    submissions folder); one it refuses gives no answers."""
+    from .reading import Unreadable, load_notebook
+
     try:
-        nb = json.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError):
+        nb = load_notebook(path, root)
+    except Unreadable:
         return {}
     wanted = {w.id for w in written}
     out: dict[str, str] = {}
@@ -153,7 +157,10 @@ def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[
                                f"points (and may have comment); {', '.join(missing)} missing")
         for n, row in enumerate(rows, start=2):
             where = f"{path}, line {n}"
-            student, lab = (row.get("student") or "").strip(), (row.get("lab") or "").strip()
+            from .results import uncell_text
+
+            student = uncell_text((row.get("student") or "").strip())
+            lab = (row.get("lab") or "").strip()
             qid, raw = (row.get("question") or "").strip(), (row.get("points") or "").strip()
             if not raw:
                 continue  # not scored yet
@@ -170,7 +177,8 @@ def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[
             key = (student, lab, qid)
             if key in scores:
                 raise InvalidInput(f"{where}: {student} {lab} {qid} is scored twice")
-            scores[key] = (int(raw), " ".join((row.get("comment") or "").split())[:400])
+            comment = uncell_text(" ".join((row.get("comment") or "").split()))
+            scores[key] = (int(raw), comment[:400])
     return scores
 
 
@@ -182,7 +190,8 @@ def _blank(text: str, stub: str) -> bool:
 
 def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
                     scores: Mapping[tuple[str, str, str], tuple[int, str]],
-                    review: Path | None) -> tuple[list[Any], list[Path]]:
+                    review: Path | None, *, root: str | Path | None = None,
+                    unread: Iterable[tuple[str, str]] = ()) -> tuple[list[Any], list[Path]]:
     """``rows`` (grades.csv's, sorted) with one ``manual`` row per student and written answer
     merged in at the answer's place in the notebook; and the review files written.
 
@@ -191,6 +200,7 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
     """
     from .results import Row
 
+    unread = set(unread)  # (student, lab) whose file was refused or corrupt: not read again
     graded = {lab.name for lab in labs}
     known = {(s.student, s.lab) for s in subs}
     for student, lab, _qid in scores:
@@ -212,12 +222,16 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
         stubs = _blank_texts(lab.nb)
         sheet: list[dict[str, Any]] = []
         for sub in (s for s in subs if s.lab == lab.name):
-            texts = read_written(sub.path, written) if sub.path is not None else {}
+            bad = getattr(sub, "refused", "") or (sub.student, lab.name) in unread
+            texts = read_written(sub.path, written, root=root) if (
+                sub.path is not None and not bad) else {}
             for w in written:
                 text = texts.get(w.id, "")
                 points, comment = scores.get((sub.student, lab.name, w.id), (None, ""))
                 if sub.path is None:
                     status, message = "missing", "no notebook handed in"
+                elif bad:
+                    status, message = "corrupt", "the notebook was not read (see its other rows)"
                 elif w.id not in texts:
                     status, message = STATUS, "the written answer's cell is missing: not answered"
                 elif _blank(text, stubs.get(w.id, "")):
@@ -250,13 +264,15 @@ def _fence(text: str) -> str:
 
 def _write_review(folder: Path, lab: str, written: Sequence[Written],
                   sheet: list[dict[str, Any]]) -> list[Path]:
+    from .results import cell_text, md_text
+
     folder.mkdir(parents=True, exist_ok=True)
     table = folder / f"{lab}.csv"
     with open(table, "w", newline="", encoding="utf-8") as fh:
         writer = csv.writer(fh, lineterminator="\n")
         writer.writerow(REVIEW_COLUMNS)
         for row in sheet:
-            writer.writerow([row[c] for c in REVIEW_COLUMNS])
+            writer.writerow([cell_text(row[c]) for c in REVIEW_COLUMNS])
     lines = [f"# {lab}: written answers to grade by hand", "",
              f"Fill in the points (and a comment if you like) in `{table.name}`, then grade again "
              f"with `--manual {table.as_posix()}`. Answers are shown as the students wrote them, "
@@ -265,7 +281,8 @@ def _write_review(folder: Path, lab: str, written: Sequence[Written],
         lines += [f"## {w.id} ({w.points} points)", "", f"> {w.question}", ""]
         for row in (r for r in sheet if r["question"] == w.id):
             score = f" — scored {row['points']} / {w.points}" if row["points"] != "" else ""
-            lines += [f"### {row['student']}{score}", "", _fence(row["answer"] or "(blank)"), ""]
+            lines += [f"### {md_text(row['student'])}{score}", "",
+                      _fence(row["answer"] or "(blank)"), ""]
     text_path = folder / f"{lab}.md"
     text_path.write_text("\n".join(lines), encoding="utf-8")
     return [text_path, table]

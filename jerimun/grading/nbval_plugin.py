@@ -49,6 +49,8 @@ def pytest_addoption(parser: Any) -> None:
                     help="write one JSON line per notebook cell here")
     group.addoption("--jerimun-sandbox", default=None,
                     help="a JSON file describing the sandbox every kernel runs in")
+    group.addoption("--jerimun-output-cap", default=None, type=int,
+                    help="bytes of output one cell may keep (the grader's side)")
 
 
 def _exit_text(km: Any) -> str:
@@ -81,10 +83,15 @@ def _patch_nbval() -> None:
 
     def get_message(self: Any, stream: str, timeout: float | None = None) -> Any:
         deadline = None if timeout is None else time.monotonic() + timeout
+        limits = _limits_of(self)
+        watched = 0.0
         while True:
-            step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - time.monotonic()))
+            now = time.monotonic()
+            if limits.expired(now):  # the hard deadline: nbval stops the kernel on Empty
+                raise Empty
+            step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - now))
             try:
-                return original(self, stream, timeout=step)
+                msg = original(self, stream, timeout=step)
             except Empty:
                 km = getattr(self, "km", None)
                 if km is not None and not km.is_alive():
@@ -96,6 +103,30 @@ def _patch_nbval() -> None:
                     raise KernelDied(text) from None
                 if deadline is not None and time.monotonic() >= deadline:
                     raise
+                msg = None
+            if _SANDBOX is not None and time.monotonic() - watched > 0.5:
+                watched = time.monotonic()
+                _watch_socket_folder(self)
+            if msg is None:
+                continue
+            if stream == "iopub" and not limits.keep(msg):
+                msg = dict(msg, parent_header={})  # past the cell's output cap: dropped
+                _CUT[_current(self)] = _CUT.get(_current(self), 0) + 1
+            return msg
+
+    original_execute = RunningKernel.execute_cell_input
+
+    def execute_cell_input(self: Any, cell_input: str, allow_stdin: Any = None) -> Any:
+        from .cell_limits import notebook_seconds
+
+        limits = _limits_of(self)
+        if limits.notebook_deadline is None:  # the notebook's clock starts at its first cell
+            cells = _CELLS.get(_current(self).split("::")[0], 0) or 200
+            limits.notebook_deadline = time.monotonic() + notebook_seconds(cells, limits.timeout)
+        limits.start_cell(time.monotonic())
+        return original_execute(self, cell_input, allow_stdin=allow_stdin)
+
+    RunningKernel.execute_cell_input = execute_cell_input
 
     original_stop = RunningKernel.stop
 
@@ -104,6 +135,9 @@ def _patch_nbval() -> None:
         if _SANDBOX is not None and km is not None:
             _note_leftovers(km)
         original_stop(self)
+        folder = getattr(km, "_jerimun_folder", None)
+        if _SANDBOX is not None and folder is not None:
+            _SANDBOX.release(Path(folder))  # its cgroup, if it had one
 
     RunningKernel.get_message = get_message
     RunningKernel.stop = stop
@@ -111,6 +145,46 @@ def _patch_nbval() -> None:
 
 
 from .sandbox import SANDBOX_NOTE  # noqa: E402 (beside its user)
+
+#: cells (by "file::cell id") whose output passed the grader's cap: how many messages dropped
+_CUT: dict[str, int] = {}
+_RUNNING: dict[int, str] = {}  # id(RunningKernel) -> the "file::cell id" it runs now
+
+
+def _current(kernel: Any) -> str:
+    return _RUNNING.get(id(kernel), "")
+
+
+def _limits_of(kernel: Any) -> Any:
+    """The kernel's :class:`~jerimun.grading.cell_limits.CellLimits` (made at first use: the
+    notebook's hard deadline counts from then)."""
+    from .cell_limits import OUTPUT_CAP, CellLimits
+
+    limits = getattr(kernel, "_jerimun_limits", None)
+    if limits is None:
+        timeout = float(_CONFIG.option.nbval_cell_timeout) if _CONFIG is not None else 2000.0
+        cap = (_CONFIG.getoption("jerimun_output_cap") if _CONFIG is not None else None)
+        limits = CellLimits(timeout, cap or OUTPUT_CAP)
+        kernel._jerimun_limits = limits
+    return limits
+
+
+def _watch_socket_folder(kernel: Any) -> None:
+    """A kernel that writes more than the sandbox allows into its socket folder (on the host's
+    disk) is stopped, and its cell says why."""
+    km = getattr(kernel, "km", None)
+    folder = getattr(km, "_jerimun_folder", None)
+    if folder is None or _SANDBOX is None:
+        return
+    used = _SANDBOX.socket_folder_bytes(Path(folder))
+    most = _SANDBOX.limits.socket_folder_bytes
+    if used > most:
+        try:
+            km.shutdown_kernel(now=True)
+        except Exception:
+            pass
+        raise KernelDied(f"the kernel died (stopped: it wrote {used} bytes into its socket "
+                         f"folder on the host's disk, past the sandbox's {most})")
 
 
 def _note_leftovers(km: Any) -> None:
@@ -147,6 +221,13 @@ def _launch(kernel_name: str, cwd: str) -> Any:
                            kernel_spec_manager=NbvalKernelspecManager())
     else:
         km = _sandboxed_manager(kernel_name, cwd)
+    from .cell_limits import socket_options
+
+    cap = _CONFIG.getoption("jerimun_output_cap") if _CONFIG is not None else None
+    for name, value in socket_options(*([cap] if cap else [])).items():
+        import zmq
+
+        km.context.setsockopt(getattr(zmq, name), value)  # the client's sockets get these
     km.start_kernel(stderr=open(os.devnull, "w"), cwd=cwd)  # noqa: SIM115 (the kernel owns it)
     return km
 
@@ -209,6 +290,17 @@ def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python",
 
 
 def pytest_sessionfinish(session: Any) -> None:
+    import resource
+
+    path = session.config.getoption("jerimun_results")
+    if path:  # this process's peak memory, for the grader's summary
+        from .runner import PEAK_SUFFIX
+
+        try:
+            with open(path + PEAK_SUFFIX, "w", encoding="utf-8") as fh:
+                fh.write(f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f}")
+        except OSError:
+            pass
     while _AHEAD:
         _, km = _AHEAD.popitem()
         try:
@@ -252,12 +344,14 @@ def _secrets(path: Any) -> dict[str, Any]:
 
 
 _ON_DISK: set[str] = set()
+_CELLS: dict[str, int] = {}  # code cells per notebook file
 
 
 def pytest_collection_modifyitems(session: Any, config: Any, items: list[Any]) -> None:
     """Put each check cell's code and reference output (its nonce) back, from the side file."""
     for item in items:
         if getattr(item, "cell", None) is not None:
+            _CELLS[str(item.path)] = _CELLS.get(str(item.path), 0) + 1
             _ON_DISK.add(str(item.path))
             folder = str(item.path.parent)
             if folder not in _ORDER:
@@ -335,6 +429,7 @@ def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
         "marker": bool(expected) and expected in stdout,
         "earned": earned,
         "reason": reason,
+        "cut": _CUT.get(f"{item.path}::{meta.get('id')}", 0),
     }
 
 
@@ -360,6 +455,17 @@ def _earned(expected: str, stdout: str) -> str | None:
                 return None
             found = parts[2]
     return found
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_call(item: Any) -> None:
+    """Which cell each kernel runs now (its hard deadline and output cap are that cell's)."""
+    parent = getattr(item, "parent", None)
+    kernel = getattr(parent, "kernel", None)
+    cell = getattr(item, "cell", None)
+    if kernel is not None and cell is not None:
+        meta = cell.get("metadata", {}).get("jerimun_grade") or {}
+        _RUNNING[id(kernel)] = f"{item.path}::{meta.get('id')}"
 
 
 @pytest.hookimpl(hookwrapper=True)

@@ -27,8 +27,9 @@ from typing import IO, Any
 
 from .course import Lab
 
-__all__ = ["COLUMNS", "STATUSES", "GradeReport", "Row", "interpret", "write_feedback",
-           "write_grades", "write_outputs", "write_totals"]
+__all__ = ["COLUMNS", "STATUSES", "GradeReport", "Row", "cell_text", "interpret", "md_text",
+           "student_folder", "student_folders", "write_feedback", "write_grades", "write_outputs",
+           "write_totals"]
 
 COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message")
 STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error",
@@ -76,6 +77,12 @@ class GradeReport:
     interrupted: str = ""
     #: the review files of written answers (jerimun.grading.manual)
     reviews: list[Path] = field(default_factory=list)
+    #: how the kernels' limits held: per kernel (a cgroup) or per process (rlimits)
+    limits: str = ""
+    #: things about the run itself the summary must say (a dask worker lost, ...)
+    events: list[str] = field(default_factory=list)
+    #: the largest resident memory of the grader's own pytest processes, MB (0: not measured)
+    grader_peak_mb: float = 0.0
 
     def total(self, student: str, lab: str | None = None) -> int | float:
         return sum(r.points for r in self.rows
@@ -122,8 +129,9 @@ def _compose(base: str, answer: tuple[str, str] | None, fixed: str) -> str:
     message = base
     if answer:
         message += f" (answer {answer[0]}: {answer[1]})"
-    if fixed:
-        message += ("; " if message else "") + f"repaired before it ran: {fixed}"
+    if fixed:  # the guard runs in the student's kernel: what it wrote is not the grader's word
+        message += ("; " if message else "") + f"the student's kernel noted: repaired before " \
+                                                f"it ran: {fixed}"
     return message
 
 
@@ -192,8 +200,8 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
             elif "Timeout" in reason or "timed out" in reason:
                 status, message = "timeout", f"ran past the {timeout:g} s cell timeout"
                 running = (repairs or {}).get(f"{cid}{RUNNING}")
-                if running:
-                    message += f" while running {running[-1]}"
+                if running:  # noted by the guard, in the student's kernel
+                    message += f" while running {running[-1]} (as the student's kernel noted)"
                 if "Failed to interrupt" in reason or "waiting for output" in reason:
                     stopped = stopped or (f"the kernel was stopped after {where} ran past the "
                                           f"{timeout:g} s cell timeout")
@@ -204,6 +212,9 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
                 message = _error_text(rec) or (
                     "the check did not print its pass certificate (its output was altered)"
                     if kind == "check" else reason)
+        if rec is not None and rec.get("cut") and status != "passed":
+            message += ("; " if message else "") + (
+                "its output passed the grader's per-cell cap and was cut")
         if kind == "answer" and status != "passed":
             answer_error = (cid, message)
         if kind != "check":
@@ -250,28 +261,116 @@ def points_text(value: float) -> str:
     return str(int(rounded)) if rounded == int(rounded) else f"{rounded:.2f}".rstrip("0")
 
 
+_FORMULA = tuple("=+-@\t\r")
+
+
+def cell_text(value: Any) -> Any:
+    """A CSV cell a spreadsheet will not run: text starting with ``= + - @`` (or a tab or CR)
+    gets a leading ``'``, as does text that already starts with ``'`` and one of them, so
+    :func:`uncell_text` gives back the original; numbers are left alone.
+
+    >>> cell_text("=HYPERLINK(1)"), cell_text("-x"), cell_text("ann"), cell_text(-1)
+    ("'=HYPERLINK(1)", "'-x", 'ann', -1)
+    >>> uncell_text(cell_text("'=x")) == "'=x"
+    True
+    """
+    if isinstance(value, str) and (value.startswith(_FORMULA) or (
+            value.startswith("'") and value[1:].startswith(_FORMULA))):
+        return "'" + value
+    return value
+
+
+def uncell_text(value: str) -> str:
+    """The original of a :func:`cell_text` cell read back."""
+    if value.startswith("'") and (value[1:].startswith(_FORMULA) or (
+            value[1:].startswith("'") and value[2:].startswith(_FORMULA))):
+        return value[1:]
+    return value
+
+
+def md_text(text: str) -> str:
+    r"""``text`` (a student's name) safe in a Markdown heading or table: control characters
+    (a newline that would start a forged heading) shown as escapes, markup characters escaped.
+
+    >>> md_text("ann"), md_text("x\n# forged"), md_text("a|b")
+    ('ann', 'x\\n\\# forged', 'a\\|b')
+    """
+    out = []
+    for ch in text:
+        if not ch.isprintable():
+            out.append(repr(ch)[1:-1] if ch != "\n" else "\\n")
+        elif ch in "\\`*[]<>#|!~":
+            out.append("\\" + ch)
+        else:
+            out.append(ch)
+    return "".join(out)
+
+
 def write_grades(fh: IO[str], rows: Iterable[Row]) -> None:
     """``grades.csv``: a header and one row per student x lab x check, in the given order."""
     writer = csv.writer(fh, lineterminator="\n")
     writer.writerow(COLUMNS)
     for r in rows:
-        writer.writerow([r.student, r.lab, r.check, points_text(r.points), r.max_points, r.status,
-                         r.message])
+        writer.writerow([cell_text(r.student), r.lab, r.check, points_text(r.points),
+                         r.max_points, r.status, cell_text(r.message)])
 
 
 def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],
                  students: list[str] | None = None) -> None:
-    """``totals.csv`` for a gradebook: one row per student, one column of points per lab."""
+    """``totals.csv`` for a gradebook: one row per student, one column of points per lab.
+
+    A student with no row for a lab (a lab only a few handed in: see :func:`~jerimun.grading.
+    batch.grade`) gets an empty cell there, never a 0.
+    """
     rows = list(rows)
     students = students or sorted({r.student for r in rows})
     writer = csv.writer(fh, lineterminator="\n")
     writer.writerow(["student", *labs, "total"])
+    got: dict[tuple[str, str], int | float] = {}
+    for r in rows:
+        got[r.student, r.lab] = got.get((r.student, r.lab), 0) + r.points
     for s in students:
-        per_lab = [sum(r.points for r in rows if r.student == s and r.lab == lab) for lab in labs]
-        writer.writerow([s, *map(points_text, per_lab), points_text(sum(per_lab))])
+        per_lab = [got.get((s, lab)) for lab in labs]
+        writer.writerow([cell_text(s), *("" if p is None else points_text(p) for p in per_lab),
+                         points_text(sum(p for p in per_lab if p is not None))])
 
 
 _SAFE = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+def student_folder(student: str) -> str:
+    """The feedback folder of ``student``: the name itself when it is plain (letters, digits,
+    ``. _ -``), else a sanitised name plus a short hash of the real one, so two names never
+    share a folder ("a b" and "a_b" stay apart).
+
+    >>> student_folder("ann"), student_folder("a b"), student_folder("a_b"), student_folder("..")
+    ('ann', 'a_b-c8687a08', 'a_b', 'student-5ec1f7e7')
+    """
+    import hashlib
+
+    if (student and _SAFE.search(student) is None and not student.startswith(".")
+            and len(student) <= 80):
+        return student
+    safe = _SAFE.sub("_", student).strip("._")[:60] or "student"
+    return f"{safe}-{hashlib.sha256(student.encode('utf-8', 'surrogatepass')).hexdigest()[:8]}"
+
+
+def student_folders(students: Iterable[str]) -> dict[str, str]:
+    """Every student's folder (:func:`student_folder`); two students whose folders would be the
+    same (also when only their case differs) stop the run, naming both."""
+    from ..errors import InvalidInput
+
+    out: dict[str, str] = {}
+    taken: dict[str, str] = {}
+    for student in sorted(set(students)):
+        folder = student_folder(student)
+        other = taken.get(folder.casefold())
+        if other is not None:
+            raise InvalidInput(f"students {other!r} and {student!r} would share the feedback "
+                               f"folder {folder!r}: rename one of them")
+        taken[folder.casefold()] = student
+        out[student] = folder
+    return out
 
 
 def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]:
@@ -285,10 +384,11 @@ def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]
     groups: dict[tuple[str, str], list[Row]] = {}
     for r in rows:
         groups.setdefault((r.student, r.lab), []).append(r)
+    folders = student_folders(s for s, _ in groups)
     for (student, lab), items in groups.items():
         got = sum(r.points for r in items)
         most = sum(r.max_points for r in items)
-        lines = [f"# {lab}: feedback for {student}", "",
+        lines = [f"# {lab}: feedback for {md_text(student)}", "",
                  f"**Score: {points_text(got)} / {most}**", "",
                  "| check | points | result |", "|---|---|---|"]
         details = []
@@ -306,7 +406,7 @@ def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]
             lines += ["", "## What to look at", "", *details]
         else:
             lines += ["", "Every check passed."]
-        path = folder / _SAFE.sub("_", student) / f"{_SAFE.sub('_', lab)}.md"
+        path = folder / folders[student] / f"{_SAFE.sub('_', lab)}.md"
         path.parent.mkdir(parents=True, exist_ok=True)
         path.write_text("\n".join(lines) + "\n", encoding="utf-8")
         written.append(path)

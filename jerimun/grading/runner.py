@@ -26,10 +26,13 @@ if TYPE_CHECKING:
     from .sandbox import Sandbox
 
 PYTEST_INI = "[pytest]\n"
+#: beside a run's results file: the peak resident memory of its pytest process, MB
+PEAK_SUFFIX = ".peak"
 
 
 def pytest_command(notebooks: list[Path], *, timeout: float, results: Path,
-                   workdir: Path, sandbox: Path | None = None) -> list[str]:
+                   workdir: Path, sandbox: Path | None = None,
+                   output_cap: int | None = None) -> list[str]:
     """The pytest command line that grades ``notebooks`` (one chunk), recording to ``results``."""
     ini = workdir / "pytest.ini"
     if not ini.exists():
@@ -42,6 +45,7 @@ def pytest_command(notebooks: list[Path], *, timeout: float, results: Path,
             "-p", "no:cacheprovider", "--color=no", "-o", "addopts=",
             "-W", "ignore::DeprecationWarning", "--jerimun-results", str(results),
             *(["--jerimun-sandbox", str(sandbox)] if sandbox else []),
+            *([f"--jerimun-output-cap={output_cap}"] if output_cap else []),
             *[str(p) for p in notebooks]]
 
 
@@ -77,14 +81,17 @@ OnDone = Callable[[Path, list[dict[str, Any]]], None]
 
 def run_batch(notebooks: list[Path], *, jobs: int, timeout: float, workdir: Path,
               budget: float, sandbox: Sandbox | None = None, on_done: OnDone | None = None,
-              die_with_parent: bool = False) -> tuple[dict[str, list[dict[str, Any]]], str]:
+              die_with_parent: bool = False, output_cap: int | None = None
+              ) -> tuple[dict[str, list[dict[str, Any]]], str]:
     """Grade ``notebooks``; per notebook path, the plugin's records, and a problem (or "").
 
     ``budget`` (seconds) bounds the whole run: past it the runs are killed, and notebooks without
     records are the caller's to report. ``sandbox``: the one every kernel runs in (None: none).
     ``on_done(path, records)`` is called as each notebook finishes (its chunk moved on to the next
     notebook, or ended normally), from this thread. ``die_with_parent``: the pytest processes
-    are killed if this thread's process dies (a dask worker lost mid-run).
+    are killed if this thread's process dies (a dask worker lost mid-run). ``output_cap``:
+    bytes of output one cell may keep in the pytest process (default
+    :data:`~jerimun.grading.cell_limits.OUTPUT_CAP`).
     """
     jobs = max(1, min(jobs, len(notebooks)))
     env = kernel_env(workdir)
@@ -99,7 +106,7 @@ def run_batch(notebooks: list[Path], *, jobs: int, timeout: float, workdir: Path
             results = workdir / f"results-{i}.jsonl"
             results.unlink(missing_ok=True)
             cmd = pytest_command(chunk, timeout=timeout, results=results, workdir=workdir,
-                                 sandbox=plan)
+                                 sandbox=plan, output_cap=output_cap)
             log = open(workdir / f"pytest-{i}.log", "wb")  # noqa: SIM115 (closed below)
             proc = subprocess.Popen(cmd, cwd=workdir, env=env, stdout=log,
                                     stderr=subprocess.STDOUT, start_new_session=True,

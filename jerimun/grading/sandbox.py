@@ -37,8 +37,8 @@ from typing import Any
 
 from ..errors import InvalidInput
 
-__all__ = ["Limits", "SandboxUnavailable", "Sandbox", "availability", "outside_all",
-           "prlimit_args"]
+__all__ = ["Limits", "SandboxUnavailable", "Sandbox", "availability", "cgroup_mode",
+           "describe_limits", "outside_all", "prlimit_args", "seccomp_filter"]
 
 MODES = ("bwrap", "none")
 #: beside each notebook: what the sandbox saw when the kernel was stopped (written outside it)
@@ -65,6 +65,10 @@ class Limits:
     file_bytes: int = 64 << 20
     #: size of its scratch folder (working directory, HOME and /tmp), bytes
     scratch_bytes: int = 256 << 20
+    #: size of its /dev/shm (a tmpfs of its own), bytes
+    shm_bytes: int = 16 << 20
+    #: bytes its socket folder (on the host's disk) may hold before the kernel is stopped
+    socket_folder_bytes: int = 1 << 20
 
     def __post_init__(self) -> None:
         for name, value in asdict(self).items():
@@ -148,9 +152,10 @@ def _python_paths(strict: list[str], home: str, caller_pythonpath: str
     """(folders to bind read-only, the kernel's PYTHONPATH).
 
     The interpreter and its environment, the ``jerimun`` package this grader runs (bound on its
-    own: in a checkout, ``solutions/`` sits beside it) and the caller's PYTHONPATH entries. An
-    entry inside a ``strict`` folder (course, submissions, outputs) gives nothing; one that holds
-    such a folder or the home gives only its packages and modules that do not.
+    own: in a checkout, ``solutions/`` sits beside it) and, of the caller's PYTHONPATH entries,
+    only the packages and modules in them: never a whole entry (a checkout on it, as on a dask
+    worker, would show its ``solutions/``). An entry inside a ``strict`` folder (course,
+    submissions, outputs) gives nothing, nor does a package that holds one or the home.
     """
     import jerimun
 
@@ -171,10 +176,7 @@ def _python_paths(strict: list[str], home: str, caller_pythonpath: str
         entry = Path(os.path.abspath(raw))
         if str(entry) not in pythonpath:
             pythonpath.append(str(entry))
-        if inside(entry):
-            continue
-        if not holds(entry):
-            binds.append(str(entry))
+        if inside(entry) or entry == package.parent:
             continue
         for child in sorted(entry.iterdir()):
             importable = ((child / "__init__.py").exists() or child.suffix in (".py", ".so")
@@ -203,6 +205,11 @@ class Sandbox:
     bwrap: str = "bwrap"
     fontlist: str | None = None
     env: dict[str, str] = field(default_factory=dict)
+    #: the seccomp filter (compiled BPF, hex) every kernel gets; "" where none can be built
+    seccomp: str = ""
+    #: how the limits hold: "cgroup:<folder>" (a cgroup v2 per kernel, made by a root grader),
+    #: "systemd" (a systemd user scope per kernel) or "" (rlimits, per process)
+    cgroup: str = ""
 
     @classmethod
     def plan(cls, protected: list[str | Path], limits: Limits | None = None, *,
@@ -225,9 +232,11 @@ class Sandbox:
                         f"hide: move the course or the outputs out of it, {_ADVICE}")
         env = {k: v for k, v in os.environ.items()
                if k in ("LANG", "LC_ALL", "LC_CTYPE", "TZ")}
+        bpf = seccomp_filter()
         return cls(limits=limits or Limits(), readable=readable, pythonpath=pythonpath,
                    root=os.geteuid() == 0, bwrap=shutil.which("bwrap") or "bwrap",
-                   fontlist=_fontlist(), env=env)
+                   fontlist=_fontlist(), env=env, seccomp=bpf.hex() if bpf else "",
+                   cgroup=cgroup_mode())
 
     def to_json(self) -> str:
         data = asdict(self)
@@ -252,7 +261,57 @@ class Sandbox:
             os.chown(notes, uid, uid)
         ipc.chmod(0o770 if self.root else 0o700)
         notes.chmod(0o600)
+        if self.cgroup.startswith("cgroup:"):
+            group = self._group(folder)
+            try:
+                group.mkdir(exist_ok=True)
+                (group / "memory.max").write_text(str(self.limits.memory_bytes))
+                (group / "pids.max").write_text(str(self.limits.processes))
+                (group / "cpu.max").write_text("100000 100000")
+                with open(group / "memory.swap.max", "w") as fh:  # noqa: PTH123 (may be absent)
+                    fh.write("0")
+            except OSError:
+                pass
         return ipc, notes
+
+    def _group(self, folder: Path) -> Path:
+        return Path(self.cgroup.split(":", 1)[1]) / f"jerimun-{os.getpid()}-{folder.name}"
+
+    def release(self, folder: Path) -> None:
+        """After the kernel of ``folder`` stopped: its cgroup (if any) is emptied and removed."""
+        if not self.cgroup.startswith("cgroup:"):
+            return
+        group = self._group(folder)
+        try:
+            (group / "cgroup.kill").write_text("1")
+        except OSError:
+            pass
+        for _ in range(50):
+            try:
+                group.rmdir()
+                return
+            except FileNotFoundError:
+                return
+            except OSError:
+                import time
+
+                time.sleep(0.02)
+
+    def socket_folder_bytes(self, folder: Path) -> int:
+        """What the kernel of ``folder`` wrote into its socket folder (sockets weigh nothing)."""
+        total = 0
+        try:
+            with os.scandir(folder / "ipc") as entries:
+                for entry in entries:
+                    try:
+                        st = entry.stat(follow_symlinks=False)
+                    except OSError:
+                        continue
+                    total += st.st_blocks * 512 if st.st_blocks else st.st_size
+                    total += 4096  # an entry of its own: a million empty files count too
+        except OSError:
+            pass
+        return total
 
     def lock(self, folder: Path) -> None:
         """Once the kernel has made its sockets: run as root, it may write no more files to the
@@ -278,6 +337,8 @@ class Sandbox:
             cmd += ["--ro-bind-try", f"/etc/{name}", f"/etc/{name}"]
         # the scratch tmpfs first: an environment or checkout under /tmp is bound on top of it
         cmd += ["--proc", "/proc", "--dev", "/dev",
+                "--perms", "1777", "--size", str(self.limits.shm_bytes), "--tmpfs", "/dev/shm",
+                "--remount-ro", "/dev",
                 "--perms", "1777", "--size", str(self.limits.scratch_bytes), "--tmpfs", "/tmp"]
         made = {"/", "/usr", "/etc", "/tmp", "/proc", "/dev"}
         for path in self.readable:
@@ -297,12 +358,33 @@ class Sandbox:
             cmd += ["--setenv", key, value]
         if self.root:
             cmd += ["--cap-add", "CAP_SETUID", "--cap-add", "CAP_SETGID"]
+        else:
+            cmd += ["--disable-userns"]  # no user namespace inside: no uid 0, no mounts
+        cmd += ["--remount-ro", "/"]  # the sandbox's own root and /etc: nothing to write there
+        front: list[str] = []
+        if self.seccomp:  # bwrap reads the filter from a descriptor: a shell opens the file
+            bpf = folder.parent / "seccomp.bpf"
+            if not bpf.exists():
+                bpf.write_bytes(bytes.fromhex(self.seccomp))
+            cmd += ["--seccomp", "9"]
+        group = str(self._group(folder)) if self.cgroup.startswith("cgroup:") else ""
+        if self.seccomp or group:
+            front = ["/bin/sh", "-c",
+                     'f=$1; g=$2; shift 2; if [ -n "$g" ]; then echo $$ > "$g/cgroup.procs" '
+                     '|| exit 126; fi; if [ -n "$f" ]; then exec "$@" 9<"$f"; fi; exec "$@"',
+                     "jerimun-sandbox", str(folder.parent / "seccomp.bpf") if self.seccomp
+                     else "", group]
+        if self.cgroup == "systemd":
+            front = ["systemd-run", "--user", "--scope", "--quiet", "--collect",
+                     "-p", f"MemoryMax={self.limits.memory_bytes}", "-p", "MemorySwapMax=0",
+                     "-p", f"TasksMax={self.limits.processes}", "-p", "CPUQuota=100%",
+                     "--", *front]
         cmd += ["--chdir", "/tmp", "--"]
         drop = ["/usr/bin/setpriv", "--no-new-privs"]
         if self.root:
             drop += [f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "--inh-caps=-all",
                      "--bounding-set=-all"]
-        return [*cmd, *drop, *prlimit_args(self.limits), "--", *kernel_cmd]
+        return [*front, *cmd, *drop, *prlimit_args(self.limits), "--", *kernel_cmd]
 
 
 def _parents(path: str, made: set[str]) -> list[str]:
@@ -327,15 +409,26 @@ def _fontlist() -> str | None:
     return None
 
 
-def kernel_uid(index: int) -> int:
+def kernel_uid(index: int, grader: int | None = None) -> int:
     """The user id a root-run grader gives notebook ``index``'s kernel (one per notebook).
 
     Linux counts a process limit per user, so kernels that run at once need users of their own.
+    The range is the grading run's own: ``grader`` (default: this process's parent, the grader
+    that started this pytest run) picks it, so ``kernel_uid_range(pid)`` tells a run's kernels
+    from anyone else's.
 
     >>> kernel_uid(0) != kernel_uid(1)
     True
+    >>> kernel_uid(3, grader=42) in kernel_uid_range(42)
+    True
     """
-    return 1_700_000_000 + (os.getpid() % 10_000) * 10_000 + index % 10_000
+    return kernel_uid_range(os.getppid() if grader is None else grader)[index % 10_000]
+
+
+def kernel_uid_range(grader: int) -> range:
+    """The user ids :func:`kernel_uid` gives the kernels of the grader with pid ``grader``."""
+    base = 1_700_000_000 + (grader % 10_000) * 10_000
+    return range(base, base + 10_000)
 
 
 def namespace_leftovers(sandbox_pid: int) -> int:
@@ -377,3 +470,175 @@ def describe(sandbox: Any) -> str:
     if sandbox is None:
         return "no sandbox (--sandbox none): student code ran with your rights"
     return "each kernel sandboxed (bubblewrap)"
+
+
+def describe_limits(sandbox: Any) -> str:
+    """How the limits held, for the summary: per kernel (a cgroup) or per process (rlimits).
+
+    >>> describe_limits(None)
+    'no limits (--sandbox none)'
+    >>> describe_limits(Limits())[:40]
+    'limits per process (rlimits: 4096 MB of '
+    """
+    if sandbox is None:
+        return "no limits (--sandbox none)"
+    lim = sandbox if isinstance(sandbox, Limits) else sandbox.limits
+    mode = "" if isinstance(sandbox, Limits) else sandbox.cgroup
+    mb = lim.memory_bytes >> 20
+    if mode.startswith("cgroup:"):
+        return (f"limits per kernel (a cgroup v2 each: memory.max {mb} MB, pids.max "
+                f"{lim.processes}, cpu.max 1 CPU)")
+    if mode == "systemd":
+        return (f"limits per kernel (a systemd user scope each: MemoryMax {mb} MB, TasksMax "
+                f"{lim.processes}, CPUQuota 100%)")
+    return (f"limits per process (rlimits: {mb} MB of address space and {lim.cpu_seconds} s of "
+            f"CPU each, {lim.processes} processes; no cgroup v2 could be made here)")
+
+
+# -- per-kernel limits: cgroup v2 -------------------------------------------------------------
+_CONTROLLERS = ("cpu", "memory", "pids")
+
+
+def _own_cgroup() -> Path | None:
+    """This process's cgroup v2 folder, if the unified hierarchy is mounted."""
+    try:
+        lines = Path("/proc/self/cgroup").read_text().splitlines()
+        mounts = Path("/proc/self/mountinfo").read_text().splitlines()
+    except OSError:
+        return None
+    rel = next((ln[3:] for ln in lines if ln.startswith("0::")), None)
+    mount = next((ln.split()[4] for ln in mounts if " - cgroup2 " in ln), None)
+    if rel is None or mount is None:
+        return None
+    return Path(mount) / rel.lstrip("/")
+
+
+def cgroup_mode() -> str:
+    """How per-kernel limits can hold here: ``"cgroup:<folder>"`` (a root grader makes a cgroup
+    v2 per kernel under ``folder``, whose ``cpu``, ``memory`` and ``pids`` controllers are on
+    for its children), ``"systemd"`` (an ordinary user with systemd's delegation: a user scope
+    per kernel) or ``""`` (neither: the rlimits, per process, are all there is)."""
+    if "cgroup" in _PROBE:
+        return _PROBE["cgroup"] or ""
+    mode = ""
+    if os.geteuid() == 0:
+        own = _own_cgroup()
+        if own is not None:
+            for base in (own.parent if own.name.startswith("jerimun-") else own, own):
+                if _enable(base):
+                    mode = f"cgroup:{base}"
+                    break
+    elif shutil.which("systemd-run"):
+        try:
+            done = subprocess.run(["systemd-run", "--user", "--scope", "--quiet", "-p",
+                                   "MemoryMax=64M", "-p", "TasksMax=8", "/bin/true"],
+                                  capture_output=True, timeout=15)
+            mode = "systemd" if done.returncode == 0 else ""
+        except (OSError, subprocess.TimeoutExpired):
+            mode = ""
+    _PROBE["cgroup"] = mode
+    return mode
+
+
+def _enable(base: Path) -> bool:
+    """True if children of cgroup ``base`` get the cpu, memory and pids controllers."""
+    try:
+        have = (base / "cgroup.controllers").read_text().split()
+        if not all(c in have for c in _CONTROLLERS):
+            return False
+        on = (base / "cgroup.subtree_control").read_text().split()
+        if not all(c in on for c in _CONTROLLERS):
+            # allowed only where no process sits in base itself (or base is the root)
+            (base / "cgroup.subtree_control").write_text(
+                " ".join(f"+{c}" for c in _CONTROLLERS))
+        probe = base / f"jerimun-probe-{os.getpid()}"
+        probe.mkdir(exist_ok=True)
+        ok = (probe / "memory.max").exists() and (probe / "pids.max").exists()
+        probe.rmdir()
+        return ok
+    except OSError:
+        return False
+
+
+# -- the seccomp filter -----------------------------------------------------------------------
+#: system calls a kernel never needs and a sandbox escape would: namespaces and mounts, tracing,
+#: BPF, the kernel keyring, modules, and the like (each fails with EPERM)
+REFUSED_SYSCALLS = (
+    "unshare", "setns", "mount", "umount2", "pivot_root", "chroot", "move_mount", "open_tree",
+    "fsopen", "fsconfig", "fsmount", "fspick", "mount_setattr", "ptrace", "process_vm_readv",
+    "process_vm_writev", "bpf", "perf_event_open", "keyctl", "add_key", "request_key",
+    "userfaultfd", "kexec_load", "kexec_file_load", "init_module", "finit_module",
+    "delete_module", "reboot", "swapon", "swapoff", "acct", "quotactl", "syslog",
+    "name_to_handle_at", "open_by_handle_at", "lookup_dcookie", "uselib", "iopl", "ioperm",
+    "vhangup", "settimeofday", "clock_settime", "adjtimex", "io_uring_setup", "io_uring_enter",
+    "io_uring_register")
+#: clone flags that make a namespace (refused in clone; clone3 is refused whole, ENOSYS, so the
+#: C library falls back to clone, whose flags a filter can read)
+_CLONE_NS = (0x00020000, 0x02000000, 0x04000000, 0x08000000, 0x10000000, 0x20000000,
+             0x40000000, 0x00000080)
+
+
+def _seccomp_module() -> Any:
+    """libseccomp's Python binding (Debian's python3-seccomp); in a venv that does not see the
+    system's packages, that one module is loaded from them. None if it is not installed."""
+    try:
+        import seccomp  # type: ignore[import-not-found]
+
+        return seccomp
+    except ImportError:
+        pass
+    import glob
+    import importlib.util
+
+    tag = f"cpython-{sys.version_info.major}{sys.version_info.minor}"
+    for found in sorted(glob.glob(f"/usr/lib/python3/dist-packages/seccomp.{tag}-*.so")):
+        try:
+            spec = importlib.util.spec_from_file_location("seccomp", found)
+            if spec is None or spec.loader is None:
+                continue
+            module = importlib.util.module_from_spec(spec)
+            spec.loader.exec_module(module)
+            return module
+        except (ImportError, OSError):
+            continue
+    return None
+
+
+def seccomp_filter() -> bytes | None:
+    """The compiled BPF program of the kernels' seccomp filter, or None where libseccomp's
+    binding is missing (the summary then says there is no filter).
+
+    >>> bpf = seccomp_filter()
+    >>> bpf is None or len(bpf) % 8 == 0
+    True
+    """
+    if "seccomp" in _PROBE:
+        cached = _PROBE["seccomp"]
+        return bytes.fromhex(cached) if cached else None
+    sc = _seccomp_module()
+    program = None
+    if sc is not None:
+        import errno
+        import tempfile
+
+        try:
+            filt = sc.SyscallFilter(defaction=sc.ALLOW)
+            for name in REFUSED_SYSCALLS:
+                try:
+                    filt.add_rule(sc.ERRNO(errno.EPERM), name)
+                except (RuntimeError, ValueError, OSError):
+                    continue  # not a system call of this architecture
+            for flag in _CLONE_NS:
+                filt.add_rule(sc.ERRNO(errno.EPERM), "clone", sc.Arg(0, sc.MASKED_EQ, flag, flag))
+            try:
+                filt.add_rule(sc.ERRNO(errno.ENOSYS), "clone3")
+            except (RuntimeError, ValueError, OSError):
+                pass
+            with tempfile.TemporaryFile() as fh:
+                filt.export_bpf(fh)
+                fh.seek(0)
+                program = fh.read()
+        except (RuntimeError, ValueError, OSError):
+            program = None
+    _PROBE["seccomp"] = program.hex() if program else ""
+    return program

@@ -65,8 +65,9 @@ def top_level_names(tree: ast.AST) -> set[str]:
     scopes = (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef, ast.Lambda, ast.ListComp,
               ast.SetComp, ast.DictComp, ast.GeneratorExp)
 
-    def visit(node: ast.AST) -> None:
-        for child in ast.iter_child_nodes(node):
+    stack = [tree]  # iterative: a line of a thousand ``+`` terms is a thousand levels deep
+    while stack:
+        for child in ast.iter_child_nodes(stack.pop()):
             if isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
                 names.add(child.name)
             elif isinstance(child, ast.Name) and isinstance(child.ctx, (ast.Store, ast.Del)):
@@ -74,9 +75,7 @@ def top_level_names(tree: ast.AST) -> set[str]:
             elif isinstance(child, ast.alias):
                 names.add((child.asname or child.name).split(".")[0])
             if not isinstance(child, scopes):
-                visit(child)
-
-    visit(tree)
+                stack.append(child)
     return names
 
 
@@ -96,6 +95,8 @@ def scan(source: str, defined: set[str] | frozenset[str] = frozenset()) -> list[
         tree = ast.parse(source)
     except SyntaxError:
         return []  # it will fail to run, and earn nothing, on its own
+    except (RecursionError, MemoryError):
+        return ["line 1: nested too deeply for Python to read (not run)"]
     findings: list[str] = []
     own = top_level_names(tree) | set(defined)
     imported: set[str] = set()

@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import re
 import secrets
+import stat
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,21 +25,23 @@ from typing import Any
 
 from . import kernel_guard
 from .course import Lab, cell_source, to_python
+from .reading import MAX_BYTES, Unreadable, file_kind, load_notebook
 from .scan import scan
 
 
 @dataclass
 class Submission:
-    """One student's notebook for one lab (``path`` is None when they handed none in)."""
+    """One student's notebook for one lab (``path`` is None when they handed none in).
+
+    ``refused``: why the file found for this lab is not read (a symbolic link, a FIFO, ...);
+    its rows are ``corrupt`` with that reason.
+    """
 
     student: str
     lab: str
     path: Path | None
     notes: list[str] = field(default_factory=list)
-
-
-class Unreadable(Exception):
-    """A submission that is not a notebook; ``status`` is ``corrupt``."""
+    refused: str = ""
 
 
 _COPY = re.compile(r"(?:-\d+| ?\(\d+\))$")
@@ -60,8 +64,62 @@ def split_flat_name(stem: str, labs: list[str]) -> tuple[str, str] | None:
     return None
 
 
-def _hidden(path: Path) -> bool:
-    return any(part.startswith(".") for part in path.parts)
+#: how deep inside a student's folder notebooks are looked for, and how many entries at most
+MAX_DEPTH = 12
+MAX_ENTRIES = 20_000
+
+
+@dataclass
+class _Found:
+    path: Path
+    depth: int
+    kind: str  # "" for a regular file, else what it is (a symbolic link, a FIFO, ...)
+
+
+def _walk(top: Path) -> tuple[dict[str, list[_Found]], list[str]]:
+    """Files under ``top`` by name (hidden names skipped, no link followed); and what was odd."""
+    by_name: dict[str, list[_Found]] = {}
+    odd: list[str] = []
+    stack: list[tuple[Path, int]] = [(top, 0)]
+    seen = 0
+    while stack:
+        folder, depth = stack.pop()
+        try:
+            entries = sorted(os.scandir(folder), key=lambda e: e.name)
+        except OSError as exc:
+            odd.append(f"{folder.name}: not read ({exc.strerror})")
+            continue
+        for entry in entries:
+            seen += 1
+            if seen > MAX_ENTRIES:
+                odd.append(f"more than {MAX_ENTRIES} entries: the rest not looked at")
+                return by_name, odd
+            if entry.name.startswith("."):
+                continue
+            path = Path(entry.path)
+            try:
+                mode = entry.stat(follow_symlinks=False).st_mode
+            except OSError:
+                continue
+            if stat.S_ISDIR(mode):
+                if depth + 1 < MAX_DEPTH:
+                    stack.append((path, depth + 1))
+                continue
+            kind = "" if stat.S_ISREG(mode) else file_kind(mode)
+            if kind and not entry.name.endswith(".ipynb"):
+                if stat.S_ISLNK(mode):
+                    odd.append(f"{path.relative_to(top).as_posix()}: a symbolic link, not "
+                               "followed")
+                continue
+            by_name.setdefault(entry.name, []).append(_Found(path, depth, kind))
+    return by_name, odd
+
+
+def _refusal(found: _Found, root: Path) -> str:
+    if not found.kind:
+        return ""
+    return (f"refused: {found.path.relative_to(root).as_posix()} is {found.kind}, "
+            + ("not followed" if found.kind == "a symbolic link" else "not a regular file"))
 
 
 def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = ()
@@ -69,67 +127,117 @@ def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = 
     """Every student x lab in ``root`` (missing ones included), sorted; and warnings.
 
     ``exclude``: the grader's own outputs (a feedback folder inside ``root`` is no student).
-    A warning that ends in ``skipped`` names a notebook that was not graded.
+    A warning that ends in ``skipped`` names a notebook that was not graded. No symbolic link is
+    followed: a student folder or notebook that is one, or a notebook that is no regular file
+    (a FIFO, a device), is a :class:`Submission` whose ``refused`` says so.
     """
     root = Path(root)
     found: dict[tuple[str, str], Path] = {}
+    refused: dict[tuple[str, str], str] = {}
     notes: dict[tuple[str, str], list[str]] = {}
     warnings: list[str] = []
     students: set[str] = set()
-    own = {Path(p).resolve() for p in exclude}
-    for entry in sorted(root.iterdir()):
-        if entry.name.startswith(".") or entry.resolve() in own:
+    linked: dict[str, str] = {}  # student folders that are symbolic links: why refused
+    own = {Path(os.path.abspath(p)) for p in exclude}
+    own |= {Path(p).resolve() for p in own}
+    try:
+        entries = sorted(os.scandir(root), key=lambda e: e.name)
+    except OSError as exc:
+        raise Unreadable(f"{root}: cannot list the submissions ({exc.strerror})") from None
+    for entry in entries:
+        path = Path(entry.path)
+        if entry.name.startswith(".") or Path(os.path.abspath(path)) in own:
             continue
-        if entry.is_dir():
+        try:
+            mode = entry.stat(follow_symlinks=False).st_mode
+        except OSError:
+            continue
+        is_link = stat.S_ISLNK(mode)
+        if stat.S_ISDIR(mode) or (is_link and not entry.name.endswith(".ipynb")):
             students.add(entry.name)
+            if is_link:
+                from .reading import _link_text
+
+                linked[entry.name] = (f"refused: the folder {entry.name} is a symbolic link"
+                                      f"{_link_text(entry.path)}, not followed")
+                continue
+            by_name, odd = _walk(path)
+            warnings += [f"{entry.name}/{o}" for o in odd]
             for lab in labs:
-                hits = sorted(p for p in entry.rglob(f"{lab}.ipynb")
-                              if not _hidden(p.relative_to(entry)))
-                if hits:
-                    hits.sort(key=lambda p: (len(p.relative_to(entry).parts), str(p)))
-                    found[(entry.name, lab)] = hits[0]
-                    if len(hits) > 1:
-                        notes.setdefault((entry.name, lab), []).append(
-                            f"{len(hits)} copies of {lab}.ipynb; graded "
-                            f"{hits[0].relative_to(root).as_posix()}")
-        elif entry.suffix == ".ipynb":
-            pair = split_flat_name(entry.stem, labs)
+                hits = sorted(by_name.get(f"{lab}.ipynb", []), key=lambda f: (f.depth,
+                                                                               str(f.path)))
+                if not hits:
+                    continue
+                key = (entry.name, lab)
+                found[key] = hits[0].path
+                if hits[0].kind:
+                    refused[key] = _refusal(hits[0], root)
+                if len(hits) > 1:
+                    notes.setdefault(key, []).append(
+                        f"{len(hits)} copies of {lab}.ipynb; graded "
+                        f"{hits[0].path.relative_to(root).as_posix()}")
+        elif entry.name.endswith(".ipynb"):
+            pair = split_flat_name(entry.name[: -len(".ipynb")], labs)
             if pair is None:
                 warnings.append(f"{entry.name}: not <student>_<lab>.ipynb for a known lab; skipped")
                 continue
             students.add(pair[0])
+            kind = "" if stat.S_ISREG(mode) else file_kind(mode)
             if pair in found:  # a resubmission (or a folder beside it): the newest is graded
-                old, new = sorted((found[pair], entry), key=lambda p: (p.stat().st_mtime, str(p)))
+                def when(p: Path) -> tuple[float, str]:
+                    try:
+                        return os.lstat(p).st_mtime, str(p)
+                    except OSError:
+                        return 0.0, str(p)
+                old, new = sorted((found[pair], path), key=when)
                 notes.setdefault(pair, []).append(
                     f"two notebooks for {pair[1]}: graded the newer "
                     f"{new.relative_to(root).as_posix()}, not {old.relative_to(root).as_posix()}")
                 found[pair] = new
+                if new == path:
+                    refused.pop(pair, None)
+                    if kind:
+                        refused[pair] = _refusal(_Found(path, 0, kind), root)
                 continue
-            found[pair] = entry
-    subs = [Submission(s, lab, found.get((s, lab)), notes.get((s, lab), []))
+            found[pair] = path
+            if kind:
+                refused[pair] = _refusal(_Found(path, 0, kind), root)
+    handed = {lab for _, lab in found} or set(labs)
+    for student, why in linked.items():
+        for lab in labs:
+            if lab in handed:
+                found[(student, lab)] = root / student / f"{lab}.ipynb"
+                refused[(student, lab)] = why
+    subs = [Submission(s, lab, found.get((s, lab)), notes.get((s, lab), []),
+                       refused.get((s, lab), ""))
             for s in sorted(students) for lab in labs]
     return subs, warnings
 
 
-MAX_BYTES = 50_000_000
+def read_answers(path: Path, lab: Lab, *, root: str | Path | None = None,
+                 limit: int | None = None) -> tuple[dict[str, str], list[str]]:
+    """The student's answer cells of ``lab`` by id, plus notes on what was odd about the file.
 
-
-def read_answers(path: Path, lab: Lab) -> tuple[dict[str, str], list[str]]:
-    """The student's answer cells of ``lab`` by id, plus notes on what was odd about the file."""
+    The file is read by :func:`~jerimun.grading.reading.load_notebook` (``root``: the
+    submissions folder it must be inside of, with no symbolic link on the way); anything wrong
+    with it raises :class:`Unreadable` with the reason.
+    """
+    nb = load_notebook(path, root, MAX_BYTES if limit is None else limit)
     try:
-        if path.stat().st_size > MAX_BYTES:
-            raise Unreadable(f"not graded: the file is over {MAX_BYTES // 1_000_000} MB")
-        raw = path.read_bytes()
-        nb = json.loads(raw.decode("utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise Unreadable(f"not a readable notebook: {exc}") from None
+        return _answers(nb, lab)
+    except (RecursionError, MemoryError, TypeError, AttributeError, KeyError) as exc:
+        raise Unreadable(f"not a readable notebook: {type(exc).__name__}") from None
+
+
+def _answers(nb: Any, lab: Lab) -> tuple[dict[str, str], list[str]]:
     if not isinstance(nb, dict) or not isinstance(nb.get("cells"), list):
         raise Unreadable("not a notebook: no list of cells")
     notes: list[str] = []
     meta = nb.get("metadata")
     kernel = meta.get("kernelspec", {}) if isinstance(meta, dict) else {}
     if isinstance(kernel, dict) and kernel.get("name") not in (None, "python3", "python"):
-        notes.append(f"kernelspec {kernel.get('name')!r} ignored: graded with the course's Python")
+        notes.append(f"kernelspec {str(kernel.get('name'))[:40]!r} ignored: graded with the "
+                     "course's Python")
     wanted = set(lab.answers)
     answers: dict[str, str] = {}
     known = {c["metadata"]["jerimun"]["id"] for c in lab.nb["cells"]}
@@ -140,7 +248,7 @@ def read_answers(path: Path, lab: Lab) -> tuple[dict[str, str], list[str]]:
         meta = cell.get("metadata", {})
         jm = meta.get("jerimun", {}) if isinstance(meta, dict) else {}
         cid = jm.get("id") if isinstance(jm, dict) else None
-        if cid not in known:
+        if not isinstance(cid, str) or cid not in known:
             added += 1
             continue
         if cid not in wanted:
