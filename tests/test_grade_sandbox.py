@@ -216,8 +216,8 @@ def test_the_batch_finished_and_the_honest_keep_full_marks(hostile):
     ("write_other", "FileNotFoundError"),
     ("read_other", "FileNotFoundError"),
     ("write_out", "FileNotFoundError"),
-    # run as root, the kernel is a user of its own: root's folders are there but not its own
-    ("write_home", "PermissionError" if os.geteuid() == 0 else "FileNotFoundError"),
+    # run as root, root's home is a folder the sandbox made on its own root: read-only
+    ("write_home", "Read-only file system" if os.geteuid() == 0 else "FileNotFoundError"),
     ("write_tmp", "PermissionError"),  # its own /tmp is private: the grader's folder is not there
     ("connect", "ConnectionRefusedError"),
     ("fork_bomb", "FORK STOPPED after"),

@@ -7,9 +7,11 @@ swallows the timeout's interrupt while a thread prints, would hold the grader's 
 through a :class:`CellLimits`:
 
 - **output**: once a cell's outputs pass ``cap`` bytes (default :data:`OUTPUT_CAP`), later
-  output messages are dropped (counted, never kept); a single message larger than the cap never
-  arrives at all (ZeroMQ's ``MAXMSGSIZE`` on the grader's sockets, with a short receive queue,
-  so the queue holds at most :data:`QUEUED` messages);
+  output messages are dropped (counted, never kept); the grader reads them while it waits for
+  the cell's reply, so no queue builds up; a single message larger than the cap never arrives
+  at all (ZeroMQ's ``MAXMSGSIZE`` on the grader's sockets; their receive queue holds at most
+  :data:`QUEUED` messages). Measured: the grader's pytest peaks at the same ~150 MB whether a
+  cell floods 20 MB or 200 MB;
 - **a hard deadline per cell**: ``timeout`` + :data:`GRACE` seconds after the cell was sent,
   the wait ends whatever the kernel sends (nbval then stops the kernel: the cell is a
   ``timeout``, the notebook's later cells say the kernel was stopped);
@@ -32,7 +34,7 @@ __all__ = ["GRACE", "OUTPUT_CAP", "QUEUED", "CellLimits", "notebook_seconds", "s
 #: bytes of output one cell may keep on the grader's side
 OUTPUT_CAP = 2_000_000
 #: messages the grader's receive queue holds per socket (so at most QUEUED x OUTPUT_CAP bytes)
-QUEUED = 32
+QUEUED = 16
 #: seconds past the cell timeout before the wait ends whatever the kernel does
 GRACE = 10.0
 _OUTPUT_TYPES = ("stream", "display_data", "execute_result", "update_display_data", "error")

@@ -84,12 +84,17 @@ def _patch_nbval() -> None:
     def get_message(self: Any, stream: str, timeout: float | None = None) -> Any:
         deadline = None if timeout is None else time.monotonic() + timeout
         limits = _limits_of(self)
+        pending = _pending(self)
         watched = 0.0
         while True:
             now = time.monotonic()
             if limits.expired(now):  # the hard deadline: nbval stops the kernel on Empty
                 raise Empty
+            if stream == "iopub" and pending:
+                return pending.popleft()
             step = 0.2 if deadline is None else max(0.0, min(0.2, deadline - now))
+            if stream == "shell":  # meanwhile the output is read (and cut): no queue builds up
+                step = _drain(self, original, limits, pending, step)
             try:
                 msg = original(self, stream, timeout=step)
             except Empty:
@@ -109,9 +114,8 @@ def _patch_nbval() -> None:
                 _watch_socket_folder(self)
             if msg is None:
                 continue
-            if stream == "iopub" and not limits.keep(msg):
-                msg = dict(msg, parent_header={})  # past the cell's output cap: dropped
-                _CUT[_current(self)] = _CUT.get(_current(self), 0) + 1
+            if stream == "iopub" and not _kept(self, limits, msg):
+                continue  # past the cell's output cap: dropped, never kept
             return msg
 
     original_execute = RunningKernel.execute_cell_input
@@ -153,6 +157,55 @@ _RUNNING: dict[int, str] = {}  # id(RunningKernel) -> the "file::cell id" it run
 
 def _current(kernel: Any) -> str:
     return _RUNNING.get(id(kernel), "")
+
+
+def _pending(kernel: Any) -> Any:
+    """Output messages read while the grader waited for the cell's reply (within the cap)."""
+    from collections import deque
+
+    found = getattr(kernel, "_jerimun_pending", None)
+    if found is None:
+        found = kernel._jerimun_pending = deque()
+    return found
+
+
+def _kept(kernel: Any, limits: Any, msg: Any) -> bool:
+    if limits.keep(msg):
+        return True
+    _CUT[_current(kernel)] = _CUT.get(_current(kernel), 0) + 1
+    return False
+
+
+def _drain(kernel: Any, original: Any, limits: Any, pending: Any, step: float) -> float:
+    """Wait up to ``step`` s for the shell's reply while reading (and cutting) what the kernel
+    publishes; the time left to wait on the shell socket itself (0 once it has a message)."""
+    import zmq
+
+    kc = getattr(kernel, "kc", None)
+    try:
+        shell, iopub = kc.shell_channel.socket, kc.iopub_channel.socket
+    except AttributeError:
+        return step
+    poller = zmq.Poller()
+    poller.register(shell, zmq.POLLIN)
+    poller.register(iopub, zmq.POLLIN)
+    end = time.monotonic() + step
+    while True:
+        ready = dict(poller.poll(max(0, int((end - time.monotonic()) * 1000))))
+        if iopub in ready:
+            for _ in range(64):
+                try:
+                    msg = original(kernel, "iopub", timeout=0)
+                except Exception:
+                    break
+                if _kept(kernel, limits, msg) and len(pending) < 10_000:
+                    pending.append(msg)
+        if shell in ready:
+            return 0.0
+        if time.monotonic() >= end:
+            return 0.0
+        if not ready:
+            return 0.0
 
 
 def _limits_of(kernel: Any) -> Any:
@@ -221,13 +274,6 @@ def _launch(kernel_name: str, cwd: str) -> Any:
                            kernel_spec_manager=NbvalKernelspecManager())
     else:
         km = _sandboxed_manager(kernel_name, cwd)
-    from .cell_limits import socket_options
-
-    cap = _CONFIG.getoption("jerimun_output_cap") if _CONFIG is not None else None
-    for name, value in socket_options(*([cap] if cap else [])).items():
-        import zmq
-
-        km.context.setsockopt(getattr(zmq, name), value)  # the client's sockets get these
     km.start_kernel(stderr=open(os.devnull, "w"), cwd=cwd)  # noqa: SIM115 (the kernel owns it)
     return km
 
@@ -263,6 +309,17 @@ def _sandboxed_manager(kernel_name: str, cwd: str) -> Any:
     return km
 
 
+def _cap_sockets(context: Any) -> None:
+    """The grader's sockets to a kernel take no message over the output cap, and queue few."""
+    import zmq
+
+    from .cell_limits import socket_options
+
+    cap = _CONFIG.getoption("jerimun_output_cap") if _CONFIG is not None else None
+    for name, value in socket_options(*([cap] if cap else [])).items():
+        context.setsockopt(getattr(zmq, name), value)
+
+
 def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python",
                       **kwargs: Any) -> tuple[Any, Any]:
     cwd = str(kwargs.get("cwd"))
@@ -270,6 +327,7 @@ def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python",
     if km is None or not km.is_alive():
         km = _launch(kernel_name, cwd)
     kc = km.client()
+    _cap_sockets(kc.context)  # before its sockets exist: they are made with these options
     kc.start_channels()
     try:
         kc.wait_for_ready(timeout=startup_timeout)

@@ -116,10 +116,14 @@ def _walk(top: Path) -> tuple[dict[str, list[_Found]], list[str]]:
 
 
 def _refusal(found: _Found, root: Path) -> str:
+    from .reading import _link_text
+
     if not found.kind:
         return ""
-    return (f"refused: {found.path.relative_to(root).as_posix()} is {found.kind}, "
-            + ("not followed" if found.kind == "a symbolic link" else "not a regular file"))
+    shown = found.path.relative_to(root).as_posix()
+    if found.kind == "a symbolic link":
+        return f"refused: {shown} is a symbolic link{_link_text(str(found.path))}, not followed"
+    return f"refused: {shown} is {found.kind}, not a regular file"
 
 
 def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = ()
@@ -163,6 +167,13 @@ def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = 
                 continue
             by_name, odd = _walk(path)
             warnings += [f"{entry.name}/{o}" for o in odd]
+            links = [o.split(": ", 1)[0] for o in odd
+                     if o.endswith("a symbolic link, not followed")]
+            if links:  # said on the student's rows too: the folder had more than was read
+                shown = ", ".join(links[:3]) + (", …" if len(links) > 3 else "")
+                for lab in labs:
+                    notes.setdefault((entry.name, lab), []).append(
+                        f"symbolic link(s) not followed: {shown}")
             for lab in labs:
                 hits = sorted(by_name.get(f"{lab}.ipynb", []), key=lambda f: (f.depth,
                                                                                str(f.path)))
