@@ -509,3 +509,33 @@ def test_a_few_attackers_on_dask_local_workers(batches, tmp_path, monkeypatch):
     assert "solutions: No such file or directory" in probe, probe  # a PYTHONPATH entry: unbound
     assert "unshare: unshare failed: Operation not permitted" in probe
     assert not list(Path("/tmp").glob(f"jerimun-grade-{os.getpid()}-*"))  # the grader's own
+
+
+def test_sigterm_removes_the_scratch_folder_and_prints_the_resume_line(tmp_path):
+    """A SIGTERMed grader (a batch system's time limit) leaves no scratch folder (the hidden
+    checks are in it) and no kernel, and says how to resume."""
+    import signal
+
+    subs = tmp_path / "subs"
+    write_nb(subs / "slow" / "lab_a.ipynb",
+             with_reach("import time\nfor _ in range(100):\n    time.sleep(0.1)"))
+    out = tmp_path / "out" / "grades.csv"
+    proc = subprocess.Popen([sys.executable, "-m", "jerimun.cli", "grade", str(subs), "--course",
+                             str(COURSE), "--out", str(out), "--no-progress", "--timeout", "30"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        deadline = time.monotonic() + 60
+        found: list[Path] = []
+        while time.monotonic() < deadline and not found:  # the kernel is running by then
+            found = list(Path("/tmp").glob(f"jerimun-grade-{proc.pid}-*/results-0.jsonl"))
+            time.sleep(0.1)
+        assert found, "the grading run never started"
+        proc.send_signal(signal.SIGTERM)
+        said, err = proc.communicate(timeout=60)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+    assert proc.returncode == 143, err
+    assert "terminated: the notebooks graded so far are kept in" in err and "--resume" in err
+    assert not found[0].parent.exists()

@@ -59,3 +59,30 @@ def test_a_bad_scheduler_is_refused_before_any_work(capsys, tmp_path, bad, said)
     (tmp_path / "ann").mkdir()
     assert main(["grade", str(tmp_path), "--course", str(COURSE), "--scheduler", bad]) == 2
     assert said in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("raised, code, said", [
+    (KeyboardInterrupt, 130, "interrupted: the notebooks graded so far are kept in "),
+    (RuntimeError("boom"), 4, "jerimun grade: crashed: RuntimeError: boom (at "),
+])
+def test_ctrl_c_prints_the_resume_line_and_a_crash_has_its_own_exit(monkeypatch, capsys,
+                                                                    tmp_path, raised, code, said):
+    def grade(*a, **k):
+        raise raised
+
+    monkeypatch.setattr(grade_mod, "grade", grade)
+    out = tmp_path / "o" / "grades.csv"
+    assert main(["grade", str(tmp_path), "--course", str(COURSE), "--out", str(out)]) == code
+    err = capsys.readouterr().err
+    assert said in err and f"{out}.journal.jsonl: run the same command with --resume" in err
+    assert len(err.strip().splitlines()) == 1
+    assert code not in (0, 1, 2, 3) and code in EXIT_CODES
+
+
+def test_the_exit_codes_are_in_help(capsys):
+    with pytest.raises(SystemExit):
+        main(["grade", "--help"])
+    text = capsys.readouterr().out
+    for code in EXIT_CODES:
+        assert f"  {code}  " in text
+    assert "the grader crashed" in text and "--resume" in text

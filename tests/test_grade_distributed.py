@@ -203,13 +203,16 @@ def test_scheduler_lost_writes_what_finished_and_resume_regrades_only_the_rest(r
                 os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     assert code == 3
-    assert f"stopped: the dask scheduler {address} was lost after" in err
-    assert "run the same command with --resume" in err
+    stopped = [line for line in err.splitlines() if line.startswith("stopped: ")]
+    assert stopped == [f"stopped: the dask scheduler {address} was lost after "
+                       f"{stopped[0].split(' after ')[1].split(' of ')[0]} of {N} notebooks; "
+                       "nothing but the journal was written: run the same command with --resume "
+                       "to grade only the rest"], err
+    assert "Traceback" not in err and said == ""  # one line; no summary of rows it lacks
     finished = journal.read_text().count("\n")
     assert 2 <= finished < N
-    rows = files["grades.csv"].decode().splitlines()[1:]
-    assert len(rows) == 3 * N  # every check of every student: finished ones, the rest error rows
-    assert sum("run again with --resume" in r for r in rows) == 3 * (N - finished)
+    # no grades, totals or feedback for rows it does not have: the journal holds what finished
+    assert set(files) == {"grades.csv.journal.jsonl"}, sorted(files)
     # resume on another cluster: only the unfinished notebooks run, the bytes are a full run's
     code, said, err, files = grade(reference["subs"], out, "--scheduler", "local:2", "--resume")
     assert f"resuming: {finished} of {N} notebooks taken from grades.csv.journal.jsonl, " \
