@@ -151,6 +151,10 @@ def test_a_worker_killed_mid_batch_every_notebook_is_graded_once(reference, tmp_
     assert files == reference["files"]
     assert progress_counts(err) == list(range(1, N + 1))  # each notebook counted exactly once
     assert f"graded {N} notebooks of {N} students" in said
+    # the summary names the lost worker; its scratch folder (hidden checks) went at the rerun
+    assert re.search(r"^note: dask worker tcp://127\.0\.0\.1:\d+ was lost mid-run; its "
+                     r"notebooks were graded again on the others$", said, re.M), said
+    assert not list(Path("/tmp").glob(f"jerimun-grade-{killed[0]}-*"))
 
 
 def _start_cluster(tmp: Path) -> tuple[subprocess.Popen, subprocess.Popen, str]:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -440,3 +441,67 @@ def test_guard_tells_the_kits_lazy_imports_from_a_forger(tmp_path, answer, outco
     out = json.loads(proc.stdout.strip().splitlines()[-1])
     assert out["safety_frozen"] is True  # imported, and frozen, before any answer ran
     assert out["c1"] == outcome and out["c2"] == outcome
+
+
+def test_the_sandbox_command_per_kernel_limits_and_seccomp(tmp_path):
+    """Built, not run: a cgroup v2 per kernel (root), a systemd scope (a user), the filter."""
+    import dataclasses
+
+    from jerimun.grading import sandbox as sb
+
+    box = sb.Sandbox(limits=sb.Limits(), readable=[], pythonpath=[], root=True,
+                     seccomp="00" * 8, cgroup=f"cgroup:{tmp_path / 'cg'}")
+    folder = tmp_path / "w" / "00003"
+    folder.mkdir(parents=True)
+    cmd = box.wrap(["python", "-m", "ipykernel"], folder, 1_700_000_003)
+    assert cmd[:2] == ["/bin/sh", "-c"] and str(folder.parent / "seccomp.bpf") in cmd
+    group = next(a for a in cmd if a.startswith(str(tmp_path / "cg")))
+    assert group.endswith("-00003") and "--seccomp" in cmd and "--remount-ro" in cmd
+    assert (folder.parent / "seccomp.bpf").read_bytes() == bytes(8)
+    assert "a cgroup v2 each: memory.max 4096 MB, pids.max 256" in sb.describe_limits(box)
+    user = dataclasses.replace(box, root=False, cgroup="systemd")
+    cmd = user.wrap(["python"], folder, 0)
+    assert cmd[:4] == ["systemd-run", "--user", "--scope", "--quiet"]
+    assert f"MemoryMax={4 << 30}" in cmd and "TasksMax=256" in cmd and "--disable-userns" in cmd
+    assert "systemd user scope" in sb.describe_limits(user)
+    plain = dataclasses.replace(box, cgroup="", seccomp="")
+    assert plain.wrap(["python"], folder, 5)[0] == "bwrap"
+    assert "no seccomp filter" in sb.describe(plain)
+    assert "limits per process (rlimits" in sb.describe_limits(plain)
+
+
+def test_the_seccomp_filter_refuses_unshare_and_mount():
+    from jerimun.grading import sandbox as sb
+
+    bpf = sb.seccomp_filter()
+    if bpf is None:
+        pytest.skip("python3-seccomp is not installed here")
+    script = ("import ctypes, os; libc = ctypes.CDLL(None, use_errno=True); "
+              "r = libc.unshare(0x10000000); print(r, ctypes.get_errno()); "
+              "print(libc.mount(b'x', b'/tmp', b'tmpfs', 0, None), ctypes.get_errno())")
+    import subprocess
+    import tempfile
+
+    with tempfile.NamedTemporaryFile() as fh:
+        fh.write(bpf)
+        fh.flush()
+        flags = " ".join(sb._namespace_flags(os.geteuid() == 0))
+        done = subprocess.run(["/bin/sh", "-c", f'exec bwrap {flags} --ro-bind / / --dev /dev '
+                               f'--seccomp 9 -- "$@" 9<{fh.name}', "sh", sys.executable, "-c",
+                               script], capture_output=True, text=True, timeout=60)
+    assert done.stdout.split() == ["-1", "1", "-1", "1"], done  # EPERM, both
+
+
+def test_a_scratch_folder_is_swept_only_when_no_run_holds_it(tmp_path):
+    from jerimun.grading.scratch import make_scratch, sweep_scratch
+
+    held, lock = make_scratch(tmp_path)
+    dead, lock2 = make_scratch(tmp_path)
+    (dead / "00001").mkdir()
+    (dead / "00001" / "lab.ipynb.secret.json").write_text("{}")
+    lock2.close()  # its run died
+    foreign = tmp_path / "jerimun-grade-someone-else"
+    foreign.mkdir()  # no lock file: not ours to judge
+    assert sweep_scratch(tmp_path) == 1
+    assert held.exists() and not dead.exists() and foreign.exists()
+    lock.close()

@@ -6,17 +6,21 @@ The run, in order:
 - :mod:`jerimun.grading.batch`: :func:`~jerimun.grading.batch.grade`, one class's batch from
   the submissions folder to the written files.
 - :mod:`jerimun.grading.course`: the instructor's solution notebooks, their answer and check cells.
-- :mod:`jerimun.grading.submissions`: finding, reading and splicing the students' notebooks.
+- :mod:`jerimun.grading.submissions`: finding, reading and splicing the students' notebooks;
+  :mod:`jerimun.grading.reading` reads each file defensively (no link, no FIFO, a size cap).
 - :mod:`jerimun.grading.scan`: a static look at answer code for reaches into the grader or kernel.
 - :mod:`jerimun.grading.runner`: runs a batch of spliced notebooks with pytest + nbval.
 - :mod:`jerimun.grading.nbval_plugin`: a pytest plugin beside nbval; records each cell's result
   under the course's stable cell id and notices a kernel that died.
-- :mod:`jerimun.grading.sandbox`: each kernel in a bubblewrap sandbox, with limits.
+- :mod:`jerimun.grading.sandbox`: each kernel in a bubblewrap sandbox, with limits (a seccomp
+  filter; a cgroup per kernel where the machine allows it); :mod:`jerimun.grading.cell_limits`:
+  the grader's side of a cell's limits (an output cap, hard deadlines per cell and notebook).
 - :mod:`jerimun.grading.kernel_guard`: runs inside the grading kernel; restores trusted state
   before every instructor cell and certifies that a check cell ran to its end.
 - :mod:`jerimun.grading.distributed`: the same runs on dask.distributed workers.
 - :mod:`jerimun.grading.journal`, :mod:`jerimun.grading.progress`: results kept as they arrive
-  (``--resume``), and a progress bar or log lines.
+  (``--resume``), and a progress bar or log lines; :mod:`jerimun.grading.scratch`: the run's
+  locked scratch folder, and the sweep of one a killed run left.
 - :mod:`jerimun.grading.results`: records to rows, and rows to grades.csv, totals.csv, feedback.
 
 - :mod:`jerimun.grading.checks`: the check helpers a lab's check cells call (``check``,

@@ -10,9 +10,15 @@ A kernel runs in ``bwrap`` (Debian package ``bubblewrap``: namespaces, no daemon
   nbval talks to it with the network off) and the guard's notes file;
 - its own PID, network, IPC and UTS namespaces and a new session: it sees and signals only its
   own processes, reaches no network (not even the host's loopback) and no terminal;
+- ``/`` (with ``/etc``) and ``/dev`` read-only, a small ``/dev/shm`` of its own, no user
+  namespaces (``--disable-userns``, as an ordinary user) and a seccomp filter that refuses
+  ``unshare``, ``mount``, ``ptrace``, ``bpf``, ``keyctl`` and their kin (:func:`seccomp_filter`);
 - limits (``prlimit``) on CPU time, address space, processes, open files and file size, and
   ``no_new_privs``; run as root, it also drops to a user id of its own (``setpriv``), because
-  Linux does not count root's processes against a process limit;
+  Linux does not count root's processes against a process limit; where the machine allows it,
+  a cgroup v2 (root) or a systemd user scope (an ordinary user) per kernel holds memory,
+  processes and CPU for the kernel and all its children (:func:`cgroup_mode`);
+- its socket folder (on the host's disk) watched: past ``socket_folder_bytes`` it is stopped;
 - everything it started dies with it: the PID namespace ends when the kernel does.
 
 The parts that hold the hidden checks (pytest, nbval, the splice) stay outside.
@@ -469,6 +475,9 @@ def describe(sandbox: Any) -> str:
     """One phrase for the summary line."""
     if sandbox is None:
         return "no sandbox (--sandbox none): student code ran with your rights"
+    if not getattr(sandbox, "seccomp", "x"):
+        return ("each kernel sandboxed (bubblewrap; no seccomp filter: install python3-seccomp "
+                "for one)")
     return "each kernel sandboxed (bubblewrap)"
 
 
