@@ -10,8 +10,9 @@ through a :class:`CellLimits`:
   output messages are dropped (counted, never kept); the grader reads them while it waits for
   the cell's reply, so no queue builds up; a single message larger than the cap never arrives
   at all (ZeroMQ's ``MAXMSGSIZE`` on the grader's sockets; their receive queue holds at most
-  :data:`QUEUED` messages). Measured: the grader's pytest peaks at the same ~150 MB whether a
-  cell floods 20 MB or 200 MB;
+  :data:`QUEUED` messages). Measured (one notebook, a cell sending 1 MB messages past the
+  cap): the grader's pytest peaked at 64 MB with no flood, 139 MB with 25 MB sent and 88 MB
+  with 400 MB sent: bounded, not growing with the flood;
 - **a hard deadline per cell**: ``timeout`` + :data:`GRACE` seconds after the cell was sent,
   the wait ends whatever the kernel sends (nbval then stops the kernel: the cell is a
   ``timeout``, the notebook's later cells say the kernel was stopped);
