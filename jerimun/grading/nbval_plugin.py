@@ -365,6 +365,9 @@ def pytest_sessionfinish(session: Any) -> None:
             km.shutdown_kernel(now=True)
         except Exception:
             pass
+        folder = getattr(km, "_jerimun_folder", None)
+        if _SANDBOX is not None and folder is not None:
+            _SANDBOX.release(Path(folder))
 
 
 _SANDBOX: Any = None
