@@ -470,15 +470,18 @@ def test_the_sandbox_command_per_kernel_limits_and_seccomp(tmp_path):
     assert "limits per process (rlimits" in sb.describe_limits(plain)
 
 
-def test_the_seccomp_filter_refuses_unshare_and_mount():
+@pytest.mark.parametrize("which", ["libseccomp", "hand-built"])
+def test_the_seccomp_filter_refuses_unshare_and_mount(which):
     from jerimun.grading import sandbox as sb
 
-    bpf = sb.seccomp_filter()
+    bpf = sb.seccomp_filter() if which == "libseccomp" else sb.hand_built_filter()
     if bpf is None:
-        pytest.skip("python3-seccomp is not installed here")
-    script = ("import ctypes, os; libc = ctypes.CDLL(None, use_errno=True); "
-              "r = libc.unshare(0x10000000); print(r, ctypes.get_errno()); "
-              "print(libc.mount(b'x', b'/tmp', b'tmpfs', 0, None), ctypes.get_errno())")
+        pytest.skip(f"no {which} filter on this machine (python3-seccomp missing, or not x86_64)")
+    script = ("import ctypes, os, threading, subprocess; libc = ctypes.CDLL(None, "
+              "use_errno=True); r = libc.unshare(0x10000000); print(r, ctypes.get_errno()); "
+              "print(libc.mount(b'x', b'/tmp', b'tmpfs', 0, None), ctypes.get_errno()); "
+              "t = threading.Thread(target=print); t.start(); t.join(); "
+              "print(subprocess.run(['true']).returncode)")
     import subprocess
     import tempfile
 
@@ -489,7 +492,19 @@ def test_the_seccomp_filter_refuses_unshare_and_mount():
         done = subprocess.run(["/bin/sh", "-c", f'exec bwrap {flags} --ro-bind / / --dev /dev '
                                f'--seccomp 9 -- "$@" 9<{fh.name}', "sh", sys.executable, "-c",
                                script], capture_output=True, text=True, timeout=60)
-    assert done.stdout.split() == ["-1", "1", "-1", "1"], done  # EPERM, both
+    # EPERM for both; a thread and a child process (clone without namespace flags) still work
+    assert done.stdout.split() == ["-1", "1", "-1", "1", "0"], done
+
+
+def test_the_hand_built_filter_numbers_are_libseccomps():
+    from jerimun.grading import sandbox as sb
+
+    sc = sb._seccomp_module()
+    if sc is None:
+        pytest.skip("python3-seccomp is not installed here: nothing to compare with")
+    arch = sc.Arch.X86_64
+    assert {n: sc.resolve_syscall(arch, n) for n in sb.X86_64_SYSCALLS} == sb.X86_64_SYSCALLS
+    assert set(sb.REFUSED_SYSCALLS) <= set(sb.X86_64_SYSCALLS)
 
 
 def test_a_scratch_folder_is_swept_only_when_no_run_holds_it(tmp_path):

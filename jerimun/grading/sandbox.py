@@ -649,5 +649,76 @@ def seccomp_filter() -> bytes | None:
                 program = fh.read()
         except (RuntimeError, ValueError, OSError):
             program = None
+    if program is None:
+        program = hand_built_filter()
     _PROBE["seccomp"] = program.hex() if program else ""
     return program
+
+
+#: x86_64 numbers of :data:`REFUSED_SYSCALLS`, for :func:`hand_built_filter` (the tests check
+#: them against libseccomp's own table where it is installed)
+X86_64_SYSCALLS = {
+    "unshare": 272, "setns": 308, "mount": 165, "umount2": 166, "pivot_root": 155, "chroot": 161,
+    "move_mount": 429, "open_tree": 428, "fsopen": 430, "fsconfig": 431, "fsmount": 432,
+    "fspick": 433, "mount_setattr": 442, "ptrace": 101, "process_vm_readv": 310,
+    "process_vm_writev": 311, "bpf": 321, "perf_event_open": 298, "keyctl": 250, "add_key": 248,
+    "request_key": 249, "userfaultfd": 323, "kexec_load": 246, "kexec_file_load": 320,
+    "init_module": 175, "finit_module": 313, "delete_module": 176, "reboot": 169, "swapon": 167,
+    "swapoff": 168, "acct": 163, "quotactl": 179, "syslog": 103, "name_to_handle_at": 303,
+    "open_by_handle_at": 304, "lookup_dcookie": 212, "uselib": 134, "iopl": 172, "ioperm": 173,
+    "vhangup": 153, "settimeofday": 164, "clock_settime": 227, "adjtimex": 159,
+    "io_uring_setup": 425, "io_uring_enter": 426, "io_uring_register": 427,
+    "clone": 56, "clone3": 435}
+
+
+def hand_built_filter() -> bytes | None:
+    """The same filter as :func:`seccomp_filter`'s, written as classic BPF by hand for x86_64,
+    where libseccomp's binding is missing; None on another architecture.
+
+    >>> import platform
+    >>> prog = hand_built_filter()
+    >>> prog is None or (platform.machine() == "x86_64" and len(prog) % 8 == 0)
+    True
+    """
+    import platform
+    import struct
+
+    if platform.machine() != "x86_64":
+        return None
+    ld, jeq, jge, jset, ret = 0x20, 0x15, 0x35, 0x45, 0x06  # BPF_LD|W|ABS, BPF_JMP|..|K, BPF_RET
+    allow, errno_ = 0x7FFF0000, 0x00050000  # SECCOMP_RET_ALLOW, SECCOMP_RET_ERRNO
+    eperm, enosys = 1, 38
+    refused = [X86_64_SYSCALLS[n] for n in REFUSED_SYSCALLS if n in X86_64_SYSCALLS]
+    ns_flags = 0
+    for flag in _CLONE_NS:
+        ns_flags |= flag
+    # the program: [arch check][x32 check][one jeq per refused call][clone][clone3][allow]
+    # then the three return instructions: EPERM, ENOSYS, and the clone flags test
+    body: list[tuple[int, int, int, int]] = []
+    n_refused = len(refused)
+    # layout indices (after this body comes: ALLOW, EPERM, ENOSYS, clone-args block)
+    head = 4  # ld arch, jeq arch, ld nr, jge x32
+    allow_at = head + n_refused + 2
+    eperm_at, enosys_at, clone_at = allow_at + 1, allow_at + 2, allow_at + 3
+
+    def jump(at: int, target: int) -> int:
+        return target - at - 1
+
+    body.append((ld, 0, 0, 4))                                   # A = arch
+    body.append((jeq, 0, jump(1, eperm_at), 0xC000003E))         # not x86_64: refuse all
+    body.append((ld, 0, 0, 0))                                   # A = nr
+    body.append((jge, jump(3, eperm_at), 0, 0x40000000))         # the x32 ABI: refused
+    for i, nr in enumerate(refused):
+        at = head + i
+        body.append((jeq, jump(at, eperm_at), 0, nr))
+    at = head + n_refused
+    body.append((jeq, jump(at, clone_at), 0, X86_64_SYSCALLS["clone"]))
+    body.append((jeq, jump(at + 1, enosys_at), 0, X86_64_SYSCALLS["clone3"]))
+    body.append((ret, 0, 0, allow))                              # allow_at
+    body.append((ret, 0, 0, errno_ | eperm))                     # eperm_at
+    body.append((ret, 0, 0, errno_ | enosys))                    # enosys_at
+    body.append((ld, 0, 0, 16))                                  # clone_at: A = flags (low)
+    body.append((jset, 0, 1, ns_flags))                          # a namespace flag: refused
+    body.append((ret, 0, 0, errno_ | eperm))
+    body.append((ret, 0, 0, allow))
+    return b"".join(struct.pack("<HBBI", code, jt, jf, k) for code, jt, jf, k in body)
