@@ -8,8 +8,9 @@ through a :class:`CellLimits`:
 
 - **output**: once a cell's outputs pass ``cap`` bytes (default :data:`OUTPUT_CAP`), later
   output messages are dropped (counted, never kept); the grader reads them while it waits for
-  the cell's reply, so no queue builds up; a single message larger than the cap never arrives
-  at all (ZeroMQ's ``MAXMSGSIZE`` on the grader's sockets; their receive queue holds at most
+  the cell's reply, so no queue builds up; a single message larger than four times the cap
+  never arrives at all (ZeroMQ's ``MAXMSGSIZE`` on the grader's sockets; their receive queue
+  holds at most
   :data:`QUEUED` messages). Measured (one notebook, a cell sending 1 MB messages past the
   cap): the grader's pytest peaked at 64 MB with no flood, 139 MB with 25 MB sent and 88 MB
   with 400 MB sent: bounded, not growing with the flood;
@@ -38,6 +39,7 @@ OUTPUT_CAP = 2_000_000
 QUEUED = 16
 #: seconds past the cell timeout before the wait ends whatever the kernel does
 GRACE = 10.0
+_MARKER, _PARTIAL = "JERIMUN-CHECK-PASSED", "JERIMUN-CHECK-PARTIAL"  # kernel_guard's
 _OUTPUT_TYPES = ("stream", "display_data", "execute_result", "update_display_data", "error")
 
 
@@ -53,7 +55,7 @@ def notebook_seconds(cells: int, timeout: float) -> float:
 def socket_options(cap: int = OUTPUT_CAP) -> dict[str, int]:
     """ZeroMQ options for the grader's sockets to a kernel: no message over the cap is taken in
     (the peer is cut off), and a short receive queue."""
-    return {"MAXMSGSIZE": cap + 65_536, "RCVHWM": QUEUED}
+    return {"MAXMSGSIZE": 4 * cap + 65_536, "RCVHWM": QUEUED}
 
 
 def _size(content: Any) -> int:
@@ -92,12 +94,24 @@ class CellLimits:
         return self.deadline is not None and now >= self.deadline
 
     def keep(self, msg: dict[str, Any]) -> bool:
-        """False for an output message past the cell's cap (the caller drops it)."""
+        """False for an output message past the cell's cap (the caller drops it). A short line
+        of the guard's verdict (a check's certificate) is kept whatever came before it, so an
+        honest check with large figures still shows that it ran to its end.
+
+        >>> lim = CellLimits(timeout=1, cap=4)
+        >>> lim.keep({"msg_type": "display_data", "content": {"data": {"x": "12345"}}})
+        False
+        >>> lim.keep({"msg_type": "stream", "content": {"text": "JERIMUN-CHECK-PASSED ab\\n"}})
+        True
+        """
         if msg.get("msg_type") not in _OUTPUT_TYPES:
             return True
-        size = _size(msg.get("content", {}).get("text", "")) + _size(
-            msg.get("content", {}).get("data", {})) + _size(
-            msg.get("content", {}).get("traceback", []))
+        content = msg.get("content", {})
+        text = content.get("text", "")
+        if (msg.get("msg_type") == "stream" and isinstance(text, str) and len(text) < 4096
+                and (_MARKER in text or _PARTIAL in text)):
+            return True
+        size = _size(text) + _size(content.get("data", {})) + _size(content.get("traceback", []))
         if self.kept + size > self.cap:
             self.dropped += size
             return False

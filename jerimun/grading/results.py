@@ -212,7 +212,7 @@ def _interpret(lab: Lab, nb: dict[str, Any], records: list[dict[str, Any]], *, t
                 message = _error_text(rec) or (
                     "the check did not print its pass certificate (its output was altered)"
                     if kind == "check" else reason)
-        if rec is not None and rec.get("cut") and status != "passed":
+        if rec is not None and rec.get("cut"):
             message += ("; " if message else "") + (
                 "its output passed the grader's per-cell cap and was cut")
         if kind == "answer" and status != "passed":
