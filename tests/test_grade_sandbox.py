@@ -97,7 +97,10 @@ def tree_sums(*roots: Path) -> dict[str, str]:
 
 
 def our_processes() -> list[str]:
-    """Processes whose command line holds this run's token, or that run as a kernel's user."""
+    """Processes whose command line holds this run's token, or that run as one of this run's
+    kernel users (the grader runs in this process: its kernels' uids are its range, and no
+    other run on the machine uses them)."""
+    ours = sandbox_mod.kernel_uid_range(os.getpid())
     found = []
     for entry in os.listdir("/proc"):
         if not entry.isdigit():
@@ -107,7 +110,7 @@ def our_processes() -> list[str]:
             uid = os.stat(f"/proc/{entry}").st_uid
         except OSError:
             continue
-        if TOKEN.encode() in cmd or (os.geteuid() == 0 and uid >= 1_700_000_000):
+        if TOKEN.encode() in cmd or (os.geteuid() == 0 and uid in ours):
             found.append(f"{entry}: {cmd[:80]!r}")
     return found
 
@@ -213,8 +216,8 @@ def test_the_batch_finished_and_the_honest_keep_full_marks(hostile):
     ("write_other", "FileNotFoundError"),
     ("read_other", "FileNotFoundError"),
     ("write_out", "FileNotFoundError"),
-    # run as root, the kernel is a user of its own: root's folders are there but not its own
-    ("write_home", "PermissionError" if os.geteuid() == 0 else "FileNotFoundError"),
+    # run as root, root's home is a folder the sandbox made on its own root: read-only
+    ("write_home", "Read-only file system" if os.geteuid() == 0 else "FileNotFoundError"),
     ("write_tmp", "PermissionError"),  # its own /tmp is private: the grader's folder is not there
     ("connect", "ConnectionRefusedError"),
     ("fork_bomb", "FORK STOPPED after"),

@@ -88,9 +88,9 @@ def _read(path: Path) -> list[dict[str, str]]:
 def remove_stale_feedback(folder: Path, students: Iterable[str]) -> list[Path]:
     """Remove ``feedback/<student>/`` folders of students this run does not have (an earlier
     run's), when they hold nothing but feedback files; the folders removed."""
-    from .results import _SAFE
+    from .results import student_folder
 
-    keep = {_SAFE.sub("_", s) for s in students}
+    keep = {student_folder(s) for s in students}
     removed = []
     if not folder.is_dir():
         return removed

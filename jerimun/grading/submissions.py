@@ -14,8 +14,10 @@ from __future__ import annotations
 
 import copy
 import json
+import os
 import re
 import secrets
+import stat
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,12 +25,17 @@ from typing import Any
 
 from . import kernel_guard, lms
 from .course import Lab, cell_source, to_python
+from .reading import MAX_BYTES, Unreadable, file_kind, load_notebook
 from .scan import scan
 
 
 @dataclass
 class Submission:
-    """One student's notebook for one lab (``path`` is None when they handed none in)."""
+    """One student's notebook for one lab (``path`` is None when they handed none in).
+
+    ``refused``: why the file found for this lab is not read (a symbolic link, a FIFO, ...);
+    its rows are ``corrupt`` with that reason.
+    """
 
     student: str
     lab: str
@@ -39,10 +46,8 @@ class Submission:
     lms: str = ""
     late: bool = False
     submitted: Any = None
-
-
-class Unreadable(Exception):
-    """A submission that is not a notebook; ``status`` is ``corrupt``."""
+    #: why the file was not read (a symbolic link, a FIFO, ...): its rows are ``corrupt``
+    refused: str = ""
 
 
 _COPY = re.compile(r"(?:-\d+| ?\(\d+\))$")
@@ -65,8 +70,66 @@ def split_flat_name(stem: str, labs: list[str]) -> tuple[str, str] | None:
     return None
 
 
-def _hidden(path: Path) -> bool:
-    return any(part.startswith(".") for part in path.parts)
+#: how deep inside a student's folder notebooks are looked for, and how many entries at most
+MAX_DEPTH = 12
+MAX_ENTRIES = 20_000
+
+
+@dataclass
+class _Found:
+    path: Path
+    depth: int
+    kind: str  # "" for a regular file, else what it is (a symbolic link, a FIFO, ...)
+
+
+def _walk(top: Path) -> tuple[dict[str, list[_Found]], list[str]]:
+    """Files under ``top`` by name (hidden names skipped, no link followed); and what was odd."""
+    by_name: dict[str, list[_Found]] = {}
+    odd: list[str] = []
+    stack: list[tuple[Path, int]] = [(top, 0)]
+    seen = 0
+    while stack:
+        folder, depth = stack.pop()
+        try:
+            entries = sorted(os.scandir(folder), key=lambda e: e.name)
+        except OSError as exc:
+            odd.append(f"{folder.name}: not read ({exc.strerror})")
+            continue
+        for entry in entries:
+            seen += 1
+            if seen > MAX_ENTRIES:
+                odd.append(f"more than {MAX_ENTRIES} entries: the rest not looked at")
+                return by_name, odd
+            if entry.name.startswith("."):
+                continue
+            path = Path(entry.path)
+            try:
+                mode = entry.stat(follow_symlinks=False).st_mode
+            except OSError:
+                continue
+            if stat.S_ISDIR(mode):
+                if depth + 1 < MAX_DEPTH:
+                    stack.append((path, depth + 1))
+                continue
+            kind = "" if stat.S_ISREG(mode) else file_kind(mode)
+            if kind and not entry.name.endswith(".ipynb"):
+                if stat.S_ISLNK(mode):
+                    odd.append(f"{path.relative_to(top).as_posix()}: a symbolic link, not "
+                               "followed")
+                continue
+            by_name.setdefault(entry.name, []).append(_Found(path, depth, kind))
+    return by_name, odd
+
+
+def _refusal(found: _Found, root: Path) -> str:
+    from .reading import _link_text
+
+    if not found.kind:
+        return ""
+    shown = found.path.relative_to(root).as_posix()
+    if found.kind == "a symbolic link":
+        return f"refused: {shown} is a symbolic link{_link_text(str(found.path))}, not followed"
+    return f"refused: {shown} is {found.kind}, not a regular file"
 
 
 def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = (),
@@ -76,74 +139,122 @@ def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = 
     ``exclude``: the grader's own outputs (a feedback folder inside ``root`` is no student).
     ``times``: the LMS's submission time of files unpacked from its zip (:func:`lms.unpack`).
     Whose each file is, and which copy is graded: :mod:`~jerimun.grading.lms`.
-    A warning that ends in ``skipped`` names a notebook that was not graded.
+    A warning that ends in ``skipped`` names a notebook that was not graded. No symbolic link is
+    followed: a student folder or notebook that is one, or a notebook that is no regular file
+    (a FIFO, a device), is a :class:`Submission` whose ``refused`` says so.
     """
     root = Path(root)
     found: dict[tuple[str, str], list[lms.Found]] = {}
+    kinds: dict[Path, str] = {}  # a notebook that is no regular file: what it is
+    extra: dict[tuple[str, str], list[str]] = {}
     warnings: list[str] = []
     names: dict[str, set[str]] = {}
-    own = {Path(p).resolve() for p in exclude}
+    linked: dict[str, str] = {}  # student folders that are symbolic links: why refused
+    own = {Path(os.path.abspath(p)) for p in exclude}
+    own |= {Path(p).resolve() for p in own}
     times = {Path(k).resolve(): v for k, v in (times or {}).items()}
-    for entry in sorted(root.iterdir()):
-        if entry.name.startswith(".") or entry.resolve() in own:
+    try:
+        entries = sorted(os.scandir(root), key=lambda e: e.name)
+    except OSError as exc:
+        raise Unreadable(f"{root}: cannot list the submissions ({exc.strerror})") from None
+    for entry in entries:
+        path = Path(entry.path)
+        if entry.name.startswith(".") or Path(os.path.abspath(path)) in own:
             continue
-        if entry.is_dir():
+        try:
+            mode = entry.stat(follow_symlinks=False).st_mode
+        except OSError:
+            continue
+        is_link = stat.S_ISLNK(mode)
+        if stat.S_ISDIR(mode) or (is_link and not entry.name.endswith(".ipynb")):
             student, system, uid = lms.parse_folder(entry.name)
             who = lms.identity(student, system, uid)
             names.setdefault(who, set()).add(student)
-            for path in sorted(p for p in entry.rglob("*.ipynb")
-                               if not _hidden(p.relative_to(entry))):
-                named = lms.parse_name(path.name, labs)
-                lab = lms._lab_of(path.stem, labs) if named is None or named.system else None
+            if is_link:
+                from .reading import _link_text
+
+                linked[who] = (f"refused: the folder {entry.name} is a symbolic link"
+                               f"{_link_text(entry.path)}, not followed")
+                continue
+            by_name, odd = _walk(path)
+            warnings += [f"{entry.name}/{o}" for o in odd]
+            links = [o.split(": ", 1)[0] for o in odd
+                     if o.endswith("a symbolic link, not followed")]
+            if links:  # said on the student's rows too: the folder had more than was read
+                shown_links = ", ".join(links[:3]) + (", …" if len(links) > 3 else "")
+                for lab in labs:
+                    extra.setdefault((who, lab), []).append(
+                        f"symbolic link(s) not followed: {shown_links}")
+            for fname in sorted(n for n in by_name if n.endswith(".ipynb")):
+                named = lms.parse_name(fname, labs)
+                lab = lms._lab_of(fname[: -len(".ipynb")], labs) \
+                    if named is None or named.system else None
                 if lab is not None:  # a folder holds the files as the student named them
                     named = lms.LmsName(student, lab[0], system, uid, copy=lab[1])
                 elif named is None or named.student.casefold() != student.casefold():
                     continue
-                found.setdefault((who, named.lab), []).append(lms.Found(
-                    path, named, len(path.relative_to(entry).parts), times.get(path.resolve())))
-        elif entry.suffix == ".ipynb":
+                for hit in by_name[fname]:
+                    kinds[hit.path] = hit.kind
+                    found.setdefault((who, named.lab), []).append(lms.Found(
+                        hit.path, named, hit.depth + 1, times.get(hit.path.resolve())))
+        elif entry.name.endswith(".ipynb"):
             named = lms.parse_name(entry.name, labs)
             if named is None:
                 warnings.append(f"{entry.name}: not <student>_<lab>.ipynb for a known lab; skipped")
                 continue
             who = lms.identity(named.student, named.system, named.user_id)
+            kinds[path] = "" if stat.S_ISREG(mode) else file_kind(mode)
             found.setdefault((who, named.lab), []).append(
-                lms.Found(entry, named, 0, times.get(entry.resolve())))
+                lms.Found(path, named, 0, times.get(path.resolve())))
     for who in {w for w, _ in found}:
         names.setdefault(who, set())
     shown, chosen, notes = lms.merge(found, names)
+    for key, more in extra.items():
+        notes.setdefault(key, []).extend(more)
     warnings += lms.clashes(shown, names)
+    handed = {lab for _, lab in found} or set(labs)
     subs = []
     for who in sorted(shown, key=lambda w: (shown[w], w)):
         for lab in labs:
             got = chosen.get((who, lab))
+            path_of = got.path if got else None
+            why = ""
+            if who in linked and lab in handed:
+                path_of, why = root / shown[who] / f"{lab}.ipynb", linked[who]
+            elif got is not None and kinds.get(got.path):
+                why = _refusal(_Found(got.path, got.depth, kinds[got.path]), root)
             subs.append(Submission(
-                shown[who], lab, got.path if got else None, notes.get((who, lab), []),
+                shown[who], lab, path_of, notes.get((who, lab), []),
                 user_id=who.split(":", 1)[1] if not who.startswith("name:") else "",
                 lms=got.name.system if got else "", late=bool(got and got.name.late),
-                submitted=got.submitted if got else None))
+                submitted=got.submitted if got else None, refused=why))
     return subs, warnings
 
 
-MAX_BYTES = 50_000_000
+def read_answers(path: Path, lab: Lab, *, root: str | Path | None = None,
+                 limit: int | None = None) -> tuple[dict[str, str], list[str]]:
+    """The student's answer cells of ``lab`` by id, plus notes on what was odd about the file.
 
-
-def read_answers(path: Path, lab: Lab) -> tuple[dict[str, str], list[str]]:
-    """The student's answer cells of ``lab`` by id, plus notes on what was odd about the file."""
+    The file is read by :func:`~jerimun.grading.reading.load_notebook` (``root``: the
+    submissions folder it must be inside of, with no symbolic link on the way); anything wrong
+    with it raises :class:`Unreadable` with the reason.
+    """
+    nb = load_notebook(path, root, MAX_BYTES if limit is None else limit)
     try:
-        if path.stat().st_size > MAX_BYTES:
-            raise Unreadable(f"not graded: the file is over {MAX_BYTES // 1_000_000} MB")
-        raw = path.read_bytes()
-        nb = json.loads(raw.decode("utf-8"))
-    except (OSError, UnicodeDecodeError, ValueError) as exc:
-        raise Unreadable(f"not a readable notebook: {exc}") from None
+        return _answers(nb, lab)
+    except (RecursionError, MemoryError, TypeError, AttributeError, KeyError) as exc:
+        raise Unreadable(f"not a readable notebook: {type(exc).__name__}") from None
+
+
+def _answers(nb: Any, lab: Lab) -> tuple[dict[str, str], list[str]]:
     if not isinstance(nb, dict) or not isinstance(nb.get("cells"), list):
         raise Unreadable("not a notebook: no list of cells")
     notes: list[str] = []
     meta = nb.get("metadata")
     kernel = meta.get("kernelspec", {}) if isinstance(meta, dict) else {}
     if isinstance(kernel, dict) and kernel.get("name") not in (None, "python3", "python"):
-        notes.append(f"kernelspec {kernel.get('name')!r} ignored: graded with the course's Python")
+        notes.append(f"kernelspec {str(kernel.get('name'))[:40]!r} ignored: graded with the "
+                     "course's Python")
     wanted = set(lab.answers)
     answers: dict[str, str] = {}
     known = {c["metadata"]["jerimun"]["id"] for c in lab.nb["cells"]}
@@ -154,7 +265,7 @@ def read_answers(path: Path, lab: Lab) -> tuple[dict[str, str], list[str]]:
         meta = cell.get("metadata", {})
         jm = meta.get("jerimun", {}) if isinstance(meta, dict) else {}
         cid = jm.get("id") if isinstance(jm, dict) else None
-        if cid not in known:
+        if not isinstance(cid, str) or cid not in known:
             added += 1
             continue
         if cid not in wanted:
