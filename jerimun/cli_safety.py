@@ -7,7 +7,7 @@ Prints ``OK`` (exit 0) or one reason a line (exit 1); bad input exits 2.
 OK
 0
 >>> main(["check", "0", "-20", "62", "-20", "0"])
-refused: elbow 2.0° past its servo limit (max 150°; the elbow may turn -80° to 60°)
+refused: elbow 2.0° past its joint range (-80° to 60°)
 1
 """
 

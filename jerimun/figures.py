@@ -28,6 +28,7 @@ pyplot); ``jerimun.plot`` re-exports these.
 from __future__ import annotations
 
 import math
+import textwrap
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
@@ -37,6 +38,7 @@ from matplotlib.figure import Figure
 
 from . import kinematics as kin
 from .errors import InvalidInput, Unreachable
+from .i18n import translate
 
 __all__ = [
     "FrameFigure",
@@ -225,7 +227,10 @@ class LinkFrames:
         for f, lines, label in zip(self.frames, self.axes, self.labels, strict=True):
             for line, seg in zip(lines, _frame_segments(f, self.length), strict=True):
                 line.set_data_3d(seg[:, 0], seg[:, 1], seg[:, 2])
-            label.set_position_3d(f[:3, 3] + np.array([0.0, 0.0, 14.0]))
+            # the base's name under the bench line, the others above their joint: the base
+            # and the shoulder are only a1 apart, one above the other
+            lift = (-40.0, 14.0, 14.0, -34.0, 14.0)[self.labels.index(label)]
+            label.set_position_3d(f[:3, 3] + np.array([0.0, 0.0, lift]))
         if redraw:
             self.fig.canvas.draw_idle()
 
@@ -257,7 +262,7 @@ def link_frames(q: Any = (0, 0, 0, 0, 0), arm: Any = None, *, length: float = 45
     for name in LinkFrames.NAMES:
         axes.append([ax.plot([0.0, 0.0], [0.0, 0.0], [0.0, 0.0], color=c, lw=2)[0]
                      for c in AXIS_COLORS])
-        labels.append(ax.text(0.0, 0.0, 0.0, name, fontsize=7, color="#333"))
+        labels.append(ax.text(0.0, 0.0, 0.0, translate(name), fontsize=7, color="#333"))
     reach = arm.a2 + arm.a3 + arm.a4
     top = arm.a1 + arm.a2 + arm.a3
     ax.set_xlim(-reach * 0.5, reach)
@@ -303,9 +308,86 @@ def _arc(ax: Any, center: Sequence[float], radius: float, a0: float, a1: float, 
     return line, text
 
 
-def _fit(ax: Any, pts: np.ndarray, margin: float) -> None:
-    """Equal-aspect limits that hold every point of ``pts`` (N, 2) with ``margin`` mm around."""
+def _hits(box: Any, lines: list[np.ndarray]) -> bool:
+    """Does the display-space box ``box`` touch any of the polylines (display coordinates)?"""
+    for xy in lines:
+        for a, b in zip(xy[:-1], xy[1:], strict=True):
+            n = max(2, int(np.hypot(*(b - a)) / 2.0) + 1)  # a point every 2 pixels
+            pts = a + np.linspace(0.0, 1.0, n)[:, None] * (b - a)
+            if np.any((pts[:, 0] >= box.x0) & (pts[:, 0] <= box.x1)
+                      & (pts[:, 1] >= box.y0) & (pts[:, 1] <= box.y1)):
+                return True
+    return False
+
+
+def place_labels(ax: Any, movable: list[tuple[Any, list[tuple[float, float]]]]) -> None:
+    """Move each label of ``movable`` (a Text and its candidate positions, in data coordinates,
+    best first) to the first candidate where it overlaps no other text, no link (a line 1.5
+    points wide or more) and stays inside the axes; if none is free, the least crowded one.
+
+    Labels are placed in order, each one then an obstacle for the next: call it after the axes'
+    limits and the figure's layout are final (positions on screen depend on both).
+    """
+    fig = ax.figure
+    if not hasattr(fig.canvas, "get_renderer"):  # a figure given without a canvas
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+        FigureCanvasAgg(fig)
+    renderer = fig.canvas.get_renderer()
+    ax.apply_aspect()  # an equal-aspect axes takes its final box only when drawn: take it now
+    frame = ax.bbox
+    lines = [ax.transData.transform(np.column_stack(line.get_data()).astype(float))
+             for line in ax.lines if line.get_visible() and line.get_linewidth() >= 1.5
+             and len(line.get_xdata()) > 1]
+    moving = {id(t) for t, _ in movable}
+    placed = [t.get_window_extent(renderer).expanded(1.05, 1.1) for t in ax.texts
+              if id(t) not in moving and t.get_visible() and t.get_text()]
+    for text, candidates in movable:
+        best, best_cost = None, None
+        for pos in candidates:
+            text.set_position(pos)
+            box = text.get_window_extent(renderer).expanded(1.08, 1.15)
+            cost = (sum(box.overlaps(b) for b in placed) * 3 + _hits(box, lines) * 2
+                    + (not frame.contains(box.x0, box.y0) or not frame.contains(box.x1, box.y1)))
+            if best_cost is None or cost < best_cost:
+                best, best_cost = pos, cost
+            if cost == 0:
+                break
+        text.set_position(best)
+        placed.append(text.get_window_extent(renderer).expanded(1.05, 1.1))
+
+
+def _around(center: Sequence[float], radius: float, mid_deg: float,
+            spread: Sequence[float] = (0, 25, -25, 50, -50, 90, -90, 135, -135, 180),
+            scales: Sequence[float] = (1.35, 1.15, 1.7, 2.2, 2.9)) -> list[tuple[float, float]]:
+    """Candidate label positions about an angle's arc: its bisector first, then turned away."""
+    out = []
+    for scale in scales:
+        for turn in spread:
+            a = math.radians(mid_deg + turn)
+            out.append((center[0] + scale * radius * math.cos(a),
+                        center[1] + scale * radius * math.sin(a)))
+    return out
+
+
+def _beside(mid: np.ndarray, normal: np.ndarray, along: np.ndarray,
+            offsets: Sequence[float] = (14, -14, 26, -26, 40, -40)) -> list[tuple[float, float]]:
+    """Candidate positions beside a segment's midpoint: either side, then slid along it."""
+    out = []
+    for slide in (0.0, 0.25, -0.25):
+        for d in offsets:
+            q = mid + d * normal + slide * along
+            out.append((float(q[0]), float(q[1])))
+    return out
+
+
+def _fit(ax: Any, pts: np.ndarray, margin: float, square: bool = False) -> None:
+    """Equal-aspect limits that hold every point of ``pts`` (N, 2) with ``margin`` mm around
+    (``square``: as wide as high, so that a view along an axis leaves room for its labels)."""
     lo, hi = pts.min(axis=0) - margin, pts.max(axis=0) + margin
+    if square:
+        half, mid = (hi - lo).max() / 2, (hi + lo) / 2
+        lo, hi = mid - half, mid + half
     ax.set_xlim(lo[0], hi[0])
     ax.set_ylim(lo[1], hi[1])
     ax.set_aspect("equal")
@@ -353,6 +435,9 @@ class IKViews:
     reachable: bool = True
     validate: bool = True
     branches: bool = True
+    _movable: list[tuple[Any, list[tuple[float, float]]]] = field(default_factory=list)
+    _key: Any = None
+    _why: Any = None
 
     def update(self, p: Sequence[float], redraw: bool = True) -> None:
         """Draw target ``p`` (mm) instead (axes are cleared and redrawn: a few ms)."""
@@ -361,6 +446,7 @@ class IKViews:
         self.top.cla()
         self.side.cla()
         self._draw()
+        self.layout()
         if redraw:
             self.fig.canvas.draw_idle()
 
@@ -389,7 +475,7 @@ class IKViews:
             self.solutions = {b: q for b, q in self.solutions.items()
                               if b.startswith("front/") and not b.endswith("/backward")}
         u = side_plane(p)
-        self.chains, self.refused = {}, {}
+        self.chains, self.refused, self._movable = {}, {}, []
         for name, q in self.solutions.items():
             pts = arm.joint_positions(q)
             self.chains[name] = np.column_stack([pts[:, :2] @ u, pts[:, 2]])
@@ -400,27 +486,43 @@ class IKViews:
     def _draw_top(self) -> None:
         ax, (x, y, _), v, a4 = self.top, self.p, self.values, self.arm.a4
         u = side_plane(self.p)
+        normal = np.array([-u[1], u[0]])
         wrist = u * v["w"]
         (line,) = ax.plot([0, wrist[0]], [0, wrist[1]], color=LINK_COLOR, lw=2)
         line.set_gid("w")
-        ax.text(*(wrist / 2 + 14 * np.array([-u[1], u[0]])), f"w = {v['w']:.1f} mm",
-                color=LINK_COLOR, fontsize=9, ha="center", gid="w-label")
+        label = ax.text(0, 0, f"w = {v['w']:.1f} mm", color=LINK_COLOR, fontsize=9,
+                        ha="center", va="center", gid="w-label")
+        self._movable.append((label, _beside(wrist / 2, normal, wrist)))
         (line,) = ax.plot([wrist[0], x], [wrist[1], y], color="#555", lw=2, ls="--")
         line.set_gid("a4")
-        ax.text(*((wrist + np.array([x, y])) / 2 - 16 * np.array([-u[1], u[0]])),
-                f"a4 = {a4:g} mm", color="#555", fontsize=9, ha="center", gid="a4-label")
+        label = ax.text(0, 0, f"a4 = {a4:g} mm", color="#555", fontsize=9, ha="center",
+                        va="center", gid="a4-label")
+        self._movable.append((label, _beside((wrist + np.array([x, y])) / 2, -normal,
+                                             np.array([x, y]) - wrist)))
         ax.plot([x], [y], "x", color="#2ca02c", ms=9, mew=2.5, gid="target")
         ax.plot([0], [0], "o", color="k", ms=5)
         radius = max(25.0, 0.25 * v["r"])
-        _arc(ax, (0, 0), radius, 0.0, v["theta1"], "#8c510a", f"θ1 = {v['theta1']:.1f}°",
-             "theta1")
+        self._arc(ax, (0, 0), radius, 0.0, v["theta1"], "#8c510a", f"θ1 = {v['theta1']:.1f}°",
+                  "theta1")
         ax.axhline(0, color="#bbb", lw=0.8)
         ax.axvline(0, color="#bbb", lw=0.8)
-        _fit(ax, np.array([[0.0, 0.0], [x, y], wrist]), margin=max(60.0, 0.3 * v["r"]))
+        _fit(ax, np.array([[0.0, 0.0], [x, y], wrist]), margin=max(60.0, 0.3 * v["r"]),
+             square=True)
         ax.set_xlabel("x (mm)")
         ax.set_ylabel("y (mm)")
-        ax.set_title("top view", fontsize=10)
+        ax.set_title(translate("top view"), fontsize=10)
         ax.tick_params(labelsize=7)
+
+    def _arc(self, ax: Any, center: Sequence[float], radius: float, a0: float, a1: float,
+             color: str, label: str, gid: str) -> None:
+        """An angle's arc; its label (when given) placed later where it overlaps nothing. The
+        other elbow's arcs go unlabelled: the same triangle mirrored, the same γ and β."""
+        line, text = _arc(ax, center, radius, a0, a1, color, label, gid)
+        if label:
+            self._movable.append((text, _around(center, radius, (a0 + a1) / 2)))
+        else:
+            text.remove()
+            line.set_alpha(0.5)
 
     def _draw_side(self) -> None:
         ax, v, arm = self.side, self.values, self.arm
@@ -438,57 +540,112 @@ class IKViews:
         mid = (shoulder + wrist) / 2
         normal = np.array([wrist[1] - shoulder[1], shoulder[0] - wrist[0]])  # below the k line
         normal = normal / (np.linalg.norm(normal) or 1.0)
-        ax.text(*(mid + 14.0 * normal), f"k = {v['k']:.1f} mm", color="#6a3d9a", fontsize=9,
-                ha="center", va="center", gid="k-label")
+        label = ax.text(*(mid + 14.0 * normal), f"k = {v['k']:.1f} mm", color="#6a3d9a",
+                        fontsize=9, ha="center", va="center", gid="k-label")
         (line,) = ax.plot([v["w"], s], [z, z], color="#555", lw=2, ls="--")
         line.set_gid("a4-side")
         ax.plot([s], [z], "x", color="#2ca02c", ms=9, mew=2.5, gid="target-side")
         ax.plot([0, max(v["w"], 40.0)], [a1, a1], color="#bbb", lw=0.8)
         alpha = v["alpha"]
-        _arc(ax, shoulder, 0.25 * max(v["k"], 60.0), 0.0, alpha, "#6a3d9a",
-             f"α = {alpha:.1f}°", "alpha")
-        for name, chain in self.chains.items():
-            color = branch_color(name) if not self.refused.get(name) else REFUSED_COLOR
-            style = "-" if name.startswith("front") else "-."
-            if self.refused.get(name):
-                style = "--"
-            (line,) = ax.plot(chain[1:, 0], chain[1:, 1], color=color, lw=3, ls=style,
-                              marker="o", ms=5, mfc="white")
-            line.set_gid("chain-" + name)
+        # the refused branches first and dashed, the valid ones over them, solid
+        order = sorted(self.chains, key=lambda n: (not self.refused.get(n), n))
+        for name in order:
+            chain = self.chains[name]
             why = self.refused.get(name)
-            line.set_label(name + (f" refused: {why[0][:38]}" if why else " (valid)"
-                                   if self.validate else ""))
+            color = branch_color(name) if not why else REFUSED_COLOR
+            style = ("--" if why else "-" if name.startswith("front") else "-.")
+            (line,) = ax.plot(chain[1:, 0], chain[1:, 1], color=color, lw=3, ls=style,
+                              marker="o", ms=5, mfc="white", zorder=2 if why else 3,
+                              alpha=0.7 if why else 1.0)
+            line.set_gid("chain-" + name)
+            line.set_label(f"{name}: " + translate("refused") if why else
+                           f"{name}: " + translate("valid") if self.validate else name)
+        self._movable.append((label, _beside(mid, normal, wrist - shoulder)))
+        self._arc(ax, shoulder, 0.25 * max(v["k"], 60.0), 0.0, alpha, "#6a3d9a",
+                  f"α = {alpha:.1f}°", "alpha")
         if self.reachable:
-            for elbow in ("up", "down"):
+            # one triangle labelled: the first valid front branch (else elbow up); the other
+            # elbow is the same triangle mirrored about k, with the same γ and β
+            elbows = [e for e in ("up", "down") if find_branch(self.chains, "front", e) is not None]
+            valid = [e for e in elbows
+                     if not self.refused.get(next(n for n in self.chains
+                                                  if n.startswith(f"front/{e}/")))]
+            labelled = (valid or elbows)[:1]
+            for elbow in sorted(elbows, key=lambda e: e not in labelled):
+                named = elbow in labelled
                 chain = find_branch(self.chains, "front", elbow)
-                if chain is None:
-                    continue
                 e = chain[2]
                 gamma, beta = v["gamma"], v["beta"]
                 sign = 1 if elbow == "up" else -1
                 along = (e - shoulder) / a2
-                ax.text(*((shoulder + e) / 2 + 12.0 * np.array([-along[1], along[0]]) * sign),
-                        "a2", fontsize=8, color="#444", ha="center", va="center",
-                        gid=f"a2-{elbow}-label")
-                _arc(ax, shoulder, 0.5 * max(v["k"], 60.0), alpha, alpha + sign * gamma,
-                     "#b35806", f"γ = {gamma:.1f}°", f"gamma-{elbow}")
+                if named:
+                    label = ax.text(0, 0, "a2", fontsize=8, color="#444", ha="center",
+                                    va="center", gid=f"a2-{elbow}-label")
+                    self._movable.append((label, _beside((shoulder + e) / 2,
+                                                         sign * np.array([-along[1], along[0]]),
+                                                         e - shoulder, (12, -12, 22, -22))))
+                self._arc(ax, shoulder, 0.5 * max(v["k"], 60.0), alpha, alpha + sign * gamma,
+                          "#b35806", f"γ = {gamma:.1f}°" if named else "", f"gamma-{elbow}")
                 to_s = math.degrees(math.atan2(shoulder[1] - e[1], shoulder[0] - e[0]))
                 to_w = math.degrees(math.atan2(wrist[1] - e[1], wrist[0] - e[0]))
                 d = (to_w - to_s + 180.0) % 360.0 - 180.0
-                _arc(ax, e, 0.18 * min(a2, a3), to_s, to_s + d, "#01665e",
-                     f"β = {beta:.1f}°", f"beta-{elbow}")
+                self._arc(ax, e, 0.18 * min(a2, a3), to_s, to_s + d, "#01665e",
+                          f"β = {beta:.1f}°" if named else "", f"beta-{elbow}")
         else:
-            ax.text(0.02, 0.95, f"out of reach: k = {v['k']:.1f} mm is outside "
-                    f"[{abs(a2 - a3):g}, {a2 + a3:g}] mm", transform=ax.transAxes, fontsize=9,
-                    color=REFUSED_COLOR, va="top", gid="unreachable")
+            ax.text(0.02, 0.03, translate(f"out of reach: k = {v['k']:.1f} mm is outside "
+                                          f"[{abs(a2 - a3):g}, {a2 + a3:g}] mm"),
+                    transform=ax.transAxes, fontsize=8, color=REFUSED_COLOR, va="bottom",
+                    gid="unreachable", wrap=True)
         shown = [np.array([[0.0, 0.0], shoulder, wrist, [s, z]]), *self.chains.values()]
-        _fit(ax, np.vstack(shown), margin=45.0)
-        ax.set_xlabel("along the arm (mm)")
+        _fit(ax, np.vstack(shown), margin=45.0, square=True)
+        ax.set_xlabel(translate("along the arm (mm)"))
         ax.set_ylabel("z (mm)")
-        ax.set_title("side view", fontsize=10)
+        ax.set_title(translate("side view"), fontsize=10)
         ax.tick_params(labelsize=7)
-        if self.chains:
-            ax.legend(fontsize=7, loc="lower left")
+        self._legend()
+
+    def _legend(self) -> None:
+        """The branches under the views, and why each refused one is refused, wrapped to the
+        figure's width (never cut off)."""
+        for old in (self._key, self._why):
+            if old is not None:
+                old.remove()
+        self._key = self._why = None
+        if not self.chains:
+            return
+        handles = sorted(self.side.get_lines(), key=lambda h: h.get_gid() or "")
+        handles = [h for h in handles if (h.get_gid() or "").startswith("chain-")]
+        self._key = self.fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=7,
+                                    frameon=False, bbox_to_anchor=(0.5, self._why_height))
+        lines = [f"{name}: {translate(why[0])}" for name, why in sorted(self.refused.items())
+                 if why]
+        width = max(40, int(self.fig.get_figwidth() * 72 / 7 * 1.6))  # characters at 7 pt
+        text = "\n".join(textwrap.fill(line, width, subsequent_indent="    ")
+                          for line in lines)
+        self._why = self.fig.text(0.01, 0.005, text, fontsize=7, color=REFUSED_COLOR,
+                                  va="bottom", ha="left", gid="reasons")
+
+    @property
+    def _why_height(self) -> float:
+        """The share of the figure's height the wrapped reasons take at the bottom."""
+        lines = sum(len(textwrap.wrap(f"{n}: {translate(w[0])}",
+                                      max(40, int(self.fig.get_figwidth() * 72 / 7 * 1.6))))
+                    for n, w in self.refused.items() if w)
+        return min(0.5, (lines * 9.5 + 4) / (self.fig.get_figheight() * 72))
+
+    def layout(self) -> None:
+        """Leave room under the views for the key and the reasons, then place every label
+        where it overlaps nothing (after the layout: positions on screen depend on it)."""
+        rows = -(-len(self.chains) // 4)
+        bottom = self._why_height + (rows * 11 + 6) / (self.fig.get_figheight() * 72)
+        self.fig.tight_layout(rect=(0, min(0.7, bottom), 1, 0.97))
+        if self._key is not None:
+            self._key.set_bbox_to_anchor((0.5, self._why_height), self.fig.transFigure)
+        self._place()
+
+    def _place(self) -> None:
+        for ax in (self.top, self.side):
+            place_labels(ax, [(t, c) for t, c in self._movable if t.axes is ax])
 
 
 def ik_views(p: Sequence[float], arm: Any = None, *, branches: bool = True,
@@ -514,7 +671,7 @@ def ik_views(p: Sequence[float], arm: Any = None, *, branches: bool = True,
     view = IKViews(fig, top, side, arm, (pt[0], pt[1], pt[2]), validate=validate,
                    branches=branches)
     view._draw()
-    fig.tight_layout()
+    view.layout()
     return view
 
 
@@ -580,7 +737,7 @@ def round_trip_figure(q: Any = (30, 10, 20, -30, 0), arm: Any = None, *,
     ax = fig.add_subplot()
     ax.axhline(0, color="#8a857a", lw=3)
     lines = {"start": ax.plot([], [], color="#999", lw=7, alpha=0.6, solid_capstyle="round",
-                              label="start: q")[0]}
+                              label=translate("start: q"))[0]}
     for name, color in BRANCH_COLORS.items():
         lines[name] = ax.plot([], [], color=color, lw=2.2, marker="o", ms=4, mfc="white",
                               label=f"IK {name}")[0]
@@ -589,7 +746,7 @@ def round_trip_figure(q: Any = (30, 10, 20, -30, 0), arm: Any = None, *,
     ax.set_xlim(-reach, reach)
     ax.set_ylim(-0.3 * reach, arm.a1 + arm.a2 + arm.a3 + 20)
     ax.set_aspect("equal")
-    ax.set_xlabel("along the arm (mm)")
+    ax.set_xlabel(translate("along the arm (mm)"))
     ax.set_ylabel("z (mm)")
     ax.tick_params(labelsize=7)
     view = RoundTripFigure(fig, ax, arm, lines, marker=marker)
@@ -611,6 +768,8 @@ class PathFigure:
     first_refused: int | None
     reasons: tuple[str, ...]
     line: Any = None
+    worst: int | None = None  # the pose with the most broken rule (the smallest margin)
+    worst_reasons: tuple[str, ...] = ()
     frame: int = 0
     ghost: list[Any] = field(default_factory=list)
 
@@ -635,7 +794,8 @@ def path_figure(q0: Any, q1: Any, arm: Any = None, *, n: int = 40,
                 figsize: tuple[float, float] = (6.0, 4.4),
                 figure: Figure | None = None) -> PathFigure:
     """The straight joint-space motion q0 -> q1 as ``n`` + 1 poses, in the arm's plane: every
-    pose faint, the refused ones red, the first refused one drawn thick with its reasons.
+    pose faint, the refused ones red, the first refused one drawn thick and the worst one (its
+    smallest margin the most negative) dashed, with their reasons wrapped under the picture.
 
     >>> view = path_figure([0, 35, 35, -75, 0], [0, 10, 15, 75, 0], n=20)
     >>> view.first_refused is not None and not view.ok[view.first_refused]
@@ -651,6 +811,9 @@ def path_figure(q0: Any, q1: Any, arm: Any = None, *, n: int = 40,
     ok = np.array([bool(c) for c in checks])
     first = int(np.argmin(ok)) if not ok.all() else None
     reasons = tuple(checks[first].reasons) if first is not None else ()
+    worst = None
+    if first is not None:  # the most broken pose: the first refusal is often only a graze
+        worst = int(np.argmin([min(c.margins.values()) for c in checks]))
     fig = _new_figure(figsize, figure)
     ax = fig.add_subplot()
     ax.axhline(0, color="#8a857a", lw=3)
@@ -660,21 +823,35 @@ def path_figure(q0: Any, q1: Any, arm: Any = None, *, n: int = 40,
         view.ghost.append(ax.plot(chain[:, 0], chain[:, 1], lw=1,
                                   color=LINK_COLOR if good else REFUSED_COLOR,
                                   alpha=0.18 if good else 0.35)[0])
+    view.worst = worst
+    lines = []
     if first is not None:
         chain = view._chain(poses[first])
         ax.plot(chain[:, 0], chain[:, 1], lw=3, color=REFUSED_COLOR, gid="first-refused",
-                label=f"first refused: pose {first} of {n} ({100 * s[first]:.0f}%)")
-        ax.text(0.02, 0.97, "\n".join(reasons[:3]), transform=ax.transAxes, fontsize=8,
-                color=REFUSED_COLOR, va="top")
+                label=translate(f"first refused: pose {first} of {n} ({100 * s[first]:.0f}%)"))
+        lines += [translate(f"first refused ({100 * s[first]:.0f}%): {r}") for r in reasons[:2]]
+    if worst is not None and worst != first:
+        chain = view._chain(poses[worst])
+        ax.plot(chain[:, 0], chain[:, 1], lw=3, color="#7f0000", ls="--", gid="worst",
+                label=translate(f"worst: pose {worst} of {n} ({100 * s[worst]:.0f}%)"))
+        lines += [translate(f"worst ({100 * s[worst]:.0f}%): {r}")
+                  for r in checks[worst].reasons[:2]]
+    view.worst_reasons = tuple(checks[worst].reasons) if worst is not None else ()
+    if lines:  # under the picture, wrapped to its width: never over the arm, never cut off
+        width = max(40, int(fig.get_figwidth() * 72 / 8 * 1.7))
+        text = "\n".join(textwrap.fill(line, width, subsequent_indent="    ") for line in lines)
+        rows = text.count("\n") + 1
+        fig.text(0.01, 0.01, text, fontsize=8, color=REFUSED_COLOR, va="bottom", gid="reasons")
+        fig.subplots_adjust(bottom=min(0.6, (rows * 11 + 40) / (fig.get_figheight() * 72)))
     (view.line,) = ax.plot([], [], lw=4, color=LINK_COLOR, marker="o", ms=5, mfc="white")
     view.show(0, redraw=False)
     reach = arm.a2 + arm.a3 + arm.a4
     ax.set_xlim(-0.6 * reach, reach)
     ax.set_ylim(-0.3 * reach, arm.a1 + arm.a2 + arm.a3 + 20)
     ax.set_aspect("equal")
-    ax.set_xlabel("along the arm (mm)")
+    ax.set_xlabel(translate("along the arm (mm)"))
     ax.set_ylabel("z (mm)")
     ax.tick_params(labelsize=7)
     if first is not None:
-        ax.legend(fontsize=7, loc="lower right")
+        ax.legend(fontsize=7, loc="upper left")
     return view

@@ -236,14 +236,95 @@ class Template:
             out.append(text)
             pending.clear()
 
+        def flush_theirs() -> bool:  # the student's own exception text, kept as they wrote it
+            names = tuple(name.lstrip(",") for name in pending)
+            if RAISED not in self.msgid or names[0] != "exc":
+                return False
+            value = values.get(names, "")
+            if names == ("exc", "_raised_at(exc)"):
+                out.append(their_text(value, lang, depth, extra))
+            elif names == ("exc",):
+                out.append(_kit_or_theirs(value, depth + 1, lang, extra))
+            else:
+                return False
+            pending.clear()
+            return True
+
         for kind, value in parse_fields(self.msgstr):
             if kind == "field":
                 pending.append(value)
             else:
-                flush()
+                if not (pending and flush_theirs()):
+                    flush()
                 out.append(value)
-        flush()
+        if not (pending and flush_theirs()):
+            flush()
         return "".join(out)
+
+
+#: where a kit message quotes what the student's code raised (their words, not the kit's)
+RAISED = "{type(exc).__name__}: {exc}"
+# where it was raised, as jerimun.grading.checks._raised_at writes it (after the student's text)
+_RAISED_AT = re.compile(
+    r" \((?:in (?P<name>[^,()]+), line (?P<line>\d+)(?:: (?P<code>.*?))?"
+    r"(?:, inside (?P<inside>[^,()]+))?(?:, |(?=\)$)))?"
+    r"(?:from the check's call (?P<call>.*)|at line (?P<at>\d+) of the check)?\)$",
+    re.DOTALL,
+)
+
+
+def their_text(text: str, lang: str | None = None, depth: int = 0, extra: tuple = ()) -> str:
+    """``exception text (in name, line N, from the check's call ...)`` in ``lang``: the
+    exception's own words stay as the student's code wrote them (unless the whole text is one of
+    the kit's messages), their line of code and the check's call stay code; only the kit's
+    words around them are translated.
+
+    >>> their_text("math domain error (in side_view, line 5, from the check's call f(1, 2))",
+    ...            "pt-BR")
+    'math domain error (em side_view, linha 5, na chamada da verificação f(1, 2))'
+    >>> their_text("is out of reach in the main loop (in ik_up, line 3: raise ValueError(msg))",
+    ...            "pt-BR")
+    'is out of reach in the main loop (em ik_up, linha 3: raise ValueError(msg))'
+    """
+    lang = get_language() if lang is None else normalize(lang)
+    if lang == "en":
+        return text
+    for start in [m.start() for m in re.finditer(r" \(", text)]:
+        where = _RAISED_AT.fullmatch(text, start)
+        if where is not None and where.end() > where.start() + 3:
+            break
+    else:
+        return _kit_or_theirs(text, depth + 1, lang, extra)
+    said = _kit_or_theirs(text[:start], depth + 1, lang, extra)
+    parts = []
+    if where["name"]:
+        parts.append(_say("in {f.name}, line {f.lineno}", lang, where["name"], where["line"])
+                     + (f": {where['code']}" if where["code"] is not None else ""))
+        if where["inside"]:
+            parts.append(_say("inside {frames[-1].name}", lang, where["inside"]))
+    if where["call"] is not None:
+        parts.append(_say("from the check's call {call.line.strip()[:100]}", lang, where["call"]))
+    elif where["at"]:
+        parts.append(_say("at line {call.lineno} of the check", lang, where["at"]))
+    return said + " (" + ", ".join(parts) + ")"
+
+
+def _say(msgid: str, lang: str, *values: str) -> str:
+    """The catalogue's ``msgstr`` for ``msgid`` (else ``msgid``), its fields filled in order."""
+    template = next((t for t in templates(lang) if t.msgid == msgid), None)
+    parts = parse_fields(template.msgstr if template else msgid)
+    fields = [v for k, v in parse_fields(msgid) if k == "field"]
+    given = dict(zip(fields, values, strict=True))
+    return "".join(given.get(v.lstrip(","), "") if k == "field" else v for k, v in parts)
+
+
+def _kit_or_theirs(text: str, depth: int, lang: str, extra: tuple = ()) -> str:
+    """An exception's text: translated when it is, whole, one of the kit's messages (a kit
+    function raised it), else exactly as the student's code wrote it."""
+    for entry in templates(lang):
+        if entry.runs and entry.regex.fullmatch(text):
+            return _translate(text, depth, lang, extra)
+    return text
 
 
 def check_runs(msgid: str, msgstr: str) -> None:

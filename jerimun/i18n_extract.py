@@ -34,7 +34,8 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "grading/checks.py": ("all",),  # jerimun.checking re-exports it
     "kinematics.py": ("errors",),
     "arm.py": ("errors",),
-    "workspace.py": ("errors",),
+    "workspace.py": ("errors", "call:translate"),  # lab 5's map: its legend and axes
+    "figures.py": ("call:translate",),  # the labs' figures: legends, axes, the reasons under
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
     "statics.py": ("errors",),  # the payload and torque checks the validator calls
     "release.py": ("_stub",),  # the stub a blank answer cell holds

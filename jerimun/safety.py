@@ -13,7 +13,7 @@ A pose is valid when
 >>> bool(arm.check([0, 0, 0, 0, 0]))
 True
 >>> arm.check([0, -20, 62, -20, 0]).reasons
-('elbow 2.0° past its servo limit (max 150°; the elbow may turn -80° to 60°)',)
+('elbow 2.0° past its joint range (-80° to 60°)',)
 >>> arm.check([0, 60, 30, 0, 0]).reasons
 ('wrist 34.5 mm below the bench', 'tool 144.5 mm below the bench')
 >>> arm.check([[0, 0, 0, 0, 0], [0, 0, 70, 0, 0]]).ok.tolist()
@@ -249,12 +249,11 @@ def _reasons(m: SafetyModel, q: Sequence[float], payload: float) -> tuple[str, .
     out: list[str] = []
     for i, name in enumerate(JOINTS):
         if mg[i] < 0:
-            s = m.zero[i] + m.direction[i] * q[i]
-            side, limit = ("max", m.servo_max[i]) if s > m.servo_max[i] else ("min", m.servo_min[i])
-            out.append(
-                f"{name} {abs(s - limit):.1f}° past its servo limit ({side} {limit:g}°; "
-                f"the {name} may turn {m.joint_min[i]:g}° to {m.joint_max[i]:g}°)"
-            )
+            # in joint degrees (the angles the student gives); the servo's own degrees, which
+            # depend on how its horn was mounted, stay out of the sentence
+            lo, hi = m.joint_min[i], m.joint_max[i]
+            over = q[i] - hi if q[i] > hi else lo - q[i]
+            out.append(f"{name} {abs(over):.1f}° past its joint range ({lo:g}° to {hi:g}°)")
     k = 5
     for ci in g.bench_capsules:
         if mg[k] < 0:
@@ -618,6 +617,16 @@ def path_samples(arm: Any, q0: Sequence[float], q1: Sequence[float]) -> int:
     return max(1, math.ceil(travel / m.geometry.path_step_mm - 1e-9))
 
 
+def worst_pose(margins: Sequence[np.ndarray]) -> int:
+    """The index of the pose whose most broken rule is broken the most (the smallest margin).
+
+    >>> worst_pose([np.array([1.0, -0.5, -3.0]), np.array([2.0, 0.0, 1.0])])
+    2
+    """
+    return int(np.argmin(np.min(np.vstack([np.asarray(mk, dtype=float) for mk in margins]),
+                                axis=0)))
+
+
 def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
     """Is the joint-space motion from ``q0`` to ``q1`` (straight in joint angles) valid all the way?
 
@@ -626,7 +635,9 @@ def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
     from one to the next: between two checked poses a part can come at most half a step
     (bench) or one step (two moving parts) closer than the checked poses show, which the
     clearance (2 mm) absorbs, so no part can pass into the bench or another part unseen.
-    The result's ``.pose`` is the first refused pose, and the reasons say where it lies.
+    The result's ``.pose`` is the first refused pose, and the reasons say where it lies; when
+    the motion gets worse after that, reasons for the worst pose follow ("worst at 65% of the
+    way: ...").
     """
     m = model(arm)
     payload = validate_payload(payload) if payload else 0.0
@@ -649,13 +660,19 @@ def check_path(arm: Any, q0: Any, q1: Any, *, payload: float = 0.0) -> Check:
     if len(s):
         qa, qb = np.array(a), np.array(b)
         poses = qa + s[:, None] * (qb - qa)
-        ok = Checks(m, poses, _margins_many(arm, m, poses, payload), payload).ok
+        margins = _margins_many(arm, m, poses, payload)
+        ok = Checks(m, poses, margins, payload).ok
         if not ok.all():
             k = int(np.argmin(ok))
             pose = poses[k]
             why = _reasons(m, pose.tolist(), payload)
             where = f"{100 * s[k]:.0f}% of the way"
-            return Check(False, tuple(f"{where}: {r}" for r in why), pose=pose)
+            out = [f"{where}: {r}" for r in why]
+            w = worst_pose(margins)
+            if w != k:  # the first refusal is often a graze; say where it is worst, too
+                where = f"worst at {100 * s[w]:.0f}% of the way"
+                out += [f"{where}: {r}" for r in _reasons(m, poses[w].tolist(), payload)]
+            return Check(False, tuple(out), pose=pose)
     return Check(True, ())
 
 

@@ -20,6 +20,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InvalidInput
+from .i18n import translate
 
 __all__ = ["Workspace", "sample", "plot"]
 
@@ -80,16 +81,18 @@ def plot(ws: Workspace, *, kg: float | None = 1.0, ax: Any = None) -> Any:
         fig = side.figure
     p = ws.points
     reach = np.hypot(p[:, 0], p[:, 1]) * np.sign(p[:, 0] + (p[:, 0] == 0))
-    side.scatter(reach, p[:, 2], s=1, alpha=0.3, label="valid tool points")
+    side.scatter(reach, p[:, 2], s=1, alpha=0.3, label=translate("valid tool points"))
     top.scatter(p[:, 0], p[:, 1], s=1, alpha=0.3)
     if kg is not None:
         strong = ws.max_payload >= kg
         if strong.any():
-            side.scatter(reach[strong], p[strong, 2], s=3, color="C3", label=f"can hold {kg:g} kg")
+            side.scatter(reach[strong], p[strong, 2], s=3, color="C3",
+                         label=translate(f"can hold {kg:g} kg"))
             top.scatter(p[strong, 0], p[strong, 1], s=3, color="C3")
     side.axhline(0.0, color="k", lw=1)
-    side.set(xlabel="reach (mm, negative = behind the base)", ylabel="z (mm)", title="side view")
-    top.set(xlabel="x (mm)", ylabel="y (mm)", title="top view")
+    side.set(xlabel=translate("reach (mm, negative = behind the base)"), ylabel="z (mm)",
+             title=translate("side view"))
+    top.set(xlabel="x (mm)", ylabel="y (mm)", title=translate("top view"))
     for a in (side, top):
         a.set_aspect("equal")
     side.legend(loc="upper right", fontsize="small", markerscale=4)

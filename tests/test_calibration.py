@@ -137,7 +137,7 @@ def test_an_arm_with_its_own_calibration(tmp_path):
     bad = [0.0, -20.0, 61.0, -20.0, 0.0]
     assert not Arm().check([0, -20, 61, -20, 0])  # default: elbow max 60 too
     c = arm.check(bad)
-    assert not c and c.reasons[0].startswith("elbow 1.0° past its servo limit (min 20°")
+    assert not c and c.reasons[0].startswith("elbow 1.0° past its joint range (")
 
 
 def test_an_optional_wrist_roll_channel(tmp_path):
@@ -231,5 +231,5 @@ def test_the_validator_applies_any_calibrations_limits(joints, q):
         servo = zero + d * q[i]
         want = min(servo - 10.0, 170.0 - servo)
         assert c.margins[f"{name} servo limit"] == pytest.approx(want, abs=1e-9)
-        named = any(r.startswith(f"{name} ") and "servo limit" in r for r in c.reasons)
+        named = any(r.startswith(f"{name} ") and "joint range" in r for r in c.reasons)
         assert named == (want < -1e-9)

@@ -100,9 +100,13 @@ def test_the_labelled_triangle_is_the_papers_and_matches_ik(arm, p):
     # the same angles IK turns into theta2, theta3 (eqs. 1.4, 1.5 and the elbow-down mirror)
     up = kin.ik(p, arm.lengths, elbow="up")
     down = kin.ik(p, arm.lengths, elbow="down")
+    # one triangle is labelled (γ and β once: the first valid elbow, else up), both are drawn
+    labelled = [e for e in ("up", "down") if any(t.get_gid() == f"gamma-{e}-label"
+                                                 for t in view.side.texts)]
+    assert len(labelled) == 1
+    assert view.label(f"gamma-{labelled[0]}") == f"γ = {gamma:.1f}°"
+    assert view.label(f"beta-{labelled[0]}") == f"β = {beta:.1f}°"
     for elbow, q, sign in (("up", up, 1), ("down", down, -1)):
-        assert view.label(f"gamma-{elbow}") == f"γ = {gamma:.1f}°"
-        assert view.label(f"beta-{elbow}") == f"β = {beta:.1f}°"
         assert abs(kin.wrap180(90 - alpha - sign * gamma - q[1])) < 1e-6
         assert abs(kin.wrap180(90 - sign * beta - q[2])) < 1e-6
         chain = find_branch(view.chains, "front", elbow)

@@ -180,13 +180,14 @@ def test_each_joint_limit_is_inclusive_and_named(i):
         q[i] = limit + (1e-6 if side == "max" else -1e-6)
         c = ARM.check(q)
         assert not c
-        start = f"{JOINTS[i]} 0.0° past its servo limit ({side}"
+        start = f"{JOINTS[i]} 0.0° past its joint range ({m.joint_min[i]:g}° to"
         assert any(r.startswith(start) for r in c.reasons)
 
 
 def test_limit_reason_names_the_joint_the_amount_and_the_limit():
     c = ARM.check([0, -20, 67, -20, 0])
-    assert c.reasons[0].startswith("elbow 7.0° past its servo limit (max 150°")
+    # joint degrees only: the elbow's servo max (150°) is joint +60°
+    assert c.reasons[0] == "elbow 7.0° past its joint range (-80° to 60°)"
 
 
 def test_bench_boundary_for_the_gripper():
@@ -212,7 +213,7 @@ def test_self_collision_with_the_base_is_refused_with_its_overlap():
     q = [0.0, -50.0, 53.0, 89.0, 0.0]  # past the default's conservative limits: the full travel
     ref = independent(q, cal=WIDE_CAL)
     assert ref["base-gripper"] < -3 and min(v for k, v in ref.items() if k != "base-gripper") >= 0
-    assert "wrist 9.0° past its servo limit" in ARM.check(q).reasons[0]
+    assert "wrist 9.0° past its joint range" in ARM.check(q).reasons[0]
     c = WIDE.check(q)
     assert not c and len(c.reasons) == 1 and c.reasons[0].startswith("gripper hits the base (")
 
