@@ -59,7 +59,8 @@ __all__ = [
 ]
 
 _MARKER = re.compile(r"^\s*(### (?:BEGIN|END) (?:SOLUTION|HIDDEN TESTS))")
-_WORDS = re.compile(r"[A-Za-z]{3,}[ :?!]|[A-Za-z]{2,} [A-Za-z]")
+# words a student reads: "a sentence", "words:", and "@ a point" (a one-letter word, then one)
+_WORDS = re.compile(r"[A-Za-z]{3,}[ :?!]|[A-Za-z]{2,} [A-Za-z]|\b[A-Za-z] [A-Za-z]{3,}")
 _DIRECTIVE = re.compile(r"#\s*(noqa|fmt:|type:|pragma)")
 
 
