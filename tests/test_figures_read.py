@@ -37,8 +37,8 @@ def _figures_of(lab: str, lang: str) -> list[tuple[str, Figure, bool]]:
     for cell in nb["cells"]:
         meta = cell["metadata"].get("jerimun", {})
         src = "".join(cell["source"])
-        if cell["cell_type"] != "code" or meta.get("role") != "given":
-            continue
+        if cell["cell_type"] != "code" or meta.get("role") == "check":
+            continue  # the answers run too (solutions, or stubs): a given cell may ask for one
         if any(w in src for w in SKIP):
             continue
         src = "\n".join(ln for ln in src.splitlines() if not ln.lstrip().startswith("%"))

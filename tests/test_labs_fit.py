@@ -323,7 +323,7 @@ def test_no_english_word_is_left_in_a_portuguese_labs_prose_legends_or_labels(la
     for cell in load(WHERE["pt-BR"] / f"{lab}.ipynb")["cells"]:
         for s in _prose_and_strings(cell):
             prose = re.sub(r"\b\w+/\w+(?:/\w+)?\b", " ", CODE.sub(" ", s))  # branch names: code
-            prose = re.sub(r"[\w-]*[_\d][\w-]*", " ", prose)  # names: shoulder_frame, lab1-x
+            prose = re.sub(r"[\w-]*[_\d][\w-]*|\b\w+=", " ", prose)  # names, keywords (tool=)
             found = [w for w in re.findall(r"[A-Za-z][A-Za-z-]*", prose)
                      if w.lower() in TELL_TALE] + english_words(s)
             assert not found, f"{lab} {meta(cell)['id']}: English {found} in {s[:200]!r}"
