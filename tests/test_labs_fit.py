@@ -315,7 +315,8 @@ def _prose_and_strings(cell: dict) -> list[str]:
 
     # a bare word in quotes is a value the code compares ("up", "front"): code, not prose
     value = re.compile(r"[\w/.:-]*|(upper|lower|center) (left|right|center)")  # loc="upper right"
-    return [s for s in words_in_code(text(cell)) if not value.fullmatch(s)]
+    keys = ("servo limit", "above the bench")  # the validator's margin names, compared by code
+    return [s for s in words_in_code(text(cell)) if not value.fullmatch(s) and s not in keys]
 
 
 @pytest.mark.parametrize("lab", LABS)
