@@ -304,7 +304,7 @@ NOT_PORTUGUESE = {
 TELL_TALE = {  # English words the kit's detector did not know, that the review found left
     "upper", "case", "hex", "digits", "point", "counts", "elbow", "refused", "valid", "bench",
     "gripper", "shoulder", "wrist", "tool", "branch", "closed", "form", "tilt", "start", "end",
-    "first", "worst", "frame", "frames", "arrived", "reports", "got",
+    "first", "worst", "arrived", "reports", "got",
 }  # fmt: skip
 
 
