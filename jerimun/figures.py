@@ -336,7 +336,7 @@ def place_labels(ax: Any, movable: list[tuple[Any, list[tuple[float, float]]]]) 
     renderer = fig.canvas.get_renderer()
     ax.apply_aspect()  # an equal-aspect axes takes its final box only when drawn: take it now
     frame = ax.bbox
-    lines = [ax.transData.transform(np.column_stack(line.get_data()).astype(float))
+    lines = [line.get_transform().transform(np.column_stack(line.get_data()).astype(float))
              for line in ax.lines if line.get_visible() and line.get_linewidth() >= 1.5
              and len(line.get_xdata()) > 1]
     moving = {id(t) for t, _ in movable}
@@ -371,10 +371,12 @@ def _around(center: Sequence[float], radius: float, mid_deg: float,
 
 
 def _beside(mid: np.ndarray, normal: np.ndarray, along: np.ndarray,
-            offsets: Sequence[float] = (14, -14, 26, -26, 40, -40)) -> list[tuple[float, float]]:
-    """Candidate positions beside a segment's midpoint: either side, then slid along it."""
+            offsets: Sequence[float] = (14, -14, 26, -26, 40, -40, 60, -60, 85, -85),
+            ) -> list[tuple[float, float]]:
+    """Candidate positions beside a segment's midpoint: either side, then slid along it (a
+    label as long as the segment needs to stand well off a slanted one)."""
     out = []
-    for slide in (0.0, 0.25, -0.25):
+    for slide in (0.0, 0.25, -0.25, 0.45, -0.45):
         for d in offsets:
             q = mid + d * normal + slide * along
             out.append((float(q[0]), float(q[1])))

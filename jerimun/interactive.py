@@ -391,6 +391,8 @@ def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
                  + html.escape("; ".join(reasons)))
         first = (translate("no pose on this path is refused") if view.first_refused is None
                  else translate(f"the first refused pose is number {view.first_refused}"))
+        if view.worst is not None and view.worst != view.first_refused:
+            first += "; " + translate(f"the worst is number {view.worst}")
         return translate(f"pose {i} of {n}: ({angles})°") + f" — {state}<br>{first}"
 
     v3 = _view3d(arm, view3d,

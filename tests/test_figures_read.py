@@ -115,3 +115,10 @@ def test_the_reader_finds_an_overlap_and_a_label_out_of_its_axes():
     problems = unreadable(fig)
     assert any("overlaps" in p for p in problems) and any("out of its axes" in p for p in problems)
     plt.close(fig)
+
+
+def test_the_path_player_names_the_worst_pose_too():
+    from jerimun.interactive import path_player
+
+    view = path_player([0.0, 25, 40, -80, 0], [0.0, 20, 0, 80, 0])
+    assert "the worst is number 26" in view.caption.value
