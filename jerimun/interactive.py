@@ -39,7 +39,7 @@ import numpy as np
 from . import figures
 from . import kinematics as kin
 from .errors import InvalidInput
-from .i18n import translate
+from .i18n import gettext, translate
 
 __all__ = ["Interactive", "chain_sliders", "ik_target", "path_player", "round_trip_player",
            "turn_frame"]
@@ -163,7 +163,8 @@ def turn_frame(axis: str = "z", angle: float = 30.0, view3d: bool | None = None)
     if axis not in rotations:
         raise InvalidInput(f"axis must be 'x', 'y' or 'z'; got {axis!r}")
     view = figures.frame_figure(rotations[axis](angle))
-    controls = {"axis": W.ToggleButtons(options=["x", "y", "z"], value=axis, description="about"),
+    controls = {"axis": W.ToggleButtons(options=["x", "y", "z"], value=axis,
+                                         description=gettext("about")),
                 "angle": _slider("θ (°)", -180, 180, angle)}
 
     def draw() -> str:
@@ -321,8 +322,9 @@ def round_trip_player(poses: dict[str, Sequence[float]] | None = None,
     first = next(iter(choices.values()))
     view = figures.round_trip_figure(first, arm)
     steps = 2 + len(kin.BRANCHES)  # the pose; the point; up to eight solutions
-    controls = {"pose": W.Dropdown(options=list(choices), description="q"),
-                "step": W.IntSlider(value=steps, min=1, max=steps, description="step",
+    # the student's language on the labels; the values stay the poses' own names
+    controls = {"pose": W.Dropdown(options=[(gettext(k), k) for k in choices], description="q"),
+                "step": W.IntSlider(value=steps, min=1, max=steps, description=gettext("step"),
                                     continuous_update=False)}
     play = W.Play(min=1, max=steps, step=1, interval=900, value=steps)
     W.jslink((play, "value"), (controls["step"], "value"))

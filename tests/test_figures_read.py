@@ -122,3 +122,14 @@ def test_the_path_player_names_the_worst_pose_too():
 
     view = path_player([0.0, 25, 40, -80, 0], [0.0, 20, 0, 80, 0])
     assert "the worst is number 26" in view.caption.value
+
+
+def test_the_widgets_controls_speak_portuguese(lang):
+    from jerimun.interactive import round_trip_player, turn_frame
+
+    player, turn = round_trip_player(), turn_frame()
+    labels = [player.controls["step"].description, turn.controls["axis"].description,
+              *(label for label, _ in player.controls["pose"].options)]
+    english = {"step", "about"} | {"(0, -20, 55, -35, 0), eight solutions"}
+    assert (set(labels) & english == set()) is (lang == "pt-BR"), labels
+    player.set(pose="(0, -20, 55, -35, 0), eight solutions")  # the values stay the names

@@ -338,3 +338,14 @@ def test_no_slang_or_wrong_term_is_left_in_the_portuguese(path):
     for pattern, why in NOT_PORTUGUESE.items():
         found = re.findall(pattern, said)
         assert not found, f"{path.name}: {found} ({why})"
+
+
+def test_no_slang_or_wrong_term_is_left_in_the_kits_own_portuguese_messages():
+    from jerimun import i18n
+    from jerimun.i18n_notebooks import read_catalogue
+
+    said = "\n".join(m.string for m in read_catalogue(i18n.catalogue_path("pt-BR"), "pt-BR")
+                     if m.id and m.string)
+    for pattern, why in NOT_PORTUGUESE.items():
+        found = re.findall(pattern, said)
+        assert not found, f"jerimun/locale/pt-BR.po: {found} ({why})"
