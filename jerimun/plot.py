@@ -31,6 +31,7 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d project
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from .figures import frame_figure, ik_views, link_frames, path_figure, round_trip_figure  # noqa: F401
+from .i18n import translate
 
 __all__ = ["ArmPlot", "draw_arm", "workspace_edge", "gripper_points"]
 
@@ -242,14 +243,14 @@ class ArmPlot:
             for name, axis, color in zip("xyz", np.eye(3) * 90.0, colors, strict=True):
                 ax.plot(*np.array([o, o + axis]).T, color=color, lw=1.8, zorder=2)
                 ax.text(*(o + axis * 1.3), name, color=color, fontsize=9, ha="center", va="center")
-            self.fig.text(0.02, 0.02, "bench grid: 100 mm", fontsize=8, color="#777")
+            self.fig.text(0.02, 0.02, translate("bench grid: 100 mm"), fontsize=8, color="#777")
             ax.set_position((-0.1, -0.06, 1.2, 1.2))  # no ticks to make room for
         if title:
             ax.set_title(title)
 
     def _label(self) -> None:
         x, y, z = self._tool
-        self.label.set_text(f"tool at ({x:.0f}, {y:.0f}, {z:.0f}) mm")
+        self.label.set_text(translate(f"tool at ({x:.0f}, {y:.0f}, {z:.0f}) mm"))
 
     def _opening(self, g: float) -> float:
         lo, hi = self.gripper_range

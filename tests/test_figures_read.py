@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import ast
 import json
+import re
 
 import matplotlib
 import pytest
@@ -57,6 +58,23 @@ def _figures_of(lab: str, lang: str) -> list[tuple[str, Figure, bool]]:
     return out
 
 
+def shown_texts(fig: Figure) -> list[str]:
+    from figure_kit import _boxes
+
+    return [text for text, _, _ in _boxes(fig)]
+
+
+def english_in(text: str) -> list[str]:
+    from i18n_kit import CODE, english_words
+    from test_labs_fit import TELL_TALE
+
+    prose = re.sub(r"\b\w+/\w+(?:/\w+)?\b", " ", CODE.sub(" ", text))  # branch names: code
+    prose = re.sub(r"[\w-]*[_\d][\w-]*|\b\w+=", " ", prose)
+    return [w for w in re.findall(r"[A-Za-z][A-Za-z-]*", prose)
+            if w.lower() in TELL_TALE | {"view", "along", "reach", "side", "top"}] + \
+        english_words(text)
+
+
 @pytest.fixture(params=["en", "pt-BR"])
 def lang(request):
     i18n.set_language(request.param)
@@ -71,6 +89,9 @@ def test_every_figure_of_the_lab_reads(lab, lang):
     for cid, fig, whole in figures:
         problems = unreadable(fig, figure_bounds=whole)
         assert not problems, f"{lab} {cid} ({lang}): {problems}"
+        if lang == "pt-BR":  # legends, axis labels, titles and labels: no English word left
+            words = [w for t in shown_texts(fig) for w in english_in(t)]
+            assert not words, f"{lab} {cid}: English {words} in the figure"
 
 
 @pytest.mark.parametrize("p", [(200, 0, 150), (0, 200, 150), (280, 0, 208), (500, 0, 100),
