@@ -35,8 +35,8 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "kinematics.py": ("errors",),
     "arm.py": ("errors",),
     "workspace.py": ("errors", "call:translate"),  # lab 5's map: its legend and axes
-    "figures.py": ("call:translate",),
-    "plot.py": ("call:translate",),  # lab 2's arm: the tool's position, the bench's grid  # the labs' figures: legends, axes, the reasons under
+    "figures.py": ("call:translate",),  # the labs' figures: legends, axes, the reasons under
+    "plot.py": ("call:translate",),  # lab 2's arm: the tool's position, the bench's grid
     "safety.py": ("errors", "_reasons", "check_path", "choose_ik"),
     "statics.py": ("errors",),  # the payload and torque checks the validator calls
     "release.py": ("_stub",),  # the stub a blank answer cell holds
