@@ -937,12 +937,14 @@ class Link:
                 self._planned = None
                 self._pose_known = False
                 self._state = "IDLE" if not self._motions else self._state
-            elif name in ("WDT", "ESTOP", "BOOT"):
-                code = {"WDT": "WDT", "ESTOP": "ESTOP", "BOOT": "BOOT"}[name]
+            elif name in ("WDT", "ESTOP", "BOOT") or (name == "RAIL" and f.words[1:2] == ("0",)):
+                code = name
                 why = {
                     "WDT": "the arm's watchdog stopped it (no frame for 500 ms)",
                     "ESTOP": "emergency stop",
                     "BOOT": "the arm restarted (power dip or reset?); it is OFF now",
+                    "RAIL": "the servo supply was cut (the e-stop switch?): every servo is limp "
+                            "and the arm is OFF; nothing moves until ENABLE",
                 }[name]
                 for seq, m in self._motions.items():
                     m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}", code, why))
@@ -952,7 +954,7 @@ class Link:
                 self._planned = None
                 self._pose_known = False
                 self._stream_active = False
-                self._state = {"WDT": "IDLE", "ESTOP": "ESTOP", "BOOT": "OFF"}[name]
+                self._state = {"WDT": "IDLE", "ESTOP": "ESTOP", "BOOT": "OFF", "RAIL": "OFF"}[name]
                 if name != "WDT":
                     self._stream_want = self._stream_sent
 

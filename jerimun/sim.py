@@ -247,6 +247,11 @@ class SimArm:
     the firmware, the sim keeps the pose there on STOP, RELAX, ``!`` and after 2 s standing
     still, so a RELAX then ENABLE starts where it was relaxed.
 
+    ``rail`` is the servo rail (the supply after the e-stop switch): :meth:`set_rail` cuts and
+    restores it as the firmware senses it. Cut: every servo limp, state ``OFF``, ``@RAIL 0``
+    (a motion under way gets no ``@DONE``); back: ``@RAIL 1`` and nothing else, and ENABLE is
+    refused ``DISABLED RAIL`` while it is cut: releasing the e-stop never restarts the arm.
+
     ``name`` is the arm's name, kept "in EEPROM" too (HELLO ends with it, ``NAME`` sets it);
     None (the default) is a new board's: ``jerimun-`` and 4 random hex digits, made once.
     ``protocol=1`` makes it an arm with the old firmware: no name in HELLO, ``NAME`` unknown.
@@ -266,6 +271,7 @@ class SimArm:
     errors: list[tuple[str, str]] = field(default_factory=list)
     refused_reasons: list[tuple[str, ...]] = field(default_factory=list)
     frames_ok: int = 0
+    rail: bool = True
 
     def __post_init__(self) -> None:
         if self.protocol not in (P.OLDEST_PROTOCOL, P.PROTOCOL_VERSION):
@@ -353,6 +359,33 @@ class SimArm:
         self.setpoint = self._pose_at(now)
         self._now = max(self._now, now)
         return bytes(out)
+
+    def set_rail(self, on: bool, now: float | None = None) -> bytes:
+        """The servo rail cut (``on=False``: the e-stop switch pressed) or back; returns the
+        event (``@RAIL 0`` / ``@RAIL 1``), nothing if it was so already.
+
+        >>> sim = SimArm(validate=False)
+        >>> _ = sim.receive(b"#1 ENABLE*AA\\n", now=0.0)
+        >>> sim.set_rail(False, now=0.5), sim.state
+        (b'@RAIL 0*2A\\n', 'OFF')
+        >>> sim.set_rail(True, now=2.0), sim.state       # back: still OFF, until an ENABLE
+        (b'@RAIL 1*2D\\n', 'OFF')
+        """
+        now = max(time.monotonic() if now is None else now, self._now)
+        out = bytearray(self.tick(now))
+        on = bool(on)
+        if on == self.rail:
+            return bytes(out)
+        self.rail = on
+        if not on and self.state != "OFF":
+            self._go_limp(now)
+        return bytes(out + P.encode_event("RAIL", int(on)))
+
+    def _go_limp(self, now: float) -> None:
+        self._hold(now)
+        self._soft_t0, self._attached, self._done_seq = None, 0, None
+        self.state = "OFF"
+        self._save()
 
     def _done(self) -> bytes:
         seq, self._done_seq = self._done_seq, None
@@ -521,6 +554,8 @@ class SimArm:
         if self.state in ("MOVING", "STREAM"):
             return self._error(seq, "BUSY", self.state)
         ms = 0
+        if self.state == "OFF" and not self.rail:  # no servo power: nothing may start
+            return self._error(seq, "DISABLED", "RAIL")
         if self.state == "OFF":
             # the soft start: from the pose kept in EEPROM (home on a new board, or when the
             # stored pose is outside the limits or refused by the validator), joints attached
@@ -563,10 +598,7 @@ class SimArm:
                 self._save()
             return P.encode_reply(seq, True)
         if verb == "RELAX":
-            self._hold(now)
-            self._soft_t0, self._attached, self._done_seq = None, 0, None
-            self.state = "OFF"
-            self._save()
+            self._go_limp(now)
             return P.encode_reply(seq, True)
         if verb == "ENABLE":
             return self._enable(seq, now)
@@ -700,6 +732,13 @@ class Endpoint:
     def write(self, data: bytes, now: float) -> None:
         self.pump(now)
         self.to_arm.send(data, now)
+
+    def set_rail(self, on: bool, now: float) -> None:
+        """Cut or restore the simulated arm's servo rail (its event goes to the PC)."""
+        self.pump(now)
+        out = self.sim.set_rail(on, now)
+        if out:
+            self.to_pc.send(out, now)
 
     def read(self, now: float) -> bytes:
         self.pump(now)

@@ -179,6 +179,32 @@ class Hardware:
         arm = sim.arm if sim.arm is not None else Arm()
         return arm.fk(self.joints(link))[:3, 3]
 
+    # ---- the servo rail ---------------------------------------------------------------------
+    def servo_rail(self, link: Any, on: bool) -> None:
+        """Cut (``on=False``: the e-stop switch pressed, a lead pulled) or restore the servo
+        supply of the simulated arm behind ``link``, as the firmware senses it on A0: cut, every
+        servo goes limp and the arm goes ``OFF`` (``@RAIL 0``); restored, ``@RAIL 1`` and
+        nothing moves until an ENABLE.
+
+        >>> import jerimun
+        >>> with jerimun.connect("sim://?baud=0&time_scale=20") as link:
+        ...     _ = link.enable()
+        ...     link.port.hardware.servo_rail(link, False)
+        ...     before = link.state().state
+        ...     link.port.hardware.servo_rail(link, True)
+        ...     before, link.state().state
+        ('OFF', 'OFF')
+        """
+        import time
+
+        port = getattr(link, "port", link)
+        endpoint = getattr(port, "endpoint", None)
+        if endpoint is None:
+            raise InvalidInput(f"expected a link or port to a simulated arm (sim://); got "
+                               f"{type(link).__name__}: a real arm's rail is its e-stop switch")
+        with port._lock:
+            endpoint.set_rail(on, time.monotonic())
+
     # ---- the master bench's potentiometers -----------------------------------------------------
     def pot_counts(self, knob_deg: Any, calibration: Any = None) -> np.ndarray:
         """What the master's five potentiometers read (ADC counts 0..1023) with the knobs at

@@ -64,7 +64,9 @@ class Board:
     """One run of the harness: the firmware on a simulated Uno with a pty for its UART."""
 
     def __init__(
-        self, tmp: Path, name: str, eeprom: Path | None = None, elf: str = "jerimun_slave.elf"
+        self, tmp: Path, name: str, eeprom: Path | None = None, elf: str = "jerimun_slave.elf",
+        *, realtime: bool = True, script: str | None = None, limit: float = 120,
+        seed: int | None = None,
     ) -> None:
         self.log = tmp / f"{name}.log"
         self.err_path = tmp / f"{name}.stderr"
@@ -73,17 +75,44 @@ class Board:
         # always beats the firmware's 500 ms watchdog (simulated time); on a loaded machine the
         # simulation may run slower than real time, which only makes the keep-alive safer (and
         # once behind it goes on at real time: it does not sprint to catch up).
-        args = [str(BUILD / "jerimun_sim"), "-r", "-p", str(self.log), "-t", "120"]
+        # -c: commands on stdin (the analog inputs, the pins: see command()); a script (timed
+        # commands on the simulated clock) is all in place before the first cycle (-w)
+        args = [str(BUILD / "jerimun_sim"), "-p", str(self.log), "-t", f"{limit:g}", "-c"]
+        if realtime:
+            args.append("-r")
+        if script is not None:
+            args.append("-w")
+        if seed is not None:
+            args += ["-n", str(seed)]
         if eeprom is not None:
             args += ["-e", str(eeprom)]
         args.append(str(BUILD / elf))
-        self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=self.err)
+        self.proc = subprocess.Popen(args, stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+                                     stderr=self.err)
+        if script is not None:
+            self.proc.stdin.write(script.encode() + b"\ngo\n")
+            self.proc.stdin.flush()
         ready, _, _ = select.select([self.proc.stdout], [], [], 10)
         first = self.proc.stdout.readline().decode() if ready else ""
         if not first.startswith("PTY /dev/"):
             self.close()
             pytest.fail(f"the harness did not print 'PTY <path>' first; got {first!r}")
         self.pty = first.split()[1]
+
+    def command(self, text: str, at: float | None = None) -> None:
+        """A harness command (``adc 0 0``: the servo rail cut; ``pin D2 0``: a button pressed)
+        now, or at simulated time ``at`` (s); it is logged as ``X <cycle> <text>`` when it runs."""
+        self.proc.stdin.write(f"{'now' if at is None else f'{at:.6f}'} {text}\n".encode())
+        self.proc.stdin.flush()
+
+    def ran(self, text: str) -> list[float]:
+        """The simulated times (s) at which the harness ran the command ``text``."""
+        out = []
+        for line in self.log.read_text().splitlines():
+            w = line.split(maxsplit=2)
+            if len(w) == 3 and w[0] == "X" and w[2] == text:
+                out.append(int(w[1]) / F_CPU)
+        return out
 
     def close(self) -> None:
         if self.proc.poll() is None:
@@ -93,6 +122,11 @@ class Board:
             except subprocess.TimeoutExpired:
                 self.proc.kill()
                 self.proc.wait(5)
+        if self.proc.stdin is not None:
+            try:
+                self.proc.stdin.close()
+            except OSError:
+                pass
         self.err.close()
 
     def records(self) -> tuple[list[Pulse], list[tuple[str, float, int]]]:
@@ -101,8 +135,8 @@ class Board:
         self.clock = 0.0
         for line in self.log.read_text().splitlines():
             w = line.split()
-            if len(w) != 3:
-                continue  # the last line may be half written
+            if len(w) != 3 or w[0] == "X":
+                continue  # the last line may be half written; X: a harness command
             if w[0] == "C":
                 self.clock = int(w[1]) / F_CPU
             elif w[0] in ("R", "T"):
@@ -144,8 +178,9 @@ class Board:
 def board(firmware, tmp_path):
     boards: list[Board] = []
 
-    def start(name: str = "board", eeprom: Path | None = None, elf: str = "jerimun_slave.elf"):
-        b = Board(tmp_path, name, eeprom, elf)
+    def start(name: str = "board", eeprom: Path | None = None, elf: str = "jerimun_slave.elf",
+              **kw):
+        b = Board(tmp_path, name, eeprom, elf, **kw)
         boards.append(b)
         return b
 

@@ -6,6 +6,8 @@
 #include <avr/wdt.h>
 #include <string.h>
 
+#include "servo_driver.h"
+
 namespace {
 const uint8_t kMagic0 = 'N', kMagic1 = 'M';
 uint8_t *addr(uint16_t at) { return (uint8_t *)(uintptr_t)(kNameAddr + at); }
@@ -50,21 +52,26 @@ void name_save(const char *name) {
 uint16_t name_seed() {
   uint8_t admux = ADMUX, adcsra = ADCSRA;
   uint16_t h = 0xACE1;
-  // channels 0..5 (the analog pins; unconnected ones float), 8 (temperature, 1.1 V reference),
-  // 14 (the 1.1 V bandgap, AVcc reference): 4 rounds, only the noisy low bits matter
-  static const uint8_t kMux[] = {0, 1, 2, 3, 4, 5, 0xC8, 0x4E};
+  // The noise of the ADC's low bits, over many samples: the unconnected analog pins A1..A5
+  // (A0 senses the servo rail), the internal temperature sensor (1.1 V reference: a count is
+  // 1.1 mV, its noise spans several) and the bandgap; 48 rounds of 7, about 35 ms, once in a
+  // board's life (a new board). Timer counts add nothing: they are the same at every boot.
+  static const uint8_t kMux[] = {1, 2, 3, 4, 5, 0xC8, 0x4E};
   ADCSRA = _BV(ADEN) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);  // 125 kHz ADC clock
-  for (uint8_t round = 0; round < 4; round++) {
+  for (uint8_t round = 0; round < 48; round++) {
     for (uint8_t k = 0; k < sizeof kMux; k++) {
       ADMUX = (kMux[k] & 0xC0 ? kMux[k] : (uint8_t)(_BV(REFS0) | kMux[k]));
       ADCSRA |= _BV(ADSC);
       while (ADCSRA & _BV(ADSC)) {
       }
       uint16_t v = ADC;
-      h = (uint16_t)((h << 5) | (h >> 11)) ^ v ^ ((uint16_t)TCNT0 << 8) ^ TCNT1;
+      h = (uint16_t)((h << 3) | (h >> 13)) ^ (v & 7);
+      h = (uint16_t)(h * 0x6F4Du + 1u);  // spread each sample's bits over all 16
     }
+    wdt_reset();
   }
   ADMUX = admux;
   ADCSRA = adcsra;
+  servo_rail_resume();
   return h;
 }

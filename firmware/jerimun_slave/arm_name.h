@@ -14,7 +14,7 @@ const uint16_t kNameAddr = 0x3C0;  // .. 0x3FF
 
 bool name_load(char name[jm::kNameMax + 1]);  // false: none kept, or the record is damaged
 void name_save(const char *name);             // blocking: about 3.4 ms a changed byte
-// 16 bits of noise for a new board's name: the low bits of ADC readings (the analog pins, the
-// internal temperature sensor and the bandgap) mixed with Timer0/Timer1 counts between them.
-// The 328P has no serial number plain code can read, so this is "unique enough", not unique.
+// 16 bits of noise for a new board's name: the low bits of 336 ADC readings (the unconnected
+// analog pins, the internal temperature sensor, the bandgap). The 328P has no serial number
+// plain code can read, so this is "unique enough", not unique.
 uint16_t name_seed();

@@ -44,6 +44,7 @@ class UnoPlatform : public jm::Platform {
   bool load_name(char name[jm::kNameMax + 1]) override { return name_load(name); }
   void save_name(const char *name) override { name_save(name); }
   uint16_t name_seed() override { return ::name_seed(); }
+  uint8_t rail() override { return servo_rail(); }
 };
 
 static UnoPlatform platform;

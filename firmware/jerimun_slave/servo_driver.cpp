@@ -26,6 +26,30 @@ volatile uint8_t g_slot = SERVO_CHANNELS;  // the slot now running; SERVO_CHANNE
 volatile uint16_t g_frame_start = 0;
 volatile uint16_t g_frames = 0;
 volatile bool g_frozen = false;
+volatile uint8_t g_rail = RAIL_UNKNOWN;
+volatile uint8_t g_rail_runs = 0;  // samples in a row that disagree with g_rail
+volatile bool g_rail_started = false;
+
+// One sample of the rail per frame (see servo_driver.h). The ADC is the rail's only while
+// ADMUX selects it: a new board's name seed (arm_name.cpp) borrows it at boot and puts it back.
+inline void sense_rail() {
+  if ((ADMUX & 0x0F) != SERVO_RAIL_CHANNEL || (ADCSRA & _BV(ADSC))) return;
+  if (g_rail_started) {
+    uint16_t v = ADC;
+    bool ok = g_rail == RAIL_OK;
+    bool in = ok ? v >= SERVO_RAIL_LOST_BELOW && v <= SERVO_RAIL_LOST_ABOVE
+                 : v >= SERVO_RAIL_BACK_FROM && v <= SERVO_RAIL_BACK_TO;
+    if (g_rail != RAIL_UNKNOWN && in == ok) {
+      g_rail_runs = 0;
+    } else if (++g_rail_runs >= (in ? 5 : 2)) {
+      g_rail = in ? RAIL_OK : RAIL_LOST;
+      g_rail_runs = 0;
+      if (!in) g_attached = 0;  // no pulse into an unpowered servo, from the next slot on
+    }
+  }
+  ADCSRA |= _BV(ADSC);
+  g_rail_started = true;
+}
 
 inline uint16_t clamp_us(uint16_t us) {
   return us < SERVO_MIN_US ? SERVO_MIN_US : (us > SERVO_MAX_US ? SERVO_MAX_US : us);
@@ -50,6 +74,7 @@ ISR(TIMER1_COMPA_vect) {
   } else {
     OCR1A = g_frame_start + (uint16_t)(SERVO_FRAME_US * kTicksPerUs);  // the frame fill
     g_frames++;
+    sense_rail();
   }
   g_slot = next;
 }
@@ -60,6 +85,8 @@ void servo_begin() {
     *kPins[i].ddr |= kPins[i].mask;
     g_ticks[i] = 1500 * kTicksPerUs;
   }
+  ADMUX = _BV(REFS0) | SERVO_RAIL_CHANNEL;  // AVcc reference (the core leaves AREF selected)
+  ADCSRA = _BV(ADEN) | _BV(ADPS2) | _BV(ADPS1) | _BV(ADPS0);  // 125 kHz: 104 us a sample
   ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
     TCCR1A = 0;              // normal mode (the core's init() set 8-bit PWM)
     TCCR1B = _BV(CS11);      // clk/8: 0.5 us a tick
@@ -97,7 +124,9 @@ uint16_t servo_read_us(uint8_t ch) {
 
 void servo_attach(uint8_t ch) {
   if (ch >= SERVO_CHANNELS) return;
-  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) { g_attached |= _BV(ch); }
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    if (g_rail == RAIL_OK) g_attached |= _BV(ch);  // never a pulse into an unpowered servo
+  }
 }
 
 void servo_detach(uint8_t ch) {
@@ -107,6 +136,9 @@ void servo_detach(uint8_t ch) {
 }
 
 bool servo_attached(uint8_t ch) { return ch < SERVO_CHANNELS && (g_attached & _BV(ch)); }
+
+RailState servo_rail() { return (RailState)g_rail; }
+void servo_rail_resume() { g_rail_started = false; }
 
 uint16_t servo_frames() {
   uint16_t f;

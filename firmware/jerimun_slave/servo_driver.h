@@ -32,3 +32,21 @@ void servo_detach(uint8_t ch);
 bool servo_attached(uint8_t ch);
 // Counts finished frames; the main loop steps motion once per frame.
 uint16_t servo_frames();
+
+// The servo rail, sensed on A0 through a 1:2 divider (10 kOhm from the rail after the e-stop
+// switch, 10 kOhm to GND, 100 nF at A0; docs/hardware.md): one conversion at the end of every
+// 20 ms frame, from the Timer1 interrupt, so no main-loop work can delay it. Out of range
+// (below 4.0 V: the e-stop pressed, a cut lead; above 7.6 V: a buck converter failed short)
+// in 2 frames running: lost, and the interrupt detaches every channel at once (the 5 V pulses
+// would back-feed the unpowered servos through their signal pins); servo_attach() refuses
+// while it is lost. Back in range (4.4 .. 7.4 V) for 5 frames: ok again, and nothing is
+// attached by that (the slave goes to OFF and waits for ENABLE: jm_slave).
+enum RailState : uint8_t { RAIL_LOST = 0, RAIL_OK = 1, RAIL_UNKNOWN = 2 };
+RailState servo_rail();
+// The ADC was borrowed (arm_name's seed): the next sample starts afresh, its result unread.
+void servo_rail_resume();
+#define SERVO_RAIL_CHANNEL 0      // A0
+#define SERVO_RAIL_LOST_BELOW 409 // ADC counts of 5 V: rail / 2 -> 4.0 V
+#define SERVO_RAIL_LOST_ABOVE 777 //                               7.6 V
+#define SERVO_RAIL_BACK_FROM 450  //                               4.4 V
+#define SERVO_RAIL_BACK_TO 757    //                               7.4 V

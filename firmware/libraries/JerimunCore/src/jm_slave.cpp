@@ -309,15 +309,7 @@ void Slave::execute(Command &c) {
       reply_ok_words(c.seq, "");
       return;
     case V_RELAX:
-      for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
-      attached_ = 0;
-      p_.servo_freeze(false);
-      motion_.hold();
-      check_.cancel();
-      soft_starting_ = false;
-      motion_seq_ = -1;
-      state_ = S_OFF;
-      save_if_changed();
+      go_limp();
       reply_ok_words(c.seq, "");
       return;
     case V_ENABLE: {
@@ -326,6 +318,13 @@ void Slave::execute(Command &c) {
         return;
       }
       uint32_t T = 0;
+      if (state_ == S_OFF && rail_ != 1) {
+        // no servo power (the e-stop switch pressed): a soft start now would "succeed" with
+        // nothing moving, and the servos would all leap onto their setpoint at full current
+        // the moment the switch is released. ENABLE is refused until the rail is back.
+        reply_err(c.seq, "DISABLED", "RAIL");
+        return;
+      }
       if (state_ == S_OFF && p_.servo_frozen()) {
         // a '!' right behind this frame froze the driver already: no width could be set
         reply_err(c.seq, "DISABLED", "ESTOP");
@@ -396,7 +395,31 @@ void Slave::execute(Command &c) {
   }
 }
 
+void Slave::go_limp() {
+  for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
+  attached_ = 0;
+  p_.servo_freeze(false);
+  motion_.hold();
+  check_.cancel();
+  soft_starting_ = false;
+  motion_seq_ = -1;  // a motion ended so gets no @DONE
+  state_ = S_OFF;
+  save_if_changed();
+}
+
+// The servo rail: lost, every servo limp and state OFF at once (the motion under way gets no
+// @DONE), @RAIL 0; back, @RAIL 1 and nothing else: the arm stays OFF until an ENABLE (the
+// soft start, confirmed by whoever sends it). Releasing the e-stop switch never moves a servo.
+void Slave::poll_rail() {
+  uint8_t r = p_.rail();
+  if (r > 1 || r == rail_) return;
+  rail_ = r;
+  if (r == 0 && state_ != S_OFF) go_limp();
+  event("RAIL", r);
+}
+
 void Slave::tick() {
+  poll_rail();
   uint32_t now = p_.millis();
   if (soft_starting_) {
     uint32_t el = now - soft_start_ms_;

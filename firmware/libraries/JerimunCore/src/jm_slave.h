@@ -40,6 +40,10 @@ class Platform {
   virtual bool newer_stream_waiting() { return false; }
   // High while the slave checks a path between frames (the sketch lights D13, as for a line).
   virtual void busy(bool on) { (void)on; }
+  // The servo rail (the supply after the e-stop switch): 0 lost (the switch pressed, a cut
+  // lead, over-voltage), 1 powered, 2 not known yet (just after power-up). On the AVR the
+  // Timer1 interrupt has already detached every channel when it reports 0.
+  virtual uint8_t rail() { return 1; }
   // The last pose kept in EEPROM (tenths of a degree); false when there is none.
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
@@ -61,6 +65,7 @@ class Slave {
   void on_byte(uint8_t b);
   void tick();
   void estop();  // the same as receiving '!'
+  bool rail_ok() const { return rail_ == 1; }
 
   State state() const { return state_; }
   const Motion &motion() const { return motion_; }
@@ -89,6 +94,8 @@ class Slave {
   void save_if_changed();
 
   void check_ahead();
+  void poll_rail();
+  void go_limp();  // every servo detached, the motion ended where it is, state OFF
 
   Platform &p_;
   LineAssembler la_;
@@ -116,6 +123,7 @@ class Slave {
   uint32_t still_since_ = 0;
   uint32_t handled_ = 0;
   uint32_t skipped_ = 0;
+  uint8_t rail_ = 1;  // the rail as last reported (a rail absent at power-up is reported)
 };
 
 }  // namespace jm
