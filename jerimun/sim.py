@@ -308,6 +308,7 @@ class SimArm:
         self._save_at: float | None = None
         self._last_valid = 0.0
         self._now = 0.0
+        self._wdt_lock = False  # the watchdog fired: S refused DISABLED WDT until ENABLE/HELLO
 
     # ---- time ---------------------------------------------------------------------------------
     def _pose_at(self, t: float) -> tuple[float, ...]:
@@ -351,9 +352,11 @@ class SimArm:
             else:  # "no valid frame for 500 ms": slow to a hold along the line, report @WDT
                 assert self._path is not None
                 self._path.brake(t)
-                self._done_seq = None
+                cut = self._done_seq  # "@WDT <seq>": the move it stopped (a stream's: "@WDT")
+                self._cut()
                 self.state = "IDLE"
-                out += P.encode_event("WDT")
+                self._wdt_lock = True
+                out += P.encode_event("WDT", *(() if cut is None else (cut,)))
         if self._path is None and self._save_at is not None and now >= self._save_at:
             self._save()
         self.setpoint = self._pose_at(now)
@@ -383,9 +386,16 @@ class SimArm:
 
     def _go_limp(self, now: float) -> None:
         self._hold(now)
-        self._soft_t0, self._attached, self._done_seq = None, 0, None
+        self._cut()
+        self._soft_t0, self._attached = None, 0
         self.state = "OFF"
         self._save()
+
+    def _cut(self) -> None:
+        """A motion ended short of its target: no @DONE, and PING's <mseq> becomes "-"."""
+        if self._done_seq is not None:
+            self._mseq = None
+        self._done_seq = None
 
     def _done(self) -> bytes:
         seq, self._done_seq = self._done_seq, None
@@ -423,7 +433,7 @@ class SimArm:
                             P.N_JOINTS, self._attached_at_start + int(el // SOFT_START_S) + 1
                         )
                         self._soft_t0 = None
-                    self._done_seq = None
+                    self._cut()
                     self.state = "ESTOP"
                     self._save()
                 out += P.encode_event("ESTOP")
@@ -473,6 +483,7 @@ class SimArm:
             return self._error(f.seq, "VERB", f.verb)
         if f.verb == "HELLO":
             self._last, self._last_reply, self._mseq = None, b"", None
+            self._wdt_lock = False
             return self._hello(f.seq)
         if f.verb in P.TEXT_VERBS and self.protocol < 2:  # the old firmware has no NAME
             return self._error(f.seq, "VERB", f.verb)
@@ -578,6 +589,7 @@ class SimArm:
         else:
             self.state = "IDLE"  # from ESTOP (cleared) or IDLE: a brake under way goes on
         self._mseq = self._done_seq = seq
+        self._wdt_lock = False
         pose = self._wire_pose(now)
         self.executed.append(Executed(seq, "ENABLE", pose, pose, ms, now))
         reply = P.encode_reply(seq, True, ms, *pose)
@@ -592,7 +604,7 @@ class SimArm:
         if verb == "STOP":
             if self.state in ("MOVING", "STREAM"):
                 self._hold(now)
-                self._done_seq = None  # the stopped motion gets no @DONE
+                self._cut()  # the stopped motion gets no @DONE
                 if self._soft_t0 is None:  # a soft start goes on attaching: MOVING until then
                     self.state = "IDLE"
                 self._save()
@@ -622,7 +634,11 @@ class SimArm:
             return self._start_motion(seq, verb, target, ms, now)
         if verb == "S":
             target = tuple(f.args)
-            bad = self._check_target(seq, target, now) or self._check_state(seq)
+            bad = self._check_target(seq, target, now)
+            if not bad and self.state not in ("OFF", "ESTOP") and self._wdt_lock:
+                # after the watchdog, a stream resumes only by ENABLE (or a new session)
+                bad = self._error(seq, "DISABLED", "WDT")
+            bad = bad or self._check_state(seq)
             bad = bad or self._check_path(seq, target, now)
             if bad:
                 return bad

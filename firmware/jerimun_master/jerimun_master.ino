@@ -1,22 +1,33 @@
 // Jeri-Mun master bench: the hand-held board of the paper, one potentiometer per joint.
 //
 //   A0..A4   potentiometers for joints 1..5 (wiper; ends on 5 V and GND)
-//   D2       emergency-stop push button to GND: sends '!' at once
+//   D2       emergency-stop push button to GND (INT0): '!' from the interrupt as it is pressed,
+//            ahead of anything queued, then again every 50 ms while it is held; nothing else
+//            (no S, no K, no relayed frame) leaves while it is held
 //   D4       ENABLE push button to GND: sends ENABLE (the arm's soft start)
-//   D13      the on-board LED blinks when a target is refused here (out of reach, invalid)
+//   D13      the on-board LED: blinks when a target is refused here (out of reach, invalid);
+//            steady while the arm is picking up the pots (the slow first move, below)
 //   D0/D1    the hardware UART: the USB cable to the PC AND the HC-05 (TX -> HC-05 RX through
 //            the 1k/2k divider; HC-05 TX not connected). See docs/hardware.md.
 //
 // What it sends (docs/protocol.md, its own sequence numbers):
-//   * a pot moved past its dead band: "S q1..q5" (joint angles from the pots, tenths of a degree),
-//     at most one frame per 42 ms (a 40-byte frame's time at 9600 baud), a keepalive K every
-//     200 ms for 2 s after the last change so the arm's 500 ms watchdog never stops a stream;
+//   * the first pot touch (after power-up, an ENABLE, a stop, an x y z move): a SLOW move to the
+//     pots' pose, "M q1..q5 3000" (the master cannot hear where the arm is: its HC-05 TXD is not
+//     connected), the LED steady meanwhile; only once that move's time is over do the pots
+//     stream, so a 2 degree nudge of one knob never sends the other four joints off at full speed;
+//   * then a pot moved past its dead band: "S q1..q5" (joint angles from the pots, tenths of a
+//     degree), at most one frame per 42 ms (a 40-byte frame's time at 9600 baud), a keepalive K
+//     every 200 ms for 2 s after the last change so the arm's 500 ms watchdog never stops a
+//     stream. The keepalive runs from the Timer2 interrupt (1 kHz), so nothing loop() does
+//     can hold it up. The master checks each target pose (the LED blinks for a refused one);
+//     the path is the arm's to check (its check is bounded; the master's was not: 240-396 ms
+//     of soft float in which the stop button was not even read);
 //   * a line "x y z" (mm) on the USB serial: inverse kinematics here (the paper's elbow-up
 //     solution, a4 parallel to the bench; jm_ik), checked by the same validator as the arm's,
 //     then "M q1..q5 0" (as fast as the arm's speed limits allow), and a keepalive K every
-//     200 ms until that move's duration (worked out here as the arm does, jm::Motion) and
-//     500 ms more are over: the master cannot hear @DONE, so it keeps the link alive for as
-//     long as the move can take;
+//     200 ms for twice that move's duration (worked out here as the arm does, jm::Motion) and
+//     1 s more: the master cannot hear @DONE, and the arm's path check, run as the move goes,
+//     may pause it (a 455 ms move took 610 ms), so it keeps the link alive with a margin;
 //   * a line starting with '#' on the USB serial: relayed to the arm unchanged (the PC built it
 //     with jerimun.protocol, CRC and all); a '!' anywhere: relayed at once.
 // Why IK here and not passed through: protocol 1 carries joint angles only (a frame for x y z
@@ -26,37 +37,91 @@
 // the PC straight to the arm's Bluetooth port (jerimun.connect).
 #include <Arduino.h>
 #include <stdlib.h>
+#include <util/atomic.h>
 
 #include "jm_config.h"
 #include "jm_ik.h"
 #include "jm_motion.h"
 #include "jm_protocol.h"
 #include "jm_validate.h"
+#include "master_uart.h"
 
 #ifndef JM_BAUD
 #define JM_BAUD 9600UL  // the HC-05's factory data baud (UBRR 207 with U2X: +0.16 %)
 #endif
 
 static const uint8_t kPots[jm::kJoints] = {A0, A1, A2, A3, A4};
-static const uint8_t kEstopPin = 2, kEnablePin = 4, kLedPin = 13;
+static const uint8_t kEnablePin = 4, kLedPin = 13;  // (the stop button: D2, INT0)
 static const int kDeadBand = 4;            // ADC counts: about 0.7 deg on a 180 deg joint
 static const uint16_t kMinGapMs = 42;
 static const uint16_t kKeepAliveMs = 200;
 static const uint16_t kKeepAliveForMs = 2000;
+static const uint16_t kRepeatStopMs = 50;  // '!' again while the button is held
+static const uint16_t kPickupMs = 3000;    // the slow first move onto the pots' pose
+static const uint16_t kSoftStartMs = 1200; // after ENABLE: the arm's soft start (1 s) and margin
+static const char kK[] = "#0 K*4D\n";       // the keepalive (its seq is never remembered)
+
+volatile uint32_t g_clock_ms = 0;           // Timer2, 1 kHz (master_uart.h)
+static volatile uint32_t g_keep_until = 0;  // the link is kept alive until then
+static volatile uint32_t g_last_bang = 0;   // the last '!'
+static volatile bool g_pressed = false;     // the stop button is down
+static volatile bool g_stopped = false;     // a stop was sent since loop() last looked
 
 static int16_t g_raw_sent[jm::kJoints];
 static bool g_have_sent = false;
+static bool g_picked = false;     // the arm is on the pots' pose: the pots may stream
 static uint8_t g_seq = 0;
-static uint32_t g_last_send = 0, g_last_change = 0, g_led_until = 0;
-static uint32_t g_alive_until = 0;  // keep the link alive until then (a move under way)
-static bool g_changed = false;  // a pot has moved since power-up (keep-alive from then on)
+static uint32_t g_led_until = 0, g_quiet_until = 0, g_pickup_until = 0, g_last_read = 0;
 static char g_line[48];
 static uint8_t g_line_n = 0;
 static bool g_line_over = false;
-static bool g_estop_was = false, g_enable_was = false;
+static bool g_enable_was = false;
 static float g_last_q[jm::kJoints] = {0, 0, 0, 0, 0};  // tenths: the last target sent
 
-static void send_frame(const char *verb, const int32_t *args, uint8_t n) {
+static void stop_now() {  // interrupts off: from an ISR, or inside an ATOMIC_BLOCK
+  uart_hold(true);
+  uart_estop();
+  g_last_bang = g_clock_ms;
+  g_pressed = true;
+  g_stopped = true;
+}
+
+ISR(INT0_vect) { stop_now(); }  // the stop button: its falling edge
+
+ISR(TIMER2_COMPA_vect) {
+  uint32_t now = ++g_clock_ms;
+  if (!(PIND & _BV(PD2))) {  // held: '!' every 50 ms, nothing else
+    if (!g_pressed) stop_now();
+    else if (now - g_last_bang >= kRepeatStopMs) {
+      uart_estop();
+      g_last_bang = now;
+    }
+    return;
+  }
+  if (g_pressed) {
+    g_pressed = false;
+    uart_hold(false);
+  }
+  if ((int32_t)(g_keep_until - now) > 0 && now - uart_last_send_ms() >= kKeepAliveMs)
+    uart_send(kK, sizeof kK - 1);
+}
+
+static void keep_alive_for(uint32_t ms) {
+  uint32_t until = master_clock_ms() + ms;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    if ((int32_t)(until - g_keep_until) > 0) g_keep_until = until;
+  }
+}
+
+// Queue a whole line; waits for room, gives up (false) while the stop button is held.
+static bool send_line(const char *buf, size_t len) {
+  while (!uart_send(buf, len)) {
+    if (g_pressed) return false;
+  }
+  return true;
+}
+
+static bool send_frame(const char *verb, const int32_t *args, uint8_t n) {
   char buf[jm::kMaxFrame + 8];
   g_seq = (uint8_t)((g_seq + 1) % 100);
   size_t at = jm::put_str(buf, 0, sizeof buf, "#");
@@ -67,39 +132,40 @@ static void send_frame(const char *verb, const int32_t *args, uint8_t n) {
     at = jm::put_str(buf, at, sizeof buf, " ");
     at = jm::put_int(buf, at, sizeof buf, args[i]);
   }
-  size_t len = jm::seal(buf, at, sizeof buf);
-  Serial.write((const uint8_t *)buf, len);
-  g_last_send = millis();
+  return send_line(buf, jm::seal(buf, at, sizeof buf));
 }
 
-static void refused() { g_led_until = millis() + 300; }
+static void refused() { g_led_until = master_clock_ms() + 300; }
 
 static int16_t pot_tenths(uint8_t j, int raw) {
   int32_t lo = JM_CFG(jm::cfg::kLoTenths, j), hi = JM_CFG(jm::cfg::kHiTenths, j);
   return (int16_t)(lo + (hi - lo) * (int32_t)raw / 1023);
 }
 
-// A target the arm would refuse is not sent: out of the pose check, or the straight path from
-// the last target sent (the arm checks from where it is, which is on the way to that target).
-static bool send_target(const char *verb, const int16_t t[jm::kJoints], bool with_ms) {
+// A target pose the arm would refuse is not sent (the LED blinks). The path is the arm's to
+// check: its check is bounded (60 ms a frame); here a whole path took up to 400 ms.
+// ms < 0: an S frame; else an M frame of that duration (0: as fast as allowed).
+static bool send_target(const int16_t t[jm::kJoints], int32_t ms) {
   float q[jm::kJoints];
   for (uint8_t j = 0; j < jm::kJoints; j++) q[j] = t[j];
   char why[24];
-  if (!jm::pose_ok(q, why, sizeof why) || !jm::path_ok(g_last_q, q, why, sizeof why)) {
+  if (!jm::pose_ok(q, why, sizeof why)) {
     refused();
     return false;
   }
   int32_t args[jm::kJoints + 1];
   for (uint8_t j = 0; j < jm::kJoints; j++) args[j] = t[j];
-  args[jm::kJoints] = 0;  // M: as fast as the speed limits allow
-  send_frame(verb, args, with_ms ? jm::kJoints + 1 : jm::kJoints);
-  if (with_ms) {  // how long the arm will take (its own rule), then keep it fed that long
+  args[jm::kJoints] = ms;
+  if (!send_frame(ms < 0 ? "S" : "M", args, ms < 0 ? jm::kJoints : jm::kJoints + 1)) return false;
+  uint32_t T = 0;
+  if (ms >= 0) {  // how long the arm will take (its own rule), then keep it fed twice that
     int16_t from[jm::kJoints];
     for (uint8_t j = 0; j < jm::kJoints; j++) from[j] = jm::round_tenths(g_last_q[j]);
     jm::Motion m;
     m.reset(from);
-    g_alive_until = millis() + m.ease_duration(t, 0, 1.0f) + 500;
+    T = m.ease_duration(t, (uint32_t)ms, 1.0f);
   }
+  keep_alive_for(ms < 0 ? kKeepAliveForMs : 2 * T + 1000);
   for (uint8_t j = 0; j < jm::kJoints; j++) g_last_q[j] = q[j];
   return true;
 }
@@ -123,12 +189,18 @@ static void handle_xyz(const char *s) {
   }
   int16_t t[jm::kJoints];
   for (uint8_t j = 0; j < jm::kJoints; j++) t[j] = jm::round_tenths(q[j] * 10.0f);
-  send_target("M", t, true);
+  if (send_target(t, 0)) {
+    g_picked = false;  // the arm is off the pots' pose now: the next touch picks up slowly
+    g_quiet_until = master_clock_ms() + 2000;
+  }
 }
 
 static void handle_usb_byte(uint8_t b) {
   if (b == '!') {  // the emergency stop passes through at once, whatever else is going on
-    Serial.write('!');
+    ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+      uart_estop();
+      g_stopped = true;
+    }
     g_line_n = 0;
     g_line_over = false;
     return;
@@ -138,9 +210,8 @@ static void handle_usb_byte(uint8_t b) {
       if (g_line[g_line_n - 1] == '\r') g_line_n--;
       g_line[g_line_n] = 0;
       if (g_line[0] == '#') {
-        Serial.write((const uint8_t *)g_line, g_line_n);  // the PC's own frame, unchanged
-        Serial.write('\n');
-        g_last_send = millis();
+        g_line[g_line_n] = '\n';  // the PC's own frame, unchanged
+        send_line(g_line, g_line_n + 1);
       } else if (g_line_n > 0) {
         handle_xyz(g_line);
       }
@@ -153,7 +224,7 @@ static void handle_usb_byte(uint8_t b) {
   else g_line_over = true;
 }
 
-static void read_pots(uint32_t now) {
+static void read_pots() {
   int raw[jm::kJoints];
   bool moved = !g_have_sent;
   for (uint8_t j = 0; j < jm::kJoints; j++) {
@@ -162,48 +233,72 @@ static void read_pots(uint32_t now) {
     raw[j] = (int)(sum / 4);
     if (g_have_sent && abs(raw[j] - g_raw_sent[j]) > kDeadBand) moved = true;
   }
-  if (!moved || now - g_last_send < kMinGapMs) return;
-  int16_t t[jm::kJoints];
-  for (uint8_t j = 0; j < jm::kJoints; j++) t[j] = pot_tenths(j, raw[j]);
   if (!g_have_sent) {  // at power-up: take the pots as they are, send nothing until one moves
     for (uint8_t j = 0; j < jm::kJoints; j++) g_raw_sent[j] = raw[j];
     g_have_sent = true;
     return;
   }
-  if (send_target("S", t, false)) {
-    for (uint8_t j = 0; j < jm::kJoints; j++) g_raw_sent[j] = raw[j];
-    g_last_change = now;
-    g_changed = true;
+  // the clock read now, not at the top of loop(): a frame sent since (the Timer2 keepalive)
+  // must never make the gap negative (it used to wrap round, and the rate limit with it)
+  uint32_t now = master_clock_ms();
+  if (!moved || g_pressed || (int32_t)(now - g_quiet_until) < 0 ||
+      (int32_t)(now - uart_last_send_ms()) < (int32_t)kMinGapMs)
+    return;
+  int16_t t[jm::kJoints];
+  for (uint8_t j = 0; j < jm::kJoints; j++) t[j] = pot_tenths(j, raw[j]);
+  bool first = !g_picked;
+  if (!send_target(t, first ? (int32_t)kPickupMs : -1)) return;
+  for (uint8_t j = 0; j < jm::kJoints; j++) g_raw_sent[j] = raw[j];
+  if (first) {  // the slow move onto the pots: nothing streams until it is over
+    g_picked = true;
+    g_pickup_until = g_quiet_until = now + kPickupMs + 200;
   }
 }
 
 void setup() {
-  pinMode(kEstopPin, INPUT_PULLUP);
+  pinMode(2, INPUT_PULLUP);
   pinMode(kEnablePin, INPUT_PULLUP);
   pinMode(kLedPin, OUTPUT);
-  Serial.begin(JM_BAUD);
+  uart_begin(JM_BAUD);
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    TCCR2A = _BV(WGM21);  // Timer2: CTC at 16 MHz / 64 / 250 = 1 kHz (the core set it for PWM)
+    TCCR2B = _BV(CS22);
+    OCR2A = 249;
+    TCNT2 = 0;
+    TIFR2 = _BV(OCF2A);
+    TIMSK2 = _BV(OCIE2A);
+    EICRA = _BV(ISC01);  // INT0 on D2's falling edge: the stop button pressed
+    EIFR = _BV(INTF0);
+    EIMSK = _BV(INT0);
+  }
   send_frame("HELLO", nullptr, 0);  // a new session: the arm forgets old sequence numbers
 }
 
 void loop() {
-  uint32_t now = millis();
-  bool estop = digitalRead(kEstopPin) == LOW;
-  if (estop && !g_estop_was) Serial.write('!');
-  g_estop_was = estop;
-  bool enable = digitalRead(kEnablePin) == LOW;
-  if (enable && !g_enable_was && !estop) send_frame("ENABLE", nullptr, 0);
-  g_enable_was = enable;
-  while (Serial.available() > 0) handle_usb_byte((uint8_t)Serial.read());
-  static uint32_t last_read = 0;
-  if (now - last_read >= 20) {
-    last_read = now;
-    read_pots(now);
+  bool stopped;
+  ATOMIC_BLOCK(ATOMIC_RESTORESTATE) {
+    stopped = g_stopped;
+    g_stopped = false;
+    if (stopped) g_keep_until = g_clock_ms;  // the arm is stopped: nothing to keep alive
   }
-  // K: never answered, never remembered (protocol 2), so the PC's own frames relayed through
-  // here keep their sequence memory on the arm
-  bool streaming = g_changed && now - g_last_change < kKeepAliveForMs;
-  bool moving = (int32_t)(g_alive_until - now) > 0;
-  if ((streaming || moving) && now - g_last_send >= kKeepAliveMs) send_frame("K", nullptr, 0);
-  digitalWrite(kLedPin, (int32_t)(g_led_until - now) > 0 ? HIGH : LOW);
-  delay(1);  // buttons: 1 ms of debounce is plenty with edge detection and the 20 ms pot tick
+  if (stopped) {
+    g_picked = false;  // after ENABLE the arm holds where it stopped: pick up slowly again
+    g_pickup_until = 0;
+  }
+  uint32_t now = master_clock_ms();
+  bool enable = digitalRead(kEnablePin) == LOW;
+  if (enable && !g_enable_was && !g_pressed && send_frame("ENABLE", nullptr, 0)) {
+    g_picked = false;
+    g_quiet_until = now + kSoftStartMs;  // the soft start refuses motion (BUSY) meanwhile
+  }
+  g_enable_was = enable;
+  int b;
+  while ((b = uart_read()) >= 0) handle_usb_byte((uint8_t)b);
+  if (now - g_last_read >= 20) {
+    g_last_read = now;
+    read_pots();
+  }
+  bool picking = (int32_t)(g_pickup_until - now) > 0;
+  bool blink = (int32_t)(g_led_until - now) > 0 && ((now >> 6) & 1);
+  digitalWrite(kLedPin, picking || blink ? HIGH : LOW);
 }

@@ -64,7 +64,7 @@ void Slave::estop() {
     motion_.hold();
     check_.cancel();
     soft_starting_ = false;  // paused: ENABLE attaches the joints still limp
-    motion_seq_ = -1;
+    cut_motion();
     state_ = S_ESTOP;
     save_if_changed();
   } else if (state_ == S_OFF) {
@@ -170,6 +170,10 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
     reply_err(c.seq, "DISABLED", p_.servo_frozen() ? "ESTOP" : state_name(state_));
     return true;
   }
+  if (c.verb == V_S && wdt_lock_) {  // the link dropped: a stream resumes only by ENABLE
+    reply_err(c.seq, "DISABLED", "WDT");
+    return true;
+  }
   if (state_ == S_MOVING || soft_starting_) {
     reply_err(c.seq, "BUSY", "MOVING");
     return true;
@@ -197,7 +201,7 @@ void Slave::check_ahead() {
     motion_.hold();
     state_ = S_IDLE;
     event("HALT", check_seq_);
-    motion_seq_ = -1;
+    cut_motion();
     save_if_changed();
     return;
   }
@@ -244,6 +248,7 @@ void Slave::execute(Command &c) {
       at = put_name(words, at, kWordsCap);
 #endif
       reply_ok_words(c.seq, words);
+      wdt_lock_ = false;  // a new session: S is accepted again
       last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
       last_motion_seq_ = -1;
       return;
@@ -300,7 +305,7 @@ void Slave::execute(Command &c) {
       if (state_ == S_MOVING || state_ == S_STREAM) {
         motion_.hold();
         check_.cancel();
-        motion_seq_ = -1;  // "the stopped motion gets no @DONE"
+        cut_motion();  // "the stopped motion gets no @DONE"
         // a soft start is not a motion of the setpoint: the joints still limp get attached
         // on schedule, and the state stays MOVING until they are
         if (!soft_starting_) state_ = S_IDLE;
@@ -367,6 +372,7 @@ void Slave::execute(Command &c) {
           state_ = S_MOVING;
         }
       }
+      wdt_lock_ = false;  // a confirmed ENABLE: S is accepted again
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
       at = put_int(words, 0, kWordsCap, (int32_t)T);
       at = put_pose(words, at, kWordsCap, motion_);
@@ -395,6 +401,13 @@ void Slave::execute(Command &c) {
   }
 }
 
+// A motion ended short of its target: no @DONE, and PING's <mseq> becomes "-" (docs/protocol.md
+// 3, PING: <mseq> names a motion still running or one that reached its target, never one stopped).
+void Slave::cut_motion() {
+  if (motion_seq_ >= 0) last_motion_seq_ = -1;
+  motion_seq_ = -1;
+}
+
 void Slave::go_limp() {
   for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
   attached_ = 0;
@@ -402,7 +415,7 @@ void Slave::go_limp() {
   motion_.hold();
   check_.cancel();
   soft_starting_ = false;
-  motion_seq_ = -1;  // a motion ended so gets no @DONE
+  cut_motion();  // a motion ended so gets no @DONE
   state_ = S_OFF;
   save_if_changed();
 }
@@ -441,9 +454,11 @@ void Slave::tick() {
     if (now - last_valid_ms_ > kWatchdogMs) {
       // "no valid frame for 500 ms": slow to a hold, report @WDT
       motion_.brake(now);
-      motion_seq_ = -1;
+      int8_t cut = motion_seq_;  // "@WDT <seq>": the move it stopped (a stream's: "@WDT")
+      cut_motion();
       state_ = S_IDLE;
-      event("WDT", -1);
+      wdt_lock_ = true;
+      event("WDT", cut);
     }
   }
   if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {

@@ -95,7 +95,8 @@ class Slave {
 
   void check_ahead();
   void poll_rail();
-  void go_limp();  // every servo detached, the motion ended where it is, state OFF
+  void go_limp();
+  void cut_motion();  // every servo detached, the motion ended where it is, state OFF
 
   Platform &p_;
   LineAssembler la_;
@@ -124,6 +125,10 @@ class Slave {
   uint32_t handled_ = 0;
   uint32_t skipped_ = 0;
   uint8_t rail_ = 1;  // the rail as last reported (a rail absent at power-up is reported)
+  // The watchdog stopped the arm: S is refused DISABLED WDT until an ENABLE or a HELLO, so a
+  // link that drops and comes back (a master bench still streaming its pots) never makes the
+  // arm follow again by itself.
+  bool wdt_lock_ = false;
 };
 
 }  // namespace jm

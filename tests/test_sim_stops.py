@@ -1,4 +1,4 @@
-"""The servo rail in the Python twin (``jerimun.sim.SimArm``, ``Hardware.servo_rail``): what the
+"""Stops in the Python twin (issue 26). The servo rail in the Python twin (``jerimun.sim.SimArm``, ``Hardware.servo_rail``): what the
 firmware does when the e-stop switch cuts the servos' supply (tests/test_firmware_rail.py runs
 the same on the AVR build). A motion cut by it fails with the reason; nothing restarts until an
 ENABLE, which is refused while the rail is cut."""
@@ -44,3 +44,18 @@ def test_a_move_cut_by_the_rail_fails_with_the_reason():
         assert link.state().state == "OFF"
         link.enable()
         assert link.state().state == "IDLE"
+
+
+def test_after_the_watchdog_the_twin_refuses_s_until_enable_or_hello():
+    sim = SimArm(validate=False)
+    sim.receive(encode_command(1, "ENABLE"), now=0.0)
+    sim.tick(now=1.0)
+    assert sim.receive(encode_command(2, "S", 800, 0, 0, 0, 0), now=1.0) == b""
+    assert sim.tick(now=1.6) == b"@WDT*0D\n"  # the link dropped
+    refused = sim.receive(encode_command(3, "S", 300, 0, 0, 0, 0), now=2.0)
+    assert refused.startswith(b"$3 ERR DISABLED WDT*")
+    assert sim.receive(encode_command(4, "ENABLE"), now=2.0).startswith(b"$4 OK 0 ")
+    assert sim.receive(encode_command(5, "S", 300, 0, 0, 0, 0), now=2.0) == b""
+    sim.tick(now=3.0)  # the watchdog again, then a new session
+    sim.receive(encode_command(6, "HELLO"), now=3.0)
+    assert sim.receive(encode_command(7, "S", 0, 0, 0, 0, 0), now=3.0) == b""

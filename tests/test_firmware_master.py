@@ -1,0 +1,154 @@
+"""The master bench's stop button, timed on the simulated clock (issue 26, item 2).
+
+The master used to poll D2 once a pass of ``loop()``, and a pass blocked 240-396 ms in its own
+full path check: a 100 ms tap during a pot swing sent no ``!``, 3 of 4 taps of 80 ms on a
+refused target were never sent, and held, ``!`` left 84 ms late after an S frame, S and K kept
+going, and ``!`` was never repeated. Now ``!`` goes from the INT0 interrupt, ahead of anything
+queued, and again every 50 ms from the Timer2 interrupt while the button is held; nothing else
+leaves meanwhile. The first pot touch is a slow M onto the pots (the master cannot hear where
+the arm is), the LED steady, and only then do the pots stream.
+
+One scenario, scripted on the simulated clock (the harness's ``-w``: every pot and pin change
+is in place at cycle 0, so the machine's load changes nothing), runs the master's ELF in simavr
+without pacing; the tests read the bytes it wrote from the harness's log.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import test_firmware as tf
+from test_firmware import F_CPU, Board, Raw, lines_in_time, words
+
+from jerimun.protocol import encode_command, parse_line
+
+board, firmware = tf.board, tf.firmware  # the fixtures of test_firmware.py
+
+#: press to '!' written: the byte already on the wire finishes first (1.04 ms at 9600 baud)
+BANG_WITHIN_S = 0.0011
+MV_PER_COUNT = 5000 / 1023
+
+
+def mv(joint: int, deg: float) -> int:
+    """The wiper voltage (mV) of joint ``joint``'s pot at ``deg`` (default limits)."""
+    lo, hi = (-80.0, 60.0) if joint == 2 else (-80.0, 80.0)
+    return round((deg - lo) / (hi - lo) * 1023 * MV_PER_COUNT)
+
+
+def ramp(ch: int, t0: float, t1: float, v0: int, v1: int, step: float = 0.01) -> list[str]:
+    n = round((t1 - t0) / step)
+    return [f"{t0 + k * step:.3f} adc {ch} {round(v0 + (v1 - v0) * k / n)}" for k in range(n + 1)]
+
+
+HOLD = (4.6, 5.6)  # held 1 s during swing A
+TAP = (9.5, 9.6)  # 100 ms during swing B
+REFUSED_TAPS = [(13.3 + 0.3 * k, 13.38 + 0.3 * k) for k in range(4)]  # 80 ms each
+END = 14.6
+
+
+def scenario() -> str:
+    lines = ["0 pin D2 1", "0 pin D4 1"]
+    lines += [f"0 adc {ch} {mv(ch, 0)}" for ch in range(5)]
+    lines.append(f"0.300 adc 1 {mv(1, -10)}")  # the first touch: the slow pick-up move
+    lines += ramp(1, 4.0, 6.0, mv(1, -10), mv(1, -40))  # swing A, the shoulder
+    lines += ramp(2, 9.0, 11.0, mv(2, 0), mv(2, 30))  # swing B, the elbow
+    # a target the master refuses (the wrist in the bench): 4 taps of 80 ms meanwhile
+    lines += [f"13.000 adc 1 {mv(1, 60)}", f"13.000 adc 2 {mv(2, 30)}"]
+    for a, b in [HOLD, TAP, *REFUSED_TAPS]:
+        lines += [f"{a:.3f} pin D2 0", f"{b:.3f} pin D2 1"]
+    return "\n".join(sorted(lines, key=lambda x: float(x.split()[0])))
+
+
+@pytest.fixture(scope="module")
+def run(firmware, tmp_path_factory):
+    b = Board(tmp_path_factory.mktemp("master"), "master", elf="jerimun_master.elf",
+              realtime=False, script=scenario(), limit=END, seed=1)
+    try:
+        b.proc.wait(180)
+    finally:
+        b.close()
+    log = b.log.read_text().splitlines()
+    presses = [int(w[1]) / F_CPU for w in (x.split() for x in log)
+               if len(w) == 5 and w[0] == "X" and w[2:] == ["pin", "D2", "0"]]
+    _, uart = b.records()
+    sent = [(t, byte) for k, t, byte in uart if k == "T"]
+    frames = [(t, parse_line(line)) for t, line in lines_in_time(
+        [(k, t, byte) for k, t, byte in uart if byte != 0x21], "T", first=True)]
+    led = [(int(w[1]) / F_CPU, int(w[2]) / F_CPU) for w in (x.split() for x in log)
+           if len(w) == 3 and w[0] == "6"]
+    return presses, sent, frames, led
+
+
+def bangs(sent, t0: float, t1: float) -> list[float]:
+    return [t for t, byte in sent if byte == 0x21 and t0 <= t <= t1]
+
+
+def test_the_first_touch_is_a_slow_move_with_the_led_on_and_then_the_pots_stream(run):
+    _, _, frames, led = run
+    after = [(t, f) for t, f in frames if t > 0.3]
+    t_m, m = after[0]
+    assert m.verb == "M" and m.args[5] == 3000, m  # slow, not S at full speed
+    assert m.args[1] == pytest.approx(-100, abs=10) and m.args[0] == pytest.approx(0, abs=10)
+    assert not [f for t, f in after if f.verb == "S" and t < t_m + 3.0], "streamed too soon"
+    assert [f for t, f in after if f.verb == "S" and 4.0 < t < HOLD[0]], "then it streams"
+    on = [w for t, w in led if abs(t - t_m) < 0.05]
+    assert on and on[0] >= 3.0, led[:3]  # the LED steady through the pick-up
+
+
+def test_a_held_stop_repeats_every_50_ms_and_nothing_else_leaves(run):
+    presses, sent, frames, _ = run
+    (t_press,) = [t for t in presses if abs(t - HOLD[0]) < 0.01]
+    assert [f for t, f in frames if f.verb == "S" and HOLD[0] - 0.3 < t < HOLD[0]], \
+        "S frames were flowing when the button was pressed"
+    during = [(t, byte) for t, byte in sent if t_press <= t <= HOLD[1]]
+    assert during and all(byte == 0x21 for _, byte in during), bytes(b for _, b in during)[:40]
+    b = [t for t, _ in during]
+    assert b[0] - t_press <= BANG_WITHIN_S, b[0] - t_press
+    gaps = np.diff(b)
+    assert len(b) >= 20 and gaps.max() <= 0.052 and gaps.min() >= 0.048, gaps
+
+
+def test_a_100_ms_tap_during_a_pot_swing_is_sent_at_once(run):
+    presses, sent, frames, _ = run
+    (t_press,) = [t for t in presses if abs(t - TAP[0]) < 0.01]
+    assert [f for t, f in frames if f.verb == "S" and TAP[0] - 0.3 < t < TAP[0]], "mid-swing"
+    got = bangs(sent, t_press, TAP[1])
+    assert got and got[0] - t_press <= BANG_WITHIN_S, (got, t_press)
+    assert not [t for t, byte in sent if t_press <= t <= TAP[1] and byte != 0x21]
+
+
+def test_every_80_ms_tap_on_a_refused_target_is_sent(run):
+    presses, sent, frames, led = run
+    for a, b in REFUSED_TAPS:
+        (t_press,) = [t for t in presses if abs(t - a) < 0.01]
+        got = bangs(sent, t_press, b)
+        assert got and got[0] - t_press <= BANG_WITHIN_S, (a, got)
+    # the target was refused here (no frame for it), the LED blinking
+    assert not [f for t, f in frames if f.verb in ("S", "M") and 13.0 <= t <= END]
+    assert [t for t, _ in led if 13.0 <= t <= END]
+
+
+def test_after_a_link_drop_the_arm_never_follows_a_stream_again_by_itself(board):
+    """A master still streaming after its link dropped and came back: the slave refuses S
+    (DISABLED WDT) until an ENABLE (the master's button) or a new session (HELLO)."""
+    b = board()
+    raw = Raw(b.pty)
+    try:
+        raw.hello()
+        raw.cmd("ENABLE")
+        raw.wait_event(b"DONE", timeout=20)
+        for k in range(3):
+            raw.send(encode_command(30 + k, "S", 300, -100, 100, 0, 0))
+        raw.wait_event(b"WDT", timeout=10, ping_every=None)  # the link drops
+        assert words(raw.cmd("S", 0, 0, 0, 0, 0)) == ("ERR", "DISABLED", "WDT")
+        assert words(raw.cmd("PING"))[1] == "IDLE"
+        assert words(raw.cmd("ENABLE"))[:2] == ("OK", "0")  # the operator's ENABLE
+        raw.send(encode_command(40, "S", 0, 0, 0, 0, 0))  # accepted: no reply
+        assert raw.line(0.3) is None
+        raw.wait_event(b"WDT", timeout=10, ping_every=None)
+        raw.hello()  # a new session
+        raw.send(encode_command(41, "S", 100, 0, 0, 0, 0))
+        assert raw.line(0.3) is None
+        assert words(raw.cmd("PING"))[1] == "STREAM"
+    finally:
+        raw.close()
