@@ -55,6 +55,7 @@ DEFAULT_BAUD = 9600  # the HC-05's factory setting
 _S_FRAME = 34  # bytes of the widest stream frame
 _LEAD_S = 0.004  # a frame may be written this long before the line is free (see Link._lead)
 _KEEPALIVE = P.encode_command(0, "K")  # protocol 2: feeds the watchdog, never answered
+_MOTION_VERBS = ("M", "HOME", "ENABLE")
 # At most 20 S frames a second: what the arm can take in (its path check of a target takes up to
 # 40 ms on the 328P), and a slider needs no more. A burst after an HC-05 stall then holds at
 # most seven frames in the arm's 256-byte receive queue, and the arm skips to the newest.
@@ -186,6 +187,7 @@ class _Request:
     sent_at: float = 0.0
     resend_soon: bool = False  # a damaged line came back: resend as soon as the line is free
     last_err: P.Frame | None = None  # the last "can't read that" error the arm sent for it
+    stopped: tuple[str, str] | None = None  # a motion frame: (code, why) of a stop heard since
 
     def finish(self, reply: P.Frame | None = None, error: BaseException | None = None) -> None:
         self.reply, self.error = reply, error
@@ -769,8 +771,10 @@ class Link:
         # 2c. while something waits for its reply (a lost one, a latency spike), the keepalive
         #     is K: never answered and never remembered, so it is safe to send at any time and
         #     a resend of the frame in flight is still recognised as a repeat
-        if (self._current is not None and self._speaks_k() and self._keepalive_due(now)
-                and self._line_ready(now, 8)):
+        #     (at half the interval: a 0.3 s stall on top of it still leaves the arm under 500 ms
+        #     without a frame)
+        if (self._current is not None and self._speaks_k()
+                and self._keepalive_due(now, self.keepalive / 2) and self._line_ready(now, 8)):
             self._write(_KEEPALIVE, now)
             self.stats["keepalive"] += 1
         # 3. nothing in flight: the next request, else the newest stream target, else keepalive
@@ -850,11 +854,20 @@ class Link:
         info = getattr(self, "info", None)
         return info is None or info.protocol >= 2
 
-    def _keepalive_due(self, now: float) -> bool:
-        """A motion may be running (until its @DONE) or the stream is active, and nothing was
-        sent for ``keepalive`` seconds."""
-        if self.keepalive <= 0 or now - self._last_sent < self.keepalive:
+    def _motion_in_flight(self) -> bool:
+        """A motion frame has been written and its reply is awaited: the arm may be running it
+        already (its reply lost or slow), so the watchdog must be fed from the moment it left."""
+        cur = self._current
+        return cur is not None and cur.verb in _MOTION_VERBS and cur.tries > 0
+
+    def _keepalive_due(self, now: float, interval: float | None = None) -> bool:
+        """A motion may be running (from the moment its frame was written until its @DONE) or
+        the stream is active, and nothing was sent for ``interval`` (``keepalive``) seconds."""
+        interval = self.keepalive if interval is None else interval
+        if self.keepalive <= 0 or now - self._last_sent < interval:
             return False
+        if self._motion_in_flight():
+            return True
         with self._lock:
             return bool(self._motions) or self._stream_active
 
@@ -928,8 +941,11 @@ class Link:
                 # validator can send such a path; docs/protocol.md, @HALT)
                 seq = int(f.words[1])
                 m = self._motions.pop(seq, None)
+                why = "the arm's own path check refused the path ahead; it stopped short"
+                cur = self._current
+                if self._motion_in_flight() and cur is not None and cur.seq == seq:
+                    cur.stopped = ("COLLISION", why)
                 if m is not None:
-                    why = "the arm's own path check refused the path ahead; it stopped short"
                     m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}",
                                        "COLLISION", why))
                     self._done[seq] = m
@@ -946,6 +962,13 @@ class Link:
                     "RAIL": "the servo supply was cut (the e-stop switch?): every servo is limp "
                             "and the arm is OFF; nothing moves until ENABLE",
                 }[name]
+                cur = self._current
+                if self._motion_in_flight() and cur is not None and (
+                        name != "WDT" or f.words[1:2] == (str(cur.seq),)):
+                    # the motion frame awaiting its reply may have run already (its reply lost):
+                    # this stopped it, so its reply, when it comes (a repeat), must not start
+                    # a Motion that waits for a @DONE that will never come
+                    cur.stopped = (code, why)
                 for seq, m in self._motions.items():
                     m._finish(ArmFault(f"motion #{m.seq} ({m.verb}) failed: {why}", code, why))
                     self._done[seq] = m
@@ -1019,7 +1042,9 @@ class Link:
                             m._finish()
                             self._done[seq] = m
                         else:
-                            why = f"the arm is {w[1]} and never started or finished it"
+                            why = (f"the arm is {w[1]} and reports no finished motion: it was "
+                                   "stopped short (watchdog, STOP, emergency stop, servo rail) "
+                                   "or never started")
                             m._finish(ArmFault(f"motion #{seq} failed: {why}", w[1], why))
                         self._done[seq] = m
                     self._motions.clear()
@@ -1053,6 +1078,14 @@ class Link:
                     )
                     self._done[r.seq] = m
                     self._pose_known = False
+                    return True
+                if r.stopped is not None:  # stopped while its reply was on the way
+                    code, why = r.stopped
+                    m._finish(ArmFault(f"motion #{r.seq} ({r.verb}) failed: {why}", code, why))
+                    self._done[r.seq] = m
+                    self._pose_known = False
+                    self._planned = None
+                    self._state = {"ESTOP": "ESTOP", "BOOT": "OFF", "RAIL": "OFF"}.get(code, "IDLE")
                     return True
                 self._motions[r.seq] = m
                 self._planned = target

@@ -402,10 +402,13 @@ def golden_frames() -> list[tuple[str, bytes]]:
         ("collision reply", encode_reply(9, False, "COLLISION", "bench tool z=-12")),
         ("busy reply", encode_reply(9, False, "BUSY", "MOVING")),
         ("disabled reply", encode_reply(9, False, "DISABLED", "OFF")),
-        ("watchdog event", encode_event("WDT")),
+        ("watchdog event (a stream)", encode_event("WDT")),
+        ("watchdog event (a move)", encode_event("WDT", 4)),
         ("emergency stop event", encode_event("ESTOP")),
         ("boot event", encode_event("BOOT", PROTOCOL_VERSION)),
         ("path check halt event", encode_event("HALT", 4)),
+        ("servo rail lost event", encode_event("RAIL", 0)),
+        ("servo rail back event", encode_event("RAIL", 1)),
     ]
 
 

@@ -4,6 +4,7 @@
     link = jerimun.connect(relay.path)    # the driver opens the relay's own pty
     relay.stall(1.0)                      # nothing gets through for 1 s, then all of it at once
     relay.drop_from_arm(b"$", 1)          # lose the next reply line from the arm
+    relay.stall_after_arm(b" OK ", 0.3)   # a stall starting as the next such line leaves the arm
     relay.close()
 
 Every byte is held ``latency`` seconds each way (an HC-05 adds about 100 ms in reports), and
@@ -51,6 +52,7 @@ class Relay:
         self._to_pc: deque[tuple[float, bytes]] = deque()
         self._from_arm_line = b""
         self._drops: list[list] = []  # [prefix, count]
+        self._stall_after: list[tuple[bytes, float]] = []  # (prefix, seconds)
         self.log: list[tuple[float, str, bytes]] = []  # (time released, "pc>arm"/"arm>pc", bytes)
         self.dropped: list[bytes] = []
         self._stop = False
@@ -73,6 +75,12 @@ class Relay:
         with self._lock:
             self._drops.append([prefix, count])
 
+    def stall_after_arm(self, prefix: bytes, seconds: float) -> None:
+        """Stall both ways for ``seconds`` from the moment the next line from the arm that
+        contains ``prefix`` comes in (that line is held too): a stall while a reply is in flight."""
+        with self._lock:
+            self._stall_after.append((prefix, seconds))
+
     def close(self) -> None:
         self._stop = True
         self._thread.join(2)
@@ -94,6 +102,11 @@ class Relay:
         while b"\n" in self._from_arm_line:
             line, _, self._from_arm_line = self._from_arm_line.partition(b"\n")
             line += b"\n"
+            for k, (prefix, seconds) in enumerate(self._stall_after):
+                if prefix in line:
+                    self._hold_until = max(self._hold_until, now + seconds)
+                    del self._stall_after[k]
+                    break
             for d in self._drops:
                 if d[1] > 0 and line.startswith(d[0]):
                     d[1] -= 1

@@ -137,8 +137,8 @@ def test_a_stall_longer_than_the_watchdog_stops_the_arm_and_is_reported(relayed)
 
 def test_the_master_keeps_the_link_alive_after_an_xyz_move_until_it_is_done(board):
     """``x y z`` on the master's USB serial becomes an M frame; then a K every 200 ms for as
-    long as the arm will take (its duration worked out as the arm does) plus 500 ms; then
-    nothing more (nothing moves, nothing needs feeding)."""
+    long as the arm may take (twice its duration worked out as the arm does, plus 1 s: the arm's
+    path check, run as the move goes, can pause it); then nothing more."""
     from jerimun import Arm
     from jerimun.calibration import JOINTS, load
     from jerimun.protocol import parse_line
@@ -151,7 +151,7 @@ def test_the_master_keeps_the_link_alive_after_an_xyz_move_until_it_is_done(boar
         raw.buf = b""
         t0 = b.sim_time()
         raw.send(b"150 -100 120\n")
-        b.wait_sim(t0 + 4.0, timeout=60)
+        b.wait_sim(t0 + 6.5, timeout=60)
         _, uart = b.records()
     finally:
         raw.close()
@@ -169,7 +169,8 @@ def test_the_master_keeps_the_link_alive_after_an_xyz_move_until_it_is_done(boar
     gaps = np.diff([t_move, *ka])
     assert gaps.max() <= 0.25, gaps  # never 500 ms of silence
     assert ka[-1] >= t_move + T, "fed for the whole move"
-    assert ka[-1] <= t_move + T + 0.5 + 0.25, "and not for ever"
+    assert ka[-1] >= t_move + 2 * T + 0.75, "with a margin for a move the arm's check paused"
+    assert ka[-1] <= t_move + 2 * T + 1.0 + 0.25, "and not for ever"
 
 
 @pytest.fixture(scope="module")
@@ -232,3 +233,54 @@ def busy(b):
         if len(w) == 3 and w[0] == "6":
             out.append((int(w[1]) / tf.F_CPU, int(w[2]) / tf.F_CPU))
     return out
+
+
+# ---- issue 26, item 3: the driver never reports a stopped move as done -------------------------
+def test_a_1_s_move_completes_at_200_ms_each_way_and_through_a_stall_on_its_reply(relayed):
+    """K from the moment the M frame is written: at 200 ms each way the arm used to hear nothing
+    for two latencies and its handling after every M (28 ms of margin; at 250 ms every move
+    died); a lost reply, or a 0.3 s stall while it is in flight, still leaves the watchdog fed."""
+    b, relay = relayed(latency=0.2)
+    targets = ([0, -60, 30, 40, 0], [20, -30, 50, -10, 0], [0, -50, 20, 30, 10])
+    with connect(relay) as link:
+        link.enable(wait=False).wait(60)
+        m = link.move(targets[0], 1.0, wait=False)
+        assert m.duration == pytest.approx(1.0)
+        m.wait(60)
+        assert link.state().pose == pytest.approx(targets[0])
+        relay.stall_after_arm(b"$", 0.3)  # its reply held 0.3 s more, both ways
+        link.move(targets[1], 1.0, wait=False).wait(60)
+        assert link.state().pose == pytest.approx(targets[1])
+        relay.drop_from_arm(b"$", 1)  # its reply lost: the resend is answered from memory
+        link.move(targets[2], 1.0, wait=False).wait(60)
+        assert held(b) == pytest.approx(expected_us(targets[2]), abs=TOL_US)
+        assert link.state().pose == pytest.approx(targets[2])
+    assert relay.dropped and "WDT" not in " ".join(link.events), link.events
+
+
+def test_a_move_the_watchdog_stops_while_its_reply_is_in_flight_is_never_done(relayed):
+    """A stall longer than the watchdog right as the arm answers an M: the arm stops the move
+    (@WDT <seq>) before the driver hears its OK. Then the same with the OK lost too: the resend
+    is answered from the repeat memory after the @WDT (what used to make ``wait()`` return as
+    if the move had been made). Both fail with the reason, and PING says "stopped" (<mseq> -)."""
+    import jerimun
+
+    b, relay = relayed(latency=0.1)
+    # the stall is 1 s of the AVR's time: on a loaded machine many seconds of wall time, which
+    # the ack timeout (wall time) must outlast
+    with jerimun.connect(relay.path, baud=9600, timeout=4.0, retries=8, hello_timeout=20.0
+                         ) as link:
+        link.enable(wait=False).wait(60)
+        for target, lose_reply in (([0, -60, 30, 40, 0], False), ([20, -20, 40, 0, 0], True)):
+            relay.stall_after_arm(b" OK 1500 ", 1.0)
+            if lose_reply:
+                relay.drop_from_arm(b"$", 1)
+            with pytest.raises(ArmFault, match="watchdog") as e:
+                link.move(target, 1.5, wait=False).wait(60)
+            assert e.value.code == "WDT" and isinstance(e.value, OSError)
+            st = link.state()
+            assert st.state == "IDLE" and st.motion is None, st  # PING: <mseq> "-"
+            assert st.pose != pytest.approx(target)
+            assert held(b) == pytest.approx(expected_us(st.pose), abs=TOL_US)
+            link.enable(wait=False).wait(60)  # (from IDLE: T = 0)
+    assert relay.dropped and len([e for e in link.events if e.startswith("WDT ")]) == 2

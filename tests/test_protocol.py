@@ -53,7 +53,7 @@ def test_golden_frames_cover_every_verb_every_error_code_and_every_event():
     codes = {P.parse_line(f).err_code for f in frames if f.startswith(b"$")} - {""}
     assert codes == set(P.ERR_CODES)
     events = {P.parse_line(f).words[0] for f in frames if f.startswith(b"@")}
-    assert events == {"DONE", "WDT", "ESTOP", "BOOT", "HALT"}
+    assert events == {"DONE", "WDT", "ESTOP", "BOOT", "HALT", "RAIL"}
 
 
 def test_the_doc_table_is_what_the_code_generates():

@@ -173,7 +173,7 @@ def test_watchdog_slows_a_motion_to_a_hold_after_500_ms_without_a_valid_frame():
     sim.receive(cmd(7, "M", 600, 0, 0, 0, 0, 2000), now=1.0)
     sim.receive(b"#8 PING*00\n", now=1.3)  # a damaged frame does not count
     assert sim.tick(now=1.4999) == b""
-    assert sim.tick(now=1.6) == P.encode_event("WDT")
+    assert sim.tick(now=1.6) == P.encode_event("WDT", 7)  # the move it stopped
     assert sim.state == "IDLE"
     # not frozen where it was at 1.5 s (u = 1/4, s = 0.15625, ds/dt = 6u(1-u)/T = 0.5625/s):
     # it slows at the acceleration limit, full speed (3/s: 60 deg at 180 deg/s) per 0.25 s,
@@ -320,7 +320,8 @@ def test_soft_start_is_not_stopped_by_the_watchdog_and_stays_moving_after_stop()
     assert lines(sim.receive(cmd(6, "STOP"), now=0.8))[0].ok
     assert lines(sim.receive(cmd(7, "PING"), now=0.8))[0].words[1] == "MOVING"
     assert sim.tick(now=1.0) == b""  # every joint attached: IDLE, but no @DONE (stopped)
-    assert lines(sim.receive(cmd(8, "PING"), now=1.0))[0].words[1:3] == ("IDLE", "2")
+    # (its <mseq> is "-": a motion stopped short is never reported as one that finished)
+    assert lines(sim.receive(cmd(8, "PING"), now=1.0))[0].words[1:3] == ("IDLE", "-")
     # '!' during a soft start pauses it; ENABLE attaches the joints still limp
     sim = SimArm(validate=False)
     sim.receive(cmd(2, "ENABLE"), now=0.0)

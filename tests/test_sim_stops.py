@@ -1,7 +1,10 @@
-"""Stops in the Python twin (issue 26). The servo rail in the Python twin (``jerimun.sim.SimArm``, ``Hardware.servo_rail``): what the
-firmware does when the e-stop switch cuts the servos' supply (tests/test_firmware_rail.py runs
-the same on the AVR build). A motion cut by it fails with the reason; nothing restarts until an
-ENABLE, which is refused while the rail is cut."""
+"""Stops in the Python twin (issue 26): ``jerimun.sim.SimArm`` and ``Hardware.servo_rail``.
+
+The servo rail: what the firmware does when the e-stop switch cuts the servos' supply
+(tests/test_firmware_rail.py runs the same on the AVR build). A motion cut by it fails with the
+reason; nothing restarts until an ENABLE, which is refused while the rail is cut. And after the
+watchdog, S is refused until ENABLE or HELLO (tests/test_firmware_master.py on the AVR).
+"""
 
 from __future__ import annotations
 
