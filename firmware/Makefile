@@ -114,7 +114,7 @@ HOST_SRC = $(filter-out $(LIB)/jm_platform_avr.cpp,$(LIB_SRC))
 $(BUILD)/host/%: host/%.cpp $(HOST_SRC) $(LIB_HDR) | $(CONFIG_H)
 	@mkdir -p $(dir $@)
 	$(HOST_CXX) $(HOST_FLAGS) $< $(HOST_SRC) -o $@ -lm
-host: $(BUILD)/host/check_poses $(BUILD)/host/fuzz_frames
+host: $(BUILD)/host/check_poses $(BUILD)/host/fuzz_frames $(BUILD)/host/motion_steps
 
 clean:
 	rm -rf $(BUILD) $(CONFIG_H)

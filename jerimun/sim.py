@@ -489,6 +489,7 @@ class SimArm:
             return self._error(f.seq, "VERB", f.verb)
         if self._last == (f.seq, f.crc):
             return self._last_reply
+        self._last = None  # a valid new frame: the one remembered is forgotten (issue 26)
         reply = self._execute(f, now)
         if not reply.startswith(b"$%d ERR" % f.seq):  # executed: OK, or a silent S
             self._last, self._last_reply = (f.seq, f.crc), reply

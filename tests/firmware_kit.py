@@ -17,6 +17,19 @@ FIRMWARE = ROOT / "firmware"
 BUILD = FIRMWARE / "build"
 
 
+def crc16(data: bytes, crc: int = 0xFFFF) -> int:
+    """CRC-16/CCITT-FALSE, the firmware's EEPROM records' check (jm::crc16).
+
+    >>> hex(crc16(b"123456789"))
+    '0x29b1'
+    """
+    for b in data:
+        crc ^= b << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
 def require(tools: Iterable[str], files: Iterable[str] = (), *, what: str, install: str) -> None:
     """Skip (locally) or fail (in CI, env CI set) when a tool or file is missing: the firmware
     is never silently untested where it must be tested."""

@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import test_firmware as tf
+from firmware_kit import crc16
 from test_firmware import TOL_US, driver, expected_us
 from test_firmware_names import name_record
 
@@ -21,13 +22,12 @@ STRIDE, RECORDS, NAME_AT = 16, 60, 0x3C0
 
 
 def records(image: bytes) -> dict[int, tuple[int, list[float]]]:
-    """record index -> (sequence number, pose in degrees) of every record with a right CRC."""
-    from jerimun.protocol import crc8
-
+    """record index -> (sequence number, pose in degrees) of every record with a right CRC
+    (CRC-16/CCITT-FALSE of its first 13 bytes, low byte first)."""
     out = {}
     for r in range(RECORDS):
-        b = image[r * STRIDE : r * STRIDE + 14]
-        if b[:1] == b"P" and crc8(b[:13]) == b[13]:
+        b = image[r * STRIDE : r * STRIDE + 15]
+        if b[:1] == b"P" and crc16(b[:13]) == b[13] | b[14] << 8:
             seq = b[1] | b[2] << 8
             q = [int.from_bytes(b[3 + 2 * j : 5 + 2 * j], "little", signed=True) / 10
                  for j in range(5)]  # fmt: skip
@@ -59,6 +59,8 @@ def test_saves_go_round_the_records_and_a_torn_save_falls_back(board, tmp_path):
     assert [recs[r][1] for r in order] == [pytest.approx(q) for q in POSES]
     assert len(set(order)) == len(POSES)
     assert [recs[r][0] for r in order] == list(range(recs[order[0]][0], recs[order[0]][0] + 3))
+    # CRC-16 records: a torn one passes once in 65 536, not once in 256 (as with the old CRC-8)
+    assert all(image[r * STRIDE + 15] == 0xFF for r in order)
     # the saves never write into the name's 64 bytes: they hold exactly the record the board
     # wrote at its first boot (the name it reported), the rest still erased
     made = name_record(name)
@@ -85,12 +87,10 @@ def test_the_records_wrap_round_and_the_newest_still_wins(board, tmp_path):
     """An image whose newest record is the first one after a wrap (sequence numbers 65534,
     65535 at the end, 0 at the start): the arm resumes from sequence 0's pose, and saves next
     into the record after it."""
-    from jerimun.protocol import crc8
-
     def rec(seq, q):
         body = b"P" + seq.to_bytes(2, "little") + b"".join(
             round(v * 10).to_bytes(2, "little", signed=True) for v in q)
-        return body + bytes([crc8(body)]) + b"\xff\xff"
+        return body + crc16(body).to_bytes(2, "little") + b"\xff"
 
     image = bytearray(b"\xff" * 1024)
     image[58 * STRIDE : 59 * STRIDE] = rec(65534, POSES[0])

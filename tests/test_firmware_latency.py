@@ -240,9 +240,14 @@ def test_a_1_s_move_completes_at_200_ms_each_way_and_through_a_stall_on_its_repl
     """K from the moment the M frame is written: at 200 ms each way the arm used to hear nothing
     for two latencies and its handling after every M (28 ms of margin; at 250 ms every move
     died); a lost reply, or a 0.3 s stall while it is in flight, still leaves the watchdog fed."""
+    import jerimun
+
     b, relay = relayed(latency=0.2)
     targets = ([0, -60, 30, 40, 0], [20, -30, 50, -10, 0], [0, -50, 20, 30, 10])
-    with connect(relay) as link:
+    # a long ack timeout (wall time): the lost reply's resend comes long after the watchdog's
+    # 500 ms of the AVR's time however fast the simulation runs, so only K keeps the arm fed
+    with jerimun.connect(relay.path, baud=9600, timeout=6.0, retries=3, hello_timeout=20.0
+                         ) as link:
         link.enable(wait=False).wait(60)
         m = link.move(targets[0], 1.0, wait=False)
         assert m.duration == pytest.approx(1.0)

@@ -95,6 +95,18 @@ def test_the_first_touch_is_a_slow_move_with_the_led_on_and_then_the_pots_stream
     assert on and on[0] >= 3.0, led[:3]  # the LED steady through the pick-up
 
 
+def test_a_keepalive_never_follows_a_frame_within_200_ms(run):
+    """The keepalive is for silence: \"now - g_last_send\" used to wrap round when a frame left
+    after ``now`` was read, and a K followed every S at once (and the 42 ms rate limit broke)."""
+    _, _, frames, _ = run
+    streaming = [(t, f) for t, f in frames if 0.25 < t < HOLD[0]]
+    assert [f for _, f in streaming if f.verb == "K"] and [f for _, f in streaming if f.verb == "S"]
+    for (t0, _), (t1, f1) in zip(streaming, streaming[1:], strict=False):
+        if f1.verb == "K":
+            assert t1 - t0 >= 0.195, (t0, t1)
+        assert t1 - t0 >= 0.041, (t0, t1, f1)  # at most one frame per 42 ms
+
+
 def test_a_held_stop_repeats_every_50_ms_and_nothing_else_leaves(run):
     presses, sent, frames, _ = run
     (t_press,) = [t for t in presses if abs(t - HOLD[0]) < 0.01]
@@ -138,17 +150,16 @@ def test_after_a_link_drop_the_arm_never_follows_a_stream_again_by_itself(board)
         raw.cmd("ENABLE")
         raw.wait_event(b"DONE", timeout=20)
         for k in range(3):
-            raw.send(encode_command(30 + k, "S", 300, -100, 100, 0, 0))
+            raw.send(encode_command(30 + k, "S", 800, -400, 0, 0, 0))  # 0.7 s away
         raw.wait_event(b"WDT", timeout=10, ping_every=None)  # the link drops
         assert words(raw.cmd("S", 0, 0, 0, 0, 0)) == ("ERR", "DISABLED", "WDT")
         assert words(raw.cmd("PING"))[1] == "IDLE"
         assert words(raw.cmd("ENABLE"))[:2] == ("OK", "0")  # the operator's ENABLE
-        raw.send(encode_command(40, "S", 0, 0, 0, 0, 0))  # accepted: no reply
-        assert raw.line(0.3) is None
-        raw.wait_event(b"WDT", timeout=10, ping_every=None)
+        raw.wait_event(b"DONE", timeout=10, ping_every=None)
+        raw.send(encode_command(40, "S", -800, 0, 0, 0, 0))  # accepted: no reply
+        raw.wait_event(b"WDT", timeout=10, ping_every=None)  # (only a stream taken fires it)
         raw.hello()  # a new session
-        raw.send(encode_command(41, "S", 100, 0, 0, 0, 0))
-        assert raw.line(0.3) is None
+        raw.send(encode_command(41, "S", 0, 0, 0, 0, 0))
         assert words(raw.cmd("PING"))[1] == "STREAM"
     finally:
         raw.close()

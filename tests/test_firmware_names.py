@@ -12,7 +12,7 @@ import re
 import warnings
 
 import pytest
-from firmware_kit import make_firmware
+from firmware_kit import crc16, make_firmware
 from test_firmware import Raw, board, driver, firmware, lines_in_time, words  # noqa: F401
 
 import jerimun.protocol as P
@@ -23,9 +23,9 @@ NAME_AT = 0x3C0
 
 
 def name_record(name: str, *, damage: bool = False) -> bytes:
-    """The EEPROM bytes the firmware keeps a name in: 'NM', length, name, CRC-8 of them."""
+    """The EEPROM bytes the firmware keeps a name in: 'NM', length, name, CRC-16 of them."""
     body = b"NM" + bytes([len(name)]) + name.encode()
-    return body + bytes([P.crc8(body) ^ (0x5A if damage else 0)])
+    return body + (crc16(body) ^ (0x5A if damage else 0)).to_bytes(2, "little")
 
 
 def image_with(record: bytes) -> bytes:
@@ -59,7 +59,8 @@ def test_a_new_board_names_itself_once_and_keeps_that_name(board, tmp_path):
     assert re.fullmatch(r"jerimun-[0-9a-f]{4}", name), name
     b.close()
     img = eeprom.read_bytes()
-    assert img[NAME_AT : NAME_AT + 16] == name_record(name)  # the layout the docs give
+    made = name_record(name)
+    assert img[NAME_AT : NAME_AT + len(made)] == made  # the layout the docs give
     b2 = board("again", eeprom)
     assert hello_name(b2) == name  # made once, then kept
 
@@ -82,7 +83,7 @@ def test_renaming_survives_a_reset_and_the_driver_refuses_another_arm(board, tmp
         assert link.set_name("arm-3") == "arm-3"
         assert link.hello().name == "arm-3"
     b.close()
-    assert eeprom.read_bytes()[NAME_AT : NAME_AT + 9] == name_record("arm-3")
+    assert eeprom.read_bytes()[NAME_AT : NAME_AT + 10] == name_record("arm-3")
 
     b2 = board("after-reset", eeprom)  # the same EEPROM: a power cycle
     with pytest.raises(WrongArm, match="'arm-3' answered") as e:

@@ -17,7 +17,8 @@ import test_firmware as tf
 from test_firmware import F_CPU, TOL_US, Raw, expected_us, settled, words
 
 #: the longest a frame's handling (or one check step between frames) may keep the arm busy,
-#: in simulated seconds: 4 pose evaluations of 4 to 13 ms each (soft float), parsing and the reply
+#: in simulated seconds: 4 pose evaluations of 2.3 to 4.1 ms each (soft float, measured 25 Dec
+#: 2026), parsing and the reply: the longest measured is 13 ms
 BOUND_S = 0.060
 
 #: a long valid path a search of random valid pairs under the default (uncalibrated) limits

@@ -22,8 +22,9 @@ bool name_load(char name[jm::kNameMax + 1]) {
   // straight into name (no copy of the record on the stack), the CRC continued over it
   eeprom_read_block(name, addr(3), n);
   name[n] = 0;
-  uint8_t crc = jm::crc8(name, n, jm::crc8((const char *)head, 3));
-  if (crc != eeprom_read_byte(addr(3 + n)) || !jm::name_ok(name, n)) {
+  uint16_t crc = jm::crc16(name, n, jm::crc16((const char *)head, 3));
+  if ((uint8_t)crc != eeprom_read_byte(addr(3 + n)) ||
+      (uint8_t)(crc >> 8) != eeprom_read_byte(addr(4 + n)) || !jm::name_ok(name, n)) {
     name[0] = 0;
     return false;
   }
@@ -40,13 +41,16 @@ void name_save(const char *name) {
   memcpy(buf + 3, name, n);
   // only changed bytes are written; the CRC goes last, so a reset mid-write leaves a record
   // that fails its check (and the board makes a default name again at the next power-up)
-  // (up to 24 bytes x 3.4 ms: the hardware watchdog, if one is running, is fed at each byte)
+  // (up to 25 bytes x 3.3 ms, 83 ms: the hardware watchdog is fed at each byte)
   for (uint8_t i = 0; i < 3 + n; i++) {
     wdt_reset();
     eeprom_update_byte(addr(i), (uint8_t)buf[i]);
   }
+  uint16_t crc = jm::crc16(buf, 3 + n);
   wdt_reset();
-  eeprom_update_byte(addr(3 + n), jm::crc8(buf, 3 + n));
+  eeprom_update_byte(addr(3 + n), (uint8_t)crc);
+  wdt_reset();
+  eeprom_update_byte(addr(4 + n), (uint8_t)(crc >> 8));
 }
 
 uint16_t name_seed() {

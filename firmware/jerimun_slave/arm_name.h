@@ -4,7 +4,7 @@
 //   0x3C0 'N' 'M'   magic
 //   0x3C2 <len>     1..20
 //   0x3C3 <name>    len bytes, a-z 0-9 '-'
-//   then  <crc>     CRC-8 (the protocol's) of magic, len and name
+//   then  <crc>     CRC-16/CCITT-FALSE of magic, len and name, low byte first (2 bytes)
 #pragma once
 #include <stdint.h>
 
@@ -13,7 +13,7 @@
 const uint16_t kNameAddr = 0x3C0;  // .. 0x3FF
 
 bool name_load(char name[jm::kNameMax + 1]);  // false: none kept, or the record is damaged
-void name_save(const char *name);             // blocking: about 3.4 ms a changed byte
+void name_save(const char *name);             // blocking: 3.3 ms a changed byte, <= 83 ms
 // 16 bits of noise for a new board's name: the low bits of 336 ADC readings (the unconnected
 // analog pins, the internal temperature sensor, the bandgap). The 328P has no serial number
 // plain code can read, so this is "unique enough", not unique.

@@ -5,6 +5,7 @@
 // Build: make -C firmware (or the Arduino IDE with its sketchbook set to firmware/, after
 // `make -C firmware config`). Wiring, pairing, calibration: docs/hardware.md.
 #include <Arduino.h>
+#include <avr/wdt.h>
 
 #include "arm_name.h"
 #include "jm_config.h"
@@ -50,16 +51,32 @@ class UnoPlatform : public jm::Platform {
 static UnoPlatform platform;
 static jm::Slave arm(platform);
 
+// The hardware watchdog: a main loop stuck for 250 ms resets the board, and a reset leaves every
+// servo pin an input (the 10 kOhm pull-downs hold the lines low: no pulse) until setup() has
+// them low and detached; the arm comes back OFF (@BOOT) and waits for ENABLE. After a watchdog
+// reset the watchdog stays on at its shortest timeout, so it is turned off first thing, before
+// the C runtime's init (.init3), or the board would reset over and over.
+uint8_t g_reset_cause __attribute__((section(".noinit")));
+void wdt_off_at_reset() __attribute__((naked, used, section(".init3")));
+void wdt_off_at_reset() {
+  g_reset_cause = MCUSR;
+  MCUSR = 0;
+  wdt_disable();
+}
+
 void setup() {
   servo_begin();  // pins low, every channel detached: no pulse until ENABLE
   DDRB |= _BV(PB5);  // D13: the busy light
   link_begin(JM_BAUD);
   arm.begin();    // @BOOT 2, state OFF; the arm's name from EEPROM (a new board makes one)
+  wdt_enable(WDTO_250MS);  // the longest a pass of loop() takes: a NAME's EEPROM write, 83 ms
 }
 
 void loop() {
+  wdt_reset();
   int b;
   while ((b = link_read()) >= 0) {
+    wdt_reset();  // a burst of frames is many lines in one pass: each is bounded, not all
     // D13 (the on-board LED) is high while a complete line is handled: a busy light on the
     // board, and in the simulator a measure of how long each command takes
     if (b == '\n') PORTB |= _BV(PB5);

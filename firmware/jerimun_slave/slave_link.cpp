@@ -26,10 +26,11 @@ volatile bool lost_estop = false;
 // The pose in EEPROM: 60 records of 16 bytes in 0x000-0x3BF (0x3C0-0x3FF hold the arm's name),
 // written round robin, so each save wears a different record (each cell is rewritten once
 // every 60 saves: 6 million saves to its 100 000 writes). A record: 'P', a 16-bit sequence
-// number, 5 x int16 tenths, CRC-8 of those 13 bytes, CRC written last. The newest valid record
-// is the pose; one cut short by a reset fails its CRC, and the one before it is used instead.
+// number, 5 x int16 tenths, CRC-16 of those 13 bytes (low byte first), CRC written last. The
+// newest valid record is the pose; one cut short by a reset fails its CRC (a torn record passes
+// a CRC-16 once in 65 536; the CRC-8 it had passed once in 256), and the one before is used.
 const uint8_t kMagic = 'P';
-const uint8_t kPoseBytes = 1 + 2 + 10 + 1;
+const uint8_t kPoseBytes = 1 + 2 + 10 + 2;
 const uint16_t kStride = 16, kRecords = 60;  // 60 * 16 = 960 = 0x3C0
 uint8_t pending[kPoseBytes];
 uint8_t pending_at = kPoseBytes;  // == kPoseBytes: nothing to write
@@ -125,7 +126,8 @@ bool link_take_lost_estop() {
 
 static bool decode(const uint8_t *b, int16_t q[5]) {
   if (b[0] != kMagic) return false;
-  if (jm::crc8((const char *)b, kPoseBytes - 1) != b[kPoseBytes - 1]) return false;
+  uint16_t crc = jm::crc16((const char *)b, kPoseBytes - 2);
+  if ((uint8_t)crc != b[kPoseBytes - 2] || (uint8_t)(crc >> 8) != b[kPoseBytes - 1]) return false;
   for (uint8_t j = 0; j < 5; j++) q[j] = (int16_t)(b[3 + 2 * j] | (b[4 + 2 * j] << 8));
   return true;
 }
@@ -169,7 +171,9 @@ void pose_save(const int16_t q[5]) {
     pending[3 + 2 * j] = (uint8_t)(q[j] & 0xFF);
     pending[4 + 2 * j] = (uint8_t)((uint16_t)q[j] >> 8);
   }
-  pending[kPoseBytes - 1] = jm::crc8((const char *)pending, kPoseBytes - 1);
+  uint16_t crc = jm::crc16((const char *)pending, kPoseBytes - 2);
+  pending[kPoseBytes - 2] = (uint8_t)crc;
+  pending[kPoseBytes - 1] = (uint8_t)(crc >> 8);
   pending_addr = (uint16_t)(next_record * kStride);
   next_record = (int16_t)((next_record + 1) % kRecords);
   next_seq++;

@@ -95,6 +95,10 @@ void Motion::tenths(int16_t out[kJoints]) const {
 bool Motion::update(uint32_t now_ms) {
   if (mode_ == HOLD) return false;
   if (mode_ == EASE) {
+    // a stalled loop never becomes a jump: past 50 ms since the last step the profile's clock
+    // waits for the excess (as FOLLOW caps its dt), so one step moves the setpoint no more than
+    // 50 ms of the profile does (issue 26)
+    if (now_ms - last_ > kMaxStepMs) t0_ += now_ms - last_ - kMaxStepMs;
     uint32_t el = now_ms - t0_;
     float u = T_ == 0 || el >= T_ ? 1.0f : (float)el / (float)T_;
     if (s_ < 1.0f && u * u * (3.0f - 2.0f * u) > limit_) {
@@ -119,7 +123,7 @@ bool Motion::update(uint32_t now_ms) {
   }
   float dt = (float)(now_ms - last_) * 0.001f;
   if (dt <= 0.0f) return false;
-  if (dt > 0.05f) dt = 0.05f;  // a stalled loop never becomes a jump
+  if (dt > kMaxStepMs * 0.001f) dt = kMaxStepMs * 0.001f;  // a stalled loop never becomes a jump
   last_ = now_ms;
   if (full_ <= 0.0f) {  // already on the target
     s_ = 1.0f;

@@ -31,6 +31,7 @@ class Motion {
  public:
   enum Mode : uint8_t { HOLD, EASE, FOLLOW, BRAKE };
   static constexpr float kAccelTimeS = 0.25f;  // from rest to full speed, streaming and braking
+  static const uint32_t kMaxStepMs = 50;       // the longest time step of one update
 
   void reset(const int16_t q[kJoints]);
   // T in ms: max(ms, ceil(1000 * 1.5 * |target - q| / (10 * vmax * speed_scale))) over joints.

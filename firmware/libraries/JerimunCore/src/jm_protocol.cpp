@@ -50,6 +50,15 @@ uint8_t crc8(const char *data, size_t n, uint8_t crc) {
   return c;
 }
 
+uint16_t crc16(const char *data, size_t n, uint16_t crc) {
+  for (size_t i = 0; i < n; i++) {
+    crc ^= (uint16_t)((uint8_t)data[i]) << 8;
+    for (uint8_t k = 0; k < 8; k++)
+      crc = (crc & 0x8000) ? (uint16_t)((crc << 1) ^ 0x1021) : (uint16_t)(crc << 1);
+  }
+  return crc;
+}
+
 size_t seal(char *buf, size_t n, size_t cap) {
   if (n + 5 > cap) n = cap - 5;  // never write past the buffer (callers size it for kMaxReply)
   uint8_t c = crc8(buf, n);

@@ -57,6 +57,9 @@ struct ParseError {
 
 // (crc: the CRC of bytes before these, to continue it over a record read in pieces)
 uint8_t crc8(const char *data, size_t n, uint8_t crc = 0);
+// CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF): the EEPROM records' check (a torn record
+// passes it once in 65 536, an 8-bit CRC once in 256). crc: to continue it over a second piece.
+uint16_t crc16(const char *data, size_t n, uint16_t crc = 0xFFFF);
 // Append "*<crc>\n" and a NUL after the body already in buf[0..n); returns the new length.
 size_t seal(char *buf, size_t n, size_t cap);
 

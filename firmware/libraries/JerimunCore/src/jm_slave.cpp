@@ -130,6 +130,10 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     reply_err(seq, e.code, e.text);
     return;
   }
+  // a valid new frame: the one remembered is forgotten, whatever becomes of this one, so an old
+  // number resent later is run again rather than answered with a stale reply (an "OK IDLE"
+  // from memory while the arm is in ESTOP; issue 26)
+  last_seq_ = -1;
   refused_ = false;
   execute(c);
   if (!refused_) {
@@ -392,6 +396,13 @@ void Slave::execute(Command &c) {
         reply_err(c.seq, "BUSY", state_name(state_));
         return;
       }
+#ifdef JM_TEST_HANG
+      // a test build only (tests/test_firmware_minor.py): the main loop stuck, for the
+      // hardware watchdog to reset the board
+      if (strcmp(c.name, "hang") == 0)
+        for (;;) {
+        }
+#endif
       p_.save_name(c.name);
       reply_ok_words(c.seq, c.name);
       return;

@@ -77,7 +77,8 @@ class Slave {
   static const uint16_t kSaveAfterMs = 2000;
   // The path check's share of one frame's handling: both ends and this many poses between;
   // the rest is checked as the motion runs, kTickEvals poses per tick, ahead of the setpoint.
-  static const uint8_t kUpfrontEvals = 2;  // 4 evaluations in all, 4-13 ms each: <= 60 ms
+  // 4 evaluations in all, 2.3-4.1 ms each (measured in simavr, 25 Dec 2026): well under 60 ms
+  static const uint8_t kUpfrontEvals = 2;
   static const uint8_t kTickEvals = 1;
 
  private:
