@@ -131,6 +131,8 @@ def test_a_stuck_loop_resets_the_board_and_every_servo_goes_limp(board, hang_fir
     pulses = b.records()[0]
     assert [p for p in pulses if p.t < t_hang], "the servos were driven before"
     after = [p.t - t_hang for p in pulses if p.t > t_hang]
-    assert not after or max(after) < 0.27, max(after)  # 250 ms, and a frame under way
+    # 250 ms (256 in simavr, from the frame's last byte: the watchdog was fed as it was read),
+    # then no pulse ever again; a pulse starting up to then is the last
+    assert not after or max(after) < 0.30, max(after)
     boot = [t for t, line in lines_in_time(uart, "T") if line.startswith(b"@BOOT") and t > t_hang]
     assert boot and 0.2 < boot[0] - t_hang < 0.5, boot
