@@ -53,6 +53,7 @@ void Slave::begin() {
   }
 #endif
   event("BOOT", JM_PROTOCOL);
+  poll_rail();
 }
 
 void Slave::estop() {
@@ -437,9 +438,10 @@ void Slave::go_limp() {
 void Slave::poll_rail() {
   uint8_t r = p_.rail();
   if (r > 1 || r == rail_) return;
+  bool first = rail_ > 1;  // known at last: a rail there at power-up is no news
   rail_ = r;
   if (r == 0 && state_ != S_OFF) go_limp();
-  event("RAIL", r);
+  if (!first || r == 0) event("RAIL", r);
 }
 
 void Slave::tick() {

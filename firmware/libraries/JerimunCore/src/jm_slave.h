@@ -125,7 +125,9 @@ class Slave {
   uint32_t still_since_ = 0;
   uint32_t handled_ = 0;
   uint32_t skipped_ = 0;
-  uint8_t rail_ = 1;  // the rail as last reported (a rail absent at power-up is reported)
+  // The rail as last seen: 2 not known yet (just after power-up: ENABLE is refused until the
+  // rail is known to be there, so no servo is "attached" while the driver refuses to attach it)
+  uint8_t rail_ = 2;
   // The watchdog stopped the arm: S is refused DISABLED WDT until an ENABLE or a HELLO, so a
   // link that drops and comes back (a master bench still streaming its pots) never makes the
   // arm follow again by itself.
