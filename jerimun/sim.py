@@ -247,6 +247,11 @@ class SimArm:
     the firmware, the sim keeps the pose there on STOP, RELAX, ``!`` and after 2 s standing
     still, so a RELAX then ENABLE starts where it was relaxed.
 
+    ``rail`` is the servo rail (the supply after the e-stop switch): :meth:`set_rail` cuts and
+    restores it as the firmware senses it. Cut: every servo limp, state ``OFF``, ``@RAIL 0``
+    (a motion under way gets no ``@DONE``); back: ``@RAIL 1`` and nothing else, and ENABLE is
+    refused ``DISABLED RAIL`` while it is cut: releasing the e-stop never restarts the arm.
+
     ``name`` is the arm's name, kept "in EEPROM" too (HELLO ends with it, ``NAME`` sets it);
     None (the default) is a new board's: ``jerimun-`` and 4 random hex digits, made once.
     ``protocol=1`` makes it an arm with the old firmware: no name in HELLO, ``NAME`` unknown.
@@ -266,6 +271,7 @@ class SimArm:
     errors: list[tuple[str, str]] = field(default_factory=list)
     refused_reasons: list[tuple[str, ...]] = field(default_factory=list)
     frames_ok: int = 0
+    rail: bool = True
 
     def __post_init__(self) -> None:
         if self.protocol not in (P.OLDEST_PROTOCOL, P.PROTOCOL_VERSION):
@@ -302,6 +308,7 @@ class SimArm:
         self._save_at: float | None = None
         self._last_valid = 0.0
         self._now = 0.0
+        self._wdt_lock = False  # the watchdog fired: S refused DISABLED WDT until ENABLE/HELLO
 
     # ---- time ---------------------------------------------------------------------------------
     def _pose_at(self, t: float) -> tuple[float, ...]:
@@ -345,14 +352,50 @@ class SimArm:
             else:  # "no valid frame for 500 ms": slow to a hold along the line, report @WDT
                 assert self._path is not None
                 self._path.brake(t)
-                self._done_seq = None
+                cut = self._done_seq  # "@WDT <seq>": the move it stopped (a stream's: "@WDT")
+                self._cut()
                 self.state = "IDLE"
-                out += P.encode_event("WDT")
+                self._wdt_lock = True
+                out += P.encode_event("WDT", *(() if cut is None else (cut,)))
         if self._path is None and self._save_at is not None and now >= self._save_at:
             self._save()
         self.setpoint = self._pose_at(now)
         self._now = max(self._now, now)
         return bytes(out)
+
+    def set_rail(self, on: bool, now: float | None = None) -> bytes:
+        """The servo rail cut (``on=False``: the e-stop switch pressed) or back; returns the
+        event (``@RAIL 0`` / ``@RAIL 1``), nothing if it was so already.
+
+        >>> sim = SimArm(validate=False)
+        >>> _ = sim.receive(b"#1 ENABLE*AA\\n", now=0.0)
+        >>> sim.set_rail(False, now=0.5), sim.state
+        (b'@RAIL 0*2A\\n', 'OFF')
+        >>> sim.set_rail(True, now=2.0), sim.state       # back: still OFF, until an ENABLE
+        (b'@RAIL 1*2D\\n', 'OFF')
+        """
+        now = max(time.monotonic() if now is None else now, self._now)
+        out = bytearray(self.tick(now))
+        on = bool(on)
+        if on == self.rail:
+            return bytes(out)
+        self.rail = on
+        if not on and self.state != "OFF":
+            self._go_limp(now)
+        return bytes(out + P.encode_event("RAIL", int(on)))
+
+    def _go_limp(self, now: float) -> None:
+        self._hold(now)
+        self._cut()
+        self._soft_t0, self._attached = None, 0
+        self.state = "OFF"
+        self._save()
+
+    def _cut(self) -> None:
+        """A motion ended short of its target: no @DONE, and PING's <mseq> becomes "-"."""
+        if self._done_seq is not None:
+            self._mseq = None
+        self._done_seq = None
 
     def _done(self) -> bytes:
         seq, self._done_seq = self._done_seq, None
@@ -390,7 +433,7 @@ class SimArm:
                             P.N_JOINTS, self._attached_at_start + int(el // SOFT_START_S) + 1
                         )
                         self._soft_t0 = None
-                    self._done_seq = None
+                    self._cut()
                     self.state = "ESTOP"
                     self._save()
                 out += P.encode_event("ESTOP")
@@ -440,11 +483,13 @@ class SimArm:
             return self._error(f.seq, "VERB", f.verb)
         if f.verb == "HELLO":
             self._last, self._last_reply, self._mseq = None, b"", None
+            self._wdt_lock = False
             return self._hello(f.seq)
         if f.verb in P.TEXT_VERBS and self.protocol < 2:  # the old firmware has no NAME
             return self._error(f.seq, "VERB", f.verb)
         if self._last == (f.seq, f.crc):
             return self._last_reply
+        self._last = None  # a valid new frame: the one remembered is forgotten (issue 26)
         reply = self._execute(f, now)
         if not reply.startswith(b"$%d ERR" % f.seq):  # executed: OK, or a silent S
             self._last, self._last_reply = (f.seq, f.crc), reply
@@ -521,6 +566,8 @@ class SimArm:
         if self.state in ("MOVING", "STREAM"):
             return self._error(seq, "BUSY", self.state)
         ms = 0
+        if self.state == "OFF" and not self.rail:  # no servo power: nothing may start
+            return self._error(seq, "DISABLED", "RAIL")
         if self.state == "OFF":
             # the soft start: from the pose kept in EEPROM (home on a new board, or when the
             # stored pose is outside the limits or refused by the validator), joints attached
@@ -543,6 +590,7 @@ class SimArm:
         else:
             self.state = "IDLE"  # from ESTOP (cleared) or IDLE: a brake under way goes on
         self._mseq = self._done_seq = seq
+        self._wdt_lock = False
         pose = self._wire_pose(now)
         self.executed.append(Executed(seq, "ENABLE", pose, pose, ms, now))
         reply = P.encode_reply(seq, True, ms, *pose)
@@ -557,16 +605,13 @@ class SimArm:
         if verb == "STOP":
             if self.state in ("MOVING", "STREAM"):
                 self._hold(now)
-                self._done_seq = None  # the stopped motion gets no @DONE
+                self._cut()  # the stopped motion gets no @DONE
                 if self._soft_t0 is None:  # a soft start goes on attaching: MOVING until then
                     self.state = "IDLE"
                 self._save()
             return P.encode_reply(seq, True)
         if verb == "RELAX":
-            self._hold(now)
-            self._soft_t0, self._attached, self._done_seq = None, 0, None
-            self.state = "OFF"
-            self._save()
+            self._go_limp(now)
             return P.encode_reply(seq, True)
         if verb == "ENABLE":
             return self._enable(seq, now)
@@ -590,7 +635,11 @@ class SimArm:
             return self._start_motion(seq, verb, target, ms, now)
         if verb == "S":
             target = tuple(f.args)
-            bad = self._check_target(seq, target, now) or self._check_state(seq)
+            bad = self._check_target(seq, target, now)
+            if not bad and self.state not in ("OFF", "ESTOP") and self._wdt_lock:
+                # after the watchdog, a stream resumes only by ENABLE (or a new session)
+                bad = self._error(seq, "DISABLED", "WDT")
+            bad = bad or self._check_state(seq)
             bad = bad or self._check_path(seq, target, now)
             if bad:
                 return bad
@@ -700,6 +749,13 @@ class Endpoint:
     def write(self, data: bytes, now: float) -> None:
         self.pump(now)
         self.to_arm.send(data, now)
+
+    def set_rail(self, on: bool, now: float) -> None:
+        """Cut or restore the simulated arm's servo rail (its event goes to the PC)."""
+        self.pump(now)
+        out = self.sim.set_rail(on, now)
+        if out:
+            self.to_pc.send(out, now)
 
     def read(self, now: float) -> bytes:
         self.pump(now)

@@ -53,6 +53,7 @@ void Slave::begin() {
   }
 #endif
   event("BOOT", JM_PROTOCOL);
+  poll_rail();
 }
 
 void Slave::estop() {
@@ -64,7 +65,7 @@ void Slave::estop() {
     motion_.hold();
     check_.cancel();
     soft_starting_ = false;  // paused: ENABLE attaches the joints still limp
-    motion_seq_ = -1;
+    cut_motion();
     state_ = S_ESTOP;
     save_if_changed();
   } else if (state_ == S_OFF) {
@@ -130,6 +131,10 @@ void Slave::handle_line(const char *line, size_t n, bool overflowed) {
     reply_err(seq, e.code, e.text);
     return;
   }
+  // a valid new frame: the one remembered is forgotten, whatever becomes of this one, so an old
+  // number resent later is run again rather than answered with a stale reply (an "OK IDLE"
+  // from memory while the arm is in ESTOP; issue 26)
+  last_seq_ = -1;
   refused_ = false;
   execute(c);
   if (!refused_) {
@@ -170,6 +175,10 @@ bool Slave::refuse_motion(const Command &c, const int32_t *raw, int32_t ms) {
     reply_err(c.seq, "DISABLED", p_.servo_frozen() ? "ESTOP" : state_name(state_));
     return true;
   }
+  if (c.verb == V_S && wdt_lock_) {  // the link dropped: a stream resumes only by ENABLE
+    reply_err(c.seq, "DISABLED", "WDT");
+    return true;
+  }
   if (state_ == S_MOVING || soft_starting_) {
     reply_err(c.seq, "BUSY", "MOVING");
     return true;
@@ -197,7 +206,7 @@ void Slave::check_ahead() {
     motion_.hold();
     state_ = S_IDLE;
     event("HALT", check_seq_);
-    motion_seq_ = -1;
+    cut_motion();
     save_if_changed();
     return;
   }
@@ -244,6 +253,7 @@ void Slave::execute(Command &c) {
       at = put_name(words, at, kWordsCap);
 #endif
       reply_ok_words(c.seq, words);
+      wdt_lock_ = false;  // a new session: S is accepted again
       last_seq_ = -1;  // "HELLO also makes the arm forget the last sequence number"
       last_motion_seq_ = -1;
       return;
@@ -300,7 +310,7 @@ void Slave::execute(Command &c) {
       if (state_ == S_MOVING || state_ == S_STREAM) {
         motion_.hold();
         check_.cancel();
-        motion_seq_ = -1;  // "the stopped motion gets no @DONE"
+        cut_motion();  // "the stopped motion gets no @DONE"
         // a soft start is not a motion of the setpoint: the joints still limp get attached
         // on schedule, and the state stays MOVING until they are
         if (!soft_starting_) state_ = S_IDLE;
@@ -309,15 +319,7 @@ void Slave::execute(Command &c) {
       reply_ok_words(c.seq, "");
       return;
     case V_RELAX:
-      for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
-      attached_ = 0;
-      p_.servo_freeze(false);
-      motion_.hold();
-      check_.cancel();
-      soft_starting_ = false;
-      motion_seq_ = -1;
-      state_ = S_OFF;
-      save_if_changed();
+      go_limp();
       reply_ok_words(c.seq, "");
       return;
     case V_ENABLE: {
@@ -326,6 +328,13 @@ void Slave::execute(Command &c) {
         return;
       }
       uint32_t T = 0;
+      if (state_ == S_OFF && rail_ != 1) {
+        // no servo power (the e-stop switch pressed): a soft start now would "succeed" with
+        // nothing moving, and the servos would all leap onto their setpoint at full current
+        // the moment the switch is released. ENABLE is refused until the rail is back.
+        reply_err(c.seq, "DISABLED", "RAIL");
+        return;
+      }
       if (state_ == S_OFF && p_.servo_frozen()) {
         // a '!' right behind this frame froze the driver already: no width could be set
         reply_err(c.seq, "DISABLED", "ESTOP");
@@ -368,6 +377,7 @@ void Slave::execute(Command &c) {
           state_ = S_MOVING;
         }
       }
+      wdt_lock_ = false;  // a confirmed ENABLE: S is accepted again
       motion_seq_ = last_motion_seq_ = (int8_t)c.seq;
       at = put_int(words, 0, kWordsCap, (int32_t)T);
       at = put_pose(words, at, kWordsCap, motion_);
@@ -387,6 +397,13 @@ void Slave::execute(Command &c) {
         reply_err(c.seq, "BUSY", state_name(state_));
         return;
       }
+#ifdef JM_TEST_HANG
+      // a test build only (tests/test_firmware_minor.py): the main loop stuck, for the
+      // hardware watchdog to reset the board
+      if (strcmp(c.name, "hang") == 0)
+        for (;;) {
+        }
+#endif
       p_.save_name(c.name);
       reply_ok_words(c.seq, c.name);
       return;
@@ -396,7 +413,39 @@ void Slave::execute(Command &c) {
   }
 }
 
+// A motion ended short of its target: no @DONE, and PING's <mseq> becomes "-" (docs/protocol.md
+// 3, PING: <mseq> names a motion still running or one that reached its target, never one stopped).
+void Slave::cut_motion() {
+  if (motion_seq_ >= 0) last_motion_seq_ = -1;
+  motion_seq_ = -1;
+}
+
+void Slave::go_limp() {
+  for (uint8_t j = 0; j < kJoints; j++) p_.servo_power(j, false);
+  attached_ = 0;
+  p_.servo_freeze(false);
+  motion_.hold();
+  check_.cancel();
+  soft_starting_ = false;
+  cut_motion();  // a motion ended so gets no @DONE
+  state_ = S_OFF;
+  save_if_changed();
+}
+
+// The servo rail: lost, every servo limp and state OFF at once (the motion under way gets no
+// @DONE), @RAIL 0; back, @RAIL 1 and nothing else: the arm stays OFF until an ENABLE (the
+// soft start, confirmed by whoever sends it). Releasing the e-stop switch never moves a servo.
+void Slave::poll_rail() {
+  uint8_t r = p_.rail();
+  if (r > 1 || r == rail_) return;
+  bool first = rail_ > 1;  // known at last: a rail there at power-up is no news
+  rail_ = r;
+  if (r == 0 && state_ != S_OFF) go_limp();
+  if (!first || r == 0) event("RAIL", r);
+}
+
 void Slave::tick() {
+  poll_rail();
   uint32_t now = p_.millis();
   if (soft_starting_) {
     uint32_t el = now - soft_start_ms_;
@@ -418,9 +467,11 @@ void Slave::tick() {
     if (now - last_valid_ms_ > kWatchdogMs) {
       // "no valid frame for 500 ms": slow to a hold, report @WDT
       motion_.brake(now);
-      motion_seq_ = -1;
+      int8_t cut = motion_seq_;  // "@WDT <seq>": the move it stopped (a stream's: "@WDT")
+      cut_motion();
       state_ = S_IDLE;
-      event("WDT", -1);
+      wdt_lock_ = true;
+      event("WDT", cut);
     }
   }
   if (state_ != S_ESTOP && state_ != S_OFF && motion_.mode() != Motion::HOLD) {

@@ -40,6 +40,10 @@ class Platform {
   virtual bool newer_stream_waiting() { return false; }
   // High while the slave checks a path between frames (the sketch lights D13, as for a line).
   virtual void busy(bool on) { (void)on; }
+  // The servo rail (the supply after the e-stop switch): 0 lost (the switch pressed, a cut
+  // lead, over-voltage), 1 powered, 2 not known yet (just after power-up). On the AVR the
+  // Timer1 interrupt has already detached every channel when it reports 0.
+  virtual uint8_t rail() { return 1; }
   // The last pose kept in EEPROM (tenths of a degree); false when there is none.
   virtual bool load_pose(int16_t q[kJoints]) = 0;
   virtual void save_pose(const int16_t q[kJoints]) = 0;
@@ -61,6 +65,7 @@ class Slave {
   void on_byte(uint8_t b);
   void tick();
   void estop();  // the same as receiving '!'
+  bool rail_ok() const { return rail_ == 1; }
 
   State state() const { return state_; }
   const Motion &motion() const { return motion_; }
@@ -72,7 +77,8 @@ class Slave {
   static const uint16_t kSaveAfterMs = 2000;
   // The path check's share of one frame's handling: both ends and this many poses between;
   // the rest is checked as the motion runs, kTickEvals poses per tick, ahead of the setpoint.
-  static const uint8_t kUpfrontEvals = 2;  // 4 evaluations in all, 4-13 ms each: <= 60 ms
+  // 4 evaluations in all, 2.3-4.1 ms each (measured in simavr, 25 Dec 2026): well under 60 ms
+  static const uint8_t kUpfrontEvals = 2;
   static const uint8_t kTickEvals = 1;
 
  private:
@@ -89,6 +95,9 @@ class Slave {
   void save_if_changed();
 
   void check_ahead();
+  void poll_rail();
+  void go_limp();
+  void cut_motion();  // every servo detached, the motion ended where it is, state OFF
 
   Platform &p_;
   LineAssembler la_;
@@ -116,6 +125,13 @@ class Slave {
   uint32_t still_since_ = 0;
   uint32_t handled_ = 0;
   uint32_t skipped_ = 0;
+  // The rail as last seen: 2 not known yet (just after power-up: ENABLE is refused until the
+  // rail is known to be there, so no servo is "attached" while the driver refuses to attach it)
+  uint8_t rail_ = 2;
+  // The watchdog stopped the arm: S is refused DISABLED WDT until an ENABLE or a HELLO, so a
+  // link that drops and comes back (a master bench still streaming its pots) never makes the
+  // arm follow again by itself.
+  bool wdt_lock_ = false;
 };
 
 }  // namespace jm
