@@ -44,6 +44,7 @@ from .distributed import SchedulerLost, parse_scheduler, run_distributed
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .manual import add_manual_rows, read_scores
+from .outside import checks_touched, splice_outside
 from .progress import Progress
 from .results import (
     _PROPERTY,
@@ -60,7 +61,11 @@ from .results import (
 from .sandbox import MODES, SANDBOX_NOTE, Limits, Sandbox, describe
 from .submissions import Submission, Unreadable, discover, read_answers, splice, write_spliced
 
-__all__ = ["grade"]
+__all__ = ["VERDICTS", "grade"]
+
+#: where a check's verdict is given: a trusted process outside the kernel, or (the previous
+#: grader, the benchmark's baseline) the kernel itself
+VERDICTS = ("checker", "kernel")
 
 
 def _repairs(folder: Path) -> dict[str, list[str]]:
@@ -191,7 +196,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           output_limit: int = 1_000_000, keep: str | Path | None = None,
           sandbox: str = "bwrap", limits: Limits | None = None, scheduler: str | None = None,
           resume: bool = False, progress: IO[str] | None = None,
-          manual: Any = None, review: str | Path | None = None) -> GradeReport:
+          manual: Any = None, review: str | Path | None = None, verdict: str = "checker",
+          seed: int | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` against the solution notebooks in ``course``.
 
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
@@ -204,6 +210,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
     ``manual``: score CSV(s) for the written answers, ``review``: where their review files go
     (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
+    ``verdict``: ``"checker"`` (each check runs in a trusted process outside the kernel, which
+    gives the verdict: :mod:`~jerimun.grading.checker`) or ``"kernel"`` (the previous grader:
+    the check runs in the kernel and certifies itself with a nonce; kept as the benchmark's
+    baseline). ``seed``: what the checks' random draws start from (``JERIMUN_CHECK_SEED``;
+    None: a fresh one), written in every row so a regrade with it is identical.
     Returns the :class:`GradeReport`; a run stopped by a lost scheduler still writes every file
     (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
     """
@@ -221,6 +232,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         raise InvalidInput(f"sandbox {sandbox!r}: one of {', '.join(MODES)} is allowed")
     if scheduler is not None:
         parse_scheduler(scheduler)
+    if verdict not in VERDICTS:
+        raise InvalidInput(f"verdict {verdict!r}: one of {', '.join(VERDICTS)} is allowed")
+    if seed is None:
+        seed = int.from_bytes(os.urandom(4), "big")
     course_labs = load_course(course)
     scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
     out = Path(out)
@@ -261,7 +276,9 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         notes: dict[tuple[str, str], list[str]] = {}
         jobs_list: list[_Job] = []
         settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
-                    "limits": asdict(lims) if lims else None}
+                    "limits": asdict(lims) if lims else None, "verdict": verdict,
+                    "seed": seed}
+        touched: dict[str, dict[str, set[str]]] = {}
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
@@ -275,7 +292,11 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 results[key] = [(c.id, 0, "corrupt", _clean(str(exc))) for c in lab.checks]
                 continue
             notes[key] += extra
-            nb, findings = splice(lab, answers, output_limit=output_limit)
+            if verdict == "checker":
+                nb, findings = splice_outside(lab, answers, output_limit=output_limit)
+                touched[f"{n:05d}"] = checks_touched(lab, answers)
+            else:
+                nb, findings = splice(lab, answers, output_limit=output_limit)
             folder = workdir / f"{n:05d}"
             path = folder / f"{sub.lab}.ipynb"
             if keep:
@@ -284,9 +305,18 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 kept.write_text(json.dumps(nb, indent=1), encoding="utf-8")
             jobs_list.append(_Job(sub, path, nb, findings,
                                   job_key(sub.student, sub.lab, answers, lab.nb, settings)))
-        outcome, interrupted, resumed = _run(jobs_list, journal, workdir, resume=resume, jobs=jobs,
-                                    timeout=timeout, box=box, scheduler=scheduler,
-                                    progress=progress, limits=lims)
+        previous_seed = os.environ.get("JERIMUN_CHECK_SEED")
+        os.environ["JERIMUN_CHECK_SEED"] = str(seed)  # the runs' environment: the checkers'
+        try:
+                outcome, interrupted, resumed = _run(
+                jobs_list, journal, workdir, resume=resume, jobs=jobs,
+                timeout=timeout, box=box, scheduler=scheduler,
+                                        progress=progress, limits=lims)
+        finally:
+            if previous_seed is None:
+                os.environ.pop("JERIMUN_CHECK_SEED", None)
+            else:
+                os.environ["JERIMUN_CHECK_SEED"] = previous_seed
         for job in jobs_list:
             sub, path, nb, findings = job.sub, job.path, job.nb, job.findings
             lab = lab_by_name[sub.lab]
@@ -307,8 +337,12 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                      + (f": {prop.group(1)}" if prop else "") + " (its details are not shown)")
                     if hidden else _student_safe(base),
                     (answer[0], _student_safe(answer[1])) if answer else None, fixed)
-                if findings and not allow_flagged:
-                    shown = "; ".join(findings[:3]) + ("; …" if len(findings) > 3 else "")
+                mine = findings
+                if verdict == "checker":  # a flag costs the checks it touches, no others
+                    by_cell = touched.get(job.path.parent.name, {})
+                    mine = [f for f in findings if cid in by_cell.get(f.split(" ")[1], ())]
+                if mine and not allow_flagged:
+                    shown = "; ".join(mine[:3]) + ("; …" if len(mine) > 3 else "")
                     flag = f"not auto-graded, review by hand: {shown} (run-time result: {st}"
                     msg = flag + (f": {msg})" if msg else ")")
                     told = flag + (f": {told})" if told else ")")
@@ -332,7 +366,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 message = f"{message}; {extra}" if message else extra
                 told = f"{told}; {extra}" if told else extra
             rows.append(Row(student, lab_name, cid, pts, max_points, status, message,
-                            feedback=told, hidden=hidden))
+                            feedback=told, hidden=hidden, seed=str(seed)))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
     rows, reviews = add_manual_rows(rows, labs, subs, scores,  # written answers, graded by hand

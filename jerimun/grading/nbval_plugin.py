@@ -104,6 +104,9 @@ def _patch_nbval() -> None:
         if _SANDBOX is not None and km is not None:
             _note_leftovers(km)
         original_stop(self)
+        checker = _CHECKERS.pop(str(getattr(km, "_jerimun_folder", "")), None)
+        if checker is not None:
+            checker.close()
 
     RunningKernel.get_message = get_message
     RunningKernel.stop = stop
@@ -148,7 +151,51 @@ def _launch(kernel_name: str, cwd: str) -> Any:
     else:
         km = _sandboxed_manager(kernel_name, cwd)
     km.start_kernel(stderr=open(os.devnull, "w"), cwd=cwd)  # noqa: SIM115 (the kernel owns it)
+    km._jerimun_folder = os.path.abspath(cwd)
+    _start_checker(km._jerimun_folder, getattr(km, "_jerimun_uid", None))
     return km
+
+
+# -- the trusted checker beside each kernel (the verdict is given outside the kernel) ----------
+_SPECS: dict[str, dict[str, Any]] = {}
+_CHECKERS: dict[str, Any] = {}
+
+
+def _start_checker(folder: str, uid: int | None) -> None:
+    spec = _SPECS.get(folder)
+    if spec is None or folder in _CHECKERS:
+        return
+    from .checker_client import CheckerProcess
+
+    _CHECKERS[folder] = CheckerProcess(Path(folder), spec, sandbox=_SANDBOX, kernel_uid=uid)
+
+
+def _timeout(item: Any) -> float:
+    value = item.config.getoption("nbval_cell_timeout", None)
+    return float(value) if value else 30.0
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item: Any) -> Any:
+    """A check cell: the checker runs the check while the kernel serves it; its verdict (and only
+    its verdict) is the cell's result."""
+    cell = getattr(item, "cell", None)
+    meta = cell.get("metadata", {}).get("jerimun_grade") if cell is not None else None
+    checker = _CHECKERS.get(str(item.path.parent)) if meta and meta.get("kind") == "check" \
+        else None
+    if checker is None:
+        yield
+        return
+    timeout = _timeout(item)
+    checker.start(meta["id"], timeout)
+    outcome = yield
+    failed = outcome.excinfo is not None
+    verdict = checker.verdict(1.0 if failed else 10.0)
+    if verdict is None:
+        checker.abort()
+        verdict = checker.verdict(timeout + 10.0)
+    item._jerimun_verdict = verdict or {"passed": False, "earned": None, "reason": "kernel-gone",
+                                        "message": "the checker gave no verdict"}
 
 
 def _sandboxed_manager(kernel_name: str, cwd: str) -> Any:
@@ -170,6 +217,7 @@ def _sandboxed_manager(kernel_name: str, cwd: str) -> Any:
     km.connection_file = str(ipc / "kernel.json")
     km.kernel_spec.interrupt_mode = "message"
     km._jerimun_folder = folder
+    km._jerimun_uid = uid if sandbox.root else None
     plain = km.format_kernel_cmd
 
     def format_kernel_cmd(extra_arguments: list[str] | None = None) -> list[str]:
@@ -209,6 +257,9 @@ def _start_new_kernel(startup_timeout: float = 60, kernel_name: str = "python",
 
 
 def pytest_sessionfinish(session: Any) -> None:
+    while _CHECKERS:
+        _, checker = _CHECKERS.popitem()
+        checker.close()
     while _AHEAD:
         _, km = _AHEAD.popitem()
         try:
@@ -265,6 +316,16 @@ def pytest_collection_modifyitems(session: Any, config: Any, items: list[Any]) -
         cell = getattr(item, "cell", None)
         meta = cell.get("metadata", {}).get("jerimun_grade") if cell is not None else None
         if not meta or meta.get("kind") != "check":
+            continue
+        spec = _secrets(item.path).get("_checker")
+        if spec is not None:  # the verdict is the checker's: the kernel only serves its calls
+            from .checker_client import socket_path
+            from .outside import SOCKET_PLACEHOLDER
+
+            _SPECS[str(item.path.parent)] = spec
+            where = socket_path(item.path.parent, _SANDBOX is not None)
+            served = _secrets(item.path).get(meta.get("id")) or {"source": ""}
+            cell["source"] = served["source"].replace(repr(SOCKET_PLACEHOLDER), repr(str(where)))
             continue
         secret = _secrets(item.path).get(meta.get("id"))
         if secret is None:
@@ -324,6 +385,9 @@ def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
         reason = str(exc).splitlines()[0][:500] if str(exc) else type(exc).__name__
         if isinstance(exc, KernelDied):
             reason = "kernel-died: " + reason
+    verdict = getattr(item, "_jerimun_verdict", None)
+    if verdict is not None and call.when == "call":
+        return _from_verdict(item, meta, verdict, reason)
     return {
         "file": str(item.path),
         "id": meta.get("id"),
@@ -336,6 +400,28 @@ def _record(item: Any, call: Any, report: Any) -> dict[str, Any] | None:
         "earned": earned,
         "reason": reason,
     }
+
+
+def _from_verdict(item: Any, meta: dict[str, Any], verdict: dict[str, Any],
+                  reason: str) -> dict[str, Any]:
+    """A check cell's record from the checker's verdict; what the kernel printed, sent or
+    raised counts for nothing, except to say why there was no answer (it died, timed out)."""
+    passed = verdict.get("passed") is True
+    why = str(verdict.get("reason", ""))
+    if passed:
+        reason = ""
+    elif why == "timed out" and "Timeout" not in reason and "timed out" not in reason:
+        reason = "Timeout: the answer did not reply within the cell timeout"
+    elif why == "kernel-gone" and not reason:
+        reason = "Kernel dead: " + str(verdict.get("message", ""))
+    elif why not in ("timed out", "kernel-gone"):
+        reason = ""  # the kernel's own outcome says nothing about the check
+    earned = verdict.get("earned")
+    return {"file": str(item.path), "id": meta.get("id"), "kind": "check", "when": "call",
+            "outcome": "passed" if passed else "failed", "xfail": False,
+            "errors": [] if passed else [["CheckFailed", str(verdict.get("message", ""))[:2000]]],
+            "marker": passed, "earned": earned if isinstance(earned, str) else None,
+            "reason": reason, "verdict": "checker"}
 
 
 def _earned(expected: str, stdout: str) -> str | None:

@@ -30,7 +30,7 @@ from .course import Lab
 __all__ = ["COLUMNS", "STATUSES", "GradeReport", "Row", "interpret", "write_feedback",
            "write_grades", "write_outputs", "write_totals"]
 
-COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message")
+COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message", "seed")
 STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error",
             "manual")
 
@@ -51,6 +51,8 @@ class Row:
     feedback: str | None = field(default=None, compare=False)
     #: the check failed in its hidden tests: feedback never shows what they said
     hidden: bool = field(default=False, compare=False)
+    #: the seed the checks' random draws started from (a regrade with it draws the same)
+    seed: str = field(default="", compare=False)
 
 
 @dataclass
@@ -256,7 +258,7 @@ def write_grades(fh: IO[str], rows: Iterable[Row]) -> None:
     writer.writerow(COLUMNS)
     for r in rows:
         writer.writerow([r.student, r.lab, r.check, points_text(r.points), r.max_points, r.status,
-                         r.message])
+                         r.message, r.seed])
 
 
 def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],

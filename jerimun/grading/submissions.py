@@ -202,6 +202,9 @@ def write_spliced(nb: dict[str, Any], path: Path) -> None:
             secrets_[meta["id"]] = {"source": cell["source"], "outputs": cell["outputs"]}
             cell["source"] = _PLACEHOLDER
             cell["outputs"] = []
+    checker = public["metadata"].pop("jerimun_checker", None)  # the checks, run outside
+    if checker is not None:
+        secrets_["_checker"] = checker
     path.write_text(json.dumps(public, indent=1), encoding="utf-8")
     Path(str(path) + SECRET_SUFFIX).write_text(json.dumps(secrets_), encoding="utf-8")
 

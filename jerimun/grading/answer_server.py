@@ -1,0 +1,218 @@
+"""Runs inside the student's kernel: answers the trusted checker's calls, with plain data only.
+
+Where a spliced notebook had a check cell, the kernel runs ``serve(cell_id, socket_path)``
+instead: it connects to the checker (which runs the instructor's check in its own process, see
+:mod:`jerimun.grading.checker`) and does what it is asked until told to stop:
+
+- ``names``: for each name the check reads, whether the notebook defines it, as a function
+  (the checker then binds a proxy) or as plain data (sent);
+- ``call``: call a student's function with the arguments sent and send the result back, or the
+  exception it raised (its type names and its message cut short); with ``report`` also the
+  arguments as they are after the call and whether the result is the very object the previous
+  call returned (the ``call_report`` of a proxy);
+- ``callback``: while a call runs, the student's function may call a function the checker passed
+  (an IK to measure, say); the call goes back over the same channel.
+
+Nothing here is trusted: an answer can replace this module, and whatever it sends is only ever
+taken as the answer's own return value, which the checker judges as plain data.
+"""
+
+from __future__ import annotations
+
+import socket
+import sys
+from typing import Any
+
+from . import wire
+
+#: characters of a student exception's message sent to the checker
+MESSAGE_CHARS = 120
+
+
+def _namespace() -> dict[str, Any]:
+    ipython = sys.modules.get("IPython")
+    shell = ipython.get_ipython() if ipython is not None else None
+    return shell.user_ns if shell is not None else sys.modules["__main__"].__dict__
+
+
+def _exception(exc: BaseException) -> dict[str, Any]:
+    names = []
+    for cls in type(exc).__mro__:
+        names.append(f"{cls.__module__}.{cls.__qualname__}")
+    try:
+        text = str(exc)
+    except Exception:  # a message that cannot be made
+        text = ""
+    text = " ".join(text.split())
+    if len(text) > MESSAGE_CHARS:
+        text = text[: MESSAGE_CHARS - 1] + "…"
+    return {"op": "raise", "types": names[:12], "msg": text}
+
+
+class _Session:
+    def __init__(self, sock: socket.socket) -> None:
+        self.sock = sock
+        self.ns = _namespace()
+        self.previous: dict[str, Any] = {}
+
+    def send(self, message: dict[str, Any]) -> None:
+        wire.send(self.sock, wire.dumps(message))
+
+    def receive(self) -> dict[str, Any]:
+        message = wire.loads(wire.receive(self.sock))
+        if not isinstance(message, dict):
+            raise wire.BadMessage("a control message that is not a dict")
+        return message
+
+    def plain(self, value: Any) -> Any:
+        return wire.to_plain(value)
+
+    def decode(self, data: Any) -> Any:
+        return wire.from_plain(data, tags={"fn": self.callback})
+
+    def callback(self, tag: dict[str, Any]) -> Any:
+        handle = tag.get("h")
+        session = self
+
+        def call_checker(*args: Any, **kwargs: Any) -> Any:
+            session.send({"op": "callback", "h": handle,
+                          "args": [session.plain(a) for a in args],
+                          "kwargs": {k: session.plain(v) for k, v in kwargs.items()}})
+            reply = session.receive()
+            if reply.get("op") == "raise":
+                raise _rebuilt(reply)
+            return session.decode(reply.get("v"))
+
+        call_checker.__name__ = str(tag.get("name", "function"))
+        return call_checker
+
+    def names(self, names: list[str]) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        for name in names:
+            if name not in self.ns:
+                out[name] = {"k": "missing"}
+                continue
+            value = self.ns[name]
+            if callable(value):
+                out[name] = {"k": "call"}
+                continue
+            try:
+                out[name] = {"k": "value", "v": self.plain(value)}
+            except wire.Unsendable as exc:
+                out[name] = {"k": "unsendable", "type": str(exc)}
+        return out
+
+    def call(self, request: dict[str, Any]) -> dict[str, Any]:
+        name = str(request.get("name"))
+        func = self.ns.get(name)
+        if func is None or not callable(func):
+            return {"op": "raise", "types": ["builtins.NameError"],
+                    "msg": f"name {name!r} is not defined"}
+        args = [self.decode(a) for a in request.get("args", [])]
+        kwargs = {str(k): self.decode(v) for k, v in dict(request.get("kwargs", {})).items()}
+        try:
+            result = func(*args, **kwargs)
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # SystemExit too: it is the answer's doing
+            return _exception(exc)
+        previous = self.previous.get(name)
+        self.previous[name] = result
+        try:
+            reply: dict[str, Any] = {"op": "result", "v": self.plain(result)}
+            if request.get("report"):
+                reply["after"] = [self.plain(a) for a in args]
+                reply["same"] = bool(previous is result and isinstance(
+                    result, (list, dict, set, bytearray, __import__("numpy").ndarray)))
+        except wire.Unsendable as exc:
+            return {"op": "unsendable", "type": str(exc)}
+        return reply
+
+
+def _rebuilt(reply: dict[str, Any]) -> Exception:
+    return RuntimeError(f"the checker's function raised {reply.get('msg', '')}")
+
+
+def serve(cell_id: str, path: str) -> None:
+    """Answer the checker for check cell ``cell_id`` until it says ``end``."""
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        sock.connect(path)
+        session = _Session(sock)
+        session.send({"op": "hello", "cell": cell_id})
+        while True:
+            request = session.receive()
+            op = request.get("op")
+            if op == "end":
+                return
+            if op == "names":
+                session.send({"op": "names", "v": session.names(list(request.get("names", [])))})
+            elif op == "call":
+                reply = session.call(request)
+                try:
+                    session.send(reply)
+                except wire.Unsendable as exc:
+                    session.send({"op": "unsendable", "type": str(exc)})
+            else:
+                session.send({"op": "raise", "types": ["builtins.ValueError"],
+                              "msg": f"unknown request {op!r}"})
+    except (ConnectionError, OSError, wire.BadMessage):
+        return  # the checker is gone (its time ran out): nothing to answer
+    finally:
+        sock.close()
+
+
+# ---------------------------------------------------------------------------------------------
+# the notebook's other cells, run as in Jupyter: output captured and capped, nothing restored
+
+class _Plain:
+    """What :func:`jerimun.grading.kernel_guard._execute` needs of a guard, and no snapshot:
+    the student's names are never restored or changed (the verdict is not given here)."""
+
+    def __init__(self, limit: int) -> None:
+        ipython = sys.modules.get("IPython")
+        self.shell = ipython.get_ipython() if ipython is not None else None
+        self.ns = _namespace()
+        self.limit = limit
+        self.display_pub = getattr(self.shell, "display_pub", None)
+
+    def note_running(self, cell_id: str, exc: BaseException) -> None:
+        from .kernel_guard import NOTES, running_function
+
+        running = running_function(exc)
+        if running:
+            try:
+                with open(NOTES, "a", encoding="utf-8") as fh:
+                    import json
+
+                    fh.write(json.dumps({"cell": cell_id, "when": "timeout",
+                                         "running": running}) + "\n")
+            except OSError:
+                pass
+
+
+_PLAIN: _Plain | None = None
+
+
+def install(limit: int) -> None:
+    """The first cell: how much a cell may print."""
+    global _PLAIN
+    _PLAIN = _Plain(int(limit))
+
+
+def run_given(cell_id: str, source: str) -> None:
+    """An instructor cell, run for the student's state (plots, the names answers use)."""
+    from .kernel_guard import CheckFailed, _describe, _execute
+
+    exc = _execute(_PLAIN or _Plain(1_000_000), cell_id, source)
+    if exc is not None:
+        raise CheckFailed(f"instructor cell {cell_id} failed: {_describe(exc)}") from None
+
+
+def run_answer(cell_id: str, source: str) -> None:
+    """A student's answer cell; what it raised is reported."""
+    from .kernel_guard import AnswerFailed, _describe, _execute
+
+    exc = _execute(_PLAIN or _Plain(1_000_000), cell_id, source)
+    if exc is not None:
+        raise AnswerFailed(_describe(exc)) from None

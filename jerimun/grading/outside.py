@@ -1,0 +1,201 @@
+"""Splicing for the verdict given outside the kernel: what the kernel runs, what the checker runs.
+
+The kernel gets the instructor's given cells and the student's answers, run as in Jupyter (no
+state restored, no name changed), and, where each check cell was, a call that serves the
+checker (:func:`jerimun.grading.answer_server.serve`). The checker
+(:mod:`jerimun.grading.checker`) gets the check cells and the given cells they need, in the
+notebook's ``metadata.jerimun_checker`` (moved to the secret side file before anything runs),
+and binds the student's names as proxies.
+
+>>> from jerimun.grading.course import Lab
+>>> nb = {"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
+...   {"cell_type": "code", "source": "import math\\nK = 3", "outputs": [],
+...    "execution_count": None, "metadata": {"jerimun": {"id": "l-imp", "role": "given"}}},
+...   {"cell_type": "code", "source": "print('a figure')", "outputs": [],
+...    "execution_count": None, "metadata": {"jerimun": {"id": "l-fig", "role": "given"}}},
+...   {"cell_type": "code", "outputs": [], "execution_count": None,
+...    "source": "def sq(x):\\n    ### BEGIN SOLUTION\\n    return x * x\\n    ### END SOLUTION\\n",
+...    "metadata": {"jerimun": {"id": "l-sq", "role": "answer"}}},
+...   {"cell_type": "code", "source": "assert sq(K) == 9", "outputs": [], "execution_count": None,
+...    "metadata": {"jerimun": {"id": "l-check", "role": "check", "points": 2}}}]}
+>>> lab = Lab.from_notebook("lab1", nb)
+>>> spec = checker_spec(lab)
+>>> [(c["id"], c["reads"]) for c in spec["cells"]]
+[('l-imp', []), ('l-check', ['sq'])]
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+from .course import Lab, cell_source, to_python
+from .kernel_guard import bound_names, loaded_names
+from .scan import scan
+
+_SERVER = "import jerimun.grading.answer_server as _jerimun_as\n"
+#: the socket path the pytest plugin writes into each serve call at collection
+SOCKET_PLACEHOLDER = "<jerimun-socket>"
+
+
+def _free(source: str) -> set[str]:
+    try:
+        return loaded_names(source) - bound_names(source)
+    except SyntaxError:
+        return set()
+
+
+def checker_spec(lab: Lab) -> dict[str, Any]:
+    """The cells the checker runs for ``lab``: every check, and the given cells they need
+    (those binding a name a check reads, and so on), each with the student names it reads."""
+    cached = getattr(lab, "_checker_spec", None)
+    if cached is not None:
+        return cached
+    cells = []
+    for cell in lab.nb["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        meta = cell["metadata"]["jerimun"]
+        if meta["role"] in ("given", "check"):
+            cells.append((meta["id"], meta["role"], to_python(cell_source(cell))))
+    answers = set(lab.answer_names)
+    needed = set().union(*(_free(src) for _, role, src in cells if role == "check")) - answers
+    keep: set[str] = set()
+    changed = True
+    while changed:
+        changed = False
+        for cid, role, src in cells:
+            if role != "given" or cid in keep:
+                continue
+            try:
+                binds = bound_names(src)
+            except SyntaxError:
+                continue
+            if binds & needed:
+                keep.add(cid)
+                needed |= _free(src) - answers
+                changed = True
+    out = []
+    for cid, role, src in cells:
+        if role == "given" and cid not in keep:
+            continue
+        entry: dict[str, Any] = {"id": cid, "kind": role, "source": src,
+                                 "reads": sorted(loaded_names(src) & answers)}
+        if role == "check":
+            visible = lab.visible[cid]
+            if visible.strip() != src.strip():
+                entry["visible"] = visible
+                entry["reads"] = sorted(set(entry["reads"]) | (loaded_names(visible) & answers))
+        out.append(entry)
+    spec = {"cells": out, "answer_names": sorted(answers)}
+    lab._checker_spec = spec  # type: ignore[attr-defined]
+    return spec
+
+
+def _code_cell(source: str, kind: str, cell_id: str) -> dict[str, Any]:
+    from .submissions import _nb_id
+
+    return {"cell_type": "code", "id": _nb_id(cell_id), "execution_count": None,
+            "metadata": {"jerimun_grade": {"id": cell_id, "kind": kind}}, "outputs": [],
+            "source": source}
+
+
+def serve_call(cell_id: str, socket_path: str) -> str:
+    """The kernel's code where check cell ``cell_id`` was."""
+    return _SERVER + f"_jerimun_as.serve({cell_id!r}, {socket_path!r})"
+
+
+def splice_outside(lab: Lab, answers: dict[str, str], *, output_limit: int = 1_000_000
+                   ) -> tuple[dict[str, Any], list[str]]:
+    """The notebook the kernel runs, with the checker's cells in its metadata; the findings of
+    the scan (``answer <id> line N: ...``), which the caller charges to the checks they touch."""
+    cells = [_code_cell(_SERVER + f"_jerimun_as.install({int(output_limit)})", "guard",
+                        "_guard")]
+    findings: list[str] = []
+    for cell in lab.nb["cells"]:
+        if cell["cell_type"] != "code":
+            continue
+        meta = cell["metadata"]["jerimun"]
+        cid, role = meta["id"], meta["role"]
+        if role == "answer":
+            given = answers.get(cid)
+            source = to_python(given if given is not None else lab.blank[cid])
+            if given is not None and given.strip() != lab.blank[cid].strip():
+                allowed = lab.allowed.get(cid, set())
+                findings += [f"answer {cid} {f}" for f in scan(source, lab.answer_names)
+                             if f.split(": ", 1)[1] not in allowed]
+            cells.append(_code_cell(_SERVER + f"_jerimun_as.run_answer({cid!r}, {source!r})",
+                                    "answer", cid))
+        elif role == "check":
+            cells.append(_code_cell(serve_call(cid, SOCKET_PLACEHOLDER), "check", cid))
+        else:
+            source = to_python(cell_source(cell))
+            cells.append(_code_cell(_SERVER + f"_jerimun_as.run_given({cid!r}, {source!r})",
+                                    "given", cid))
+    nb = {"nbformat": 4, "nbformat_minor": 5,
+          "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                      "language": "python"},
+                       "jerimun_checker": checker_spec(lab)},
+          "cells": cells}
+    return nb, findings
+
+
+def spec_json(nb: dict[str, Any]) -> str:
+    """The checker's part of a spliced notebook, as the side file holds it."""
+    return json.dumps(nb["metadata"].get("jerimun_checker"))
+
+
+def checks_touched(lab: Lab, answers: dict[str, str]) -> dict[str, set[str]]:
+    """Per answer cell, the checks whose verdict depends on it: a check that reads a name the
+    cell binds, or a name of another answer cell whose code reads one (a flag in ``trans``
+    costs the check of ``shoulder_frame`` built on it, and nothing else).
+
+    >>> from jerimun.grading.course import Lab
+    >>> def code(cid, role, src, **meta):
+    ...     return {"cell_type": "code", "source": src, "outputs": [], "execution_count": None,
+    ...             "metadata": {"jerimun": {"id": cid, "role": role, **meta}}}
+    >>> stub = "    ### BEGIN SOLUTION\\n    return 1\\n    ### END SOLUTION\\n"
+    >>> nb = {"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
+    ...   code("a", "answer", "def f():\\n" + stub), code("b", "answer", "def g():\\n" + stub),
+    ...   code("cf", "check", "assert f() == 1", points=1),
+    ...   code("cg", "check", "assert g() == 1", points=1)]}
+    >>> lab = Lab.from_notebook("l", nb)
+    >>> touched = checks_touched(lab, {"b": "def g():\\n    return f()"})
+    >>> sorted(touched["a"]), sorted(touched["b"])
+    (['cf', 'cg'], ['cg'])
+    """
+    import ast
+
+    from .scan import top_level_names
+
+    binds: dict[str, set[str]] = {}
+    reads: dict[str, set[str]] = {}
+    for cid in lab.answers:
+        source = to_python(answers.get(cid) if answers.get(cid) is not None else lab.blank[cid])
+        try:
+            tree = ast.parse(source)
+            binds[cid] = top_level_names(tree)
+            reads[cid] = loaded_names(source)
+        except SyntaxError:
+            binds[cid], reads[cid] = set(), set()
+        solution = to_python(lab.blank[cid])
+        try:
+            binds[cid] |= bound_names(solution)
+        except SyntaxError:
+            pass
+    users: dict[str, set[str]] = {cid: {cid} for cid in lab.answers}
+    changed = True
+    while changed:
+        changed = False
+        for x in lab.answers:
+            for y in lab.answers:
+                if y not in users[x] and any(reads[y] & binds[z] for z in users[x]):
+                    users[x].add(y)
+                    changed = True
+    check_reads = {}
+    for cell in checker_spec(lab)["cells"]:
+        if cell["kind"] == "check":
+            check_reads[cell["id"]] = loaded_names(cell["source"]) | loaded_names(
+                cell.get("visible") or "")
+    return {x: {c for c, names in check_reads.items()
+                if any(names & binds[z] for z in users[x])} for x in lab.answers}
