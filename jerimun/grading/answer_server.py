@@ -68,7 +68,33 @@ class _Session:
         return wire.to_plain(value)
 
     def decode(self, data: Any) -> Any:
-        return wire.from_plain(data, tags={"fn": self.callback})
+        return wire.from_plain(data, tags={"fn": self.callback, "obj": self.remote,
+                                           "ns": self.fields})
+
+    def fields(self, tag: dict[str, Any]) -> Any:
+        import types
+
+        return types.SimpleNamespace(**{str(k): self.decode(v) for k, v in tag.get("v", [])})
+
+    def remote(self, tag: dict[str, Any]) -> Any:
+        session, handle = self, tag.get("h")
+
+        class Remote:
+            """A kit object of the checker's (the simulated arm's link): its public methods."""
+
+            def __getattr__(self, name: str) -> Any:
+                if name.startswith("_"):
+                    raise AttributeError(name)
+                session.send({"op": "callback", "h": handle, "attr": name})
+                reply = session.receive()
+                if reply.get("op") == "raise":
+                    raise AttributeError(str(reply.get("msg", name)))
+                return session.decode(reply.get("v"))
+
+            def __repr__(self) -> str:
+                return f"<the checker's {tag.get('type', 'object')}>"
+
+        return Remote()
 
     def callback(self, tag: dict[str, Any]) -> Any:
         handle = tag.get("h")

@@ -152,12 +152,24 @@ class Channel:
         return message
 
     def plain(self, value: Any) -> Any:
+        """The checker's value as the kernel gets it: plain data; the checker's own functions
+        as handles the kernel calls back; a kit object (the simulated arm's ``Link``) as a
+        handle to its class's public methods only; a dataclass (``ArmState``) as its fields."""
+        import dataclasses
+
         def handle(obj: Any) -> Any:
-            if not callable(obj):
-                raise wire.Unsendable(f"a {type(obj).__name__}")
+            if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+                return {"t": "ns", "type": type(obj).__name__,
+                        "v": [[f.name, wire.to_plain(getattr(obj, f.name), other=handle)]
+                              for f in dataclasses.fields(obj)]}
             h = len(self.handles) + 1
-            self.handles[h] = obj
-            return {"t": "fn", "h": h, "name": str(getattr(obj, "__name__", "function"))[:40]}
+            if callable(obj):
+                self.handles[h] = obj
+                return {"t": "fn", "h": h, "name": str(getattr(obj, "__name__", "function"))[:40]}
+            if (type(obj).__module__ or "").split(".")[0] == "jerimun":
+                self.handles[h] = obj
+                return {"t": "obj", "h": h, "type": type(obj).__name__}
+            raise wire.Unsendable(f"a {type(obj).__name__}")
 
         return wire.to_plain(value, other=handle)
 
@@ -196,6 +208,14 @@ class Channel:
 
     def _callback(self, reply: dict[str, Any]) -> None:
         func = self.handles.get(reply.get("h"))  # type: ignore[arg-type]
+        if "attr" in reply:  # a method of a kit object the checker passed
+            try:
+                method = public_method(func, str(reply["attr"]))
+                out = {"op": "result", "v": self.plain(method)}
+            except (AttributeError, wire.Unsendable) as exc:
+                out = {"op": "raise", "msg": f"AttributeError: {str(exc)[:MESSAGE_CHARS]}"}
+            self.send(out)
+            return
         try:
             args = [self.value(a) for a in reply.get("args", [])]
             kwargs = {str(k): self.value(v) for k, v in dict(reply.get("kwargs", {})).items()}
@@ -207,6 +227,30 @@ class Channel:
         except Exception as exc:
             out = {"op": "raise", "msg": f"{type(exc).__name__}: {str(exc)[:MESSAGE_CHARS]}"}
         self.send(out)
+
+
+def public_method(obj: Any, name: str) -> Any:
+    """``obj.name`` when it is a public method its kit class defines (never an instance
+    attribute: a Link's port, arm or statistics stay on the trusted side).
+
+    >>> from jerimun.link import Motion
+    >>> public_method(Motion(1, "M", (0.0,), 1.0), "_finish")
+    Traceback (most recent call last):
+        ...
+    AttributeError: '_finish' is not a public method of Motion
+    """
+    import inspect
+
+    if obj is None or name.startswith("_") or not name.isidentifier():
+        raise AttributeError(f"{name[:40]!r} is not a public method of {type(obj).__name__}")
+    for cls in type(obj).__mro__:
+        member = vars(cls).get(name)
+        if member is not None:
+            if ((cls.__module__ or "").split(".")[0] == "jerimun"
+                    and inspect.isfunction(member)):
+                return getattr(obj, name)
+            break
+    raise AttributeError(f"{name[:40]!r} is not a public method of {type(obj).__name__}")
 
 
 class Proxy:
