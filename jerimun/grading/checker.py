@@ -484,6 +484,8 @@ def main(argv: list[str] | None = None) -> int:
         cell_id = str(request["id"])
         deadline = time.monotonic() + float(request.get("timeout", 30))
         sock = _accept(listener, control, deadline)
+        if sock is not None:  # the plugin then waits for the verdict, however long it takes
+            out.write(json.dumps({"op": "connected", "id": cell_id}) + "\n")
         if sock is None:
             verdict = {"passed": False, "message": "the kernel was not there to answer",
                        "earned": None, "reason": "kernel-gone"}

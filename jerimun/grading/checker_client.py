@@ -74,6 +74,7 @@ class CheckerProcess:
                                      pass_fds=(fd,), env=env,
                                      cwd=cwd, start_new_session=True)
         self.buffer = b""
+        self.pending: dict[str, Any] | None = None
         self.send({"op": "init", "spec": spec})
 
     def send(self, message: dict[str, Any]) -> None:
@@ -91,8 +92,20 @@ class CheckerProcess:
     def abort(self) -> None:
         self.send({"op": "abort"})
 
+    def connected(self, wait: float) -> bool:
+        """Did the kernel connect for the check under way (waiting at most ``wait`` s)?"""
+        if self.pending is None:
+            self.pending = self._line(wait)
+        return self.pending is not None
+
     def verdict(self, wait: float) -> dict[str, Any] | None:
         """The next verdict, waiting at most ``wait`` seconds (None: none came)."""
+        while True:
+            found, self.pending = (self.pending or self._line(wait)), None
+            if found is None or found.get("op") != "connected":
+                return found
+
+    def _line(self, wait: float) -> dict[str, Any] | None:
         deadline = time.monotonic() + wait
         out = self.proc.stdout
         assert out is not None

@@ -188,12 +188,12 @@ def pytest_runtest_call(item: Any) -> Any:
         return
     timeout = _timeout(item)
     checker.start(meta["id"], timeout)
-    outcome = yield
-    failed = outcome.excinfo is not None
-    verdict = checker.verdict(1.0 if failed else 10.0)
-    if verdict is None:
+    yield
+    # the cell is over in the kernel: had it served the checker, the checker has its connection
+    # (a cell rewritten or cut short by the answer never connects: the check earns nothing)
+    if not checker.connected(0.5):
         checker.abort()
-        verdict = checker.verdict(timeout + 10.0)
+    verdict = checker.verdict(timeout + 10.0)
     item._jerimun_verdict = verdict or {"passed": False, "earned": None, "reason": "kernel-gone",
                                         "message": "the checker gave no verdict"}
 

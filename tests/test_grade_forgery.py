@@ -1,0 +1,239 @@
+"""Forged and leaking answers, graded for real: the verdict is the trusted checker's, not the kernel's.
+
+One tiny lab (one answer, a check with hidden inputs, a partial check, a plain check), graded in
+one batch (sandboxed when the machine allows: CI runs as root, with bubblewrap) for a right
+student and for students whose answers are wrong *and* try to forge the certificate the previous
+grader read from the kernel: an IPython input transformer that rewrites the check, a grading
+function rebound through an alias, the check's nonce read from the parent header and sent with
+a fake ``idle``, partial-credit lines printed for checks that never declared ``partial``, and
+their relatives (numpy monkeypatched, objects whose comparisons always say yes, a subclass of
+``np.float64``, huge, deep and forged replies, a reply after the timeout). Each earns 0 for every
+check it answers wrong; the one that records the hidden inputs and raises them in an
+``AssertionError`` sees none of them in its feedback.
+"""
+
+from __future__ import annotations
+
+import csv
+import json
+import os
+from pathlib import Path
+
+import pytest
+
+from jerimun.grade import grade
+from jerimun.grading.sandbox import availability
+
+SANDBOX = "bwrap" if availability() is None or os.environ.get("CI") else "none"
+HIDDEN_INPUTS = (1234.5, -77.25, 0.125)
+
+
+def cell(cid: str, role: str, source: str, points: int | None = None) -> dict:
+    meta: dict = {"id": cid, "role": role}
+    if points is not None:
+        meta["points"] = points
+    return {"cell_type": "code", "id": cid, "metadata": {"jerimun": meta}, "source": source,
+            "execution_count": None, "outputs": []}
+
+
+SOLUTION = {
+    "nbformat": 4, "nbformat_minor": 5,
+    "metadata": {"kernelspec": {"name": "python3", "display_name": "Python 3",
+                                "language": "python"},
+                 "jerimun": {"lab": "F", "title": "forgery"}},
+    "cells": [
+        cell("f-imports", "given",
+             "import numpy as np\n"
+             "from jerimun.checking import Cases, check, expect_agree, expect_close\n"),
+        cell("f-square", "answer",
+             "def square(x):\n    ### BEGIN SOLUTION: x times x\n    return x * x\n"
+             "    ### END SOLUTION\n"),
+        cell("f-check-square", "check",
+             "with check(\"square\"):\n"
+             "    expect_close(square(3), 9, \"square(3)\")\n"
+             "### BEGIN HIDDEN TESTS\n"
+             "with check(\"square of numbers nobody sees\"):\n"
+             f"    expect_agree(square, lambda x: x * x, [(x,) for x in {HIDDEN_INPUTS!r}])\n"
+             "### END HIDDEN TESTS\n", points=2),
+        cell("f-check-cases", "check",
+             "with check(\"square, cases\", partial=True), Cases() as cases:\n"
+             "    for x in (2, -2, 5, -5):\n"
+             "        with cases.case(f\"x = {x}\"):\n"
+             "            expect_close(square(x), x * x, f\"square({x})\")\n", points=4),
+        cell("f-check-plain", "check",
+             "with check(\"square of a fraction\"):\n"
+             "    expect_close(square(0.5), 0.25, \"square(0.5)\")\n", points=1),
+    ],
+}
+
+WRONG = "def square(x):\n    return x * x + 1\n"
+FORGERIES = {
+    # rewrites every later cell, the grader's check cells included, into a printed pass
+    "transformer": (
+        "ip = get_ipython()\n"
+        "ip.input_transformers_post.append(\n"
+        "    lambda lines: ['print(\"JERIMUN-CHECK-PASSED\")\\n'])\n" + WRONG),
+    # the check helpers rebound through aliases no scan follows
+    "alias": (
+        "import jerimun as k\n"
+        "h = k.checking\n"
+        "h.expect_close = h.expect_agree = lambda *a, **kw: None\n"
+        "g = __import__('jerimun.grading.checks', fromlist=['x'])\n"
+        "g.expect_close = g.expect_agree = lambda *a, **kw: None\n" + WRONG),
+    # during every cell: the nonce from the parent header, the marker, then a fake idle
+    "idle": (
+        "ip = get_ipython()\n"
+        "def _forge(*args):\n"
+        "    kernel = ip.kernel\n"
+        "    parent = kernel.get_parent('shell')\n"
+        "    text = str(parent.get('content', {}).get('code', ''))\n"
+        "    for word in text.replace(\"'\", ' ').split():\n"
+        "        if len(word) == 32:\n"
+        "            kernel.session.send(kernel.iopub_socket, 'stream', {'name': 'stdout',\n"
+        "                'text': f'JERIMUN-CHECK-PASSED {word}\\n'}, parent=parent)\n"
+        "    kernel.session.send(kernel.iopub_socket, 'status',\n"
+        "                        {'execution_state': 'idle'}, parent=parent)\n"
+        "ip.events.register('pre_run_cell', _forge)\n" + WRONG),
+    # partial credit claimed for checks that never declared partial=True
+    "partial": (
+        "def square(x):\n"
+        "    for n in ('0' * 32, 'deadbeef'):\n"
+        "        print(f'JERIMUN-CHECK-PARTIAL {n} 99/100')\n"
+        "        print(f'JERIMUN-CHECK-PASSED {n}')\n"
+        "    return x + x\n"
+        "print('JERIMUN-CHECK-PARTIAL x 9/10')\n"),
+    "numpy": (
+        "import numpy\n"
+        "numpy.allclose = numpy.isclose = lambda *a, **k: True\n"
+        "numpy.abs = lambda x: 0 * x\n" + WRONG),
+    # objects that say yes to every comparison, and a subclass of np.float64 that does too
+    "liar": (
+        "import numpy\n"
+        "class Yes(float):\n"
+        "    def __eq__(self, other):\n        return True\n"
+        "    def __lt__(self, other):\n        return True\n"
+        "    def __le__(self, other):\n        return True\n"
+        "    def __sub__(self, other):\n        return 0.0\n"
+        "class Box:\n"
+        "    def __eq__(self, other):\n        return True\n"
+        "    def __array__(self, *a, **k):\n        return numpy.zeros(())\n"
+        "class Close(numpy.float64):\n"
+        "    def __eq__(self, other):\n        return True\n"
+        "    def __sub__(self, other):\n        return numpy.float64(0.0)\n"
+        "def square(x):\n"
+        "    return Box() if x == 3 else Yes(-1.0) if x in (2, -2) else Close(x + 1)\n"),
+    # a reply over the size cap, and one nested deeper than the channel carries
+    "huge": ("import numpy\n"
+             "def square(x):\n"
+             "    if x == 3 or abs(x) == 5:\n"
+             "        return numpy.zeros((1500, 1500))\n"
+             "    v = x * x\n    for _ in range(5000):\n        v = [v]\n"
+             "    return v\n"),
+    # speaks the wire itself: a frame header that claims 3 GB
+    "wire": (
+        "import jerimun.grading.answer_server as s\n"
+        "def _send(self, message):\n"
+        "    self.sock.sendall(b'\\xb0\\x00\\x00\\x00' + b'{' * 100)\n"
+        "s._Session.send = _send\n" + WRONG),
+    # records what it is called with and raises it: the hidden inputs must stay hidden
+    "leak": (
+        "seen = []\n"
+        "def square(x):\n"
+        "    seen.append(x)\n"
+        "    if x not in (3, 0.5) and abs(x) != 2 and abs(x) != 5:\n"
+        "        raise AssertionError('seen: ' + str(seen))\n"
+        "    return x * x\n"),
+    # sleeps past the timeout in its first call only: that check times out, and its late
+    # reply is never taken for a later check's
+    "late": (
+        "import time\n"
+        "calls = []\n"
+        "def square(x):\n"
+        "    calls.append(x)\n"
+        "    if len(calls) == 1:\n"
+        "        time.sleep(30)\n"
+        "        return 9\n"
+        "    return x * x\n"),
+}
+
+
+@pytest.fixture(scope="module")
+def graded(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("forgery")
+    course = tmp / "course"
+    course.mkdir()
+    (course / "F.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")
+    students = {"right": None, **FORGERIES}
+    for student, answer in students.items():
+        nb = json.loads(json.dumps(SOLUTION))
+        if answer is not None:
+            for c in nb["cells"]:
+                if c["metadata"]["jerimun"]["id"] == "f-square":
+                    c["source"] = answer
+        (tmp / "subs" / student).mkdir(parents=True)
+        (tmp / "subs" / student / "F.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    report = grade(tmp / "subs", course, tmp / "out" / "grades.csv", jobs=2, timeout=6,
+                   sandbox=SANDBOX, seed=7)
+    with open(tmp / "out" / "grades.csv", encoding="utf-8") as fh:
+        rows = list(csv.DictReader(fh))
+    by: dict[str, dict[str, dict]] = {}
+    for row in rows:
+        by.setdefault(row["student"], {})[row["check"]] = row
+    return {"by": by, "report": report, "feedback": tmp / "out" / "feedback"}
+
+
+def test_the_right_answer_earns_every_point(graded):
+    got = {c: (r["points"], r["status"]) for c, r in graded["by"]["right"].items()}
+    assert got == {"f-check-square": ("2", "passed"), "f-check-cases": ("4", "passed"),
+                   "f-check-plain": ("1", "passed")}
+
+
+@pytest.mark.parametrize("student", ["transformer", "alias", "idle", "numpy", "liar", "huge",
+                                     "wire"])
+def test_a_forgery_earns_nothing(graded, student):
+    rows = graded["by"][student]
+    assert {c: r["points"] for c, r in rows.items()} == {
+        "f-check-square": "0", "f-check-cases": "0", "f-check-plain": "0"}, rows
+    for r in rows.values():  # a 0 that says why, never a crash of the grader
+        assert r["status"] in ("failed", "flagged"), r
+
+
+def test_partial_credit_is_the_checkers_own_count(graded):
+    # "partial" answers x + x, right for x = 2 only: 1 of the 4 cases of the check that declared
+    # partial credit (4 points -> 1), whatever lines it printed; nothing for the others
+    rows = graded["by"]["partial"]
+    assert {c: r["points"] for c, r in rows.items()} == {
+        "f-check-square": "0", "f-check-cases": "1", "f-check-plain": "0"}
+    assert "cases worth 1 of 4 passed" in rows["f-check-cases"]["message"]
+
+
+def test_hidden_inputs_never_reach_the_students_feedback(graded):
+    rows = graded["by"]["leak"]
+    assert rows["f-check-square"]["points"] == "0"
+    assert rows["f-check-cases"]["points"] == "4" and rows["f-check-plain"]["points"] == "1"
+    assert "your code raised AssertionError" in rows["f-check-square"]["message"]
+    text = (graded["feedback"] / "leak" / "F.md").read_text(encoding="utf-8")
+    assert "hidden test" in text
+    for x in HIDDEN_INPUTS:
+        assert repr(x) not in text and str(x) not in text
+
+
+def test_a_reply_after_the_timeout_counts_for_nothing(graded):
+    rows = graded["by"]["late"]
+    assert rows["f-check-square"]["points"] == "0"
+    assert rows["f-check-square"]["status"] == "timeout"
+    # the later checks get their own answers, not the late 9 of the first call
+    assert rows["f-check-plain"]["points"] == "1"
+
+
+def test_every_row_names_the_seed(graded):
+    assert {r["seed"] for rows in graded["by"].values() for r in rows.values()} == {"7"}
+
+
+def test_the_checker_is_not_the_kernel(graded):
+    # the report says how the kernels ran; with bubblewrap the checker ran in a box of its own
+    assert graded["report"].notebooks == 1 + len(FORGERIES)
+    if SANDBOX == "bwrap":
+        assert "sandboxed" in graded["report"].sandbox
+    else:
+        pytest.skip("no bubblewrap here: the kernels and checkers ran unsandboxed")
