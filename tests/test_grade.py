@@ -183,7 +183,8 @@ def test_every_submission_has_one_row_per_check_sorted(graded):
     students = sorted([*SCENARIOS, "corrupt", "missing", "flat_student", "mike", "nina", "Otto"])
     assert sorted(graded["by"]) == students
     assert [r["student"] for r in graded["rows"]] == [s for s in students for _ in FULL]
-    assert all([*r] == ["student", "lab", "check", "points", "max_points", "status", "message"]
+    assert all([*r] == ["student", "lab", "check", "points", "max_points", "status", "message",
+                        "seed"]
                for r in graded["rows"])
     assert [r["check"] for r in graded["rows"][:3]] == list(FULL)  # notebook order
     assert graded["code"] == 1  # flagged and crashed rows need the instructor's eye

@@ -1,4 +1,4 @@
-"""Forged and leaking answers, graded for real: the verdict is the trusted checker's, not the kernel's.
+"""Forged and leaking answers, graded for real: the verdict is the checker's, not the kernel's.
 
 One tiny lab (one answer, a check with hidden inputs, a partial check, a plain check), graded in
 one batch (sandboxed when the machine allows: CI runs as root, with bubblewrap) for a right
@@ -17,7 +17,6 @@ from __future__ import annotations
 import csv
 import json
 import os
-from pathlib import Path
 
 import pytest
 

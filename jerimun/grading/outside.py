@@ -92,6 +92,44 @@ def checker_spec(lab: Lab) -> dict[str, Any]:
     return spec
 
 
+def allow_rules(lab: Lab, cid: str) -> Any:
+    """The allow-list of answer cell ``cid`` (:mod:`jerimun.grading.allow`): what the solution's
+    cell uses of the kit, what its metadata's ``allow`` adds, what the checks forbid it."""
+    from .allow import Context, forbid_of
+
+    cache = lab.__dict__.setdefault("_allow_rules", {})
+    if cid in cache:
+        return cache[cid]
+    ctx = lab.__dict__.get("_allow_context")
+    forbids: dict[str, list[str]] = lab.__dict__.get("_allow_forbid", {})
+    if ctx is None:
+        given, checks = [], []
+        for cell in lab.nb["cells"]:
+            if cell["cell_type"] != "code":
+                continue
+            role = cell["metadata"]["jerimun"]["role"]
+            (given if role == "given" else checks if role == "check" else []).append(
+                to_python(cell_source(cell)))
+        ctx = Context(given)
+        for src in checks:
+            for name, exprs in forbid_of(src).items():
+                forbids.setdefault(name, []).extend(exprs)
+        lab.__dict__["_allow_context"], lab.__dict__["_allow_forbid"] = ctx, forbids
+    cell = next(c for c in lab.nb["cells"] if c["metadata"]["jerimun"]["id"] == cid)
+    solution = to_python(cell_source(cell))
+    try:
+        names = bound_names(solution)
+    except SyntaxError:
+        names = set()
+    forbid = [e for n in sorted(names) for e in forbids.get(n, [])]
+    allow = cell["metadata"]["jerimun"].get("allow", [])
+    others = [to_python(cell_source(c)) for c in lab.nb["cells"] if c["cell_type"] == "code"
+              and c["metadata"]["jerimun"]["role"] == "answer"]
+    cache[cid] = ctx.rules(solution, forbid=forbid, allow=allow if isinstance(allow, list) else [],
+                           lab_solutions=others)
+    return cache[cid]
+
+
 def _code_cell(source: str, kind: str, cell_id: str) -> dict[str, Any]:
     from .submissions import _nb_id
 
@@ -122,8 +160,12 @@ def splice_outside(lab: Lab, answers: dict[str, str], *, output_limit: int = 1_0
             source = to_python(given if given is not None else lab.blank[cid])
             if given is not None and given.strip() != lab.blank[cid].strip():
                 allowed = lab.allowed.get(cid, set())
-                findings += [f"answer {cid} {f}" for f in scan(source, lab.answer_names)
-                             if f.split(": ", 1)[1] not in allowed]
+                found = [f for f in scan(source, lab.answer_names)
+                         if f.split(": ", 1)[1] not in allowed
+                         and f.split(": ", 1)[1] != "uses 'getattr'"]  # allow-list's to judge
+                found += allow_rules(lab, cid).findings(source)
+                findings += [f"answer {cid} {f}" for f in sorted(
+                    set(found), key=lambda f: (int(f.split(":")[0][5:]), f))]
             cells.append(_code_cell(_SERVER + f"_jerimun_as.run_answer({cid!r}, {source!r})",
                                     "answer", cid))
         elif role == "check":
