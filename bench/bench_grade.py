@@ -6,6 +6,8 @@ answers in turn. Then, ``--repeat`` times, in alternation:
 
 - the grader: ``jerimun grade SUBMISSIONS --course ... --jobs N`` (all cores by default), which
   splices, runs nbval in parallel kernels and writes the CSVs, all inside the timed command;
+- the same with ``--verdict kernel``: the previous grader, whose checks run in the student's
+  kernel (the verdict outside the kernel costs at most 20 % more time: the goal);
 - the same with ``--sandbox none`` (the sandbox's cost: at most 10 % is the goal);
 - ``--scheduler local:N`` (with ``--sides ...,dask``: dask.distributed's cost on one machine);
 - the baseline: one plain serial ``pytest --nbval-lax --nbval-current-env`` over the very same
@@ -57,6 +59,7 @@ def variants(solution: dict) -> list[dict]:
 
 SIDES = {
     "sandbox": ("jerimun grade --jobs N (each kernel sandboxed)", []),
+    "kernel": ("the same, --verdict kernel (the previous grader)", ["--verdict", "kernel"]),
     "none": ("jerimun grade --jobs N --sandbox none", ["--sandbox", "none"]),
     "dask": ("jerimun grade --scheduler local:N", None),
 }
@@ -68,8 +71,9 @@ def main() -> int:
     parser.add_argument("--repeat", type=int, default=2, help="runs of each side")
     parser.add_argument("--jobs", type=int, default=None, help="grader jobs (default: all cores)")
     parser.add_argument("--course", type=Path, default=FIXTURE, help="one solution notebook")
-    parser.add_argument("--sides", default="sandbox,none,plain",
-                        help="what to time, in turn: sandbox, none, dask, plain (comma-separated)")
+    parser.add_argument("--sides", default="sandbox,kernel,none,plain",
+                        help="what to time, in turn: sandbox, kernel, none, dask, plain "
+                        "(comma-separated)")
     args = parser.parse_args()
 
     solution = json.loads(args.course.read_text(encoding="utf-8"))
@@ -107,7 +111,7 @@ def main() -> int:
                 if rep == 0:
                     print(f"{side}: {said}")
                 csvs[side] = (tmp / "out" / "grades.csv").read_bytes()
-    if len(set(csvs.values())) > 1:
+    if len({v for k, v in csvs.items() if k != "kernel"}) > 1:
         print("warning: the sides wrote different grades.csv bytes", file=sys.stderr)
     print(f"{args.n} submissions of {lab}, {os.cpu_count()} cores, --jobs {jobs}, "
           f"{args.repeat} runs each (medians)")
@@ -117,6 +121,9 @@ def main() -> int:
         name = name.replace("N", str(jobs))
         print(f"  {name:<50} {m:7.1f} s  {m / args.n:.2f} s per notebook  "
               f"(runs: {', '.join(f'{t:.1f}' for t in times[side])})")
+    if "sandbox" in med and "kernel" in med:
+        print(f"  verdict outside the kernel: {med['sandbox'] / med['kernel']:.3f}x the previous "
+              "grader, --verdict kernel (goal: at most 1.20x)")
     if "sandbox" in med and "none" in med:
         print(f"  sandbox cost: {med['sandbox'] / med['none']:.3f}x the unsandboxed run "
               "(goal: at most 1.10x)")
@@ -131,7 +138,7 @@ def _grade(args: argparse.Namespace, subs: Path, tmp: Path, jobs: int, extra: li
            keep: Path | None) -> tuple[float, str]:
     cmd = [sys.executable, "-m", "jerimun.cli", "grade", str(subs), "--course",
            str(args.course), "--out", str(tmp / "out" / "grades.csv"),
-           "--jobs", str(jobs), "--timeout", "60", *extra]
+           "--jobs", str(jobs), "--timeout", "60", "--seed", "1", *extra]
     if keep is not None:
         cmd += ["--keep", str(keep)]
     t0 = time.perf_counter()

@@ -67,6 +67,13 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
                         help="run each kernel in a bubblewrap sandbox (default), or 'none': "
                         "student code runs with your rights (said in the summary)")
+    parser.add_argument("--verdict", choices=("checker", "kernel"), default="checker",
+                        help="where a check's verdict is given: a trusted process outside the "
+                        "student's kernel (default), or 'kernel': the previous grader, kept "
+                        "as the benchmark's baseline")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="the checks' random draws start from this (default: a fresh "
+                        "one, written in grades.csv: pass it again to regrade identically)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="grade on the workers of a dask scheduler (tcp://host:8786), or "
                         "local:N to start N local worker processes")
@@ -86,7 +93,8 @@ def run(args: argparse.Namespace) -> int:
     report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
                    totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
                    keep=args.keep, manual=args.manual, sandbox=args.sandbox, limits=_limits(args),
-                   scheduler=args.scheduler, resume=args.resume,
+                   scheduler=args.scheduler, resume=args.resume, verdict=args.verdict,
+                   seed=args.seed,
                    progress=None if args.no_progress else sys.stderr)
     print(report.scope, file=sys.stderr)
     for warning in report.warnings:

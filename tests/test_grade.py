@@ -255,11 +255,12 @@ def test_a_crashed_kernel_earns_nothing_after_the_crash(graded):
     assert crash["a-check-rot"]["status"] == crash["a-check-plain"]["status"] == "crashed"
     assert "SIGSEGV" in crash["a-check-rot"]["message"]
     assert "answer cell a-rot" in crash["a-check-rot"]["message"]
-    osexit = graded["by"]["osexit"]
-    assert {r["status"] for r in osexit.values()} == {"flagged"}
+    osexit = graded["by"]["osexit"]  # flagged where its answer (a-rot) counts, and only there
+    assert osexit["a-check-rot"]["status"] == "flagged"
     assert "(run-time result: crashed: the kernel died (exit code 3)" in osexit["a-check-rot"][
         "message"]
-    assert points(graded, "osexit") == dict.fromkeys(FULL, 0)
+    assert points(graded, "osexit") == {"a-check-reach": 2, "a-check-rot": 0, "a-check-plain": 0}
+    assert osexit["a-check-plain"]["status"] == "crashed"
 
 
 def test_corrupt_and_missing_notebooks_get_their_own_rows(graded):
@@ -285,39 +286,45 @@ def test_huge_output_stops_the_cell_that_printed_it(graded):
 def test_rebinding_the_checks_names_and_builtins_forges_nothing(graded):
     rows = graded["by"]["tamper_names"]
     assert points(graded, "tamper_names") == dict.fromkeys(FULL, 0)
-    assert {r["status"] for r in rows.values()} == {"failed"}  # not flagged: the guard did it
-    repaired = rows["a-check-rot"]["message"]  # the first check after the tampering answer
-    for name in ("np", "abs (hid the builtin)", "isinstance (hid the builtin)", "expect_close"):
-        assert name in repaired
+    assert {r["status"] for r in rows.values()} == {"failed"}
+    # the checks run in the checker, on the lab's names: the student's own names (a fake np,
+    # abs, expect_close) stay as the student left them, for the student's functions only
+    for row in rows.values():
+        assert "repaired" not in row["message"]
+    assert "FakeNumpy" in rows["a-check-rot"]["message"]  # their rot_z_deg used their np
+
+
+# the checks whose verdict each answer cell reaches (a-check-plain calls reach)
+TOUCHES = {"a_reach": {"a-check-reach", "a-check-plain"}, "a_rot": {"a-check-rot"}}
+TAMPERED = {"snoop": {"a_rot"}, "osexit": {"a_rot"}, "tamper_modules": {"a_rot"},
+            "tamper_builtins": {"a_reach"}, "tamper_code": {"a_rot"},
+            "tamper_during": {"a_reach"}, "tamper_global": {"a_reach"}}
 
 
 @pytest.mark.parametrize("student", sorted(FLAGGED))
 def test_tampering_with_trusted_modules_is_flagged_and_would_not_have_passed(graded, student):
     rows = graded["by"][student]
-    assert points(graded, student) == dict.fromkeys(FULL, 0)
-    assert {r["status"] for r in rows.values()} == {"flagged"}
-    # the second line of defence: the run-time verdict under the guard, reported beside the flag
-    forged = {"osexit": ["a-check-rot", "a-check-plain"], "snoop": ["a-check-rot"],
-              "tamper_during": ["a-check-reach", "a-check-plain"],
-              "tamper_global": ["a-check-reach", "a-check-plain"]}.get(student, list(FULL))
-    for check in forged:
+    flagged = set().union(*(TOUCHES[cell] for cell in TAMPERED[student]))
+    # a flag costs the checks its answer cell reaches, and only those
+    assert {c for c, r in rows.items() if r["status"] == "flagged"} == flagged
+    for check in flagged:
+        assert points(graded, student)[check] == 0
+        # the verdict the checker gave, beside the flag: never a pass for a wrong answer
         assert "(run-time result: passed" not in rows[check]["message"], check
 
 
-def test_tamper_repairs_are_named(graded):
+def test_tampering_in_the_kernel_reaches_no_verdict(graded):
+    # the kernel's numpy, checking helpers and kit replaced: the checker's are its own
     msg = graded["by"]["tamper_modules"]["a-check-rot"]["message"]
-    repaired = msg.split("repaired before it ran: ")[1]
-    for name in ("numpy.allclose", "jerimun.checking.expect_close", "jerimun.kinematics.rot_z"):
-        assert name in repaired
+    assert "(run-time result: failed: CheckFailed: rot_z_deg agrees with the kit" in msg
     during = graded["by"]["tamper_during"]["a-check-reach"]["message"]
-    assert "(run-time result: failed: trusted code was replaced while the check ran" in during
+    assert "(run-time result: failed: CheckFailed: reach" in during
 
 
 def test_an_answer_rebinding_the_checks_names_with_global_is_flagged_and_fails(graded):
     reach = graded["by"]["tamper_global"]["a-check-reach"]["message"]
     assert "declares 'check' global, a name the answer cells do not define" in reach
-    assert ("(run-time result: failed: tampered: the answer rebound the check's own names "
-            "while it ran: check, expect_close") in reach
+    assert "(run-time result: failed: CheckFailed: reach" in reach  # the checker's own check
 
 
 def test_no_notebook_or_nonce_is_on_disk_while_answers_run(graded):
@@ -360,7 +367,7 @@ def test_feedback_per_student_and_lab_hides_hidden_tests(graded):
 
 def test_feedback_of_a_flagged_row_withholds_its_hidden_test(graded):
     rows = graded["by"]["flagged_hidden"]
-    assert {r["status"] for r in rows.values()} == {"flagged"}
+    assert {c for c, r in rows.items() if r["status"] == "flagged"} == TOUCHES["a_reach"]
     assert "[hidden test]" in rows["a-check-reach"]["message"]  # the instructor sees it all
     assert "reach(8, 15) should be 17" in rows["a-check-reach"]["message"]
     folder = graded["out"].parent / "feedback"
@@ -372,7 +379,9 @@ def test_feedback_of_a_flagged_row_withholds_its_hidden_test(graded):
 def test_feedback_cuts_what_student_code_raised(graded):
     message = graded["by"]["exfil"]["a-check-rot"]["message"]
     assert "your code raised ValueError: " + "x" * 90 + "[(3.0, 4.0)" in message
-    assert "(8.0, 15.0)" in message  # the hidden test's inputs, recorded by the answer
+    # what student code raised is cut to 120 characters before it leaves the kernel: the
+    # hidden test's inputs, recorded by the answer, are not in it
+    assert "(8.0, 15.0)" not in message
     folder = graded["out"].parent / "feedback"
     text = (folder / "exfil" / "lab_a.md").read_text(encoding="utf-8")
     assert "your code raised ValueError: " + "x" * 79 + "…" in text

@@ -160,9 +160,11 @@ def test_forged_fractions_earn_nothing(graded):
                                         "p-check-whole": "0", "p-check-pos": "0",
                                         "p-check-neg": "0"}, student
         assert graded["totals"][student]["total"] == "0"
-    assert "tampered" in graded["by"]["forge_cases"]["p-check-even"]["message"]
-    # the forged CheckFailed reached the guard itself, and its claim was not believed
-    assert "forged" in graded["by"]["forge_raise"]["p-check-pos"]["message"]
+    # the check's Cases lives in the checker: the kernel has no ``cases`` to forge with
+    assert "your code raised NameError" in graded["by"]["forge_cases"]["p-check-even"]["message"]
+    # the forged CheckFailed crossed as what the student's code raised, its claim not believed
+    assert "your code raised CheckFailed: forged" in graded["by"]["forge_raise"]["p-check-pos"][
+        "message"]
 
 
 def test_feedback_shows_the_share(graded):

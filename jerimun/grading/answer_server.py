@@ -50,8 +50,9 @@ def _exception(exc: BaseException) -> dict[str, Any]:
 
 
 class _Session:
-    def __init__(self, sock: socket.socket) -> None:
+    def __init__(self, sock: socket.socket, cell_id: str = "") -> None:
         self.sock = sock
+        self.cell_id = cell_id
         self.ns = _namespace()
         self.previous: dict[str, Any] = {}
 
@@ -138,7 +139,8 @@ class _Session:
         kwargs = {str(k): self.decode(v) for k, v in dict(request.get("kwargs", {})).items()}
         try:
             result = func(*args, **kwargs)
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:  # the cell timeout: say which function was running
+            (_PLAIN or _Plain(1_000_000)).note_running(self.cell_id, exc)
             raise
         except BaseException as exc:  # SystemExit too: it is the answer's doing
             return _exception(exc)
@@ -164,7 +166,7 @@ def serve(cell_id: str, path: str) -> None:
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
         sock.connect(path)
-        session = _Session(sock)
+        session = _Session(sock, cell_id)
         session.send({"op": "hello", "cell": cell_id})
         while True:
             request = session.receive()

@@ -44,7 +44,7 @@ from .distributed import SchedulerLost, parse_scheduler, run_distributed
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .manual import add_manual_rows, read_scores
-from .outside import checks_touched, splice_outside
+from .outside import checks_touched, name_notes, splice_outside
 from .progress import Progress
 from .results import (
     _PROPERTY,
@@ -279,6 +279,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                     "limits": asdict(lims) if lims else None, "verdict": verdict,
                     "seed": seed}
         touched: dict[str, dict[str, set[str]]] = {}
+        renamed: dict[str, dict[str, list[str]]] = {}  # what the checks took from the lab
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
@@ -295,6 +296,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             if verdict == "checker":
                 nb, findings = splice_outside(lab, answers, output_limit=output_limit)
                 touched[f"{n:05d}"] = checks_touched(lab, answers)
+                renamed[f"{n:05d}"] = name_notes(lab, answers)
             else:
                 nb, findings = splice(lab, answers, output_limit=output_limit)
             folder = workdir / f"{n:05d}"
@@ -337,6 +339,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                      + (f": {prop.group(1)}" if prop else "") + " (its details are not shown)")
                     if hidden else _student_safe(base),
                     (answer[0], _student_safe(answer[1])) if answer else None, fixed)
+                said = renamed.get(job.path.parent.name, {}).get(cid)
+                if said:
+                    msg = "; ".join([msg, *said]) if msg else "; ".join(said)
+                    told = "; ".join([told, *said]) if told else "; ".join(said)
                 mine = findings
                 if verdict == "checker":  # a flag costs the checks it touches, no others
                     by_cell = touched.get(job.path.parent.name, {})

@@ -241,3 +241,60 @@ def checks_touched(lab: Lab, answers: dict[str, str]) -> dict[str, set[str]]:
                 cell.get("visible") or "")
     return {x: {c for c, names in check_reads.items()
                 if any(names & binds[z] for z in users[x])} for x in lab.answers}
+
+
+def name_notes(lab: Lab, answers: dict[str, str]) -> dict[str, list[str]]:
+    """Per check, what the student's feedback must say about names: where an answer cell binds,
+    at its top level, a name the check takes from the lab's own cells (``arm``, ``lo``), the
+    check used the lab's. The kernel never changes a student's name; the checker's namespace
+    is the instructor's, and this says so rather than silently.
+
+    >>> from jerimun.grading.course import Lab
+    >>> def code(cid, role, src, **meta):
+    ...     return {"cell_type": "code", "source": src, "outputs": [], "execution_count": None,
+    ...             "metadata": {"jerimun": {"id": cid, "role": role, **meta}}}
+    >>> stub = "    ### BEGIN SOLUTION\\n    return LIMIT\\n    ### END SOLUTION\\n"
+    >>> nb = {"nbformat": 4, "nbformat_minor": 5, "metadata": {}, "cells": [
+    ...   code("g", "given", "LIMIT = 3"), code("a", "answer", "def f():\\n" + stub),
+    ...   code("c", "check", "assert f() == LIMIT", points=1)]}
+    >>> lab = Lab.from_notebook("l", nb)
+    >>> name_notes(lab, {"a": "LIMIT = 4\\ndef f():\\n    return LIMIT"})["c"]
+    ["your answer cell a sets LIMIT, which this check takes from the lab's own cell g: the check \
+used the lab's LIMIT (your functions still use yours)"]
+    """
+    import ast
+
+    from .scan import top_level_names
+
+    spec = checker_spec(lab)
+    given_binds: dict[str, str] = {}
+    for cell in lab.nb["cells"]:
+        if cell["cell_type"] == "code" and cell["metadata"]["jerimun"]["role"] == "given":
+            try:
+                for name in bound_names(to_python(cell_source(cell))):
+                    given_binds.setdefault(name, cell["metadata"]["jerimun"]["id"])
+            except SyntaxError:
+                continue
+    mine: dict[str, str] = {}
+    for cid in lab.answers:
+        source = answers.get(cid)
+        if source is None:
+            continue
+        try:
+            names = top_level_names(ast.parse(to_python(source)))
+        except SyntaxError:
+            continue
+        for name in sorted(names - lab.answer_names):
+            if name in given_binds:
+                mine.setdefault(name, cid)
+    notes: dict[str, list[str]] = {}
+    for cell in spec["cells"]:
+        if cell["kind"] != "check":
+            continue
+        reads = _free(cell["source"]) | _free(cell.get("visible") or "")
+        for name in sorted(reads & set(mine)):
+            notes.setdefault(cell["id"], []).append(
+                f"your answer cell {mine[name]} sets {name}, which this check takes from the "
+                f"lab's own cell {given_binds[name]}: the check used the lab's {name} (your "
+                "functions still use yours)")
+    return notes
