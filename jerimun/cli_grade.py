@@ -72,8 +72,9 @@ def configure(parser: argparse.ArgumentParser) -> None:
                         "student's kernel (default), or 'kernel': the previous grader, kept "
                         "as the benchmark's baseline")
     parser.add_argument("--seed", type=int, default=None,
-                        help="the checks' random draws start from this (default: a fresh "
-                        "one, written in grades.csv: pass it again to regrade identically)")
+                        help="the checks' random draws start from this (default: one drawn "
+                        "from the course's notebooks; written in grades.csv, so a regrade with "
+                        "it is identical)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="grade on the workers of a dask scheduler (tcp://host:8786), or "
                         "local:N to start N local worker processes")

@@ -214,7 +214,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     gives the verdict: :mod:`~jerimun.grading.checker`) or ``"kernel"`` (the previous grader:
     the check runs in the kernel and certifies itself with a nonce; kept as the benchmark's
     baseline). ``seed``: what the checks' random draws start from (``JERIMUN_CHECK_SEED``;
-    None: a fresh one), written in every row so a regrade with it is identical.
+    None: one drawn from the course's notebooks, so the same course grades the same way),
+    written in every row so a regrade with it is identical.
     Returns the :class:`GradeReport`; a run stopped by a lost scheduler still writes every file
     (the notebooks not graded get ``error`` rows) and says so in ``report.interrupted``.
     """
@@ -234,9 +235,13 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         parse_scheduler(scheduler)
     if verdict not in VERDICTS:
         raise InvalidInput(f"verdict {verdict!r}: one of {', '.join(VERDICTS)} is allowed")
-    if seed is None:
-        seed = int.from_bytes(os.urandom(4), "big")
     course_labs = load_course(course)
+    if seed is None:  # the course's own: the same course and submissions give the same files
+        import hashlib
+
+        digest = hashlib.sha256(json.dumps([lab.nb for lab in course_labs],
+                                           sort_keys=True).encode()).digest()
+        seed = int.from_bytes(digest[:4], "big")
     scores = read_scores(manual, course_labs)  # a bad score sheet stops the run before grading
     out = Path(out)
     totals = Path(totals) if totals else out.with_name("totals.csv")
