@@ -48,7 +48,7 @@ _KIT = "jerimun"
 KIT_HELPERS = ("jerimun.kinematics.rot_x", "jerimun.kinematics.rot_y",
                "jerimun.kinematics.rot_z", "jerimun.kinematics.trans",
                "jerimun.kinematics.wrap180", "jerimun.kinematics.BRANCHES",
-               "jerimun.kinematics.PAPER_LENGTHS")
+               "jerimun.kinematics.PAPER_LENGTHS", "jerimun.arm.Arm")
 _OK_DUNDERS = {"__init__", "__repr__", "__str__", "__name__", "__doc__"}
 
 
