@@ -362,9 +362,9 @@ def test_grades_csv_format():
     import io
 
     buf = io.StringIO()
-    write_grades(buf, [Row("a,b", "lab", "c", 1, 2, "failed", 'say "hi"')])
-    assert buf.getvalue() == ('student,lab,check,points,max_points,status,message\n'
-                              '"a,b",lab,c,1,2,failed,"say ""hi"""\n')
+    write_grades(buf, [Row("a,b", "lab", "c", 1, 2, "failed", 'say "hi"', seed="7")])
+    assert buf.getvalue() == ('student,lab,check,points,max_points,status,message,seed\n'
+                              '"a,b",lab,c,1,2,failed,"say ""hi""",7\n')
 
 
 @pytest.mark.parametrize("args, message", [
