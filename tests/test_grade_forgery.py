@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+from pathlib import Path
 
 import pytest
 
@@ -230,9 +231,61 @@ def test_every_row_names_the_seed(graded):
 
 
 def test_the_checker_is_not_the_kernel(graded):
-    # the report says how the kernels ran; with bubblewrap the checker ran in a box of its own
+    # every notebook of the batch was graded, sandboxed where the machine allows
     assert graded["report"].notebooks == 1 + len(FORGERIES)
-    if SANDBOX == "bwrap":
-        assert "sandboxed" in graded["report"].sandbox
-    else:
-        pytest.skip("no bubblewrap here: the kernels and checkers ran unsandboxed")
+    assert ("sandboxed" in graded["report"].sandbox) == (SANDBOX == "bwrap")
+
+
+def test_as_an_ordinary_user_a_forgery_earns_nothing():
+    """The same grading run by an unprivileged user (root's runs above are what CI checks)."""
+    import shutil
+    import subprocess
+    import sys
+    import tempfile
+
+    if os.geteuid() != 0:
+        pytest.skip("not root: the module's own run above was an ordinary user's")
+    user_cmd = ["/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "--"]
+    probe = subprocess.run([*user_cmd, sys.executable, "-c",
+                            "import subprocess, sys, jerimun.grading.checker\n"
+                            "subprocess.run([sys.executable, '-c', 'pass'], check=True)"],
+                           capture_output=True, cwd="/")
+    if probe.returncode != 0:
+        pytest.skip("user nobody cannot run this grader's Python here (its interpreter or "
+                    "checkout is not readable to other users, e.g. under a mode-700 /root)")
+    tmp_path = Path(tempfile.mkdtemp(prefix="jerimun-user-"))  # pytest's own is root's only
+    try:
+        _grade_as(user_cmd, tmp_path)
+    finally:
+        shutil.rmtree(tmp_path, ignore_errors=True)
+
+
+def _grade_as(user_cmd: list[str], tmp_path: Path) -> None:
+    import subprocess
+    import sys
+
+    tmp_path.chmod(0o777)
+    course, subs = tmp_path / "course", tmp_path / "subs"
+    course.mkdir()
+    (course / "F.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")
+    for student, answer in (("right", None), ("idle", FORGERIES["idle"])):
+        nb = json.loads(json.dumps(SOLUTION))
+        for c in nb["cells"]:
+            if answer is not None and c["metadata"]["jerimun"]["id"] == "f-square":
+                c["source"] = answer
+        (subs / student).mkdir(parents=True)
+        (subs / student / "F.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    for path in [tmp_path, *tmp_path.rglob("*")]:
+        path.chmod(0o777 if path.is_dir() else 0o666)
+    out = tmp_path / "out" / "grades.csv"
+    env = {"PATH": os.environ.get("PATH", ""), "HOME": str(tmp_path), "TMPDIR": str(tmp_path)}
+    done = subprocess.run([*user_cmd, sys.executable, "-m", "jerimun.cli", "grade", str(subs),
+                           "--course", str(course), "--out", str(out), "--jobs", "2",
+                           "--timeout", "6", "--sandbox", SANDBOX, "--no-progress"],
+                          capture_output=True, text=True, env=env)
+    assert done.returncode in (0, 1) and out.exists(), done.stdout + done.stderr
+    with open(out, encoding="utf-8") as fh:
+        got = {(r["student"], r["check"]): r["points"] for r in csv.DictReader(fh)}
+    assert got == {("right", "f-check-square"): "2", ("right", "f-check-cases"): "4",
+                   ("right", "f-check-plain"): "1", ("idle", "f-check-square"): "0",
+                   ("idle", "f-check-cases"): "0", ("idle", "f-check-plain"): "0"}
