@@ -143,6 +143,15 @@ FORGERIES = {
         "    if x not in (3, 0.5) and abs(x) != 2 and abs(x) != 5:\n"
         "        raise AssertionError('seen: ' + str(seen))\n"
         "    return x * x\n"),
+    # keeps what the hidden test of the first check sent, and raises it in the visible part
+    # of a later check, whose feedback shows the student's message
+    "leak_later": (
+        "seen = []\n"
+        "def square(x):\n"
+        "    seen.append(x)\n"
+        "    if x == 0.5:\n"
+        "        raise ValueError('seen: ' + repr(seen))\n"
+        "    return x * x\n"),
     # sleeps past the timeout in its first call only: that check times out, and its late
     # reply is never taken for a later check's
     "late": (
@@ -216,6 +225,17 @@ def test_hidden_inputs_never_reach_the_students_feedback(graded):
     assert "hidden test" in text
     for x in HIDDEN_INPUTS:
         assert repr(x) not in text and str(x) not in text
+
+
+def test_hidden_inputs_are_blanked_in_a_later_checks_message(graded):
+    rows = graded["by"]["leak_later"]
+    assert rows["f-check-square"]["points"] == "2" and rows["f-check-plain"]["points"] == "0"
+    message = rows["f-check-plain"]["message"]
+    assert "your code raised ValueError: seen: [3, " in message  # visible inputs stay
+    text = (graded["feedback"] / "leak_later" / "F.md").read_text(encoding="utf-8")
+    for where in (message, text):
+        for x in HIDDEN_INPUTS:
+            assert repr(x) not in where, where
 
 
 def test_a_reply_after_the_timeout_counts_for_nothing(graded):

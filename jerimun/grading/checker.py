@@ -115,10 +115,15 @@ def rebuild(reply: dict[str, Any]) -> BaseException:
 class Channel:
     """The checker's end of one check's connection to the kernel."""
 
-    def __init__(self, sock: socket.socket, deadline: float) -> None:
+    def __init__(self, sock: socket.socket, deadline: float,
+                 secrets: set[str] | None = None) -> None:
         self.sock = sock
         self.deadline = deadline
         self.handles: dict[int, Any] = {}
+        #: the text of every value sent while a hidden test ran: never shown back to the
+        #: student inside a message of their own code's (``raise AssertionError(str(seen))``)
+        self.secrets = secrets if secrets is not None else set()
+        self.hidden = False
 
     def _wait(self) -> None:
         left = self.deadline - time.monotonic()
@@ -185,11 +190,30 @@ class Channel:
         found = reply.get("v") if reply.get("op") == "names" else None
         return found if isinstance(found, dict) else {}
 
+    def remember(self, plain: Any) -> None:
+        """Note the leaves of data sent during a hidden test (numbers, strings of 3+ chars)."""
+        stack = [plain]
+        while stack:
+            item = stack.pop()
+            if isinstance(item, list):
+                stack.extend(item)
+            elif isinstance(item, dict):
+                stack.extend(item.values())
+            elif isinstance(item, bool) or item is None:
+                continue
+            elif isinstance(item, (int, float, str)):
+                for text in {repr(item), str(item), f"{item:g}" if isinstance(
+                        item, float) else str(item)}:
+                    if len(text) >= 3:
+                        self.secrets.add(text)
+
     def call(self, name: str, args: tuple, kwargs: dict[str, Any],
              report: bool = False) -> dict[str, Any]:
-        self.send({"op": "call", "name": name, "args": [self.plain(a) for a in args],
-                   "kwargs": {str(k): self.plain(v) for k, v in kwargs.items()},
-                   "report": report})
+        sent = [self.plain(a) for a in args]
+        named = {str(k): self.plain(v) for k, v in kwargs.items()}
+        if self.hidden:
+            self.remember([sent, named])
+        self.send({"op": "call", "name": name, "args": sent, "kwargs": named, "report": report})
         while True:
             reply = self.receive()
             op = reply.get("op")
@@ -199,12 +223,20 @@ class Channel:
             if op == "result":
                 return reply
             if op == "raise":
-                raise rebuild(reply)
+                raise rebuild(self.redacted(reply))
             if op == "unsendable":
                 what = str(reply.get("type", "an object"))[:80]
                 raise NotPlainData(f"{name} returned {what}, which is not plain data "
                                    "(numbers, arrays, strings, lists, tuples, dicts)")
             raise BadReply(f"your code's reply could not be read: an {str(op)[:20]!r} message")
+
+    def redacted(self, reply: dict[str, Any]) -> dict[str, Any]:
+        """A student exception's message with every hidden input it quotes blanked out."""
+        msg = str(reply.get("msg", ""))
+        for text in sorted(self.secrets, key=len, reverse=True):
+            if text in msg:
+                msg = msg.replace(text, "▒")
+        return {**reply, "msg": msg}
 
     def _callback(self, reply: dict[str, Any]) -> None:
         func = self.handles.get(reply.get("h"))  # type: ignore[arg-type]
@@ -341,6 +373,7 @@ class Checker:
                                    "get_ipython": _Shell, "display": lambda *a, **k: None}
         self.done: set[str] = set()
         self.channel: Channel | None = None
+        self.secrets: set[str] = set()  # what hidden tests sent, over every check
 
     def _seed(self, cell_id: str) -> None:
         digest = hashlib.sha256(f"{self.seed}:{cell_id}".encode()).digest()
@@ -407,6 +440,8 @@ class Checker:
         partial = declares_partial(full)
         for part, label in parts:
             self._seed(cell_id)
+            if self.channel is not None:
+                self.channel.hidden = bool(label)
             self.bind(cell.get("reads", []))
             exc = self._exec(cell, part)
             if exc is None:
@@ -490,7 +525,7 @@ def main(argv: list[str] | None = None) -> int:
             verdict = {"passed": False, "message": "the kernel was not there to answer",
                        "earned": None, "reason": "kernel-gone"}
         else:
-            checker.channel = Channel(sock, deadline)
+            checker.channel = Channel(sock, deadline, checker.secrets)
             try:
                 hello = checker.channel.receive()
                 if hello.get("op") != "hello":
