@@ -82,6 +82,7 @@ def main() -> int:
     jobs = args.jobs or os.cpu_count() or 1
     sides = [s.strip() for s in args.sides.split(",") if s.strip()]
     times: dict[str, list[float]] = {side: [] for side in sides}
+    cpu: dict[str, list[float]] = {side: [] for side in sides}
     with tempfile.TemporaryDirectory(prefix="bench-grade-") as tmp:
         tmp = Path(tmp)
         subs = tmp / "submissions"
@@ -104,7 +105,9 @@ def main() -> int:
                 extra = (["--scheduler", f"local:{jobs}"] if side == "dask"
                          else SIDES[side][1])
                 first = rep == 0 and not notebooks
+                before = _children_cpu()
                 seconds, said = _grade(args, subs, tmp, jobs, extra, keep if first else None)
+                cpu[side].append(_children_cpu() - before)
                 if first:
                     notebooks = sorted(keep.glob("*/*.ipynb"))
                 times[side].append(seconds)
@@ -119,11 +122,13 @@ def main() -> int:
     for side, m in med.items():
         name = SIDES[side][0] if side in SIDES else "plain serial pytest --nbval-lax"
         name = name.replace("N", str(jobs))
-        print(f"  {name:<50} {m:7.1f} s  {m / args.n:.2f} s per notebook  "
+        used = f", CPU {statistics.median(cpu[side]) / args.n:.2f} s" if cpu.get(side) else ""
+        print(f"  {name:<50} {m:7.1f} s  {m / args.n:.2f} s per notebook{used}  "
               f"(runs: {', '.join(f'{t:.1f}' for t in times[side])})")
     if "sandbox" in med and "kernel" in med:
         print(f"  verdict outside the kernel: {med['sandbox'] / med['kernel']:.3f}x the previous "
-              "grader, --verdict kernel (goal: at most 1.20x)")
+              "grader, --verdict kernel (goal: at most 1.20x); CPU "
+              f"{statistics.median(cpu['sandbox']) / statistics.median(cpu['kernel']):.3f}x")
     if "sandbox" in med and "none" in med:
         print(f"  sandbox cost: {med['sandbox'] / med['none']:.3f}x the unsandboxed run "
               "(goal: at most 1.10x)")
@@ -148,6 +153,15 @@ def _grade(args: argparse.Namespace, subs: Path, tmp: Path, jobs: int, extra: li
         print(proc.stdout, proc.stderr, file=sys.stderr)
         raise SystemExit(1)
     return seconds, proc.stdout.strip().splitlines()[0]
+
+
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of the finished child processes so far: a shared machine's
+    other load changes wall time, much less this."""
+    import resource
+
+    used = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return used.ru_utime + used.ru_stime
 
 
 def _plain(notebooks: list[Path], work: Path) -> float:
