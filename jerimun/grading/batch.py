@@ -151,7 +151,8 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
             payloads = [(job, {"nb": job.nb, "lab": job.sub.lab, "folder": job.path.parent.name,
                                "workdir": str(workdir), "timeout": timeout,
                                "sandbox": "bwrap" if limits else "none",
-                               "limits": asdict(limits) if limits else None})
+                               "limits": asdict(limits) if limits else None,
+                               "seed": os.environ.get("JERIMUN_CHECK_SEED")})
                         for job in todo]
             try:
                 run_distributed(payloads, scheduler, on_result=arrived)

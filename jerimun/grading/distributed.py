@@ -18,6 +18,7 @@ on the worker); a lost scheduler raises :class:`SchedulerLost` after the results
 
 from __future__ import annotations
 
+import os
 import shutil
 import tempfile
 from collections.abc import Callable, Iterable
@@ -77,6 +78,8 @@ def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
             folder.mkdir()
             paths.append(folder / f"{payload['lab']}.ipynb")
             write_spliced(payload["nb"], paths[-1])
+        if first.get("seed") is not None:  # the checkers' draws: the grader's seed
+            os.environ["JERIMUN_CHECK_SEED"] = str(first["seed"])
         records, problem = run_batch(
             paths, jobs=1, timeout=first["timeout"], workdir=workdir,
             budget=_budget([p["nb"] for p in payloads], first["timeout"], 1), sandbox=box,
