@@ -39,7 +39,7 @@ def run(tmp_path, check: str, names: dict, seed: str = "1") -> dict:
     try:
         checker.start("c", 20)
         answer_server.serve("c", str(tmp_path / "v.sock"))
-        verdict = checker.verdict(20)
+        verdict = checker.verdict("c", 20)
     finally:
         checker.close()
         for k, v in saved.items():

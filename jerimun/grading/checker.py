@@ -477,19 +477,50 @@ def _describe(exc: BaseException) -> str:
     return f"{name}: {text}" if text else name
 
 
-def _accept(listener: socket.socket, control: Any, deadline: float) -> socket.socket | None:
-    """The kernel's connection for this check, or None (aborted, or no kernel in time)."""
+class _Lines:
+    """The plugin's control lines, read from a file descriptor with a buffer of our own (so a
+    ``select`` on the descriptor never misses a line already read ahead)."""
+
+    def __init__(self, fd: int) -> None:
+        self.fd, self.buffer = fd, b""
+
+    def fileno(self) -> int:
+        return self.fd
+
+    def ready(self) -> bool:
+        return b"\n" in self.buffer
+
+    def readline(self) -> str:
+        while b"\n" not in self.buffer:
+            chunk = os.read(self.fd, 65536)
+            if not chunk:
+                rest, self.buffer = self.buffer, b""
+                return rest.decode()
+            self.buffer += chunk
+        line, _, self.buffer = self.buffer.partition(b"\n")
+        return line.decode() + "\n"
+
+
+def _accept(listener: socket.socket, control: Any, deadline: float,
+            cell_id: str) -> socket.socket | None:
+    """The kernel's connection for check ``cell_id``, or None (aborted, or no kernel in time);
+    an abort of an earlier check, come too late, is dropped."""
     while True:
         left = deadline - time.monotonic()
         if left <= 0:
             return None
-        ready, _, _ = select.select([listener, control], [], [], left)
+        ready, _, _ = select.select([listener, control], [], [], 0 if control.ready() else left)
+        if control.ready() and control not in ready:
+            ready.append(control)
         if listener in ready:
             sock, _ = listener.accept()
             return sock
         if control in ready:
             line = control.readline()
-            if not line or json.loads(line).get("op") == "abort":
+            if not line:
+                return None
+            said = json.loads(line)
+            if said.get("op") == "abort" and said.get("id") == cell_id:
                 return None
 
 
@@ -501,14 +532,17 @@ def main(argv: list[str] | None = None) -> int:
     out = os.fdopen(os.dup(1), "w", encoding="utf-8", buffering=1)
     sys.stdout = sys.stderr = _Discard()  # instructor cells' prints never reach the plugin
     os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
-    control = os.fdopen(0, "r", encoding="utf-8", buffering=1)
+    control = _Lines(0)
     seed = int(os.environ.get("JERIMUN_CHECK_SEED", "0") or 0)
     checker: Checker | None = None
     import numpy  # noqa: F401  (imported before the first check: its time is the kernel's start)
 
     import jerimun.checking  # noqa: F401
 
-    for line in control:
+    while True:
+        line = control.readline()
+        if not line:
+            break
         request = json.loads(line)
         op = request.get("op")
         if op == "init":
@@ -518,7 +552,7 @@ def main(argv: list[str] | None = None) -> int:
             continue
         cell_id = str(request["id"])
         deadline = time.monotonic() + float(request.get("timeout", 30))
-        sock = _accept(listener, control, deadline)
+        sock = _accept(listener, control, deadline, cell_id)
         if sock is not None:  # the plugin then waits for the verdict, however long it takes
             out.write(json.dumps({"op": "connected", "id": cell_id}) + "\n")
         if sock is None:

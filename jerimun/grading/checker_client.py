@@ -89,20 +89,28 @@ class CheckerProcess:
         """Tell the checker to run check ``cell_id`` (the kernel connects when it gets there)."""
         self.send({"op": "check", "id": cell_id, "timeout": timeout})
 
-    def abort(self) -> None:
-        self.send({"op": "abort"})
+    def abort(self, cell_id: str) -> None:
+        """Check ``cell_id`` will get no kernel: stop waiting for one."""
+        self.send({"op": "abort", "id": cell_id})
 
-    def connected(self, wait: float) -> bool:
-        """Did the kernel connect for the check under way (waiting at most ``wait`` s)?"""
-        if self.pending is None:
-            self.pending = self._line(wait)
-        return self.pending is not None
+    def connected(self, cell_id: str, wait: float) -> bool:
+        """Did the kernel connect for check ``cell_id`` (waiting at most ``wait`` s)? What the
+        checker still says about an earlier check (one that ran past its time) is dropped."""
+        deadline = time.monotonic() + wait
+        while self.pending is None or self.pending.get("id") != cell_id:
+            self.pending = self._line(deadline - time.monotonic())
+            if self.pending is None:
+                return False
+        return True
 
-    def verdict(self, wait: float) -> dict[str, Any] | None:
-        """The next verdict, waiting at most ``wait`` seconds (None: none came)."""
+    def verdict(self, cell_id: str, wait: float) -> dict[str, Any] | None:
+        """Check ``cell_id``'s verdict, waiting at most ``wait`` seconds (None: none came)."""
+        deadline = time.monotonic() + wait
         while True:
-            found, self.pending = (self.pending or self._line(wait)), None
-            if found is None or found.get("op") != "connected":
+            found, self.pending = (self.pending or self._line(deadline - time.monotonic())), None
+            if found is None:
+                return None
+            if found.get("id") == cell_id and found.get("op") != "connected":
                 return found
 
     def _line(self, wait: float) -> dict[str, Any] | None:

@@ -191,9 +191,9 @@ def pytest_runtest_call(item: Any) -> Any:
     yield
     # the cell is over in the kernel: had it served the checker, the checker has its connection
     # (a cell rewritten or cut short by the answer never connects: the check earns nothing)
-    if not checker.connected(0.5):
-        checker.abort()
-    verdict = checker.verdict(timeout + 10.0)
+    if not checker.connected(meta["id"], 0.5):
+        checker.abort(meta["id"])
+    verdict = checker.verdict(meta["id"], timeout + 10.0)
     item._jerimun_verdict = verdict or {"passed": False, "earned": None, "reason": "kernel-gone",
                                         "message": "the checker gave no verdict"}
 
