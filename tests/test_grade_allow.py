@@ -106,3 +106,23 @@ def test_a_flag_costs_only_the_checks_its_cell_touches():
     mine = checks_touched(lab, {**solution,
                                 "lab2-dh": "def dh_link(t, d, a, al):\n    return links([t])\n"})
     assert "lab2-check-dh" in mine["lab2-links"]
+
+
+def test_a_flag_reaches_a_later_check_only_where_it_would_be_one_there_too():
+    from jerimun.grading.course import cell_source
+    from jerimun.grading.outside import charged
+
+    def solution(lab):
+        return {c["metadata"]["jerimun"]["id"]: cell_source(c) for c in lab.nb["cells"]
+                if c["metadata"]["jerimun"]["role"] == "answer"}
+
+    lab1 = LABS["lab1-rotations"]
+    answers = {**solution(lab1), "lab1-rot-yz": "rot_y = kin.rot_y\nrot_z = kin.rot_z\n"}
+    # shoulder_frame may use the kit's rotations: only rot_y's own check pays
+    assert sorted(charged(lab1, answers, splice_outside(lab1, answers)[1])) == [
+        "lab1-check-rot-yz"]
+    lab2 = LABS["lab2-chain"]
+    answers = {**solution(lab2), "lab2-links": "def links(q):\n    return kin.link_matrices(q)\n"}
+    # tool_position and joint_points, built on links, may not use link_matrices either
+    assert sorted(charged(lab2, answers, splice_outside(lab2, answers)[1])) == [
+        "lab2-check-joint-points", "lab2-check-links", "lab2-check-tool-position"]

@@ -44,7 +44,7 @@ from .distributed import SchedulerLost, parse_scheduler, run_distributed
 from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .manual import add_manual_rows, read_scores
-from .outside import checks_touched, name_notes, splice_outside
+from .outside import charged, name_notes, splice_outside
 from .progress import Progress
 from .results import (
     _PROPERTY,
@@ -284,7 +284,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
                     "limits": asdict(lims) if lims else None, "verdict": verdict,
                     "seed": seed}
-        touched: dict[str, dict[str, set[str]]] = {}
+        touched: dict[str, dict[str, list[str]]] = {}  # per check, the findings it is charged
         renamed: dict[str, dict[str, list[str]]] = {}  # what the checks took from the lab
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
@@ -301,7 +301,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
             notes[key] += extra
             if verdict == "checker":
                 nb, findings = splice_outside(lab, answers, output_limit=output_limit)
-                touched[f"{n:05d}"] = checks_touched(lab, answers)
+                touched[f"{n:05d}"] = charged(lab, answers, findings)
                 renamed[f"{n:05d}"] = name_notes(lab, answers)
             else:
                 nb, findings = splice(lab, answers, output_limit=output_limit)
@@ -351,8 +351,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                     told = "; ".join([told, *said]) if told else "; ".join(said)
                 mine = findings
                 if verdict == "checker":  # a flag costs the checks it touches, no others
-                    by_cell = touched.get(job.path.parent.name, {})
-                    mine = [f for f in findings if cid in by_cell.get(f.split(" ")[1], ())]
+                    mine = touched.get(job.path.parent.name, {}).get(cid, [])
                 if mine and not allow_flagged:
                     shown = "; ".join(mine[:3]) + ("; …" if len(mine) > 3 else "")
                     flag = f"not auto-graded, review by hand: {shown} (run-time result: {st}"

@@ -298,3 +298,62 @@ used the lab's LIMIT (your functions still use yours)"]
                 f"lab's own cell {given_binds[name]}: the check used the lab's {name} (your "
                 "functions still use yours)")
     return notes
+
+
+def charged(lab: Lab, answers: dict[str, str], findings: list[str]) -> dict[str, list[str]]:
+    """Per check, the findings it is charged with: those of the answer cells it tests directly,
+    and those of a cell it reaches through another answer's function (``tool_position`` calling
+    ``links``) when what was found is not allowed in the cell it tests either. So ``rot_y =
+    kin.rot_y`` costs the check of ``rot_y`` only, not that of ``shoulder_frame`` built on it
+    (which may use ``kin.rot_y``), while ``links`` returning ``kin.link_matrices(q)`` costs
+    ``tool_position``'s check too (which may not).
+    """
+    touched = checks_touched(lab, answers)
+    direct: dict[str, set[str]] = {}
+    for cell in checker_spec(lab)["cells"]:
+        if cell["kind"] != "check":
+            continue
+        reads = loaded_names(cell["source"]) | loaded_names(cell.get("visible") or "")
+        direct[cell["id"]] = {cid for cid in lab.answers
+                              if reads & _binds(lab, answers, cid)}
+    by_cell: dict[str, list[str]] = {}
+    for f in findings:
+        by_cell.setdefault(f.split(" ")[1], []).append(f)
+    out: dict[str, list[str]] = {}
+    for check, cells in direct.items():
+        for cid, found in by_cell.items():
+            if check not in touched.get(cid, set()):
+                continue
+            if cid in cells:
+                out.setdefault(check, []).extend(found)
+                continue
+            source = to_python(answers.get(cid) if answers.get(cid) is not None
+                               else lab.blank[cid])
+            elsewhere = set()
+            for d in cells:  # what the same code would be charged with in the tested cell
+                elsewhere |= {_construct(g) for g in allow_rules(lab, d).findings(source)}
+            kept = [f for f in found if _construct(f) in elsewhere
+                    or "this exercise" not in f]  # the scan's findings hold in every cell
+            out.setdefault(check, []).extend(kept)
+    return {k: v for k, v in out.items() if v}
+
+
+def _construct(finding: str) -> str:
+    """``uses X`` of a finding (``answer c line 2: uses X, which ...``): what was found."""
+    return finding.split(": ", 1)[-1].split(", which")[0]
+
+
+def _binds(lab: Lab, answers: dict[str, str], cid: str) -> set[str]:
+    import ast
+
+    from .scan import top_level_names
+
+    names: set[str] = set()
+    for source in (answers.get(cid), lab.blank[cid]):
+        if source is None:
+            continue
+        try:
+            names |= top_level_names(ast.parse(to_python(source)))
+        except SyntaxError:
+            continue
+    return names
