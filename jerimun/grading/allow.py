@@ -19,11 +19,13 @@ Harmless constructs are not flagged: ``getattr(math, "atan2")``, numpy and math 
 >>> rules = ctx.rules(solution="def f(q):\\n    return kin.trans(0, 0, 1) @ kin.rot_z(q)",
 ...                   forbid=["np.linalg.inv"])
 >>> rules.findings("def f(q):\\n    return kin.link_matrices([q, 0, 0, 0, 0])[0]")
-['line 2: uses jerimun.kinematics.link_matrices, which this exercise does not allow']
+['line 2: uses jerimun.kinematics.link_matrices, which this exercise does not allow (write it \
+yourself)']
 >>> rules.findings("import jerimun.kinematics as k\\ndef f(q):\\n    return getattr(k, 'fk')(q)")
-['line 3: uses jerimun.kinematics.fk, which this exercise does not allow']
+['line 3: uses jerimun.kinematics.fk, which this exercise does not allow (write it yourself)']
 >>> rules.findings("from numpy.linalg import inv as I\\ndef f(m):\\n    return I(m)")
-['line 3: uses numpy.linalg.inv, which a check of this exercise forbids']
+['line 3: uses numpy.linalg.inv, which this exercise does not allow (write it yourself): its \
+check forbids it']
 >>> rules.findings("def f(q):\\n    a = getattr(math, 'atan2')\\n    return kin.rot_z(a(q, 1))")
 []
 """
@@ -231,16 +233,17 @@ class Rules:
         out += walker.problems
         for line, key, bare in walker.uses:
             if key.token in self.forbidden:
-                out.append((line, f"uses {key.shown}, which a check of this exercise forbids"))
+                out.append((line, f"uses {key.shown}, which this exercise does not allow "
+                                  "(write it yourself): its check forbids it"))
             elif key.kit and key.token not in self.allowed and not (
                     key.token[0] == "path" and key.path in self.allowed_paths) and not (
                     bare and key.token[0] == "path"):
                 what = "the module" if key.token[0] == "module" else ""
                 out.append((line, f"uses {what + ' ' if what else ''}{key.shown}, which this "
-                                  "exercise does not allow"))
+                                  "exercise does not allow (write it yourself)"))
         for line, name in self._helpers(tree):
             out.append((line, f"uses the lab's own helper {name}, which this exercise does "
-                              "not allow"))
+                              "not allow (write it yourself)"))
         return [f"line {n}: {w}" for n, w in sorted(set(out))]
 
     def _helpers(self, tree: ast.AST) -> list[tuple[int, str]]:
