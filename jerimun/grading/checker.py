@@ -115,14 +115,16 @@ def rebuild(reply: dict[str, Any]) -> BaseException:
 class Channel:
     """The checker's end of one check's connection to the kernel."""
 
-    def __init__(self, sock: socket.socket, deadline: float,
-                 secrets: set[str] | None = None) -> None:
+    def __init__(self, sock: socket.socket, deadline: float, secrets: set[str] | None = None,
+                 public: set[str] | None = None) -> None:
         self.sock = sock
         self.deadline = deadline
         self.handles: dict[int, Any] = {}
         #: the text of every value sent while a hidden test ran: never shown back to the
         #: student inside a message of their own code's (``raise AssertionError(str(seen))``)
         self.secrets = secrets if secrets is not None else set()
+        #: what visible tests sent (the student sees those anyway): never blanked out
+        self.public = public if public is not None else set()
         self.hidden = False
 
     def _wait(self) -> None:
@@ -190,8 +192,8 @@ class Channel:
         found = reply.get("v") if reply.get("op") == "names" else None
         return found if isinstance(found, dict) else {}
 
-    def remember(self, plain: Any) -> None:
-        """Note the leaves of data sent during a hidden test (numbers, strings of 3+ chars)."""
+    def remember(self, plain: Any, into: set[str]) -> None:
+        """Note the leaves of data sent (numbers, strings of 3+ characters) in ``into``."""
         stack = [plain]
         while stack:
             item = stack.pop()
@@ -205,14 +207,13 @@ class Channel:
                 for text in {repr(item), str(item), f"{item:g}" if isinstance(
                         item, float) else str(item)}:
                     if len(text) >= 3:
-                        self.secrets.add(text)
+                        into.add(text)
 
     def call(self, name: str, args: tuple, kwargs: dict[str, Any],
              report: bool = False) -> dict[str, Any]:
         sent = [self.plain(a) for a in args]
         named = {str(k): self.plain(v) for k, v in kwargs.items()}
-        if self.hidden:
-            self.remember([sent, named])
+        self.remember([sent, named], self.secrets if self.hidden else self.public)
         self.send({"op": "call", "name": name, "args": sent, "kwargs": named, "report": report})
         while True:
             reply = self.receive()
@@ -233,7 +234,7 @@ class Channel:
     def redacted(self, reply: dict[str, Any]) -> dict[str, Any]:
         """A student exception's message with every hidden input it quotes blanked out."""
         msg = str(reply.get("msg", ""))
-        for text in sorted(self.secrets, key=len, reverse=True):
+        for text in sorted(self.secrets - self.public, key=len, reverse=True):
             if text in msg:
                 msg = msg.replace(text, "▒")
         return {**reply, "msg": msg}
@@ -374,6 +375,7 @@ class Checker:
         self.done: set[str] = set()
         self.channel: Channel | None = None
         self.secrets: set[str] = set()  # what hidden tests sent, over every check
+        self.public: set[str] = set()  # what visible tests sent
 
     def _seed(self, cell_id: str) -> None:
         digest = hashlib.sha256(f"{self.seed}:{cell_id}".encode()).digest()
@@ -559,7 +561,7 @@ def main(argv: list[str] | None = None) -> int:
             verdict = {"passed": False, "message": "the kernel was not there to answer",
                        "earned": None, "reason": "kernel-gone"}
         else:
-            checker.channel = Channel(sock, deadline, checker.secrets)
+            checker.channel = Channel(sock, deadline, checker.secrets, checker.public)
             try:
                 hello = checker.channel.receive()
                 if hello.get("op") != "hello":
