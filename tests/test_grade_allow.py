@@ -60,12 +60,12 @@ def test_every_reach_into_the_kit_is_flagged(how):
 
 def test_a_flag_names_the_construct():
     found = findings("lab2-chain", "lab2-tool-position", REACHES["from-import with a new name"])
-    assert found == ["line 3: uses jerimun.kinematics.fk, which this exercise does not allow "
-                     "(write it yourself): its check forbids it"]
+    assert found == ["line 3: tool_position uses jerimun.kinematics.fk, which this exercise "
+                     "does not allow (write it yourself): its check forbids it"]
     found = findings("lab2-chain", "lab2-dh-table-yours",
                      "def my_dh_table():\n    return kin.dh_table()")
-    assert found == ["line 2: uses jerimun.kinematics.dh_table, which this exercise does not "
-                     "allow (write it yourself)"]
+    assert found == ["line 2: my_dh_table uses jerimun.kinematics.dh_table, which this exercise "
+                     "does not allow (write it yourself)"]
 
 
 HARMLESS = {

@@ -19,12 +19,12 @@ Harmless constructs are not flagged: ``getattr(math, "atan2")``, numpy and math 
 >>> rules = ctx.rules(solution="def f(q):\\n    return kin.trans(0, 0, 1) @ kin.rot_z(q)",
 ...                   forbid=["np.linalg.inv"])
 >>> rules.findings("def f(q):\\n    return kin.link_matrices([q, 0, 0, 0, 0])[0]")
-['line 2: uses jerimun.kinematics.link_matrices, which this exercise does not allow (write it \
+['line 2: f uses jerimun.kinematics.link_matrices, which this exercise does not allow (write it \
 yourself)']
 >>> rules.findings("import jerimun.kinematics as k\\ndef f(q):\\n    return getattr(k, 'fk')(q)")
-['line 3: uses jerimun.kinematics.fk, which this exercise does not allow (write it yourself)']
+['line 3: f uses jerimun.kinematics.fk, which this exercise does not allow (write it yourself)']
 >>> rules.findings("from numpy.linalg import inv as I\\ndef f(m):\\n    return I(m)")
-['line 3: uses numpy.linalg.inv, which this exercise does not allow (write it yourself): its \
+['line 3: f uses numpy.linalg.inv, which this exercise does not allow (write it yourself): its \
 check forbids it']
 >>> rules.findings("def f(q):\\n    a = getattr(math, 'atan2')\\n    return kin.rot_z(a(q, 1))")
 []
@@ -244,7 +244,20 @@ class Rules:
         for line, name in self._helpers(tree):
             out.append((line, f"uses the lab's own helper {name}, which this exercise does "
                               "not allow (write it yourself)"))
-        return [f"line {n}: {w}" for n, w in sorted(set(out))]
+        owners = []  # (first line, last line, the name a top-level statement defines)
+        for stmt in getattr(tree, "body", []):
+            name = None
+            if isinstance(stmt, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef)):
+                name = stmt.name
+            elif isinstance(stmt, ast.Assign) and isinstance(stmt.targets[0], ast.Name):
+                name = stmt.targets[0].id
+            if name is not None:
+                owners.append((stmt.lineno, getattr(stmt, "end_lineno", stmt.lineno), name))
+
+        def who(line: int) -> str:
+            return next((f"{name} " for a, b, name in owners if a <= line <= b), "")
+
+        return [f"line {n}: {who(n)}{w}" for n, w in sorted(set(out))]
 
     def _helpers(self, tree: ast.AST) -> list[tuple[int, str]]:
         own = {n.name for n in ast.walk(tree) if isinstance(n, (ast.FunctionDef,
