@@ -124,6 +124,14 @@ def test_a_flag_reaches_a_later_check_only_where_it_would_be_one_there_too():
         "lab1-check-rot-yz"]
     lab2 = LABS["lab2-chain"]
     answers = {**solution(lab2), "lab2-links": "def links(q):\n    return kin.link_matrices(q)\n"}
-    # tool_position and joint_points, built on links, may not use link_matrices either
+    # tool_position, built on links, still multiplies the matrices itself: links pays alone
     assert sorted(charged(lab2, answers, splice_outside(lab2, answers)[1])) == [
-        "lab2-check-joint-points", "lab2-check-links", "lab2-check-tool-position"]
+        "lab2-check-links"]
+    # a helper that hands tool_position what its check forbids it costs that check too
+    answers = {**solution(lab2),
+               "lab2-links": "def links(q):\n    return kin.link_matrices(q)\n"
+                             "def tip(q):\n    return kin.fk(q)[:3, 3]\n",
+               "lab2-tool-position": "def tool_position(q):\n    return tip(q)\n"}
+    got = charged(lab2, answers, splice_outside(lab2, answers)[1])
+    assert sorted(got) == ["lab2-check-links", "lab2-check-tool-position"]
+    assert any("kin" in f and "fk" in f for f in got["lab2-check-tool-position"])

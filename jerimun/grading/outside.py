@@ -303,10 +303,10 @@ used the lab's LIMIT (your functions still use yours)"]
 def charged(lab: Lab, answers: dict[str, str], findings: list[str]) -> dict[str, list[str]]:
     """Per check, the findings it is charged with: those of the answer cells it tests directly,
     and those of a cell it reaches through another answer's function (``tool_position`` calling
-    ``links``) when what was found is not allowed in the cell it tests either. So ``rot_y =
-    kin.rot_y`` costs the check of ``rot_y`` only, not that of ``shoulder_frame`` built on it
-    (which may use ``kin.rot_y``), while ``links`` returning ``kin.link_matrices(q)`` costs
-    ``tool_position``'s check too (which may not).
+    ``links``) when what was found reaches into the kernel or the grader, or is what a check of
+    the tested cell forbids it. So ``rot_y = kin.rot_y`` costs the check of ``rot_y`` only, not
+    that of ``shoulder_frame`` built on it, and ``crc8 = P.crc8`` not that of ``frame``; but a
+    helper that hands ``tool_position`` the kit's ``fk`` costs ``tool_position``'s check too.
     """
     touched = checks_touched(lab, answers)
     direct: dict[str, set[str]] = {}
@@ -330,8 +330,9 @@ def charged(lab: Lab, answers: dict[str, str], findings: list[str]) -> dict[str,
             source = to_python(answers.get(cid) if answers.get(cid) is not None
                                else lab.blank[cid])
             elsewhere = set()
-            for d in cells:  # what the same code would be charged with in the tested cell
-                elsewhere |= {_construct(g) for g in allow_rules(lab, d).findings(source)}
+            for d in cells:  # what a check of the tested cell forbids it, written there
+                elsewhere |= {_construct(g) for g in allow_rules(lab, d).findings(source)
+                              if g.endswith("its check forbids it")}
             kept = [f for f in found if _construct(f) in elsewhere
                     or "this exercise" not in f]  # the scan's findings hold in every cell
             out.setdefault(check, []).extend(kept)
