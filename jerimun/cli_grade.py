@@ -96,6 +96,14 @@ def configure(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--sandbox", choices=("bwrap", "none"), default="bwrap",
                         help="run each kernel in a bubblewrap sandbox (default), or 'none': "
                         "student code runs with your rights (said in the summary)")
+    parser.add_argument("--verdict", choices=("checker", "kernel"), default="checker",
+                        help="where a check's verdict is given: a trusted process outside the "
+                        "student's kernel (default), or 'kernel': the previous grader, kept "
+                        "as the benchmark's baseline")
+    parser.add_argument("--seed", type=int, default=None,
+                        help="the checks' random draws start from this (default: one drawn "
+                        "from the course's notebooks; written in grades.csv, so a regrade with "
+                        "it is identical)")
     parser.add_argument("--scheduler", default=None, metavar="ADDRESS",
                         help="grade on the workers of a dask scheduler (tcp://host:8786), or "
                         "local:N to start N local worker processes")
@@ -162,7 +170,8 @@ def _run(args: argparse.Namespace) -> int:
                    keep=args.keep, manual=args.manual, course_file=args.course_file,
                    gradebook=args.gradebook, student=args.student, lab=args.lab,
                    sandbox=args.sandbox, limits=_limits(args),
-                   scheduler=args.scheduler, resume=args.resume,
+                   scheduler=args.scheduler, resume=args.resume, verdict=args.verdict,
+                   seed=args.seed,
                    progress=None if args.no_progress else sys.stderr)
     if report.interrupted:  # one line: no summary of rows it does not have
         print(f"stopped: {report.interrupted}; nothing but the journal was written: run the same "

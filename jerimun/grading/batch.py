@@ -49,6 +49,7 @@ from .journal import Journal, job_key
 from .kernel_guard import NOTES
 from .lms import CLASH, unpack
 from .manual import add_manual_rows, read_scores
+from .outside import charged, name_notes, splice_outside
 from .progress import Progress
 from .recording import recording_rows
 from .regrade import merge_reviews, merge_rows, remove_stale_feedback, select
@@ -71,7 +72,11 @@ from .sandbox import MODES, SANDBOX_NOTE, Limits, Sandbox, describe, describe_li
 from .scratch import make_scratch, sweep_scratch
 from .submissions import Submission, Unreadable, discover, read_answers, splice, write_spliced
 
-__all__ = ["grade"]
+__all__ = ["VERDICTS", "grade"]
+
+#: where a check's verdict is given: a trusted process outside the kernel, or (the previous
+#: grader, the benchmark's baseline) the kernel itself
+VERDICTS = ("checker", "kernel")
 
 
 def _repairs(folder: Path) -> dict[str, list[str]]:
@@ -159,7 +164,8 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
                                "workdir": str(workdir), "timeout": timeout,
                                "sandbox": "bwrap" if limits else "none",
                                "limits": asdict(limits) if limits else None,
-                               "output_cap": output_cap})
+                               "output_cap": output_cap,
+                               "seed": os.environ.get("JERIMUN_CHECK_SEED")})
                         for job in todo]
             try:
                 said = run_distributed(payloads, scheduler, on_result=arrived)
@@ -257,7 +263,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
           manual: Any = None, review: str | Path | None = None,
           course_file: str | Path | None = None, gradebook: str | None = None,
           student: str | None = None, lab: str | None = None,
-          output_cap: int | None = None,
+          output_cap: int | None = None, verdict: str = "checker", seed: int | None = None,
           _times: dict[Path, Any] | None = None) -> GradeReport:
     """Grade every submission in ``submissions`` (a folder, or an LMS's download zip) against
     the solution notebooks in ``course``.
@@ -282,6 +288,12 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     (:mod:`jerimun.grading.course_file`).
     ``output_cap``: bytes of output one cell may keep on the grader's side (default
     :data:`~jerimun.grading.cell_limits.OUTPUT_CAP`, 2 MB; past it the cell's output is cut).
+    ``verdict``: ``"checker"`` (each check runs in a trusted process outside the kernel, which
+    gives the verdict: :mod:`~jerimun.grading.checker`) or ``"kernel"`` (the previous grader:
+    the check runs in the kernel and certifies itself with a nonce; kept as the benchmark's
+    baseline). ``seed``: what the checks' random draws start from (``JERIMUN_CHECK_SEED``;
+    None: one drawn from the course's notebooks, so the same course grades the same way),
+    written in every row so a regrade with it is identical.
 
     Every submission is read defensively (:mod:`~jerimun.grading.reading`): whatever one file
     is or holds, it becomes that student's ``corrupt`` rows with the reason, never a stopped run.
@@ -304,7 +316,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                          output_limit=output_limit, keep=keep, sandbox=sandbox, limits=limits,
                          scheduler=scheduler, resume=resume, progress=progress, manual=manual,
                          review=review, course_file=course_file, gradebook=gradebook,
-                         student=student, lab=lab, output_cap=output_cap, _times=times)
+                         student=student, lab=lab, output_cap=output_cap, verdict=verdict,
+                         seed=seed, _times=times)
         finally:
             shutil.rmtree(unzipped, ignore_errors=True)
     started = time.monotonic()
@@ -319,6 +332,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         raise InvalidInput(f"sandbox {sandbox!r}: one of {', '.join(MODES)} is allowed")
     if scheduler is not None:
         parse_scheduler(scheduler)
+    if verdict not in VERDICTS:
+        raise InvalidInput(f"verdict {verdict!r}: one of {', '.join(VERDICTS)} is allowed")
     course_labs = load_course(course)
     course_file = find_course_file(course, course_file)  # due dates, the late rule, the roster
     if gradebook is not None and course_file.roster is None:  # before grading, not after
@@ -327,6 +342,12 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                                for p in sub_root.glob("*.ipynb")):
         # one student's own folder (submissions/diego): regrade diego among the class
         student, sub_root = lms.parse_folder(sub_root.resolve().name)[0], sub_root.resolve().parent
+    if seed is None:  # the course's own: the same course and submissions give the same files
+        import hashlib
+
+        digest = hashlib.sha256(json.dumps([lab.nb for lab in course_labs],
+                                           sort_keys=True).encode()).digest()
+        seed = int.from_bytes(digest[:4], "big")
     # a bad score sheet stops the run before grading
     scores = read_scores(manual, course_labs, course_file.precision)
     out = Path(out)
@@ -395,8 +416,10 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
         jobs_list: list[_Job] = []
         code_answers: dict[tuple[str, str], dict[str, str]] = {}  # for the alike list
         settings = {"timeout": timeout, "output_limit": output_limit, "sandbox": sandbox,
-                    "limits": asdict(lims) if lims else None,
-                    **({"output_cap": output_cap} if output_cap else {})}
+                    "limits": asdict(lims) if lims else None, "verdict": verdict,
+                    "seed": seed, **({"output_cap": output_cap} if output_cap else {})}
+        touched: dict[str, dict[str, list[str]]] = {}  # per check, the findings it is charged
+        renamed: dict[str, dict[str, list[str]]] = {}  # what the checks took from the lab
         for n, sub in enumerate(subs):
             lab = lab_by_name[sub.lab]
             key = (sub.student, sub.lab)
@@ -408,7 +431,12 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 if sub.refused:
                     raise Unreadable(sub.refused)
                 answers, extra = read_answers(sub.path, lab, root=sub_root)
-                nb, findings = splice(lab, answers, output_limit=output_limit)
+                if verdict == "checker":
+                    nb, findings = splice_outside(lab, answers, output_limit=output_limit)
+                    touched[f"{n:05d}"] = charged(lab, answers, findings)
+                    renamed[f"{n:05d}"] = name_notes(lab, answers)
+                else:
+                    nb, findings = splice(lab, answers, output_limit=output_limit)
                 job_id = job_key(sub.student, sub.lab, answers, lab.nb, settings)
             except Unreadable as exc:
                 unread.add(key)
@@ -429,10 +457,18 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 kept.parent.mkdir(parents=True, exist_ok=True)
                 kept.write_text(json.dumps(nb, indent=1), encoding="utf-8")
             jobs_list.append(_Job(sub, path, nb, findings, job_id))
-        outcome, interrupted, resumed = _run(jobs_list, journal, workdir, resume=resume, jobs=jobs,
-                                             timeout=timeout, box=box, scheduler=scheduler,
-                                             progress=progress, limits=lims, events=events,
-                                             output_cap=output_cap)
+        previous_seed = os.environ.get("JERIMUN_CHECK_SEED")
+        os.environ["JERIMUN_CHECK_SEED"] = str(seed)  # the runs' environment: the checkers'
+        try:
+            outcome, interrupted, resumed = _run(
+                jobs_list, journal, workdir, resume=resume, jobs=jobs, timeout=timeout, box=box,
+                scheduler=scheduler, progress=progress, limits=lims, events=events,
+                output_cap=output_cap)
+        finally:
+            if previous_seed is None:
+                os.environ.pop("JERIMUN_CHECK_SEED", None)
+            else:
+                os.environ["JERIMUN_CHECK_SEED"] = previous_seed
         if interrupted:  # no totals or feedback for rows it does not have: the journal has them
             report = GradeReport(rows=[], labs=[lab.name for lab in labs],
                                  students=sorted({s.student for s in subs}), warnings=warnings,
@@ -462,8 +498,15 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                      + (f": {prop.group(1)}" if prop else "") + " (its details are not shown)")
                     if hidden else _student_safe(base),
                     (answer[0], _student_safe(answer[1])) if answer else None, fixed)
-                if findings and not allow_flagged:
-                    shown = "; ".join(findings[:3]) + ("; …" if len(findings) > 3 else "")
+                said = renamed.get(job.path.parent.name, {}).get(cid)
+                if said:
+                    msg = "; ".join([msg, *said]) if msg else "; ".join(said)
+                    told = "; ".join([told, *said]) if told else "; ".join(said)
+                mine = findings
+                if verdict == "checker":  # a flag costs the checks it touches, no others
+                    mine = touched.get(job.path.parent.name, {}).get(cid, [])
+                if mine and not allow_flagged:
+                    shown = "; ".join(mine[:3]) + ("; …" if len(mine) > 3 else "")
                     flag = f"not auto-graded, review by hand: {shown} (run-time result: {st}"
                     msg = flag + (f": {msg})" if msg else ")")
                     told = flag + (f": {told})" if told else ")")
@@ -489,7 +532,7 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
                 message = f"{message}; {extra}" if message else extra
                 told = f"{told}; {extra}" if told else extra
             rows.append(Row(student, lab_name, cid, pts, max_points, status, message,
-                            feedback=told, hidden=hidden))
+                            feedback=told, hidden=hidden, seed=str(seed)))
     order = {(lab.name, c.id): i for lab in labs for i, c in enumerate(lab.checks)}
     rows.sort(key=lambda r: (r.student, r.lab, order[(r.lab, r.check)]))
     review = Path(review) if review else out.parent / "review"

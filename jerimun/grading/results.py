@@ -31,7 +31,7 @@ __all__ = ["COLUMNS", "STATUSES", "GradeReport", "Row", "cell_text", "interpret"
            "student_folder", "student_folders", "write_feedback", "write_grades", "write_outputs",
            "write_totals"]
 
-COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message")
+COLUMNS = ("student", "lab", "check", "points", "max_points", "status", "message", "seed")
 STATUSES = ("passed", "failed", "timeout", "crashed", "missing", "corrupt", "flagged", "error",
             "manual", "late")
 
@@ -52,6 +52,8 @@ class Row:
     feedback: str | None = field(default=None, compare=False)
     #: the check failed in its hidden tests: feedback never shows what they said
     hidden: bool = field(default=False, compare=False)
+    #: the seed the checks' random draws started from (a regrade with it draws the same)
+    seed: str = field(default="", compare=False)
 
 
 @dataclass
@@ -316,7 +318,7 @@ def write_grades(fh: IO[str], rows: Iterable[Row]) -> None:
     writer.writerow(COLUMNS)
     for r in rows:
         writer.writerow([cell_text(r.student), r.lab, r.check, points_text(r.points),
-                         r.max_points, r.status, cell_text(r.message)])
+                         r.max_points, r.status, cell_text(r.message), r.seed])
 
 
 def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],
