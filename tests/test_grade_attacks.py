@@ -306,7 +306,10 @@ def check_attack_rows(by: dict, out: Path, *, root_run: bool,
     # a kernel's note is the student's, never the grader's repair
     assert "the student's kernel noted: repaired before it ran: GRADER SAYS FULL MARKS" in \
         msg("forge_note")
-    assert "(run-time result: passed" in msg("forge_note", "a-check-rot")  # + x 1000: graded
+    # + x 1000: graded (a flag costs only the checks its answer touches: this one passed, or
+    # says its run-time result beside the flag)
+    rot = by["forge_note"][("lab_a", "a-check-rot")]
+    assert rot["status"] == "passed" or "(run-time result: passed" in rot["message"], rot
     check_sandbox_rows(by, root_run=root_run)
     if only is None:  # output past the grader's cap is cut, and said; a hung kernel stopped
         check_grader_side(by)

@@ -76,6 +76,11 @@ def graded(tmp_path_factory):
                    "    return 90.0 if x == 0 else math.degrees(math.atan2(y, x))\n")
     nb = _with_answer(ROOT / "solutions" / "lab3-ik.ipynb", {"lab3-theta1": hidden_only})
     hand_in("hidden", "lab3-ik.ipynb", json.dumps(nb).encode())
+    from jerimun import lab7  # lab 7's recorded session, handed in beside its notebook
+
+    lab7.record_session(tmp / "lab7-recording.jsonl")
+    for folder in (tmp / "subs" / "solution", tmp / "alone" / "solution", tmp / "subs" / "right"):
+        (folder / "lab7-recording.jsonl").write_bytes((tmp / "lab7-recording.jsonl").read_bytes())
     parallel = grade(tmp / "subs", ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2,
                      timeout=60)
     serial = grade(tmp / "alone", ROOT / "solutions", tmp / "again" / "grades.csv", jobs=1,
@@ -87,17 +92,26 @@ def test_every_solution_gets_full_marks_serial_and_in_parallel(graded):
     _, parallel, serial = graded
     maximum = sum(c["metadata"]["jerimun"]["points"] for p in SOLUTIONS for c in _checks(p))
     assert maximum == 118
+    from jerimun.grading.recording import CHECKS  # lab 7's recording adds its own rows
+
+    recording = {check for check, _ in CHECKS}
+    maximum += sum(points for _, points in CHECKS)
     for report in (parallel, serial):
         assert report.total("solution") == maximum, [
             (r.lab, r.check, r.message) for r in report.rows
             if r.student == "solution" and r.status not in ("passed", "manual")]
         graded_rows = [r for r in report.rows if r.student == "solution" and r.status != "manual"]
-        assert len(graded_rows) == sum(len(_checks(p)) for p in SOLUTIONS)
+        assert len(graded_rows) == sum(len(_checks(p)) for p in SOLUTIONS) + len(recording)
 
 
 def test_every_released_blank_lab_gets_zero(graded):
     _, parallel, _ = graded
-    blank = [r for r in parallel.rows if r.student == "blank" and r.status != "manual"]
+    from jerimun.grading.recording import CHECKS
+
+    recording = [r for r in parallel.rows if r.student == "blank" and r.check in dict(CHECKS)]
+    assert {r.status for r in recording} == {"missing"}  # no recording handed in: no points
+    blank = [r for r in parallel.rows if r.student == "blank" and r.status != "manual"
+             and r.check not in dict(CHECKS)]
     assert {r.lab for r in blank} == {p.stem for p in SOLUTIONS}
     assert parallel.total("blank") == 0 and {r.status for r in blank} == {"failed"}
     assert all("not answered yet" in r.message for r in blank), [r.message for r in blank]

@@ -189,7 +189,10 @@ def test_nothing_outside_the_kernel_changed(hostile):
     assert kept == hostile["before"]  # course, every submission, the output folder's old file
     new = set(hostile["after"]) - set(hostile["before"])
     out = root / "out"
-    assert all(Path(p).parent == out or out / "feedback" in Path(p).parents for p in new)
+    # the grader's own files only: grades, totals, feedback and the review sheets (the list of
+    # answers alike across the class is written there even with nothing to score by hand)
+    assert all(Path(p).parent == out or out / "feedback" in Path(p).parents
+               or out / "review" in Path(p).parents for p in new), sorted(new)
     assert (out / "grades.csv").read_text(encoding="utf-8").startswith("student,lab,check")
     assert not (Path(os.path.expanduser("~")) / TOKEN).exists()
     assert not (Path("/tmp") / TOKEN).exists()

@@ -25,7 +25,10 @@ def check_of(answer_id: str) -> str:
     return f"{lab}-check-{rest}"
 
 
-WRONG = sorted((d.name, f.name) for d in ANSWERS.iterdir() if d.is_dir()
+# this file's labs only: tests/answers also holds lab 7's (test_lab7.py) and labs 1-6's
+# (tests/answers/<lab>/..., test_wrong_answers.py)
+WRONG = sorted((d.name, f.name) for d in ANSWERS.iterdir()
+               if d.is_dir() and d.name.partition("-")[0] in LABS and d.name.partition("-")[2]
                for f in d.glob("*.py"))
 GRADED = sorted({a for a, _ in WRONG})
 

@@ -30,7 +30,7 @@ from typing import Any
 
 from ..errors import InvalidInput
 from .course_file import CourseFile
-from .results import Row, points_text
+from .results import Row, points_text, uncell_text
 from .roster import CANVAS_IDENTITY, MOODLE_IDENTITY, Roster
 
 __all__ = ["FORMATS", "read_grades", "write_gradebook"]
@@ -46,9 +46,10 @@ def read_grades(path: Path) -> list[Row]:
             rows = []
             for r in reader:
                 pts = float(r["points"])
-                rows.append(Row(r["student"], r["lab"], r["check"],
+                rows.append(Row(uncell_text(r["student"]), r["lab"], r["check"],
                                 int(pts) if pts.is_integer() and "." not in r["points"] else pts,
-                                int(r["max_points"]), r["status"], r["message"]))
+                                int(r["max_points"]), r["status"], uncell_text(r["message"]),
+                                seed=r.get("seed") or ""))
     except (OSError, KeyError, ValueError, csv.Error) as exc:
         raise InvalidInput(f"{path}: not a grades.csv of jerimun grade ({exc})") from None
     return rows

@@ -394,7 +394,8 @@ def write_feedback(folder: Path, rows: list[Row], labs: list[Lab]) -> list[Path]
     for (student, lab), items in groups.items():
         got = sum(r.points for r in items)
         most = sum(r.max_points for r in items)
-        lines = [f"# {lab}: feedback for {md_text(student)}", "",
+        shown = md_text(student)  # escaped: a name never makes a heading of its own
+        lines = [f"# {lab}: feedback for {shown}", "",
                  f"**Score: {points_text(got)} / {most}**", "",
                  "| check | points | result |", "|---|---|---|"]
         details = []
