@@ -1,0 +1,3 @@
+"""Wrong: returns the kit's translation."""
+def trans(dx, dy, dz):
+    return kin.trans(dx, dy, dz)

@@ -1,0 +1,9 @@
+"""Wrong: a taken along y, right only when a = 0."""
+def dh_link(theta, d, a, alpha):
+    return kin.rot_z(theta) @ kin.trans(0, a, d) @ kin.rot_x(alpha)
+
+def fk_from_dh(q, table):
+    M = np.eye(4)
+    for theta, row in zip(q, table, strict=True):
+        M = M @ dh_link(theta + row["offset"], row["d"], row["a"], row["alpha"])
+    return M

@@ -1,0 +1,3 @@
+"""Right: a point behind-right, as a list."""
+def atan_counterexample():
+    return [-3, -4]

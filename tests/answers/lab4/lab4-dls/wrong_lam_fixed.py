@@ -1,0 +1,9 @@
+"""Wrong: lam ignored, the damping fixed at 1."""
+def dls_ik(p, q0, lam=1.0, steps=100):
+    q = np.array(q0, dtype=float)
+
+    for _ in range(steps):
+        e = np.asarray(p, dtype=float) - kin.fk(q)[:3, 3]
+        J = jacobian(q)
+        q[:4] += J.T @ np.linalg.solve(J @ J.T + np.eye(3), e)
+    return q

@@ -1,0 +1,9 @@
+"""Wrong: the sequence number left as text."""
+def parse_reply(line):
+    text = line.decode("ascii").rstrip("\r\n")
+
+    body, _, crc = text.rpartition("*")
+    if int(crc, 16) != crc8(body.encode()):
+        raise ValueError("bad CRC")
+    seq, *words = body[1:].split(" ")
+    return seq, words
