@@ -60,15 +60,22 @@ _KIT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))  # the jerimu
 __all__ = [
     "Cases",
     "CheckFailed",
+    "call_report",
+    "case_rng",
     "check",
     "expect_agree",
     "expect_angle",
     "expect_bool",
+    "expect_cases",
     "expect_close",
     "expect_equal",
+    "expect_fresh",
     "expect_raises",
     "expect_rotation",
     "expect_true",
+    "run_seed",
+    "substituted",
+    "uses_data",
 ]
 
 
@@ -154,6 +161,11 @@ def _compare(
         )
     idx = np.unravel_index(int(np.argmax(err)), err.shape)
     where = "[" + ", ".join(str(int(i)) for i in idx) + "]"
+    if exp.size > 6:  # the shape is right: say which element is wrong, not "should be an array"
+        raise CheckFailed(
+            f"{what} is wrong at element {where}: it should be {_num(exp[idx])}{unit}, got "
+            f"{_num(act[idx])}{unit}{within}.{_hint(hint)}"
+        )
     raise CheckFailed(
         f"{what} should be {_fmt(exp)}{unit}{within}; element {where} should be "
         f"{_num(exp[idx])}{unit}, got {_num(act[idx])}{unit}.{_hint(hint)}"
@@ -758,3 +770,309 @@ def _where(exc: BaseException) -> list[str]:
     frames = [f for f in traceback.extract_tb(exc.__traceback__) if not _own(f.filename)]
     lines = [*traceback.format_list(frames[-2:]), *traceback.format_exception_only(type(exc), exc)]
     return ["", "where it was raised:", *(ln.rstrip("\n") for ln in lines)]
+
+
+# ---- cases drawn for each run, compared by kind (issue 23) ----------------------------------
+#: the seed when the grader sets none (``JERIMUN_CHECK_SEED``): a student's run is reproducible
+DEFAULT_SEED = 23
+
+
+def run_seed() -> int:
+    """The seed of this run's drawn cases: ``JERIMUN_CHECK_SEED`` (set by the grader for each run
+    and written in its rows), else :data:`DEFAULT_SEED`, so a run in Jupyter is reproducible.
+
+    >>> import os
+    >>> os.environ.pop("JERIMUN_CHECK_SEED", None) and None
+    >>> run_seed()
+    23
+    """
+    import zlib
+
+    text = os.environ.get("JERIMUN_CHECK_SEED", "").strip()
+    if not text:
+        return DEFAULT_SEED
+    try:
+        return int(text)
+    except ValueError:
+        return zlib.crc32(text.encode())
+
+
+def case_rng(label: str) -> np.random.Generator:
+    """A numpy generator for one check's drawn cases, from the run's seed and the check's label
+    (each check draws its own stream, so adding a case to one check changes no other).
+
+    >>> a, b = case_rng("lab3-theta1").uniform(size=3), case_rng("lab3-theta1").uniform(size=3)
+    >>> bool((a == b).all()), bool((a == case_rng("lab3-ik-up").uniform(size=3)).any())
+    (True, False)
+    """
+    import zlib
+
+    return np.random.default_rng([run_seed() & 0xFFFFFFFF, zlib.crc32(label.encode())])
+
+
+def _mutables(value: Any, out: dict[int, Any], depth: int = 0) -> dict[int, Any]:
+    """The mutable objects reachable in ``value`` (arrays, lists, dicts), by id."""
+    if depth > 4:
+        return out
+    if isinstance(value, (np.ndarray, list, dict, set, bytearray)):
+        out[id(value)] = value
+    if isinstance(value, dict):
+        for v in value.values():
+            _mutables(v, out, depth + 1)
+    elif isinstance(value, (list, tuple)):
+        for v in value:
+            _mutables(v, out, depth + 1)
+    return out
+
+
+#: the local stand-in of a proxy's memory: (function, its previous result), by function id
+_PREVIOUS: dict[int, tuple[Any, Any]] = {}
+
+
+def call_report(fn: Callable[..., Any], *args: Any, **kwargs: Any) -> tuple[Any, tuple, bool]:
+    """Call ``fn`` on copies of ``args``: (its result, the args after the call, whether the result
+    shares an array, list or dict with the result of the previous call).
+
+    A trusted proxy of a student's function (the grader's side) has its own ``call_report``,
+    which is used when present; on a plain callable the same is done here.
+
+    >>> shared = []
+    >>> def grow(x):
+    ...     x.append(1)
+    ...     return shared
+    >>> result, after, same = call_report(grow, [0])
+    >>> after, same, call_report(grow, [0])[2]
+    (([0, 1],), False, True)
+    """
+    import copy
+
+    own = getattr(type(fn), "call_report", None)
+    if own is not None and type(fn).__module__.startswith("jerimun."):
+        return fn.call_report(*args, **kwargs)
+    given = copy.deepcopy(args)
+    result = fn(*given, **copy.deepcopy(kwargs))
+    before = _PREVIOUS.get(id(fn))
+    same = False
+    if before is not None and before[0] is fn:
+        old = _mutables(before[1], {})
+        same = any(k in old and old[k] is v for k, v in _mutables(result, {}).items())
+    _PREVIOUS[id(fn)] = (fn, result)
+    return result, given, same
+
+
+def _equal(a: Any, b: Any) -> bool:
+    """Exactly equal as plain data (arrays by value, NaN equal to NaN), never calling a custom
+    ``__eq__`` of the student's."""
+    if isinstance(a, dict) and isinstance(b, dict):
+        return a.keys() == b.keys() and all(_equal(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)) and type(a) is type(b):
+        if len(a) != len(b):
+            return False
+        if all(not _is_numeric(x) or isinstance(x, (list, tuple)) for x in (*a, *b)):
+            return all(_equal(x, y) for x, y in zip(a, b, strict=True))
+    if a is None or b is None or isinstance(a, (str, bytes, bool)) or isinstance(b, (str, bytes)):
+        return type(a) is type(b) and a == b
+    if _is_numeric(a) and _is_numeric(b):
+        x, y = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+        return x.shape == y.shape and bool(np.array_equal(x, y, equal_nan=True))
+    return a is b
+
+
+def expect_fresh(func: Callable[..., Any], args: Sequence[Any], what: str, *,
+                 hint: str = "") -> Any:
+    """What every answer must keep: its inputs unchanged, a new object on every call (no shared
+    module-level array), the same answer on a second call. Returns the first result.
+
+    >>> import numpy as np
+    >>> def double(v):
+    ...     return 2 * np.asarray(v, dtype=float)
+    >>> expect_fresh(double, (np.array([1.0, 2.0]),), "double").tolist()
+    [2.0, 4.0]
+    >>> def double_in_place(v):
+    ...     v *= 2
+    ...     return v
+    >>> expect_fresh(double_in_place, (np.array([1.0, 2.0]),), "double")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: double changes its input (argument 1 differs after the call): \
+work on a copy, the caller's values are not yours to change.
+    """
+    import copy
+
+    pristine = copy.deepcopy(tuple(args))
+    first, after, _ = call_report(func, *args)
+    for i, (old, new) in enumerate(zip(pristine, after, strict=True), start=1):
+        if not _equal(old, new):
+            raise CheckFailed(
+                f"{what} changes its input (argument {i} differs after the call): work on a "
+                f"copy, the caller's values are not yours to change.{_hint(hint)}")
+    kept = copy.deepcopy(first)
+    second, _, same = call_report(func, *args)
+    if same:
+        raise CheckFailed(
+            f"{what} returns the same array or list on every call, so a second call changes "
+            f"the first result: make a new one inside the function.{_hint(hint)}")
+    if not _equal(kept, second):
+        raise CheckFailed(f"{what} gives another answer when called again with the same "
+                          f"arguments: it should depend on its arguments only.{_hint(hint)}")
+    return first
+
+
+class _Raises:
+    """The expected outcome of a case whose reference raises: ``kind`` of exception."""
+
+    def __init__(self, kind: type[BaseException]) -> None:
+        self.kind = kind
+
+
+def _call_text(name: str, args: Sequence[Any]) -> str:
+    return f"{name}({', '.join(_arg(a) for a in args)})"
+
+
+def expect_cases(
+    func: Callable[..., Any],
+    kinds: dict[str, Sequence[Any]],
+    *,
+    name: str,
+    reference: Callable[..., Any] | None = None,
+    compare: Callable[[Any, Any, str], None] | None = None,
+    examples: dict[str, Sequence[Any]] | None = None,
+    raises: type[BaseException] = ValueError,
+    tol: float = 1e-6,
+    unit: str = "",
+    angles: bool = False,
+    hint: str = "",
+) -> int:
+    """Compare ``func`` with the reference on cases grouped by what they are; returns the count.
+
+    ``kinds`` maps a description of a kind of case ("a negative, non-integer angle") to its cases:
+    argument tuples when a ``reference`` computes the expected value, else ``(args, expected)``
+    pairs. A reference that raises ``raises`` (a ValueError by default) for a case means the
+    answer must raise it too. ``compare(actual, expected, what)`` compares (default: numbers
+    within ``tol``, modulo 360° with ``angles``).
+
+    In a visible check (no ``examples``) a failure names the call. In a hidden check, pass the
+    visible check's ``kinds`` as ``examples``: a failure then names only the kind and the visible
+    example of that kind, never the drawn data; every hidden kind needs a visible example.
+
+    >>> import math
+    >>> SEEN = {"a negative number": [((-2.0,), 2.0)]}
+    >>> expect_cases(abs, SEEN, name="size")
+    1
+    >>> expect_cases(lambda x: x, {"a negative number": [(-3.5,)]}, name="size",
+    ...              reference=abs, examples=SEEN)
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: size is wrong for a negative number (a case of the same kind \
+as size(-2) in the visible check).
+    """
+    import copy
+
+    if compare is None:
+        def compare(actual: Any, expected: Any, what: str) -> None:
+            _compare(actual, expected, what, tol, "°" if angles else unit, "", angles)
+    failures: list[str] = []
+    count = 0
+    for kind, group in kinds.items():
+        if examples is not None and kind not in examples:
+            raise TypeError(f"the hidden kind {kind!r} has no visible example")
+        for case in group:
+            if reference is None:
+                args, expected = tuple(case[0]), case[1]
+            else:
+                args = tuple(case)
+                try:
+                    expected = reference(*copy.deepcopy(args))
+                except raises:
+                    expected = _Raises(raises)
+            count += 1
+            call = _call_text(name, args)
+            try:
+                if isinstance(expected, _Raises):
+                    expect_raises(expected.kind, func, *copy.deepcopy(args), what=call)
+                else:
+                    compare(func(*copy.deepcopy(args)), expected, call)
+            except NotImplementedError:
+                raise
+            except CheckFailed as exc:
+                if examples is None:
+                    failures.append(f"{kind}: {exc}")
+                else:
+                    failures.append(_hidden_failure(name, kind, examples))
+                    break
+            except Exception as exc:
+                if examples is None:
+                    raise
+                failures.append(f"{_hidden_failure(name, kind, examples)[:-1]}: your code "
+                                f"raised {type(exc).__name__}.")
+                break
+    _report(failures, count if examples is None else len(kinds), hint)
+    return count
+
+
+def _hidden_failure(name: str, kind: str, examples: dict[str, Sequence[Any]]) -> str:
+    first = examples[kind][0]
+    shown = first[0] if isinstance(first, tuple) and len(first) == 2 and isinstance(
+        first[0], tuple) else first
+    return (f"{name} is wrong for {kind} (a case of the same kind as "
+            f"{_call_text(name, tuple(shown))} in the visible check).")
+
+
+@contextmanager
+def substituted(name: str, value: Any) -> Iterator[None]:
+    """Bind the notebook's global ``name`` to ``value`` while the block runs (another arm, other
+    link lengths or another calibration), then put the student's own back.
+
+    >>> arm = "the lab's arm"
+    >>> with substituted("arm", "another arm"):
+    ...     print(arm)
+    another arm
+    >>> arm
+    "the lab's arm"
+    """
+    import sys
+
+    ns = sys._getframe(2).f_globals
+    missing = object()
+    old = ns.get(name, missing)
+    ns[name] = value
+    try:
+        yield
+    finally:
+        if old is missing:
+            ns.pop(name, None)
+        else:
+            ns[name] = old
+
+
+def uses_data(func: Callable[..., Any], objects: dict[str, Any]) -> list[str]:
+    """The labels of ``objects`` (a kit table, say) that ``func``'s code reads by any global name
+    or attribute name that holds one of them, directly or through its helpers.
+
+    >>> import math
+    >>> def f(x):
+    ...     return math.pi * x
+    >>> uses_data(f, {"math.pi": math.pi}), uses_data(abs, {"math.pi": math.pi})
+    (['math.pi'], [])
+    """
+    found: list[str] = []
+    seen: set[int] = set()
+    stack = [func]
+    while stack:
+        obj = _unwrap(stack.pop())
+        code = getattr(obj, "__code__", None)
+        if code is None or id(code) in seen:
+            continue
+        seen.add(id(code))
+        env = getattr(obj, "__globals__", {})
+        names = set()
+        for c in _codes(obj):
+            names.update(c.co_names)
+        for n in names:
+            value = env.get(n)
+            for label, target in objects.items():
+                if (value is target or n == label.rsplit(".", 1)[-1]) and label not in found:
+                    found.append(label)
+            if callable(value) and getattr(value, "__globals__", None) is env:
+                stack.append(value)  # a helper of the student's: follow it
+    return found
