@@ -74,13 +74,28 @@ def _before(lab: str, answer_id: str) -> dict:
     raise AssertionError(f"{lab} has no answer {answer_id}")
 
 
+def _copy_namespace(cached: dict) -> dict:
+    """A copy of a cached namespace whose functions see the copy as their globals (as one
+    notebook's functions share one namespace), so a check that rebinds ``arm`` reaches them."""
+    import types
+
+    ns = dict(cached)
+    for name, value in cached.items():
+        if isinstance(value, types.FunctionType) and value.__globals__ is cached:
+            f = types.FunctionType(value.__code__, ns, value.__name__, value.__defaults__,
+                                   value.__closure__)
+            f.__kwdefaults__, f.__dict__ = value.__kwdefaults__, dict(value.__dict__)
+            ns[name] = f
+    return ns
+
+
 def verdicts(lab: str, answer_id: str, answer: str, seed: int | None = None) -> dict[str, object]:
     """{check id: None when it passes, else the exception it raised} for ``answer`` in place of
     answer cell ``answer_id`` (the other answers are the solution's)."""
     import matplotlib.pyplot as plt
 
     wanted = set(checks_of(lab, answer_id))
-    ns = dict(_before(lab, answer_id))
+    ns = _copy_namespace(_before(lab, answer_id))
     out: dict[str, object] = {}
     old = os.environ.get("JERIMUN_CHECK_SEED")
     if seed is not None:

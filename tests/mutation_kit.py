@@ -8,8 +8,8 @@ caller's input changed in place before returning. Mutants are enumerated in sour
 past ``cap``, sampled evenly, so the same answer always gives the same mutants.
 
 >>> src = "def f(x, tol=1e-9):\\n    return abs(x - 1) <= tol\\n"
->>> [m.label for m in mutants(src)][:4]
-['def f: input changed in place', 'def f: tol fixed to its default', 'line 2: - -> +', 'line 2: 1 -> 2']
+>>> [m.label for m in mutants(src)][:3]
+['def f: input changed in place', 'def f: tol fixed to its default', 'line 2:11: <= -> <']
 """
 
 from __future__ import annotations
@@ -43,6 +43,8 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
                 for d in f.args.defaults}
     for node in ast.walk(tree):
         line = getattr(node, "lineno", 0)
+        if isinstance(node, (ast.BinOp, ast.Compare, ast.Constant, ast.UnaryOp, ast.Call)):
+            line = f"{line}:{node.col_offset}"  # type: ignore[assignment]
         if isinstance(node, ast.BinOp) and type(node.op) in _BIN:
             new = _BIN[type(node.op)]
             out.append((f"line {line}: {_SYM[type(node.op)]} -> {_SYM[new]}", node, ("op", new)))
@@ -89,7 +91,7 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
             if args.args:
                 out.append((f"def {node.name}: input changed in place", node,
                             ("inplace", args.args[0].arg)))
-    return sorted(out, key=lambda s: (getattr(s[1], "lineno", 0), s[0]))
+    return sorted(out, key=lambda s: (getattr(s[1], "lineno", 0), getattr(s[1], "col_offset", 0), s[0]))
 
 
 class _Fix(ast.NodeTransformer):

@@ -503,9 +503,11 @@ _OPEN: list[tuple[Any, Callable[[float, bool], None]]] = []
 def _arg(value: Any) -> str:
     if isinstance(value, (int, float, np.floating, np.integer)):
         return _num(value) if isinstance(value, (float, np.floating)) else str(int(value))
-    if isinstance(value, (list, tuple, np.ndarray)):
+    if isinstance(value, (list, tuple, np.ndarray)) and _is_numeric(value):
         return _fmt(value)
-    return repr(value)
+    if isinstance(value, (list, tuple)):
+        return f"a {type(value).__name__} of {len(value)}"
+    return repr(value)[:60]
 
 
 def _label(obj: Any) -> str:
@@ -942,6 +944,7 @@ def expect_cases(
     unit: str = "",
     angles: bool = False,
     hint: str = "",
+    names: dict[str, Any] | None = None,
 ) -> int:
     """Compare ``func`` with the reference on cases grouped by what they are; returns the count.
 
@@ -954,6 +957,8 @@ def expect_cases(
     In a visible check (no ``examples``) a failure names the call. In a hidden check, pass the
     visible check's ``kinds`` as ``examples``: a failure then names only the kind and the visible
     example of that kind, never the drawn data; every hidden kind needs a visible example.
+    ``names`` binds notebook globals while the cases run (``{"arm": Arm(a2=150)}``: another arm
+    for the answer and the reference alike), as :func:`substituted` does.
 
     >>> import math
     >>> SEEN = {"a negative number": [((-2.0,), 2.0)]}
@@ -967,7 +972,22 @@ def expect_cases(
 as size(-2) in the visible check).
     """
     import copy
+    import sys
 
+    if names:
+        ns, missing = sys._getframe(1).f_globals, object()
+        saved = {k: ns.get(k, missing) for k in names}
+        ns.update(names)
+        try:
+            return expect_cases(func, kinds, name=name, reference=reference, compare=compare,
+                                examples=examples, raises=raises, tol=tol, unit=unit,
+                                angles=angles, hint=hint)
+        finally:
+            for k, v in saved.items():
+                if v is missing:
+                    ns.pop(k, None)
+                else:
+                    ns[k] = v
     if compare is None:
         def compare(actual: Any, expected: Any, what: str) -> None:
             _compare(actual, expected, what, tol, "°" if angles else unit, "", angles)

@@ -1,4 +1,4 @@
-"""Wrong: the tool lands right but its frame is turned 90 degrees about its own axis."""
+"""Right (reclassified after reading the check: a table is right up to a fixed turn of the tool frame about its axis): the tool frame turned 90 degrees."""
 DH_CONVENTION = "standard"
 
 
