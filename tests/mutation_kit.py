@@ -1,7 +1,7 @@
 """A small AST mutator for the labs' answer cells (issue 23): each mutant is one plausible slip.
 
 Operators: an arithmetic operator swapped (+ -, * /, ** *), a comparison loosened or flipped,
-a unary minus dropped, a numeric constant changed, a parameter with a default fixed to that default
+a unary minus dropped, a numeric constant changed, the two arguments of a call swapped, a parameter with a default fixed to that default
 (the argument ignored), a keyword argument of a call dropped, a branch removed (the ``if`` always
 or never taken), an ``abs`` removed, a loop bound changed (``range(n)`` to ``range(n - 1)``), the
 caller's input changed in place before returning. Mutants are enumerated in source order and,
@@ -72,6 +72,8 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
                 out.append((f"line {line}: {name} removed", node, ("unwrap",)))
             if name == "range" and node.args:
                 out.append((f"line {line}: range bound - 1", node, ("range",)))
+            if len(node.args) == 2 and not any(isinstance(a, ast.Starred) for a in node.args):
+                out.append((f"line {line}: {name or 'call'} arguments swapped", node, ("swap",)))
             for k, kw in enumerate(node.keywords):
                 if kw.arg is not None:
                     out.append((f"line {line}: keyword {kw.arg}= dropped", node, ("kwdrop", k)))
@@ -142,6 +144,8 @@ def _apply(node: ast.AST, variant: tuple) -> ast.AST | list[ast.AST] | None:
         args = node.args  # type: ignore[attr-defined]
         i = 0 if len(args) == 1 else 1
         args[i] = ast.BinOp(args[i], ast.Sub(), ast.Constant(1))
+    elif kind == "swap":
+        node.args.reverse()  # type: ignore[attr-defined]
     elif kind == "kwdrop":
         del node.keywords[variant[1]]  # type: ignore[attr-defined]
     elif kind == "if":
