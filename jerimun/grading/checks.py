@@ -72,6 +72,7 @@ __all__ = [
     "expect_fresh",
     "expect_raises",
     "expect_rotation",
+    "expect_same_items",
     "expect_true",
     "run_seed",
     "substituted",
@@ -507,6 +508,8 @@ def _arg(value: Any) -> str:
         return _fmt(value)
     if isinstance(value, (list, tuple)):
         return f"a {type(value).__name__} of {len(value)}"
+    if callable(value):
+        return getattr(value, "__name__", "a function")
     return repr(value)[:60]
 
 
@@ -1096,3 +1099,55 @@ def uses_data(func: Callable[..., Any], objects: dict[str, Any]) -> list[str]:
             if callable(value) and getattr(value, "__globals__", None) is env:
                 stack.append(value)  # a helper of the student's: follow it
     return found
+
+
+def expect_same_items(actual: Any, expected: Sequence[Any], what: str, *, tol: float = 1e-6,
+                      angles: bool = False, hint: str = "") -> None:
+    """Pass when ``actual`` holds the items of ``expected`` (arrays of numbers) in any order, each
+    once: no item missing, none twice, none extra (angles compared modulo 360° with ``angles``).
+
+    >>> expect_same_items([[0, 360.0], [1, 2]], [[1, 2], [0, 0]], "solutions", angles=True)
+    >>> expect_same_items([[1, 2], [1, 2]], [[1, 2], [0, 0]], "solutions")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: solutions has [1, 2] twice (or more) and misses 1 of the \
+2 expected items.
+    """
+    if actual is None:
+        raise CheckFailed(f"{what} returned None; did you forget the `return`?{_hint(hint)}")
+    items = [np.asarray(e, dtype=float) for e in expected]
+    got = list(actual) if isinstance(actual, (list, tuple)) else None
+    if got is None:
+        raise CheckFailed(f"{what} should be a list, got {type(actual).__name__}.{_hint(hint)}")
+    if len(got) != len(items):
+        raise CheckFailed(f"{what} should have {len(items)} items, got {len(got)}.{_hint(hint)}")
+    shape = items[0].shape if items else ()
+    arrays = [_as_numbers(g, shape, f"item {i} of {what}", hint) for i, g in enumerate(got)]
+    free = list(range(len(arrays)))
+    missing = 0
+    for e in items:
+        for i in free:
+            d = arrays[i] - e
+            if angles:
+                d = (d + 180.0) % 360.0 - 180.0
+            if np.all(np.abs(d) <= tol):
+                free.remove(i)
+                break
+        else:
+            missing += 1
+    if missing:
+        raise CheckFailed(f"{what} has {_fmt(arrays[free[0]])} twice (or more) and misses "
+                          f"{missing} of the {len(items)} expected items.{_hint(hint)}"
+                          if _twice(arrays, free[0], tol, angles) else
+                          f"{what} misses {missing} of the {len(items)} expected items, and has "
+                          f"{_fmt(arrays[free[0]])} instead.{_hint(hint)}")
+
+
+def _twice(arrays: list[np.ndarray], i: int, tol: float, angles: bool) -> bool:
+    for j, other in enumerate(arrays):
+        d = other - arrays[i]
+        if angles:
+            d = (d + 180.0) % 360.0 - 180.0
+        if j != i and np.all(np.abs(d) <= tol):
+            return True
+    return False

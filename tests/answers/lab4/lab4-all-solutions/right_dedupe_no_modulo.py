@@ -1,4 +1,4 @@
-"""Wrong: duplicates compared without modulo 360."""
+"""Right in effect (reclassified after the check was written: kin.ik never returns two poses of one point that differ by 360 degrees, so a dedupe without modulo finds the same list): duplicates compared without modulo 360."""
 def all_solutions(p):
     found = []
     for reach in ("front", "back"):
