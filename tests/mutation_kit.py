@@ -1,8 +1,8 @@
 """A small AST mutator for the labs' answer cells (issue 23): each mutant is one plausible slip.
 
 Operators: an arithmetic operator swapped (+ -, * /, ** *), a comparison loosened or flipped,
-a unary minus dropped, a numeric constant changed, the two arguments of a call swapped, a parameter with a default fixed to that default
-(the argument ignored), a keyword argument of a call dropped, a branch removed (the ``if`` always
+a unary minus dropped, a numeric constant changed, the two arguments of a call swapped, a
+parameter with a default fixed to that default (the argument ignored), a keyword argument of a call dropped, a branch removed (the ``if`` always
 or never taken), an ``abs`` removed, a loop bound changed (``range(n)`` to ``range(n - 1)``), the
 caller's input changed in place before returning. Mutants are enumerated in source order and,
 past ``cap``, sampled evenly, so the same answer always gives the same mutants.
@@ -93,7 +93,8 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
             if args.args:
                 out.append((f"def {node.name}: input changed in place", node,
                             ("inplace", args.args[0].arg)))
-    return sorted(out, key=lambda s: (getattr(s[1], "lineno", 0), getattr(s[1], "col_offset", 0), s[0]))
+    return sorted(out, key=lambda s: (getattr(s[1], "lineno", 0), getattr(s[1], "col_offset", 0),
+                                      s[0]))
 
 
 class _Fix(ast.NodeTransformer):

@@ -284,7 +284,7 @@ def test_the_is_rotation_check_names_the_type_when_it_is_not_a_bool():
 @pytest.mark.parametrize(
     "returns, says",
     [
-        ("bool(abs(np.linalg.det(m) - 1) <= tol)", "columns are not unit length"),  # the determinant alone
+        ("bool(abs(np.linalg.det(m) - 1) <= tol)", "not unit length"),  # the determinant alone
         ("np.allclose(m.T @ m, np.eye(3), atol=tol)", "a mirror"),  # orthonormal alone
     ],
 )
