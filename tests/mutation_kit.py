@@ -3,8 +3,9 @@
 Operators: an arithmetic operator swapped (+ -, * /, ** *), a comparison loosened or flipped,
 a unary minus dropped, a numeric constant changed, the two arguments of a call swapped, a
 parameter with a default fixed to that default (the argument ignored), a keyword argument of a
-call dropped, a branch removed (the ``if`` always or never taken), an ``abs`` removed, a loop bound changed (``range(n)`` to ``range(n - 1)``), the
-caller's input changed in place before returning. Mutants are enumerated in source order and,
+call dropped, a branch removed (the ``if`` always or never taken), an ``abs`` removed, a loop
+bound changed (``range(n)`` to ``range(n - 1)``), the caller's input changed in place before
+returning. Mutants are enumerated in source order and,
 past ``cap``, sampled evenly, so the same answer always gives the same mutants.
 
 >>> src = "def f(x, tol=1e-9):\\n    return abs(x - 1) <= tol\\n"
