@@ -69,6 +69,7 @@ __all__ = [
     "expect_cases",
     "expect_close",
     "expect_equal",
+    "expect_fraction",
     "expect_fresh",
     "expect_raises",
     "expect_rotation",
@@ -1151,3 +1152,30 @@ def _twice(arrays: list[np.ndarray], i: int, tol: float, angles: bool) -> bool:
         if j != i and np.all(np.abs(d) <= tol):
             return True
     return False
+
+
+def expect_fraction(actual: Any, expected: float | None, what: str, *, name: str = "s",
+                    tol: float = 1e-9, hint: str = "") -> None:
+    """Pass when ``actual`` is None as ``expected`` is, or a fraction ``name`` in [0, 1] within
+    ``tol`` of ``expected`` (an index, a percentage or a bool is said to be one).
+
+    >>> expect_fraction(0.25, 0.25, "first_refused(q0, q1)")
+    >>> expect_fraction(68, 0.34, "first_refused(q0, q1)")
+    Traceback (most recent call last):
+        ...
+    jerimun.checking.CheckFailed: first_refused(q0, q1): s must be in [0, 1], got 68.
+    """
+    if expected is None:
+        if actual is not None:
+            raise CheckFailed(f"{what} should be None (no pose refused), got {_arg(actual)}."
+                              f"{_hint(hint)}")
+        return
+    if actual is None:
+        raise CheckFailed(f"{what} should be {_num(expected)}, got None.{_hint(hint)}")
+    if isinstance(actual, (bool, np.bool_)):
+        raise CheckFailed(f"{what}: {name} should be a number in [0, 1], got {actual!r}."
+                          f"{_hint(hint)}")
+    value = _as_numbers(actual, (), what, hint)
+    if not 0.0 <= float(value) <= 1.0:
+        raise CheckFailed(f"{what}: {name} must be in [0, 1], got {_num(value)}.{_hint(hint)}")
+    _compare(value, expected, what, tol, "", hint, angles=False)
