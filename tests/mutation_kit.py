@@ -1,11 +1,11 @@
 """A small AST mutator for the labs' answer cells (issue 23): each mutant is one plausible slip.
 
 Operators: an arithmetic operator swapped (+ -, * /, ** *), a comparison loosened or flipped,
-a unary minus dropped, a numeric constant changed, the two arguments of a call swapped, a
-parameter with a default fixed to that default (the argument ignored), a keyword argument of a
-call dropped, a branch removed (the ``if`` always or never taken), an ``abs`` removed, a loop
-bound changed (``range(n)`` to ``range(n - 1)``), the caller's input changed in place before
-returning. Mutants are enumerated in source order and,
+a unary minus dropped, a numeric constant changed, a short string changed (its case swapped, or
+emptied), the two arguments of a call swapped, a parameter with a default fixed to that default
+(the argument ignored), a keyword argument of a call dropped, a branch removed (the ``if`` always
+or never taken), an ``abs`` removed, a loop bound changed (``range(n)`` to ``range(n - 1)``), the
+caller's input changed in place before returning. Mutants are enumerated in source order and,
 past ``cap``, sampled evenly, so the same answer always gives the same mutants.
 
 >>> src = "def f(x, tol=1e-9):\\n    return abs(x - 1) <= tol\\n"
@@ -42,6 +42,8 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
     out: list[tuple[str, ast.AST, object]] = []
     defaults = {id(d) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef)
                 for d in f.args.defaults}
+    docs = {id(f.body[0].value) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef)
+            and f.body and isinstance(f.body[0], ast.Expr)}
     for node in ast.walk(tree):
         line = getattr(node, "lineno", 0)
         if isinstance(node, (ast.BinOp, ast.Compare, ast.Constant, ast.UnaryOp, ast.Call)):
@@ -58,6 +60,10 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
                 for new in _CMP.get(type(op), ()):
                     out.append((f"line {line}: {_SYM[type(op)]} -> {_SYM[new]}", node,
                                 ("cmp", i, new)))
+        elif isinstance(node, ast.Constant) and isinstance(node.value, str) and 0 < len(
+                node.value) <= 4 and id(node) not in docs:
+            new_s = node.value.swapcase() if node.value.swapcase() != node.value else ""
+            out.append((f"line {line}: {node.value!r} -> {new_s!r}", node, ("const", new_s)))
         elif isinstance(node, ast.UnaryOp) and isinstance(node.op, ast.USub):
             out.append((f"line {line}: unary minus dropped", node, ("unminus",)))
         elif isinstance(node, ast.Constant) and type(node.value) in (int, float) and (

@@ -75,6 +75,7 @@ __all__ = [
     "expect_rotation",
     "expect_same_items",
     "expect_true",
+    "recording",
     "run_seed",
     "substituted",
     "uses_data",
@@ -874,7 +875,7 @@ def _equal(a: Any, b: Any) -> bool:
     if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)) and type(a) is type(b):
         if len(a) != len(b):
             return False
-        if all(not _is_numeric(x) or isinstance(x, (list, tuple)) for x in (*a, *b)):
+        if not (_is_numeric(a) and _is_numeric(b)):
             return all(_equal(x, y) for x, y in zip(a, b, strict=True))
     if a is None or b is None or isinstance(a, (str, bytes, bool)) or isinstance(b, (str, bytes)):
         return type(a) is type(b) and a == b
@@ -1003,6 +1004,8 @@ as size(-2) in the visible check).
         for case in group:
             if reference is None:
                 args, expected = tuple(case[0]), case[1]
+                if isinstance(expected, type) and issubclass(expected, Exception):
+                    expected = _Raises(expected)  # the answer must raise it
             else:
                 args = tuple(case)
                 try:
@@ -1179,3 +1182,41 @@ def expect_fraction(actual: Any, expected: float | None, what: str, *, name: str
     if not 0.0 <= float(value) <= 1.0:
         raise CheckFailed(f"{what}: {name} must be in [0, 1], got {_num(value)}.{_hint(hint)}")
     _compare(value, expected, what, tol, "", hint, angles=False)
+
+
+class _Recording:
+    """A stand-in for ``target`` that passes every attribute through and notes the calls of the
+    named methods, with every argument bound by name (defaults filled in)."""
+
+    def __init__(self, target: Any, methods: tuple[str, ...]) -> None:
+        object.__setattr__(self, "_target", target)
+        object.__setattr__(self, "calls", {m: [] for m in methods})
+
+    def __getattr__(self, name: str) -> Any:
+        value = getattr(self._target, name)
+        if name not in self.calls:
+            return value
+        import inspect
+
+        def noted(*args: Any, **kwargs: Any) -> Any:
+            bound = inspect.signature(value).bind(*args, **kwargs)
+            bound.apply_defaults()
+            self.calls[name].append(dict(bound.arguments))
+            return value(*args, **kwargs)
+
+        return noted
+
+
+def recording(target: Any, *methods: str) -> Any:
+    """``target`` (a link, say) with the calls of ``methods`` noted in ``.calls[method]``, each a
+    dict of its arguments by name, defaults included: what an answer asked for, not only what it
+    got.
+
+    >>> class Link:
+    ...     def move(self, q, duration=1.0):
+    ...         return "moving"
+    >>> spy = recording(Link(), "move")
+    >>> spy.move([0, 0, 0, 0, 0]), spy.calls["move"][0]["duration"]
+    ('moving', 1.0)
+    """
+    return _Recording(target, methods)
