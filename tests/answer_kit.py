@@ -74,7 +74,7 @@ def _before(lab: str, answer_id: str) -> dict:
     raise AssertionError(f"{lab} has no answer {answer_id}")
 
 
-def _copy_namespace(cached: dict) -> dict:
+def copy_namespace(cached: dict) -> dict:
     """A copy of a cached namespace whose functions see the copy as their globals (as one
     notebook's functions share one namespace), so a check that rebinds ``arm`` reaches them."""
     import types
@@ -95,7 +95,7 @@ def verdicts(lab: str, answer_id: str, answer: str, seed: int | None = None) -> 
     import matplotlib.pyplot as plt
 
     wanted = set(checks_of(lab, answer_id))
-    ns = _copy_namespace(_before(lab, answer_id))
+    ns = copy_namespace(_before(lab, answer_id))
     out: dict[str, object] = {}
     old = os.environ.get("JERIMUN_CHECK_SEED")
     if seed is not None:

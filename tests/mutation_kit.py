@@ -44,6 +44,10 @@ def _sites(tree: ast.AST) -> list[tuple[str, ast.AST, object]]:
                 for d in f.args.defaults}
     docs = {id(f.body[0].value) for f in ast.walk(tree) if isinstance(f, ast.FunctionDef)
             and f.body and isinstance(f.body[0], ast.Expr)}
+    specs = {id(n.format_spec) for n in ast.walk(tree) if isinstance(n, ast.FormattedValue)
+             and n.format_spec is not None}
+    docs |= {id(v) for n in ast.walk(tree) if isinstance(n, ast.JoinedStr) and id(n) not in specs
+             for v in n.values}  # the words of a message, not what the program computes
     for node in ast.walk(tree):
         line = getattr(node, "lineno", 0)
         if isinstance(node, (ast.BinOp, ast.Compare, ast.Constant, ast.UnaryOp, ast.Call)):

@@ -15,6 +15,7 @@ from functools import cache
 from pathlib import Path
 
 import pytest
+from answer_kit import copy_namespace
 
 from jerimun.checking import CheckFailed
 
@@ -53,7 +54,7 @@ def _before(name: str, answer_id: str) -> dict:
 def verdict(name: str, answer_id: str, check_id: str, answer: str | None) -> BaseException | None:
     """What check ``check_id`` raises when answer ``answer_id`` is ``answer`` (None: the
     solution's own); None when it passes."""
-    ns = dict(_before(name, answer_id))
+    ns = copy_namespace(_before(name, answer_id))  # one namespace, as in a notebook
     started = False
     for cid, role, code in _cells(name):
         if cid == answer_id:
