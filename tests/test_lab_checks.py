@@ -311,13 +311,14 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
         "the protocol's encode_command": "def frame(seq, verb, *args):\n    return P.encode_command(seq, verb, *args).decode()\n",
     }),
     "lab2-check-links": (L2, "lab2-links", {
-        "the lengths as numbers": LINKS.format(m10="kin.trans(0, 0, 63) @ kin.rot_z(t1) @ kin.rot_y(t2)", m21="kin.trans(0, 0, 145) @ kin.rot_y(90 + t3)", m43="kin.trans(0, 0, 110) @ kin.rot_z(t5)"),
+        "a tuple of a list": "def links(q):\n    t1, t2, t3, t4, t5 = q\n    return tuple([kin.trans(0, 0, arm.a1) @ kin.rot_z(t1) @ kin.rot_y(t2), kin.trans(0, 0, arm.a2) @ kin.rot_y(90 + t3), kin.trans(0, 0, arm.a3) @ kin.rot_y(t4), kin.trans(0, 0, arm.a4) @ kin.rot_z(t5)])\n",
         "np.dot": LINKS.format(m10="np.dot(np.dot(kin.trans(0, 0, arm.a1), kin.rot_z(t1)), kin.rot_y(t2))", m21=M21, m43=M43),
     }, {
         "the translation last": LINKS.format(m10="kin.rot_z(t1) @ kin.rot_y(t2) @ kin.trans(0, 0, arm.a1)", m21=M21, m43=M43),
         "the elbow's 90° offset left out": LINKS.format(m10=M10, m21="kin.trans(0, 0, arm.a2) @ kin.rot_y(t3)", m43=M43),
         "the gripper's turn left out": LINKS.format(m10=M10, m21=M21, m43="kin.trans(0, 0, arm.a4)"),
         "kin.link_matrices": "def links(q):\n    return tuple(kin.link_matrices(q))\n",
+        "the lengths typed in (right only for the default arm)": LINKS.format(m10="kin.trans(0, 0, 63) @ kin.rot_z(t1) @ kin.rot_y(t2)", m21="kin.trans(0, 0, 145) @ kin.rot_y(90 + t3)", m43="kin.trans(0, 0, 110) @ kin.rot_z(t5)"),
     }),
     "lab2-check-tool-position": (L2, "lab2-tool-position", {
         "np.linalg.multi_dot": "def tool_position(q):\n    return np.linalg.multi_dot(links(q))[:3, 3]\n",
@@ -356,8 +357,9 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
     }),
     "lab3-check-top-view": (L3, "lab3-top-view", {
         "np.hypot": "def top_view(x, y):\n    return float(np.hypot(x, y)) - arm.a4\n",
-        "math.sqrt": "def top_view(x, y):\n    return math.sqrt(x * x + y * y) - 110\n",
+        "math.sqrt": "def top_view(x, y):\n    return math.sqrt(x * x + y * y) - arm.a4\n",
     }, {
+        "a4 typed in as 110 (right only for the default arm)": "def top_view(x, y):\n    return math.sqrt(x * x + y * y) - 110\n",
         "a4 left out": "def top_view(x, y):\n    return math.hypot(x, y)\n",
         "abs of the result": "def top_view(x, y):\n    return abs(math.hypot(x, y) - arm.a4)\n",
         "x + y": "def top_view(x, y):\n    return x + y - arm.a4\n",
@@ -406,8 +408,9 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
     }),
     "lab4-check-jacobian": (L4, "lab4-jacobian", {
         "np.eye steps": "def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    return np.column_stack([(kin.fk(q + h * e)[:3, 3] - kin.fk(q - h * e)[:3, 3]) / (2 * h) for e in np.eye(5)[:4]])\n",
-        "forward differences": JAC.format(col="(kin.fk(q + d)[:3, 3] - kin.fk(q)[:3, 3]) / h"),
+        "copies of q": "def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    J = np.zeros((3, 4))\n    for i in range(4):\n        a, b = q.copy(), q.copy()\n        a[i] += h\n        b[i] -= h\n        J[:, i] = (kin.fk(a)[:3, 3] - kin.fk(b)[:3, 3]) / (2 * h)\n    return J\n",
     }, {
+        "forward differences (the text asks for central ones)": JAC.format(col="(kin.fk(q + d)[:3, 3] - kin.fk(q)[:3, 3]) / h"),
         "divided by h, not 2h": JAC.format(col="(kin.fk(q + d)[:3, 3] - kin.fk(q - d)[:3, 3]) / h"),
         "per radian": JAC.format(col=CENTRAL + " * 180 / np.pi"),
         "transposed": "def jacobian(q, h=1e-6):\n    q = np.asarray(q, dtype=float)\n    return np.array([(kin.fk(q + h * e)[:3, 3] - kin.fk(q - h * e)[:3, 3]) / (2 * h) for e in np.eye(5)[:4]])\n",
@@ -548,4 +551,4 @@ def test_a_check_with_several_cases_lists_every_failing_case():
     _, answer_id, _, wrong = VARIANTS["lab5-check-holds"]
     failure = verdict(L5, answer_id, "lab5-check-holds", HOLDS.format("True"))
     text = str(failure)
-    assert "of 7 cases fail" in text and text.count("should be False, got True") >= 2, text
+    assert "of 8 cases fail" in text and text.count("should be False, got True") >= 2, text

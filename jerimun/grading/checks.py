@@ -152,8 +152,11 @@ def _compare(
     exp = np.asarray(expected, dtype=float)
     act = _as_numbers(actual, exp.shape, what, hint)
     diff = act - exp
-    if angles:
+    if angles is True:
         diff = (diff + 180.0) % 360.0 - 180.0
+    elif angles:  # a mask: which elements are angles (k, alpha, beta, gamma: the last three)
+        mask = np.broadcast_to(np.asarray(angles, dtype=bool), diff.shape)
+        diff = np.where(mask, (diff + 180.0) % 360.0 - 180.0, diff)
     err = np.abs(diff)
     if np.all(err <= tol):
         return
@@ -947,7 +950,7 @@ def expect_cases(
     raises: type[BaseException] = ValueError,
     tol: float = 1e-6,
     unit: str = "",
-    angles: bool = False,
+    angles: bool | Sequence[bool] = False,
     hint: str = "",
     names: dict[str, Any] | None = None,
 ) -> int:
@@ -955,9 +958,9 @@ def expect_cases(
 
     ``kinds`` maps a description of a kind of case ("a negative, non-integer angle") to its cases:
     argument tuples when a ``reference`` computes the expected value, else ``(args, expected)``
-    pairs. A reference that raises ``raises`` (a ValueError by default) for a case means the
+    pairs (or an exception class the answer must raise). A reference that raises ``raises`` (a ValueError by default) for a case means the
     answer must raise it too. ``compare(actual, expected, what)`` compares (default: numbers
-    within ``tol``, modulo 360° with ``angles``).
+    within ``tol``, modulo 360° with ``angles``: True, or a mask of which elements are angles).
 
     In a visible check (no ``examples``) a failure names the call. In a hidden check, pass the
     visible check's ``kinds`` as ``examples``: a failure then names only the kind and the visible
@@ -995,7 +998,7 @@ as size(-2) in the visible check).
                     ns[k] = v
     if compare is None:
         def compare(actual: Any, expected: Any, what: str) -> None:
-            _compare(actual, expected, what, tol, "°" if angles else unit, "", angles)
+            _compare(actual, expected, what, tol, "°" if angles is True else unit, "", angles)
     failures: list[str] = []
     count = 0
     for kind, group in kinds.items():
