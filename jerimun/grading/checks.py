@@ -958,8 +958,9 @@ def expect_cases(
 
     ``kinds`` maps a description of a kind of case ("a negative, non-integer angle") to its cases:
     argument tuples when a ``reference`` computes the expected value, else ``(args, expected)``
-    pairs (or an exception class the answer must raise). A reference that raises ``raises`` (a ValueError by default) for a case means the
-    answer must raise it too. ``compare(actual, expected, what)`` compares (default: numbers
+    pairs (or an exception class the answer must raise). A reference that raises ``raises`` (a
+    ValueError by default) for a case means the answer must raise it too.
+    ``compare(actual, expected, what)`` compares (default: numbers
     within ``tol``, modulo 360° with ``angles``: True, or a mask of which elements are angles).
 
     In a visible check (no ``examples``) a failure names the call. In a hidden check, pass the
