@@ -217,7 +217,7 @@ def test_an_edited_english_cell_makes_its_translation_stale_and_the_release_fail
     course = copy_course(tmp_path, ["lab3-ik.ipynb"])
     report = release_language(course, tmp_path / "labs", "pt-BR")
     assert not report.problems and len(report.written) == 1
-    edit_cell(course / "lab3-ik.ipynb", "lab3-check-theta1", lambda s: s.replace("135", "136"))
+    edit_cell(course / "lab3-ik.ipynb", "lab3-check-theta1", lambda s: s.replace("37.5", "37.75"))
     edit_cell(course / "lab3-ik.ipynb", "lab3-theory-top", lambda s: s + "\nOne more line.")
     before = (tmp_path / "labs" / "pt-BR" / "lab3-ik.ipynb").read_bytes()
     report = release_language(course, tmp_path / "labs", "pt-BR")
