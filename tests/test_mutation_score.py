@@ -88,6 +88,7 @@ EQUIVALENT = {
     ("lab5-point-segment", "line 2:15: keyword dtype= dropped"): DTYPE,
     ("lab5-point-segment", "line 5:16: dot arguments swapped"): SYMMETRIC,
     ("lab5-segment-distance", "line 2:18: keyword dtype= dropped"): DTYPE,
+    ("lab5-segment-distance", "line 16:19: min arguments swapped"): SYMMETRIC,
     ("lab5-segment-distance", "line 13: if always taken"):
         "for parallel segments the lines' closest points come out NaN or far outside [0, 1], "
         "and the end-point distances, already kept, are the answer",
