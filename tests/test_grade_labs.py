@@ -71,9 +71,10 @@ def graded(tmp_path_factory):
         name, answer_id, _, wrong = VARIANTS[check_id]
         nb = _with_answer(ROOT / "solutions" / name, {answer_id: wrong[label]})
         hand_in(f"shortcut{i:02d}", name, json.dumps(nb).encode())
-    # right in every visible case, wrong on the negative y axis, which only a hidden case tests
+    # right in every visible case (all within 150 mm of the base), wrong farther out, where only
+    # the hidden cases drawn for the run go
     hidden_only = ("def theta1(x, y):\n"
-                   "    return 90.0 if x == 0 else math.degrees(math.atan2(y, x))\n")
+                   "    return math.degrees(math.atan2(y, x)) if math.hypot(x, y) < 200 else 0.0\n")
     nb = _with_answer(ROOT / "solutions" / "lab3-ik.ipynb", {"lab3-theta1": hidden_only})
     hand_in("hidden", "lab3-ik.ipynb", json.dumps(nb).encode())
     parallel = grade(tmp / "subs", ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2,
@@ -149,8 +150,11 @@ def test_a_failing_hidden_case_names_its_property_but_not_its_data(graded):
               if r.student == "hidden" and r.lab == "lab3-ik"
               and r.status not in ("passed", "manual")]
     assert [r.check for r in failed] == ["lab3-check-theta1"]
-    assert "theta1(0, -50)" in failed[0].message  # the instructor's CSV has it all
+    # the instructor's CSV says which kind of case failed, and its visible example, never the
+    # drawn data
+    assert "theta1 is wrong for " in failed[0].message, failed[0].message
+    assert "in the visible check" in failed[0].message
     feedback = (tmp / "out" / "feedback" / "hidden" / "lab3-ik.md").read_text(encoding="utf-8")
-    assert ("a hidden test of this check failed: theta1 at angles all round the base, and on the "
-            "negative y axis (its details are not shown)") in feedback
-    assert "-50" not in feedback and "-90" not in feedback
+    assert ("a hidden test of this check failed: theta1, points of every kind drawn for this run "
+            "(its details are not shown)") in feedback
+    assert "visible check" not in feedback and "should be" not in feedback
