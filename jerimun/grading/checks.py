@@ -29,6 +29,15 @@ Traceback (most recent call last):
     ...
 jerimun.checking.CheckFailed: hyp: hypot(3, 4) should be 5 (within 1e-06), got 7. Hint: a² + b²
 
+Checks that no answer can foresee (issue 23) compare the answer with a reference on cases grouped
+by kind: :func:`expect_cases` takes ``{"a negative, non-integer angle": [...], ...}``; the visible
+check lists one example of every kind, the hidden check draws more of each kind for the run from
+:func:`case_rng` (seeded by ``JERIMUN_CHECK_SEED``, which the grader sets, else
+:data:`DEFAULT_SEED`) and, when one fails, names only the kind and its visible example.
+:func:`expect_fresh` checks what every answer keeps (inputs unchanged, a new result per call, the
+same answer twice) through :func:`call_report`, which a trusted proxy of the student's function
+provides itself; ``names=`` (or :func:`substituted`) runs cases on another arm.
+
 An answer that is not written yet (its stub raises ``NotImplementedError``) fails the check with
 the stub's hint:
 
