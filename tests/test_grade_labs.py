@@ -71,10 +71,10 @@ def graded(tmp_path_factory):
         name, answer_id, _, wrong = VARIANTS[check_id]
         nb = _with_answer(ROOT / "solutions" / name, {answer_id: wrong[label]})
         hand_in(f"shortcut{i:02d}", name, json.dumps(nb).encode())
-    # right in every visible case (all within 150 mm of the base), wrong farther out, where only
-    # the hidden cases drawn for the run go
+    # right in every visible case (its point on the y axis is 50 mm away), wrong on the negative y
+    # axis farther out, where only the hidden cases drawn for the run go
     hidden_only = ("def theta1(x, y):\n"
-                   "    return math.degrees(math.atan2(y, x)) if math.hypot(x, y) < 200 else 0.0\n")
+                   "    return 0.0 if x == 0 and y < -100 else math.degrees(math.atan2(y, x))\n")
     nb = _with_answer(ROOT / "solutions" / "lab3-ik.ipynb", {"lab3-theta1": hidden_only})
     hand_in("hidden", "lab3-ik.ipynb", json.dumps(nb).encode())
     parallel = grade(tmp / "subs", ROOT / "solutions", tmp / "out" / "grades.csv", jobs=2,

@@ -223,7 +223,7 @@ WRONG = {
     "only the target pose is checked": (
         "lab5-safety.ipynb", "lab5-first-refused", "lab5-check-first-refused",
         "def first_refused(q0, q1, n=200):\n    return None if arm.check(q1) else 1.0",
-        "deveria achar",
+        "deveria dar",
     ),
 }  # fmt: skip
 

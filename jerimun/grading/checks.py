@@ -414,8 +414,8 @@ def expect_agree(
     return count
 
 
-def _report(failures: list[str], count: int, hint: str) -> None:
-    """Raise one CheckFailed listing every failing case (at most 8 of them, then a count)."""
+def _report(failures: list[str], count: int, hint: str, most: int = 8) -> None:
+    """Raise one CheckFailed listing every failing case (at most ``most`` of them, then a count)."""
     if not failures:
         return
     if len(failures) == 1:
@@ -424,10 +424,11 @@ def _report(failures: list[str], count: int, hint: str) -> None:
     bases, hints = [], [hint] if hint else []
     for text in failures:
         base, _, own = text.partition(" Hint: ")
-        bases.append(base.rstrip("."))
-        if own and own not in hints:
+        base = base.rstrip()
+        bases.append(base if base.endswith(".") else base + ".")  # whole sentences, each one
+        if own and own not in hints:  # translatable on its own
             hints.append(own)
-    shown = "; ".join(bases[:8]) + ("; ..." if len(bases) > 8 else "")
+    shown = " ".join(bases[:most]) + (" ..." if len(bases) > most else "")
     raise CheckFailed(f"{len(failures)} of {count} cases fail: {shown}{_hint('; '.join(hints))}")
 
 
@@ -1041,12 +1042,15 @@ as size(-2) in the visible check).
                     failures.append(_hidden_failure(name, kind, examples))
                     break
             except Exception as exc:
-                if examples is None:
-                    raise
+                if examples is None:  # this case fails, the next ones run (a visible check)
+                    failures.append(f"{kind}: {call}: your code raised "
+                                    f"{type(exc).__name__}: {exc}{_raised_at(exc)}")
+                    continue
                 failures.append(f"{_hidden_failure(name, kind, examples)[:-1]}: your code "
                                 f"raised {type(exc).__name__}.")
                 break
-    _report(failures, count if examples is None else len(kinds), hint)
+    # two cases at most: the message stays short enough for a feedback line, hint included
+    _report(failures, count if examples is None else len(kinds), hint, most=2)
     return count
 
 
