@@ -115,3 +115,45 @@ def test_a_frame_over_the_cap_is_refused_before_it_is_read():
     finally:
         a.close()
         b.close()
+
+
+def test_a_check_that_binds_another_arm_reaches_the_students_functions(tmp_path):
+    """``substituted`` and ``expect_cases(names=...)`` run on the trusted side, but the student's
+    functions read the lab's ``arm`` in the kernel: the kernel's global is bound too, and put back
+    (without it, the instructor's own answer failed every "another arm" case in the grader)."""
+    from jerimun import Arm
+
+    main = sys.modules["__main__"].__dict__
+    exec("def reach():\n    return arm.a2\n", main)  # a student's function reading the lab's arm
+    own = Arm()
+    main["arm"] = own
+    check = ("from jerimun import Arm\n"
+             "from jerimun.checking import expect_cases, substituted\n"
+             "arm = Arm()\n"
+             "with substituted('arm', Arm(70, 150, 160, 95)):\n"
+             "    assert reach() == 150, reach()\n"
+             "assert reach() == 145, reach()\n"
+             "expect_cases(reach, {'an arm with other link lengths': [((), 160.0)]},\n"
+             "             name='reach', names={'arm': Arm(70, 160, 160, 95)})\n"
+             "assert reach() == 145, reach()\n")
+    try:
+        assert run(tmp_path, check, {"reach": main["reach"]})["passed"]
+        assert main["arm"] is own  # the kernel's own arm, put back
+    finally:
+        main.pop("reach", None)
+        main.pop("arm", None)
+
+
+def test_an_arm_crosses_with_its_calibration():
+    import dataclasses
+
+    from jerimun import Arm
+    from jerimun.calibration import Calibration
+    from jerimun.grading.checker import arm_data
+
+    base = Arm().calibration
+    other = Calibration(tuple(dataclasses.replace(j, servo_min_deg=25.0) for j in base.joints),
+                        name="b")
+    arm = answer_server.arm_from_data(arm_data(Arm(70, 150, 160, 95, calibration=other)))
+    assert list(arm.lengths) == [70, 150, 160, 95]
+    assert arm.calibration.joints == other.joints and arm.calibration.name == "b"

@@ -55,6 +55,7 @@ class _Session:
         self.cell_id = cell_id
         self.ns = _namespace()
         self.previous: dict[str, Any] = {}
+        self.saved: dict[str, list[Any]] = {}  # globals the check bound for a while: the own
 
     def send(self, message: dict[str, Any]) -> None:
         wire.send(self.sock, wire.dumps(message))
@@ -70,7 +71,23 @@ class _Session:
 
     def decode(self, data: Any) -> Any:
         return wire.from_plain(data, tags={"fn": self.callback, "obj": self.remote,
-                                           "ns": self.fields})
+                                           "ns": self.fields, "arm": arm_from_data})
+
+    def bind(self, name: str, data: Any) -> None:
+        """The check binds the notebook's global ``name`` for a while (another arm)."""
+        value = self.decode(data)
+        self.saved.setdefault(name, []).append(self.ns.get(name, _MISSING))
+        self.ns[name] = value
+
+    def unbind(self, name: str) -> None:
+        stack = self.saved.get(name)
+        if not stack:
+            return
+        old = stack.pop()
+        if old is _MISSING:
+            self.ns.pop(name, None)
+        else:
+            self.ns[name] = old
 
     def fields(self, tag: dict[str, Any]) -> Any:
         import types
@@ -157,6 +174,28 @@ class _Session:
         return reply
 
 
+_MISSING = object()
+
+
+def arm_from_data(tag: dict[str, Any]) -> Any:
+    """The :class:`~jerimun.arm.Arm` a check sent as data (its lengths, its calibration)."""
+    import dataclasses
+
+    from ..arm import Arm
+    from ..calibration import Calibration, JointCalibration
+
+    lengths = [float(v) for v in tag.get("lengths", [])][:4]
+    cal = tag.get("cal")
+    if not isinstance(cal, dict):
+        return Arm(*lengths)
+    known = {f.name for f in dataclasses.fields(JointCalibration)}
+    joints = []
+    for pairs in cal.get("joints", []):
+        fields = {str(k): v for k, v in pairs if str(k) in known}
+        joints.append(JointCalibration(**fields))
+    return Arm(*lengths, calibration=Calibration(tuple(joints), name=str(cal.get("name", "b"))))
+
+
 def _rebuilt(reply: dict[str, Any]) -> Exception:
     return RuntimeError(f"the checker's function raised {reply.get('msg', '')}")
 
@@ -173,7 +212,17 @@ def serve(cell_id: str, path: str) -> None:
             op = request.get("op")
             if op == "end":
                 return
-            if op == "names":
+            if op in ("bind", "unbind"):
+                try:
+                    if op == "bind":
+                        session.bind(str(request.get("name")), request.get("v"))
+                    else:
+                        session.unbind(str(request.get("name")))
+                    session.send({"op": "bound"})
+                except (TypeError, ValueError, KeyError, wire.BadMessage) as exc:
+                    session.send({"op": "raise", "types": ["builtins.ValueError"],
+                                  "msg": str(exc)[:MESSAGE_CHARS]})
+            elif op == "names":
                 session.send({"op": "names", "v": session.names(list(request.get("names", [])))})
             elif op == "call":
                 reply = session.call(request)

@@ -165,6 +165,9 @@ class Channel:
         import dataclasses
 
         def handle(obj: Any) -> Any:
+            arm = arm_data(obj)
+            if arm is not None:  # an arm crosses as what it is made of: the kernel builds one
+                return arm
             if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
                 return {"t": "ns", "type": type(obj).__name__,
                         "v": [[f.name, wire.to_plain(getattr(obj, f.name), other=handle)]
@@ -179,6 +182,21 @@ class Channel:
             raise wire.Unsendable(f"a {type(obj).__name__}")
 
         return wire.to_plain(value, other=handle)
+
+    def substitute(self, name: str, value: Any) -> None:
+        """Bind the notebook's global ``name`` in the kernel to ``value`` (another arm, say) until
+        :meth:`restore`: the check's ``names=`` / ``substituted`` reach the student's functions."""
+        self.send({"op": "bind", "name": name, "v": self.plain(value)})
+        reply = self.receive()
+        if reply.get("op") != "bound":
+            raise BadReply(f"the kernel did not bind {name!r} for the check")
+
+    def restore(self, name: str) -> None:
+        """Put back the kernel's own ``name`` after :meth:`substitute`."""
+        self.send({"op": "unbind", "name": name})
+        reply = self.receive()
+        if reply.get("op") != "bound":
+            raise BadReply(f"the kernel did not put back {name!r} after the check")
 
     def value(self, data: Any) -> Any:
         try:
@@ -276,6 +294,11 @@ def public_method(obj: Any, name: str) -> Any:
 
     if obj is None or name.startswith("_") or not name.isidentifier():
         raise AttributeError(f"{name[:40]!r} is not a public method of {type(obj).__name__}")
+    from .checks import _Recording
+
+    if type(obj) is _Recording:  # the check's note-taking stand-in: its target's methods
+        public_method(object.__getattribute__(obj, "_target"), name)
+        return getattr(obj, name)
     for cls in type(obj).__mro__:
         member = vars(cls).get(name)
         if member is not None:
@@ -363,6 +386,47 @@ def declares_partial(source: str) -> bool:
     return False
 
 
+def arm_data(obj: Any) -> dict[str, Any] | None:
+    """A kit :class:`~jerimun.arm.Arm` as plain data (its lengths and calibration), else None.
+
+    >>> from jerimun import Arm
+    >>> arm_data(Arm(70, 150, 160, 95))["lengths"], arm_data("an arm")
+    ([70.0, 150.0, 160.0, 95.0], None)
+    """
+    import dataclasses
+
+    from ..arm import Arm
+
+    if type(obj) is not Arm:
+        return None
+    cal = None
+    if obj.calibration_source is not None:
+        c = obj.calibration
+        cal = {"name": str(c.name), "joints": [
+            [[f.name, getattr(j, f.name)] for f in dataclasses.fields(j)] for j in c.joints]}
+    return {"t": "arm", "lengths": [float(v) for v in obj.lengths], "cal": cal}
+
+
+class _Namespace(dict):
+    """The check cells' globals. A check that binds a notebook global for a while (``names=`` of
+    :func:`~jerimun.checking.expect_cases`, :func:`~jerimun.checking.substituted`) tells it
+    here, and the kernel's global is bound too, so the student's functions see it."""
+
+    def __init__(self, checker: Checker) -> None:
+        super().__init__()
+        self.checker = checker
+
+    def substitute(self, name: str, value: Any) -> None:
+        channel = self.checker.channel
+        if channel is not None:
+            channel.substitute(name, value)
+
+    def restore(self, name: str) -> None:
+        channel = self.checker.channel
+        if channel is not None:
+            channel.restore(name)
+
+
 class Checker:
     """One notebook's checks: the namespace, the given cells run so far, the verdicts."""
 
@@ -370,8 +434,9 @@ class Checker:
         self.cells: list[dict[str, Any]] = list(spec.get("cells", []))
         self.answer_names: list[str] = list(spec.get("answer_names", []))
         self.seed = seed
-        self.ns: dict[str, Any] = {"__name__": "__main__", "__builtins__": builtins,
-                                   "get_ipython": _Shell, "display": lambda *a, **k: None}
+        self.ns: dict[str, Any] = _Namespace(self)
+        self.ns.update({"__name__": "__main__", "__builtins__": builtins,
+                        "get_ipython": _Shell, "display": lambda *a, **k: None})
         self.done: set[str] = set()
         self.channel: Channel | None = None
         self.secrets: set[str] = set()  # what hidden tests sent, over every check

@@ -997,11 +997,13 @@ as size(-2) in the visible check).
         ns, missing = sys._getframe(1).f_globals, object()
         saved = {k: ns.get(k, missing) for k in names}
         ns.update(names)
+        told = _tell_substitute(ns, names)
         try:
             return expect_cases(func, kinds, name=name, reference=reference, compare=compare,
                                 examples=examples, raises=raises, tol=tol, unit=unit,
                                 angles=angles, hint=hint)
         finally:
+            _tell_restore(ns, told)
             for k, v in saved.items():
                 if v is missing:
                     ns.pop(k, None)
@@ -1062,6 +1064,25 @@ def _hidden_failure(name: str, kind: str, examples: dict[str, Sequence[Any]]) ->
             f"{_call_text(name, tuple(shown))} in the visible check).")
 
 
+def _tell_substitute(ns: Any, names: dict[str, Any]) -> list[str]:
+    """Where the check runs on the grader's trusted side, its namespace binds the same names in
+    the student's kernel too (:mod:`jerimun.grading.checker`); in Jupyter, nothing to tell."""
+    tell = getattr(ns, "substitute", None)
+    done: list[str] = []
+    if tell is not None:
+        for key, value in names.items():
+            tell(key, value)
+            done.append(key)
+    return done
+
+
+def _tell_restore(ns: Any, names: list[str]) -> None:
+    tell = getattr(ns, "restore", None)
+    if tell is not None:
+        for key in reversed(names):
+            tell(key)
+
+
 @contextmanager
 def substituted(name: str, value: Any) -> Iterator[None]:
     """Bind the notebook's global ``name`` to ``value`` while the block runs (another arm, other
@@ -1080,9 +1101,11 @@ def substituted(name: str, value: Any) -> Iterator[None]:
     missing = object()
     old = ns.get(name, missing)
     ns[name] = value
+    told = _tell_substitute(ns, {name: value})
     try:
         yield
     finally:
+        _tell_restore(ns, told)
         if old is missing:
             ns.pop(name, None)
         else:
