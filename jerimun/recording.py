@@ -187,6 +187,48 @@ def load(path: str | os.PathLike[str]) -> Recording:
     return Recording(header, entries)
 
 
+#: the MIME type of the copy of a recording a notebook keeps in its outputs (:func:`kept`)
+MIME = "application/vnd.jerimun.recording+jsonl"
+#: a recording larger than this is not copied into the notebook: hand the file in
+KEEP_BYTES = 2_000_000
+
+
+class Kept:
+    """A recording file as a cell's output: the notebook keeps a copy of it in its outputs, so
+    a student who hands in only the notebook still hands in the recording (the grader reads it
+    from there when no file is beside the notebook). See :func:`kept`."""
+
+    def __init__(self, path: str | os.PathLike[str]) -> None:
+        self.path = os.fspath(path)
+        with open(self.path, encoding="utf-8") as fh:
+            self.text = fh.read(KEEP_BYTES + 1)
+
+    def _repr_mimebundle_(self, include: Any = None, exclude: Any = None) -> dict[str, str]:
+        name = os.path.basename(self.path)
+        if len(self.text) > KEEP_BYTES:
+            return {"text/plain": f"{name} is over {KEEP_BYTES // 1_000_000} MB: not kept in "
+                                  "this notebook, hand the file in beside it"}
+        lines = self.text.count("\n")
+        return {MIME: self.text,
+                "text/plain": f"{name} ({lines} lines) kept in this notebook too, for the grader"}
+
+    def __repr__(self) -> str:
+        return self._repr_mimebundle_()["text/plain"]
+
+
+def kept(path: str | os.PathLike[str]) -> Kept:
+    """The recording file at ``path`` as a cell's output that keeps a copy of it in the notebook.
+
+    >>> import tempfile
+    >>> folder = tempfile.mkdtemp()
+    >>> with open(f"{folder}/r.jsonl", "w") as fh:
+    ...     _ = fh.write('{"format": "jerimun-recording"}\n')
+    >>> sorted(kept(f"{folder}/r.jsonl")._repr_mimebundle_())
+    ['application/vnd.jerimun.recording+jsonl', 'text/plain']
+    """
+    return Kept(path)
+
+
 class Spy:
     """A port that passes everything on to ``port`` and tells ``on_line(direction, line)``
     of every whole line (``">"``: written, ``"<"``: read) as it goes by.

@@ -20,6 +20,8 @@ from __future__ import annotations
 
 import json
 import re
+import shutil
+import tempfile
 from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
@@ -138,15 +140,56 @@ def grade_recording(notebook: Path | None, *, expect_arm: str | None = None,
     """``(check, points, max_points, status, message)`` for the recording beside ``notebook``
     (or the file ``recording``); ``expect_arm``: the arm it must come from (default: the
     notebook's ``ARM_NAME``)."""
-    from .. import lab7
 
     if recording is not None:
         path: Path | None = Path(recording) if Path(recording).is_file() else None
     else:
         path = find_recording(notebook) if notebook is not None else None
+    scratch = None
+    if path is None and notebook is not None:  # the copy the notebook keeps in its outputs
+        scratch = kept_copy(notebook)
+        path = scratch
     if path is None:
-        why = f"no {HANDIN_NAME} handed in beside the notebook"
+        why = f"no {HANDIN_NAME} handed in beside the notebook (nor kept in its outputs)"
         return [(c, 0, p, "missing", why) for c, p in CHECKS]
+    try:
+        return _grade(path, notebook, expect_arm)
+    finally:
+        if scratch is not None:
+            shutil.rmtree(scratch.parent, ignore_errors=True)
+
+
+def kept_copy(notebook: Path) -> Path | None:
+    """The recording the notebook keeps in its outputs (:func:`jerimun.recording.kept`),
+    written to a scratch file; None when it keeps none. The last one kept wins."""
+    from ..recording import MIME
+    from .reading import Unreadable, load_notebook
+
+    try:
+        nb = load_notebook(notebook)
+    except Unreadable:
+        return None
+    text = None
+    for cell in nb.get("cells", []) if isinstance(nb, dict) else []:
+        for out in cell.get("outputs", []) if isinstance(cell, dict) else []:
+            data = out.get("data") if isinstance(out, dict) else None
+            value = data.get(MIME) if isinstance(data, dict) else None
+            if isinstance(value, list):
+                value = "".join(v for v in value if isinstance(v, str))
+            if isinstance(value, str):
+                text = value
+    if text is None:
+        return None
+    folder = Path(tempfile.mkdtemp(prefix="jerimun-recording-"))
+    target = folder / HANDIN_NAME
+    target.write_text(text, encoding="utf-8")
+    return target
+
+
+def _grade(path: Path, notebook: Path | None, expect_arm: str | None
+           ) -> list[tuple[str, int | float, int, str, str]]:
+    from .. import lab7
+
     try:
         r = load(path)
     except RecordingError as exc:
