@@ -1,0 +1,28 @@
+"""The hidden checks of labs 8 and 9 draw their cases from JERIMUN_CHECK_SEED, which the grader
+sets per course (a large 32-bit number): under any seed every case drawn must be one the
+exercise's domain holds, so the instructor's own solution passes every check.
+
+Each check runs in-process on the solution (test_lab_checks.verdict) under 30 seeds drawn from
+the whole 32-bit range (fixed here, so a failure names its seed), plus seed 0 and the largest.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from test_lab_checks import verdict
+from test_lab_wrong_answers import GRADED, LABS, check_of
+
+SEEDS = [0, 2**32 - 1, *(int(s) for s in np.random.default_rng(20261225).integers(0, 2**32, 30))]
+
+
+@pytest.mark.parametrize("answer_id", GRADED)
+def test_the_solution_passes_its_check_under_any_seed(answer_id, monkeypatch):
+    name = LABS[answer_id.split("-")[0]]
+    failed = {}
+    for seed in SEEDS:
+        monkeypatch.setenv("JERIMUN_CHECK_SEED", str(seed))
+        failure = verdict(name, answer_id, check_of(answer_id), None)
+        if failure is not None:
+            failed[seed] = repr(failure)[:300]
+    assert not failed, f"{answer_id} fails under {len(failed)} of {len(SEEDS)} seeds: {failed}"
