@@ -158,7 +158,34 @@ class _Session:
 
 
 def _rebuilt(reply: dict[str, Any]) -> Exception:
-    return RuntimeError(f"the checker's function raised {reply.get('msg', '')}")
+    """The exception a checker's function raised, as the student's code gets it: of the nearest
+    builtin or kit class in its MRO (an IK's ``Unreachable`` stays a kit ``Unreachable``, so the
+    answer raises, or catches, what it would in Jupyter); a RuntimeError when none is known.
+
+    >>> exc = _rebuilt({"types": ["jerimun.errors.Unreachable", "builtins.ValueError"],
+    ...                 "msg": "Unreachable: 12 mm too far"})
+    >>> type(exc).__name__, isinstance(exc, ValueError), str(exc)
+    ('Unreachable', True, '12 mm too far')
+    >>> _rebuilt({"types": ["student.Odd"], "msg": "Odd: no"})
+    RuntimeError("the checker's function raised Odd: no")
+    """
+    msg = str(reply.get("msg", ""))
+    types_ = reply.get("types") if isinstance(reply.get("types"), list) else []
+    first = str(types_[0]).rpartition(".")[2] if types_ else ""
+    text = msg.partition(": ")[2] if first and msg.startswith(f"{first}: ") else msg
+    for qual in types_:
+        module, _, name = str(qual).rpartition(".")
+        cls: Any = None
+        if module == "builtins":
+            cls = getattr(__import__("builtins"), name, None)
+        elif module.split(".")[0] == "jerimun" and module in sys.modules:
+            cls = getattr(sys.modules[module], name, None)
+        if isinstance(cls, type) and issubclass(cls, Exception) and cls is not Exception:
+            try:
+                return cls(text)
+            except Exception:  # a class whose constructor wants more than a message
+                continue
+    return RuntimeError(f"the checker's function raised {msg}")
 
 
 def serve(cell_id: str, path: str) -> None:

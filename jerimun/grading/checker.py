@@ -257,8 +257,9 @@ class Channel:
             out = {"op": "result", "v": self.plain(func(*args, **kwargs))}
         except (KernelGone, KernelTimeout):
             raise
-        except Exception as exc:
-            out = {"op": "raise", "msg": f"{type(exc).__name__}: {str(exc)[:MESSAGE_CHARS]}"}
+        except Exception as exc:  # its class names too: the kernel raises the same kind
+            out = {"op": "raise", "msg": f"{type(exc).__name__}: {str(exc)[:MESSAGE_CHARS]}",
+                   "types": [f"{c.__module__}.{c.__qualname__}" for c in type(exc).__mro__][:12]}
         self.send(out)
 
 

@@ -1,0 +1,43 @@
+"""A checker's function that raises, called back by the student's code: the answer gets the same
+kind of exception as in Jupyter (lab 4's checks pass ``kin.ik``, which raises ``Unreachable`` for
+a point its branch does not reach; the reference then says the answer must raise a ValueError).
+"""
+
+from __future__ import annotations
+
+import pytest
+from test_grade_checker import run
+
+from jerimun import Unreachable
+from jerimun import kinematics as kin
+
+FAR = (600.0, 0.0, 0.0)  # no branch reaches it
+
+
+def test_an_ik_that_raises_unreachable_is_a_value_error_in_the_answer(tmp_path):
+    def via(ik_function, p):
+        return ik_function(p)
+
+    with pytest.raises(Unreachable):  # what the answer gets in Jupyter
+        kin.ik(FAR)
+
+    check = ("from jerimun import kinematics as kin\n"
+             "from jerimun.checking import expect_raises\n"
+             f"expect_raises(ValueError, via, kin.ik, {FAR!r}, what='via(kin.ik, far)')\n")
+    verdict = run(tmp_path, check, {"via": via})
+    assert verdict["passed"], verdict["message"]
+
+
+def test_the_answer_can_catch_the_kits_exception(tmp_path):
+    def caught(ik_function, p):
+        try:
+            return ik_function(p)
+        except Unreachable as exc:
+            return f"caught {type(exc).__name__}: {exc}"
+
+    check = ("from jerimun import kinematics as kin\n"
+             f"got = caught(kin.ik, {FAR!r})\n"
+             "assert isinstance(got, str) and got.startswith('caught Unreachable: '), got\n"
+             "assert 'the checker' not in got, got\n")
+    verdict = run(tmp_path, check, {"caught": caught})
+    assert verdict["passed"], verdict["message"]
