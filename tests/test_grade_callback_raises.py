@@ -1,10 +1,14 @@
-"""A checker's function that raises, called back by the student's code: the answer gets the same
-kind of exception as in Jupyter (lab 4's checks pass ``kin.ik``, which raises ``Unreachable`` for
-a point its branch does not reach; the reference then says the answer must raise a ValueError).
+"""The checker process behaves as the check would in Jupyter.
+
+A checker's function that raises, called back by the student's code, gives the answer the same
+kind of exception (lab 4's checks pass ``kin.ik``, which raises ``Unreachable`` for a point its
+branch does not reach; the reference then says the answer must raise a ValueError). And
+``expect_fresh`` sees an input changed in place or a shared result across the process boundary.
 """
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from test_grade_checker import run
 
@@ -41,3 +45,28 @@ def test_the_answer_can_catch_the_kits_exception(tmp_path):
              "assert 'the checker' not in got, got\n")
     verdict = run(tmp_path, check, {"caught": caught})
     assert verdict["passed"], verdict["message"]
+
+
+_SHARED = np.zeros(3)
+
+
+def _shared(q):
+    _SHARED[:] = q
+    return _SHARED
+
+
+def _in_place(q):
+    q = np.asarray(q, dtype=float)
+    q[:] = 0
+    return 1.0
+
+
+@pytest.mark.parametrize("func, said", [(_shared, "returns the same array"),
+                                        (_in_place, "changes its input")])
+def test_expect_fresh_sees_through_the_checker_process(tmp_path, func, said):
+    # the checker runs as ``python -m``: its proxies must still be the kit's class, whose own
+    # call_report reports what the kernel's call did to its inputs and result
+    check = ("import numpy as np\nfrom jerimun.checking import expect_fresh\n"
+             "expect_fresh(f, (np.array([1.0, 2, 3]),), 'f')\n")
+    verdict = run(tmp_path, check, {"f": func})
+    assert not verdict["passed"] and said in verdict["message"], verdict

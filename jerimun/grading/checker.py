@@ -587,4 +587,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run as ``-m``, this file is ``__main__``: serve from the importable module instead, so a
+    # Proxy's class is ``jerimun.grading.checker.Proxy`` (the checks' ``call_report`` uses a
+    # proxy's own, which sees inputs changed in place and shared results, only for a kit class)
+    from jerimun.grading import checker as _module
+
+    sys.exit(_module.main())
