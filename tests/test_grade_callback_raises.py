@@ -70,3 +70,13 @@ def test_expect_fresh_sees_through_the_checker_process(tmp_path, func, said):
              "expect_fresh(f, (np.array([1.0, 2, 3]),), 'f')\n")
     verdict = run(tmp_path, check, {"f": func})
     assert not verdict["passed"] and said in verdict["message"], verdict
+
+
+def test_expect_fresh_takes_a_function_the_check_passes(tmp_path):
+    def via(ik_function, q):
+        return float(ik_function(q)[0])
+
+    check = ("import numpy as np\nfrom jerimun.checking import expect_fresh\n"
+             "expect_fresh(via, (lambda q: np.asarray(q) * 2, np.array([1.0, 2])), 'via')\n")
+    verdict = run(tmp_path, check, {"via": via})
+    assert verdict["passed"], verdict

@@ -148,13 +148,20 @@ class _Session:
         self.previous[name] = result
         try:
             reply: dict[str, Any] = {"op": "result", "v": self.plain(result)}
-            if request.get("report"):
-                reply["after"] = [self.plain(a) for a in args]
+            if request.get("report"):  # a checker's handle (a function, a kit object) as sent
+                raw = list(request.get("args", []))
+                reply["after"] = [{"t": "kept"} if _handle(r) else self.plain(a)
+                                  for r, a in zip(raw, args, strict=True)]
                 reply["same"] = bool(previous is result and isinstance(
                     result, (list, dict, set, bytearray, __import__("numpy").ndarray)))
         except wire.Unsendable as exc:
             return {"op": "unsendable", "type": str(exc)}
         return reply
+
+
+def _handle(raw: Any) -> bool:
+    """Was this argument one of the checker's handles (not data the answer could change)?"""
+    return isinstance(raw, dict) and raw.get("t") in ("fn", "obj", "ns")
 
 
 def _rebuilt(reply: dict[str, Any]) -> Exception:

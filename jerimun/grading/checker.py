@@ -317,8 +317,25 @@ class Proxy:
         channel = self._channel()
         reply = channel.call(self.__name__, args, kwargs, report=True)
         after = reply.get("after")
-        after = tuple(channel.value(a) for a in after) if isinstance(after, list) else ()
+        # a handle the check passed (the kit's ik) comes back as itself: the kernel cannot
+        # change the checker's function; a "kept" the kernel says of a data argument is refused
+        after = tuple(args[i] if i < len(args) and _is_kept(a) and not _plain_kind(args[i])
+                      else channel.value(a)
+                      for i, a in enumerate(after)) if isinstance(after, list) else ()
         return channel.value(reply.get("v")), after, reply.get("same") is True
+
+
+def _is_kept(value: Any) -> bool:
+    return type(value) is dict and value == {"t": "kept"}
+
+
+def _plain_kind(value: Any) -> bool:
+    """Is ``value`` data that crosses as itself (not a handle the kernel calls back)?"""
+    try:
+        wire.to_plain(value)
+    except wire.Unsendable:
+        return False
+    return True
 
 
 class Opaque:
