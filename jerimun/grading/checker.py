@@ -275,8 +275,9 @@ class Channel:
             out = {"op": "result", "v": self.plain(func(*args, **kwargs))}
         except (KernelGone, KernelTimeout):
             raise
-        except Exception as exc:
-            out = {"op": "raise", "msg": f"{type(exc).__name__}: {str(exc)[:MESSAGE_CHARS]}"}
+        except Exception as exc:  # its class names too: the kernel raises the same kind
+            out = {"op": "raise", "msg": f"{type(exc).__name__}: {str(exc)[:MESSAGE_CHARS]}",
+                   "types": [f"{c.__module__}.{c.__qualname__}" for c in type(exc).__mro__][:12]}
         self.send(out)
 
 
@@ -339,8 +340,25 @@ class Proxy:
         channel = self._channel()
         reply = channel.call(self.__name__, args, kwargs, report=True)
         after = reply.get("after")
-        after = tuple(channel.value(a) for a in after) if isinstance(after, list) else ()
+        # a handle the check passed (the kit's ik) comes back as itself: the kernel cannot
+        # change the checker's function; a "kept" the kernel says of a data argument is refused
+        after = tuple(args[i] if i < len(args) and _is_kept(a) and not _plain_kind(args[i])
+                      else channel.value(a)
+                      for i, a in enumerate(after)) if isinstance(after, list) else ()
         return channel.value(reply.get("v")), after, reply.get("same") is True
+
+
+def _is_kept(value: Any) -> bool:
+    return type(value) is dict and value == {"t": "kept"}
+
+
+def _plain_kind(value: Any) -> bool:
+    """Is ``value`` data that crosses as itself (not a handle the kernel calls back)?"""
+    try:
+        wire.to_plain(value)
+    except wire.Unsendable:
+        return False
+    return True
 
 
 class Opaque:
@@ -651,4 +669,9 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    # run as ``-m``, this file is ``__main__``: serve from the importable module instead, so a
+    # Proxy's class is ``jerimun.grading.checker.Proxy`` (the checks' ``call_report`` uses a
+    # proxy's own, which sees inputs changed in place and shared results, only for a kit class)
+    from jerimun.grading import checker as _module
+
+    sys.exit(_module.main())
