@@ -64,8 +64,9 @@ def test_a_flag_names_the_construct():
                      "does not allow (write it yourself): its check forbids it"]
     found = findings("lab2-chain", "lab2-dh-table-yours",
                      "def my_dh_table():\n    return kin.dh_table()")
+    # (lab 2's check names dh_table in its forbid= too, since the checks were drawn anew)
     assert found == ["line 2: my_dh_table uses jerimun.kinematics.dh_table, which this exercise "
-                     "does not allow (write it yourself)"]
+                     "does not allow (write it yourself): its check forbids it"]
 
 
 HARMLESS = {

@@ -58,9 +58,14 @@ def public_lines() -> set[str]:
     released stub shows (lab 6's ``go_to`` hint spells its answer line out)."""
     seen: set[str] = set()
     for path in sorted(SOLUTIONS.glob("*.ipynb")):
-        for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]:
+        texts = ["".join(cell["source"])
+                 for cell in json.loads(path.read_text(encoding="utf-8"))["cells"]]
+        po = catalogue_for(path, "pt-BR")  # the same cells as the Portuguese lab shows them
+        if po.is_file():
+            texts += [m.string for m in read_catalogue(po, "pt-BR") if m.id and m.string]
+        for text in texts:
             inside = False
-            for line in "".join(cell["source"]).splitlines():
+            for line in text.splitlines():
                 if line.strip().startswith((BEGIN_HIDDEN, BEGIN_SOLUTION)):
                     inside = True
                     seen.add("hint: " + line.strip())  # the stub's message, shown by design
@@ -70,14 +75,27 @@ def public_lines() -> set[str]:
                     seen.add(line.strip())
     for path in (ROOT / "jerimun").rglob("*.py"):
         seen |= {line.strip() for line in path.read_text(encoding="utf-8").splitlines()}
-    return seen
+    return seen | set(NOT_SECRET)
+
+
+#: hidden-test lines that give nothing away, each with why (any other hidden line found in the
+#: students' copy fails the test)
+NOT_SECRET = {
+    # lab 6's hidden CRC cases start from the standard check input, which the visible check and
+    # every CRC catalogue show with its value
+    '"the standard check value": [(b"123456789",)],': "the CRC's published check input",
+    '"o valor de verificação padrão": [(b"123456789",)],': "the same, in Portuguese",
+    # the kit's documented call (README, labs 5 and 9 use it in given cells)
+    "arm.ik(p, valid_only=True)": "the kit's own documented call",
+}
 
 
 def meaningful(block: str) -> list[str]:
     """The lines of a block that only it would hold (not a bare `return x`, a comment, a bracket).
     """
     return [ln.strip() for ln in block.splitlines()
-            if len(re.sub(r"\s", "", ln)) >= 24 and not ln.strip().startswith("#")]
+            if len(re.sub(r"\s", "", ln)) >= 24 and not ln.strip().startswith("#")
+            and not ln.strip().startswith(("from ", "import "))]  # an import gives nothing away
 
 
 @pytest.fixture(scope="module")
