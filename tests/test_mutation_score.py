@@ -30,13 +30,13 @@ EQUIVALENT = {
     ("lab1-rot-yz", "def rot_y: input changed in place"): NUMBER,
     ("lab1-rot-yz", "def rot_z: input changed in place"): NUMBER,
     ("lab1-trans", "def trans: input changed in place"): NUMBER,
-    ("lab1-is-rotation", "line 2:8: keyword dtype= dropped"): DTYPE,
+    ("lab1-is-rotation", "line 3:8: keyword dtype= dropped"): DTYPE,
     ("lab1-is-rotation", "line 5:32: <= -> <"): EDGE,
     ("lab1-is-rotation", "line 4:18: allclose arguments swapped"):
         "with rtol=0 np.allclose is symmetric",
     ("lab1-is-rotation", "line 4:18: keyword rtol= dropped"):
         "the exercise itself says np.allclose(..., atol=tol), whose default rtol it accepts",
-    ("lab1-invert", "line 2:8: keyword dtype= dropped"): DTYPE,
+    ("lab1-invert", "line 3:8: keyword dtype= dropped"): DTYPE,
     ("lab1-shoulder-frame", "def shoulder_frame: input changed in place"): NUMBER,
     ("lab2-dh", "def dh_link: input changed in place"): NUMBER,
     ("lab2-dh", "line 9:22: keyword strict= dropped"):
@@ -63,7 +63,7 @@ EQUIVALENT = {
     ("lab3-ik-up", "line 5:38: top_view arguments swapped"): "w = hypot(x, y) - a4: symmetric",
     ("lab3-ik-down", "def ik_down: input changed in place"): NUMBER,
     ("lab3-ik-down", "line 5:38: top_view arguments swapped"): "w = hypot(x, y) - a4: symmetric",
-    ("lab4-angles-come-back", "line 2:8: keyword dtype= dropped"): DTYPE,
+    ("lab4-angles-come-back", "line 3:8: keyword dtype= dropped"): DTYPE,
     ("lab4-angles-come-back", "line 5:12: + -> -"):
         "(d - 180) % 360 - 180 equals (d + 180) % 360 - 180: they differ by 360 inside the %",
     ("lab4-angles-come-back", "line 6:23: <= -> <"): EDGE,
@@ -78,16 +78,18 @@ EQUIVALENT = {
         "branches are equal to 1e-12 or differ by far more",
     ("lab4-position-error", "def position_error: input changed in place"):
         "its first argument is a function",
-    ("lab4-jacobian", "line 2:8: keyword dtype= dropped"): DTYPE,
+    ("lab4-jacobian", "line 3:8: keyword dtype= dropped"): DTYPE,
     ("lab4-dls", "line 5:12: keyword dtype= dropped"): DTYPE,
-    ("lab4-dls", "line 2:8: keyword dtype= dropped"):
+    ("lab4-dls", "line 3:8: keyword dtype= dropped"):
         "np.array(q0) of ints makes an int array whose += truncates: a copy, equivalent only "
         "when q0 is float; the checks pass float starts as the text's examples do",
-    ("lab5-within-limits", "line 2:8: keyword dtype= dropped"): DTYPE,
+    ("lab5-within-limits", "line 3:8: keyword dtype= dropped"): DTYPE,
     ("lab5-bench-margin", "line 4:15: min arguments swapped"): SYMMETRIC,
-    ("lab5-point-segment", "line 2:15: keyword dtype= dropped"): DTYPE,
-    ("lab5-point-segment", "line 5:16: dot arguments swapped"): SYMMETRIC,
-    ("lab5-segment-distance", "line 2:18: keyword dtype= dropped"): DTYPE,
+    ("lab5-point-segment", "line 3:15: keyword dtype= dropped"): DTYPE,
+    ("lab5-point-segment", "line 5:41: dot arguments swapped"): SYMMETRIC,
+    ("lab5-point-segment", "line 5:8: 0.0 -> 1.0"):
+        "t is taken only when a = b, where t * (b - a) is zero for any t",
+    ("lab5-segment-distance", "line 3:18: keyword dtype= dropped"): DTYPE,
     ("lab5-segment-distance", "line 16:19: min arguments swapped"): SYMMETRIC,
     ("lab5-segment-distance", "line 13: if always taken"):
         "for parallel segments the lines' closest points come out NaN or far outside [0, 1], "
@@ -98,8 +100,8 @@ EQUIVALENT = {
     ("lab5-segment-distance", "line 15:11: <= -> <"):
         "s = 0 or 1 is an end point, whose distance is already kept",
     ("lab5-segment-distance", "line 15:27: <= -> <"): "t = 0 or 1: the same",
-    ("lab5-first-refused", "line 2:13: keyword dtype= dropped"): DTYPE,
-    ("lab5-first-refused", "line 2:42: keyword dtype= dropped"): DTYPE,
+    ("lab5-first-refused", "line 3:13: keyword dtype= dropped"): DTYPE,
+    ("lab5-first-refused", "line 3:42: keyword dtype= dropped"): DTYPE,
     ("lab5-payload-lever", "line 4:17: hypot arguments swapped"): SYMMETRIC,
     ("lab5-holds", "line 3:23: <= -> <"): EDGE,
     ("lab5-holds", "line 3:23: abs removed"):
@@ -108,12 +110,12 @@ EQUIVALENT = {
     ("lab6-to-wire", "line 4:60: >= -> >"): "at x = 0 both signs give 0",
     ("lab6-frame", "def frame: input changed in place"): NUMBER,
     ("lab6-parse-reply", "def parse_reply: input changed in place"): BYTES,
-    ("lab6-parse-reply", "line 2:39: '\\r\\n' -> ''"):
+    ("lab6-parse-reply", "line 3:39: '\\r\\n' -> ''"):
         "int(crc, 16) ignores the newline left at the end",
     ("lab6-parse-reply", "line 5:27: '$' -> ''"):
         "the exercise asks only that a reply whose CRC does not match be refused",
-    ("lab6-eased", "line 2:13: keyword dtype= dropped"): DTYPE,
-    ("lab6-eased", "line 2:42: keyword dtype= dropped"): DTYPE,
+    ("lab6-eased", "line 3:13: keyword dtype= dropped"): DTYPE,
+    ("lab6-eased", "line 3:42: keyword dtype= dropped"): DTYPE,
     ("lab6-go-to", "def go_to: input changed in place"): "its first argument is a link",
     ("lab6-go-to", "line 3:8: keyword near= dropped"):
         "on the bench at most one branch is valid for a point, so where the search starts "
