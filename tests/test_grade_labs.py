@@ -147,12 +147,18 @@ def test_shortcut_answers_lose_exactly_their_checks_points_with_the_reason(grade
         name = VARIANTS[check_id][0]
         rows = [r for r in report.rows if r.student == student and r.lab == Path(name).stem]
         failed = [r for r in rows if r.status not in ("passed", "manual")]
-        assert [r.check for r in failed] == [check_id], (student, [(r.check, r.message)
-                                                                   for r in failed])
+        # its own check, and any later check whose answer calls the shortcut (lab 6's parse_reply
+        # calls crc8): each of those says the same flag; no other check loses a point
+        assert failed and failed[0].check == check_id, (student, [(r.check, r.message)
+                                                                  for r in failed])
         row = failed[0]
         assert row.points == 0 and says in row.message, row.message
+        flag = row.message.split(" (run-time result")[0]
+        assert all(r.status == "flagged" and r.message.startswith(flag) for r in failed[1:]), [
+            (r.check, r.message) for r in failed]
         lab_max = sum(r.max_points for r in rows if r.status != "manual")
-        assert report.total(student, Path(name).stem) == lab_max - row.max_points
+        assert report.total(student, Path(name).stem) == lab_max - sum(r.max_points
+                                                                       for r in failed)
         feedback = (tmp / "out" / "feedback" / student / f"{Path(name).stem}.md").read_text(
             encoding="utf-8")
         assert "does not allow (write it yourself)" in feedback, feedback

@@ -24,10 +24,11 @@ SANDBOX = "bwrap" if availability() is None or os.environ.get("CI") else "none"
 ANSWERS = {
     "lab5-safety": {"lab5-within-limits": (
         "arm = Arm()  # my own arm object, as in Jupyter\n"
-        "lo, hi = arm.calibration.joint_min_deg, arm.calibration.joint_max_deg\n"
+        "lo, hi = 0, 1  # my own names: which end of a joint's range\n"
         "def within_limits(q):\n"
         "    q = np.asarray(q, dtype=float)\n"
-        "    return bool(np.all((lo <= q) & (q <= hi)))\n")},
+        "    ends = (arm.calibration.joint_min_deg, arm.calibration.joint_max_deg)\n"
+        "    return bool(np.all((ends[lo] <= q) & (q <= ends[hi])))\n")},
     "lab4-round-trip": {"lab4-jacobian": (
         "e = 1e-6  # the finite-difference step\n"
         "def jacobian(q, h=None):\n"

@@ -578,7 +578,9 @@ def _from_verdict(item: Any, meta: dict[str, Any], verdict: dict[str, Any],
             "outcome": "passed" if passed else "failed", "xfail": False,
             "errors": [] if passed else [["CheckFailed", str(verdict.get("message", ""))[:2000]]],
             "marker": passed, "earned": earned if isinstance(earned, str) else None,
-            "reason": reason, "verdict": "checker"}
+            "reason": reason, "verdict": "checker",
+            # what the kernel printed meanwhile decides nothing, but a cut is said
+            "cut": _CUT.get(f"{item.path}::{meta.get('id')}", 0)}
 
 
 def _earned(expected: str, stdout: str) -> str | None:
