@@ -435,9 +435,10 @@ VARIANTS: dict[str, tuple[str, str, dict[str, str], dict[str, str]]] = {
         "the kit's margins": "def bench_margin(q):\n    return min(v for k, v in arm.check(q).margins.items() if k.endswith('above the bench'))\n",
     }),
     "lab5-check-point-segment": (L5, "lab5-point-segment", {
-        "branches": "def point_segment_distance(p, a, b):\n    p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))\n    ab = b - a\n    t = np.dot(p - a, ab) / np.dot(ab, ab)\n"
+        "branches": "def point_segment_distance(p, a, b):\n    p, a, b = (np.asarray(v, dtype=float) for v in (p, a, b))\n    ab = b - a\n    if not ab.any():\n        return float(np.linalg.norm(p - a))\n    t = np.dot(p - a, ab) / np.dot(ab, ab)\n"
                     "    if t <= 0:\n        return float(np.linalg.norm(p - a))\n    if t >= 1:\n        return float(np.linalg.norm(p - b))\n    return float(np.linalg.norm(p - (a + t * ab)))\n",
-        "min and max": PS.format(t="max(0.0, min(1.0, float((p - a) @ ab / (ab @ ab))))"),
+        # (a = b, a segment of length zero, is a point: the text's hint warns of the 0 / 0)
+        "min and max": PS.format(t="max(0.0, min(1.0, float((p - a) @ ab / (ab @ ab)))) if ab @ ab else 0.0"),
     }, {
         "not clamped (the whole line)": PS.format(t="np.dot(p - a, ab) / np.dot(ab, ab)"),
         "not divided by |ab|²": PS.format(t="np.clip(np.dot(p - a, ab), 0.0, 1.0)"),
