@@ -1,13 +1,15 @@
 /*
  * teleop_master_sim: the master bench's firmware in simavr, its pots driven from stdin.
  *
- *   teleop_master_sim firmware.elf        (built and run by bench/bench_teleop.py)
+ *   teleop_master_sim [-f] firmware.elf   (built and run by bench/bench_teleop.py)
  *
  * An ATmega328P at 16 MHz, paced to the wall clock (as jerimun_sim -r: it never sprints to
  * catch up), UART0 bridged to a pseudo-terminal. stdout, first line: "PTY /dev/pts/N". Then:
  *   stdin  "<channel 0..4> <millivolts>\n"  sets ADC input A<channel> (AVCC = AREF = 5 V);
  *   stdout "A <cycle> <channel> <millivolts>\n" when the new voltage is in place, and
  *          "T <cycle> <byte, 2 hex digits>\n" for each byte the firmware writes to its UART.
+ * -f: free-running, not paced to the wall clock (as fast as the host runs it; the smoke test
+ * tests/test_bench_teleop.py, which reads every time off the cycle counts, uses it).
  * The e-stop (D2) and ENABLE (D4) buttons are held released (high). SIGTERM ends it with _exit
  * (uart_pty_stop can hang in pthread_join). Not part of the kit: a benchmark's instrument.
  */
@@ -49,8 +51,14 @@ static double wall_seconds(void) {
 }
 
 int main(int argc, char **argv) {
+	int paced = 1;
+	if (argc == 3 && strcmp(argv[1], "-f") == 0) {
+		paced = 0;
+		argv++;
+		argc--;
+	}
 	if (argc != 2) {
-		fprintf(stderr, "usage: teleop_master_sim firmware.elf\n");
+		fprintf(stderr, "usage: teleop_master_sim [-f] firmware.elf\n");
 		return 2;
 	}
 	prctl(PR_SET_PDEATHSIG, SIGTERM);
@@ -123,6 +131,8 @@ int main(int argc, char **argv) {
 			memmove(buf, nl + 1, have - used);
 			have -= used;
 		}
+		if (!paced)
+			continue;
 		double ahead = (double)avr->cycle / F_CPU_HZ - (wall_seconds() - t0);
 		if (ahead > 0.0005)
 			usleep((useconds_t)(ahead * 1e6));

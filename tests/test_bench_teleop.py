@@ -1,6 +1,10 @@
 """bench/bench_teleop.py's instrument, smoke-tested: the master firmware in its harness turns a
-pot's voltage (the harness drives the ADC) into an S frame on its UART. The benchmark itself
-stays out of the suite (bench/README.md has its figures)."""
+pot's voltage (the harness drives the ADC) into frames on its UART, as docs/hardware.md says
+(amended 25 Dec 2026): the first pot touch gives a slow move ``M q1..q5 3000`` onto the pots'
+pose, and only once that move's time is over does pot motion give S frames. Every time is read
+off the simulated clock (the harness's cycle counts); the harness runs free (``-f``, not paced
+to the wall clock) and is stopped as soon as the S frame is seen. The benchmark itself stays out
+of the suite (bench/README.md has its figures)."""
 
 from __future__ import annotations
 
@@ -11,8 +15,11 @@ import time
 from firmware_kit import BUILD, ROOT, make_firmware, require
 from test_firmware import FILES, TOOLS
 
+F_CPU = 16_000_000
+PICKUP_S = 3.0  # the master's kPickupMs: the slow first move's duration
 
-def test_the_teleop_harness_turns_a_pot_into_an_s_frame(tmp_path):
+
+def test_the_teleop_harness_turns_a_pot_into_a_slow_move_then_s_frames(tmp_path):
     require(TOOLS, FILES, what="firmware toolchain", install="gcc-avr avr-libc arduino-core-avr "
             "libsimavr-dev libsimavrparts1 libelf-dev g++ make")
     make_firmware("master")
@@ -20,32 +27,80 @@ def test_the_teleop_harness_turns_a_pot_into_an_s_frame(tmp_path):
     subprocess.run(["gcc", "-O2", "-std=gnu11", "-I/usr/include/simavr",
                     str(ROOT / "bench" / "teleop_master_sim.c"), "-o", str(harness),
                     "-lsimavrparts", "-lsimavr", "-lpthread", "-lutil", "-lm"], check=True)
-    proc = subprocess.Popen([str(harness), str(BUILD / "jerimun_master.elf")],
+    proc = subprocess.Popen([str(harness), "-f", str(BUILD / "jerimun_master.elf")],
                             stdin=subprocess.PIPE, stdout=subprocess.PIPE,
                             stderr=subprocess.DEVNULL)
+    lines: list[tuple[int, int, bytes]] = []  # (first byte's cycle, last byte's cycle, line)
+    part, first = bytearray(), 0
+    applied: list[int] = []  # the cycle of each voltage put in place, in order
+
+    def pump(timeout: float) -> None:
+        nonlocal part, first
+        if not select.select([proc.stdout], [], [], timeout)[0]:
+            return
+        w = proc.stdout.readline().decode().split()
+        if len(w) == 3 and w[0] == "T":
+            if not part:
+                first = int(w[1])
+            part.append(int(w[2], 16))
+            if part.endswith(b"\n"):
+                lines.append((first, int(w[1]), bytes(part)))
+                part = bytearray()
+        elif len(w) == 4 and w[0] == "A":
+            applied.append(int(w[1]))
+
+    def put(mv: int) -> int:
+        n = len(applied)
+        proc.stdin.write(f"0 {mv}\n".encode())  # the base pot (A0)
+        proc.stdin.flush()
+        while len(applied) == n and time.monotonic() < end:
+            pump(1)
+        assert len(applied) > n, "the harness never put the voltage in place"
+        return applied[-1]
+
+    def find(verb: bytes, after: int) -> tuple[int, int, bytes] | None:
+        return next((x for x in lines if x[0] > after and f" {verb.decode()} ".encode()
+                     in x[2]), None)
+
+    end = time.monotonic() + 120  # generous: a loaded machine runs the simulation slowly
     try:
         assert select.select([proc.stdout], [], [], 20)[0], "the harness never started"
         assert proc.stdout.readline().decode().startswith("PTY /dev/")
-        sent, applied = bytearray(), False
-        end = time.monotonic() + 60  # generous: a loaded machine runs the simulation slowly
-        def s_frame() -> bytes | None:
-            return next((ln for ln in bytes(sent).split(b"\n")[:-1] if b" S " in ln), None)
-
-        while s_frame() is None and time.monotonic() < end:
-            if not applied and b"HELLO" in sent:  # the pots' power-up reference is taken
-                time.sleep(0.2)
-                proc.stdin.write(b"0 3500\n")  # the base pot, well past its dead band
-                proc.stdin.flush()
-                applied = True
-            if not select.select([proc.stdout], [], [], 1)[0]:
-                continue
-            w = proc.stdout.readline().decode().split()
-            if len(w) == 3 and w[0] == "T":
-                sent.append(int(w[2], 16))
-        line = s_frame()
-        assert line is not None, f"no S frame after the pot moved: {bytes(sent)!r}"
-        base = int(line.split()[2])  # tenths of a degree: -80 + 160 * 716 / 1023 = 32.0
-        assert abs(base - 320) <= 3, line
+        while not any(b"HELLO" in x[2] for x in lines) and time.monotonic() < end:
+            pump(1)
+        assert any(b"HELLO" in x[2] for x in lines), f"no HELLO: {lines!r}"
+        # the pots' power-up reference is taken at the first 20 ms tick: touch only after it
+        while put(2500) < 0.1 * F_CPU:  # the pot's own power-up voltage: no touch yet
+            pass
+        touched = put(3500)  # the first touch, well past the dead band
+        while find(b"M", touched) is None and time.monotonic() < end:
+            pump(1)
+        move = find(b"M", touched)
+        assert move is not None, f"no slow move after the first touch: {lines!r}"
+        w = move[2].split(b"*")[0].split()
+        assert w[1] == b"M" and len(w) == 8 and w[7] == b"3000", move  # M q1..q5 3000
+        # the pose the pots read: 3.5 V is -80 + 160 * 716 / 1023 = 32.0 deg, but the voltage may
+        # change in the middle of the master's 4-sample average (between 0 deg and 32 deg)
+        assert 0 < int(w[2]) <= 323, move
+        again = put(1500)  # the pot moves on (while the slow move runs, or after it)
+        while find(b"S", touched) is None and time.monotonic() < end:
+            pump(1)
+        stream = find(b"S", touched)
+        assert stream is not None, f"no S frame after the slow move: {lines!r}"
+        # nothing streams until the slow move's time is over, on the master's own clock
+        assert stream[0] > again and stream[0] - move[0] >= PICKUP_S * F_CPU, (move, stream)
+        assert stream[0] - max(move[0] + 3.2 * F_CPU, again) < 0.2 * F_CPU, (move, stream)
+        # 1.5 V is -80 + 160 * 307 / 1023 = -32.0 deg; a frame whose 4-sample average caught the
+        # voltage changing lies between, and the next one (20 ms on) has the pot's whole turn
+        base = int(stream[2].split()[2])
+        assert -323 <= base < int(w[2]), stream
+        if abs(base + 320) > 3:
+            while find(b"S", stream[0]) is None and time.monotonic() < end:
+                pump(1)
+            stream = find(b"S", stream[0])
+            assert stream is not None, f"no second S frame: {lines!r}"
+            base = int(stream[2].split()[2])
+        assert abs(base + 320) <= 3, stream
     finally:
         proc.terminate()
         proc.wait(10)
