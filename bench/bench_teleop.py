@@ -9,6 +9,10 @@ of this benchmark that drives its ADC inputs (the pots), and the slave in the ki
 HC-05 relay of the tests (``tests/hc05_relay.py``: every byte held ``--latency`` s one way, in
 order, as an HC-05 holds it; about 100 ms in reports).
 
+The master's first pot touch is a slow move ``M q1..q5 3000`` onto the pots' pose (its 3.2 s
+before anything streams): ``pick_up`` makes that touch and waits it out, untimed, so every timed
+step below is an S frame.
+
 Measured, on the wall clock (both simulations run at real time; a pulse is seen within about
 2 ms of its falling edge, when the harness flushes its log):
 
@@ -52,6 +56,7 @@ F_CPU = 16_000_000
 BAUD = 9600
 BUILD = FIRMWARE / "build" / "bench-teleop"
 MV_LOW, MV_HIGH = 2200, 2800  # the base pot's two positions (-9.4 deg and +9.4 deg about 0)
+PICKUP_QUIET_MS = 200  # the master streams this long after its slow first move's time
 
 
 def build() -> tuple[Path, Path, Path, Path]:
@@ -259,7 +264,41 @@ def settle(slave: Slave, timeout: float = 20.0) -> None:
         time.sleep(0.02)
 
 
+def pick_up(slave: Slave, master: Master, timeout: float = 60.0) -> None:
+    """The master's first pot touch: its slow move ``M q1..q5 3000`` onto the pots' pose (not an
+    S frame; docs/hardware.md), then nothing streams until 3.2 s of its clock have passed. Touch
+    the base pot once, wait (on each board's own clock) until that move is over on the slave and
+    the master's quiet time on the master, so that every timed step is an S frame."""
+    end = time.monotonic() + timeout
+    applied = master.set(0, MV_LOW)
+    move = None
+    while move is None and time.monotonic() < end:
+        time.sleep(0.05)
+        move = next(((a, b, ln) for a, b, ln in _lines(list(master.tx))
+                     if a > applied and b" M " in ln), None)
+    if move is None:
+        sys.exit("the master sent no slow move after the first pot touch")
+    got = None
+    while got is None and time.monotonic() < end:
+        time.sleep(0.05)
+        slave.pulses()
+        got = next((b for a, b, ln in _lines(_slave_rx(slave)) if ln == move[2]), None)
+    ms = int(move[2].split(b"*")[0].split()[-1])
+    done = (got or 0) + ms / 1000 * F_CPU  # the slave's clock: the move's time is over
+    while time.monotonic() < end:
+        slave.pulses()
+        if any(int(w[1]) > done for w in slave.lines[-50:] if len(w) == 3):  # C: its clock
+            break
+        time.sleep(0.05)
+    quiet = move[0] + (ms + PICKUP_QUIET_MS + 50) / 1000 * F_CPU  # the master's clock
+    while master.set(0, MV_LOW) < quiet and time.monotonic() < end:  # same voltage: no touch
+        time.sleep(0.05)
+    if time.monotonic() >= end:
+        sys.exit("the master's slow first move did not end in time")
+
+
 def latencies(slave: Slave, master: Master, steps: int, hop: float) -> list[dict]:
+    pick_up(slave, master)  # the first touch is a slow M, not an S: it is not timed
     out = []
     for i in range(steps):
         settle(slave)  # each step starts from an arm at rest, so its first new width is ours
