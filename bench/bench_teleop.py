@@ -203,9 +203,15 @@ def rig(bins: tuple[Path, Path, Path, Path], workdir: Path, latency: float | Non
     end = time.monotonic() + 30
     while not said(b"HELLO", "R") and time.monotonic() < end:  # the master's HELLO goes by
         time.sleep(0.05)
-    bridge.inject(P.encode_command(90, "ENABLE"))  # the ENABLE button, pressed once
-    while not said(b"@DONE 90", "T") and time.monotonic() < end:  # the soft start, done
-        time.sleep(0.05)
+    for seq in range(90, 95):  # the ENABLE button; again if refused (DISABLED RAIL: the slave
+        bridge.inject(P.encode_command(seq, "ENABLE"))  # had not sensed its servo rail yet)
+        while time.monotonic() < end and not said(f"@DONE {seq}".encode(), "T"):
+            if said(f"${seq} ERR".encode(), "T"):
+                break
+            time.sleep(0.05)
+        if said(f"@DONE {seq}".encode(), "T"):  # the soft start, done
+            break
+        time.sleep(0.3)
     time.sleep(0.3)
     return slave, master, relay, bridge
 
