@@ -55,7 +55,8 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     ),
     "panel_recording.py": ("call:gettext", "call:translate"),  # the panel's record button
     # lab 7's recording rows, in a student's feedback
-    "grading/recording.py": ("_where", "_replay", "_targets", "grade_recording"),
+    "grading/recording.py": ("_where", "_replay", "_targets", "grade_recording",
+                             "_grade"),
 }
 ERRORS = {
     "JerimunError", "InvalidInput", "Unreachable", "Rejected", "NoSafeSolution",

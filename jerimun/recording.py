@@ -222,7 +222,7 @@ def kept(path: str | os.PathLike[str]) -> Kept:
     >>> import tempfile
     >>> folder = tempfile.mkdtemp()
     >>> with open(f"{folder}/r.jsonl", "w") as fh:
-    ...     _ = fh.write('{"format": "jerimun-recording"}\n')
+    ...     _ = fh.write('{"format": "jerimun-recording"}' + chr(10))
     >>> sorted(kept(f"{folder}/r.jsonl")._repr_mimebundle_())
     ['application/vnd.jerimun.recording+jsonl', 'text/plain']
     """
