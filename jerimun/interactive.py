@@ -397,6 +397,15 @@ def path_player(q0: Sequence[float], q1: Sequence[float], arm: Any = None,
             first += "; " + translate(f"the worst is number {view.worst}")
         return translate(f"pose {i} of {n}: ({angles})°") + f" — {state}<br>{first}"
 
+    return played_path(view, controls, draw, play, arm, view3d)
+
+
+def played_path(view: Any, controls: dict[str, Any], draw: Callable[[], str], play: Any,
+                arm: Any, view3d: bool | None) -> Interactive:
+    """The :class:`Interactive` of a path played pose by pose (``view.poses``, ``.first_refused``
+    and a ``"pose"`` slider linked to ``play``), with the pose in 3D and the first refused pose as
+    a red ghost; :func:`path_player` and :func:`jerimun.motion_views.trajectory_player` share it.
+    """
     v3 = _view3d(arm, view3d,
                  title=translate("the pose on the path; red ghost: the first refused one"))
     bad = view.first_refused

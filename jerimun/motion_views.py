@@ -28,7 +28,7 @@ import numpy as np
 from . import figures
 from . import kinematics as kin
 from .i18n import translate
-from .interactive import JOINTS, Interactive, _slider, _view3d
+from .interactive import JOINTS, Interactive, _slider, _view3d, played_path
 
 __all__ = ["ellipsoid_points", "ellipsoid_sliders", "trajectory_player", "EllipsoidFigure"]
 
@@ -198,16 +198,4 @@ def trajectory_player(poses: Any, arm: Any = None, interval_ms: int = 60,
                  else translate(f"the first refused pose is number {view.first_refused}"))
         return translate(f"pose {i} of {n}: ({angles})°") + f" — {state}<br>{first}"
 
-    v3 = _view3d(arm, view3d,
-                 title=translate("the pose on the path; red ghost: the first refused one"))
-    bad = view.first_refused
-    if v3 is not None and bad is not None:
-        v3.show_ghosts([view.poses[bad]], labels=[translate(f"first refused: {bad}")])
-
-    def draw3d() -> None:
-        v3.show(view.poses[controls["pose"].value])
-
-    out = Interactive(view, controls, draw, v3, draw3d if v3 is not None else None)
-    out.widget.children = (play, *out.widget.children)
-    out.play = play  # type: ignore[attr-defined]
-    return out
+    return played_path(view, controls, draw, play, arm, view3d)
