@@ -32,6 +32,7 @@ from typing import Any
 from .course import Lab, cell_source, to_python
 from .kernel_guard import bound_names, loaded_names
 from .scan import scan
+from .submissions import answer_source
 
 _SERVER = "import jerimun.grading.answer_server as _jerimun_as\n"
 #: the socket path the pytest plugin writes into each serve call at collection
@@ -156,9 +157,8 @@ def splice_outside(lab: Lab, answers: dict[str, str], *, output_limit: int = 1_0
         meta = cell["metadata"]["jerimun"]
         cid, role = meta["id"], meta["role"]
         if role == "answer":
-            given = answers.get(cid)
-            source = to_python(given if given is not None else lab.blank[cid])
-            if given is not None and given.strip() != lab.blank[cid].strip():
+            source, written = answer_source(lab, cid, answers)
+            if written:
                 allowed = lab.allowed.get(cid, set())
                 found = [f for f in scan(source, lab.answer_names)
                          if f.split(": ", 1)[1] not in allowed

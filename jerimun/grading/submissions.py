@@ -334,6 +334,14 @@ def write_spliced(nb: dict[str, Any], path: Path) -> None:
     Path(str(path) + SECRET_SUFFIX).write_text(json.dumps(secrets_), encoding="utf-8")
 
 
+def answer_source(lab: Lab, cid: str, answers: dict[str, str]) -> tuple[str, bool]:
+    """Answer cell ``cid`` as the kernel runs it (the blank stub where none was handed in), and
+    whether the student wrote anything in it (only then is it scanned)."""
+    given = answers.get(cid)
+    source = to_python(given if given is not None else lab.blank[cid])
+    return source, given is not None and given.strip() != lab.blank[cid].strip()
+
+
 def splice(lab: Lab, answers: dict[str, str], *,
            output_limit: int = 1_000_000) -> tuple[dict, list[str]]:
     """The instructor's notebook with the student's answers in it, and the scan's findings.
@@ -351,9 +359,8 @@ def splice(lab: Lab, answers: dict[str, str], *,
         meta = cell["metadata"]["jerimun"]
         cid, role = meta["id"], meta["role"]
         if role == "answer":
-            given = answers.get(cid)
-            source = to_python(given if given is not None else lab.blank[cid])
-            if given is not None and given.strip() != lab.blank[cid].strip():
+            source, written = answer_source(lab, cid, answers)
+            if written:
                 allowed = lab.allowed.get(cid, set())  # what the instructor's answer does itself
                 findings += [f"answer {cid} {f}" for f in scan(source, lab.answer_names)
                              if f.split(": ", 1)[1] not in allowed]
