@@ -8,6 +8,7 @@ of the suite (bench/README.md has its figures)."""
 
 from __future__ import annotations
 
+import os
 import select
 import subprocess
 import time
@@ -34,20 +35,35 @@ def test_the_teleop_harness_turns_a_pot_into_a_slow_move_then_s_frames(tmp_path)
     part, first = bytearray(), 0
     applied: list[int] = []  # the cycle of each voltage put in place, in order
 
+    pending = bytearray()  # bytes read off the harness's stdout, not yet a whole line
+
     def pump(timeout: float) -> None:
+        # os.read on the descriptor, never the buffered readline: a readline pulls several
+        # lines into Python's buffer and returns one, and select() then never wakes for the
+        # rest (a loaded machine, whose harness writes many lines between two reads, lost
+        # its HELLO that way)
         nonlocal part, first
-        if not select.select([proc.stdout], [], [], timeout)[0]:
-            return
-        w = proc.stdout.readline().decode().split()
-        if len(w) == 3 and w[0] == "T":
-            if not part:
-                first = int(w[1])
-            part.append(int(w[2], 16))
-            if part.endswith(b"\n"):
-                lines.append((first, int(w[1]), bytes(part)))
-                part = bytearray()
-        elif len(w) == 4 and w[0] == "A":
-            applied.append(int(w[1]))
+        if b"\n" not in pending:
+            if not select.select([proc.stdout], [], [], timeout)[0]:
+                return
+            chunk = os.read(proc.stdout.fileno(), 65536)
+            if not chunk:
+                time.sleep(timeout)  # the harness has gone: the callers' deadlines end it
+                return
+            pending.extend(chunk)
+        while b"\n" in pending:
+            raw, _, rest = bytes(pending).partition(b"\n")
+            pending[:] = rest
+            w = raw.decode().split()
+            if len(w) == 3 and w[0] == "T":
+                if not part:
+                    first = int(w[1])
+                part.append(int(w[2], 16))
+                if part.endswith(b"\n"):
+                    lines.append((first, int(w[1]), bytes(part)))
+                    part = bytearray()
+            elif len(w) == 4 and w[0] == "A":
+                applied.append(int(w[1]))
 
     def put(mv: int) -> int:
         n = len(applied)
@@ -64,8 +80,12 @@ def test_the_teleop_harness_turns_a_pot_into_a_slow_move_then_s_frames(tmp_path)
 
     end = time.monotonic() + 120  # generous: a loaded machine runs the simulation slowly
     try:
-        assert select.select([proc.stdout], [], [], 20)[0], "the harness never started"
-        assert proc.stdout.readline().decode().startswith("PTY /dev/")
+        while b"\n" not in pending and time.monotonic() < end:
+            assert select.select([proc.stdout], [], [], 20)[0], "the harness never started"
+            pending.extend(os.read(proc.stdout.fileno(), 65536) or b"?\n")
+        head, _, rest = bytes(pending).partition(b"\n")
+        assert head.startswith(b"PTY /dev/"), head
+        pending[:] = rest
         while not any(b"HELLO" in x[2] for x in lines) and time.monotonic() < end:
             pump(1)
         assert any(b"HELLO" in x[2] for x in lines), f"no HELLO: {lines!r}"
