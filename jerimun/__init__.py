@@ -13,7 +13,8 @@ from __future__ import annotations
 from importlib import import_module
 from typing import Any
 
-from .errors import (
+from jerimun import _moved
+from jerimun.errors import (
     ArmFault,
     ArmNotFound,
     ArmNotResponding,
@@ -31,14 +32,16 @@ from .errors import (
 
 __version__ = "0.1.0"
 
+_moved.install()  # the old module paths (jerimun.kinematics, ...): see jerimun/_moved.py
+
 # name -> module that defines it; imported on first attribute access (PEP 562)
 _LAZY = {
-    "Arm": "jerimun.arm",
-    "connect": "jerimun.link",
-    "Link": "jerimun.link",
-    "Motion": "jerimun.link",
-    "ArmState": "jerimun.link",
-    "SimArm": "jerimun.sim",
+    "Arm": "jerimun.arm.model",
+    "connect": "jerimun.link.connecting",
+    "Link": "jerimun.link.driver",
+    "Motion": "jerimun.link.driver",
+    "ArmState": "jerimun.link.driver",
+    "SimArm": "jerimun.link.sim",
 }
 
 __all__ = [
@@ -62,6 +65,8 @@ __all__ = [
 def __getattr__(name: str) -> Any:
     module = _LAZY.get(name)
     if module is None:
+        if f"jerimun.{name}" in _moved.MOVED:  # an old module path: jerimun.kinematics, ...
+            return import_module(f"jerimun.{name}")
         raise AttributeError(f"module 'jerimun' has no attribute {name!r}")
     value = getattr(import_module(module), name)
     globals()[name] = value

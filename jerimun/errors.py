@@ -16,7 +16,7 @@ class JerimunError(Exception):
     """Base of every error the kit raises."""
 
     def __str__(self) -> str:  # in the student's language (jerimun.i18n); English by default
-        from .i18n import translate
+        from jerimun.i18n import translate
 
         return translate(super().__str__())
 

@@ -6,8 +6,8 @@ and :mod:`jerimun.grading.results` (rows and the files written from them).
 
 from __future__ import annotations
 
-from .grading.batch import grade
-from .grading.results import (
+from jerimun.course.grading.batch import grade
+from jerimun.course.grading.results import (
     COLUMNS,
     STATUSES,
     GradeReport,

@@ -75,14 +75,14 @@ def normalize(lang: str) -> str:
     ('pt-BR', 'en', 'pt-BR')
     """
     if not isinstance(lang, str):
-        from .errors import InvalidInput
+        from jerimun.errors import InvalidInput
 
         raise InvalidInput(f"language must be a tag like 'pt-BR' or 'en'; got {lang!r}")
     key = lang.strip().replace("_", "-").lower()
     for known in LANGUAGES:
         if key in (known.lower(), known.split("-")[0].lower()):
             return known
-    from .errors import InvalidInput
+    from jerimun.errors import InvalidInput
 
     raise InvalidInput(
         f"language {lang!r} is not one the kit speaks; choose one of {', '.join(LANGUAGES)}"
