@@ -14,6 +14,7 @@ from importlib import import_module
 from typing import Any
 
 from jerimun import _moved
+from jerimun import i18n as _i18n  # noqa: F401 - hands the errors their translation
 from jerimun.errors import (
     ArmFault,
     ArmNotFound,

@@ -35,7 +35,8 @@ MOVED: dict[str, str] = {
     "jerimun.statics": "jerimun.arm.statics",
     "jerimun.safety": "jerimun.arm.safety",
     "jerimun.calibration": "jerimun.arm.calibration",
-    "jerimun.workspace": "jerimun.arm.workspace",
+    # (the old module sampled and drew: both are at the view, the sampling by import)
+    "jerimun.workspace": "jerimun.views.workspace_map",
     "jerimun.trajectory": "jerimun.arm.trajectory",
     # the link (jerimun.link): the wire, the driver, the simulated arm, sessions on the wire
     "jerimun.protocol": "jerimun.link.protocol",
@@ -62,6 +63,7 @@ MOVED: dict[str, str] = {
     "jerimun.i18n_notebooks": "jerimun.course.i18n.notebooks",
     "jerimun.i18n_feedback": "jerimun.course.i18n.feedback",
     "jerimun.grading": "jerimun.course.grading",
+    "jerimun.grade": "jerimun.course.grading",  # (its re-export file went)
     "jerimun.checking": "jerimun.course.grading.checks",
     # the commands (jerimun.cli)
     "jerimun.cli_grade": "jerimun.cli.grade",

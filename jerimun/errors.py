@@ -11,14 +11,33 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
+# The errors import nothing of the kit: the translation of their messages is handed in by
+# jerimun.i18n when it is imported (jerimun/__init__.py imports it first), not imported here.
+_translate: Callable[[str], str] | None = None
+
+
+def use_translation(translate: Callable[[str], str] | None) -> None:
+    """Say every error's message through ``translate`` (None: as written, in English).
+
+    >>> use_translation(str.upper); str(InvalidInput("bad pose")); use_translation(None)
+    'BAD POSE'
+    >>> str(InvalidInput("bad pose"))
+    'bad pose'
+    >>> import jerimun.i18n  # and back to the student's language, as the kit runs
+    >>> use_translation(jerimun.i18n.translate)
+    """
+    global _translate
+    _translate = translate
+
 
 class JerimunError(Exception):
     """Base of every error the kit raises."""
 
     def __str__(self) -> str:  # in the student's language (jerimun.i18n); English by default
-        from jerimun.i18n import translate
-
-        return translate(super().__str__())
+        text = super().__str__()
+        return _translate(text) if _translate is not None else text
 
 
 # ---- bad requests (ValueError) -------------------------------------------------------------

@@ -39,6 +39,9 @@ import re
 from dataclasses import dataclass
 from pathlib import Path
 
+from jerimun import errors
+from jerimun.errors import InvalidInput
+
 __all__ = [
     "ENV",
     "LANGUAGES",
@@ -75,15 +78,11 @@ def normalize(lang: str) -> str:
     ('pt-BR', 'en', 'pt-BR')
     """
     if not isinstance(lang, str):
-        from jerimun.errors import InvalidInput
-
         raise InvalidInput(f"language must be a tag like 'pt-BR' or 'en'; got {lang!r}")
     key = lang.strip().replace("_", "-").lower()
     for known in LANGUAGES:
         if key in (known.lower(), known.split("-")[0].lower()):
             return known
-    from jerimun.errors import InvalidInput
-
     raise InvalidInput(
         f"language {lang!r} is not one the kit speaks; choose one of {', '.join(LANGUAGES)}"
     )
@@ -462,3 +461,6 @@ def gettext(msgid: str, lang: str | None = None) -> str:
         if entry.msgid == msgid:
             return entry.msgstr
     return msgid
+
+
+errors.use_translation(translate)  # every JerimunError's message, in the student's language

@@ -1,8 +1,8 @@
 """The valid, reachable workspace: where the tool can go in poses the validator accepts.
 
 :func:`sample` draws joint angles uniformly within the calibrated limits, checks them all at
-once (vectorized) and keeps the tool points of the valid ones.  :func:`plot` draws them (side
-view in the arm's plane, and top view); matplotlib is imported only there.
+once (vectorized) and keeps the tool points of the valid ones. Drawing them is a view:
+:func:`jerimun.views.workspace_map.plot` (which the old path ``jerimun.workspace.plot`` names).
 
 >>> from jerimun import Arm
 >>> ws = sample(Arm(), 2000, seed=1)
@@ -20,9 +20,8 @@ from typing import Any
 import numpy as np
 
 from jerimun.errors import InvalidInput
-from jerimun.i18n import translate
 
-__all__ = ["Workspace", "sample", "plot"]
+__all__ = ["Workspace", "sample"]
 
 
 @dataclass(frozen=True)
@@ -65,35 +64,3 @@ def sample(arm: Any, n: int = 20000, *, payload: float = 0.0, seed: int | None =
     pts = arm.fk(q)[:, :3, 3] if len(q) else np.zeros((0, 3))
     cap = max_payload(arm, q) if len(q) else np.zeros(0)
     return Workspace(q, pts, np.asarray(cap), int(n), float(payload))
-
-
-def plot(ws: Workspace, *, kg: float | None = 1.0, ax: Any = None) -> Any:
-    """Side view (reach vs height) and top view of the sampled workspace.
-
-    Points that can hold ``kg`` at the tool are drawn in a second colour.  Returns the figure.
-    """
-    import matplotlib.pyplot as plt
-
-    if ax is None:
-        fig, (side, top) = plt.subplots(1, 2, figsize=(10, 4.5))
-    else:
-        side, top = ax
-        fig = side.figure
-    p = ws.points
-    reach = np.hypot(p[:, 0], p[:, 1]) * np.sign(p[:, 0] + (p[:, 0] == 0))
-    side.scatter(reach, p[:, 2], s=1, alpha=0.3, label=translate("valid tool points"))
-    top.scatter(p[:, 0], p[:, 1], s=1, alpha=0.3)
-    if kg is not None:
-        strong = ws.max_payload >= kg
-        if strong.any():
-            side.scatter(reach[strong], p[strong, 2], s=3, color="C3",
-                         label=translate(f"can hold {kg:g} kg"))
-            top.scatter(p[strong, 0], p[strong, 1], s=3, color="C3")
-    side.axhline(0.0, color="k", lw=1)
-    side.set(xlabel=translate("reach (mm, negative = behind the base)"), ylabel="z (mm)",
-             title=translate("side view"))
-    top.set(xlabel="x (mm)", ylabel="y (mm)", title=translate("top view"))
-    for a in (side, top):
-        a.set_aspect("equal")
-    side.legend(loc="upper right", fontsize="small", markerscale=4)
-    return fig

@@ -31,8 +31,17 @@ from mpl_toolkits.mplot3d import Axes3D  # noqa: F401  (registers the 3d project
 from mpl_toolkits.mplot3d.art3d import Poly3DCollection
 
 from jerimun.i18n import translate
+from jerimun.views.figures import (
+    frame_figure,
+    ik_views,
+    link_frames,
+    path_figure,
+    round_trip_figure,
+)
 
-__all__ = ["ArmPlot", "draw_arm", "workspace_edge", "gripper_points"]
+# (the labs import the figures from here too: ``from jerimun.plot import ik_views``)
+__all__ = ["ArmPlot", "draw_arm", "workspace_edge", "gripper_points", "frame_figure", "ik_views",
+           "link_frames", "path_figure", "round_trip_figure"]
 
 # How much of the gripper's range the fingers open: half the gap between the fingers, mm.
 FINGER_LENGTH = 38.0

@@ -1,5 +1,5 @@
-"""The autograder, in one package (``jerimun grade`` is its command; :mod:`jerimun.grade` keeps
-the old import path of its entry points).
+"""The autograder, in one package: ``jerimun grade`` is its command, :func:`grade` its one entry
+(``from jerimun.course.grading import grade``; the old path ``jerimun.grade`` is this package).
 
 The run, in order:
 
@@ -49,3 +49,27 @@ The course around it (issue 25):
   ``Cases``, ``expect_close``, ...), in Jupyter and in the grading kernel alike. Released labs
   import them by their public path, ``from jerimun.checking import ...`` (a re-export).
 """
+
+from __future__ import annotations
+
+from importlib import import_module
+from typing import Any
+
+# the entry and the rows it writes, imported on first use (PEP 562): a check cell's
+# ``jerimun.checking`` imports this package, and must not load the whole grader
+_NAMES = {
+    "grade": "batch",
+    **{name: "results" for name in ("COLUMNS", "STATUSES", "GradeReport", "Row", "interpret",
+                                    "write_feedback", "write_grades", "write_outputs",
+                                    "write_totals")},
+}
+__all__ = sorted(_NAMES)
+
+
+def __getattr__(name: str) -> Any:
+    where = _NAMES.get(name)
+    if where is None:
+        raise AttributeError(f"module 'jerimun.course.grading' has no attribute {name!r}")
+    value = getattr(import_module(f"jerimun.course.grading.{where}"), name)
+    globals()[name] = value
+    return value

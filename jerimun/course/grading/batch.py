@@ -602,7 +602,8 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
 
     # only the files read as notebooks are read again (never a refused or corrupt one)
     translate_feedback(feedback, [s for s in subs if s.path is not None and not s.refused
-                                  and (s.student, s.lab) not in unread], course)
+                                  and (s.student, s.lab) not in unread], course,
+                       student_folder=student_folder)
     report.seconds = time.monotonic() - started
     report.resumed = resumed
     journal.finish()

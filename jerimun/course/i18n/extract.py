@@ -34,7 +34,8 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "course/grading/checks.py": ("all",),  # jerimun.checking re-exports it
     "arm/kinematics.py": ("errors",),
     "arm/model.py": ("errors",),
-    "arm/workspace.py": ("errors", "call:translate"),  # lab 5's map: its legend and axes
+    "arm/workspace.py": ("errors",),
+    "views/workspace_map.py": ("call:translate",),  # lab 5's map: its legend and axes
     "views/figures.py": ("call:translate",),  # the labs' figures: legends, axes, the reasons under
     "views/plot.py": ("call:translate",),  # lab 2's arm: the tool's position, the bench's grid
     "arm/safety.py": ("errors", "_reasons", "check_path", "choose_ik"),

@@ -23,6 +23,7 @@ import json
 import re
 import tokenize
 from pathlib import Path
+from collections.abc import Callable
 from typing import Any
 
 from jerimun.i18n import Template, normalize, translate
@@ -102,10 +103,12 @@ def submission_language(path: Path | None) -> str:
         return "en"
 
 
-def translate_feedback(folder: Path, submissions: list[Any], course: str | Path) -> list[Path]:
+def translate_feedback(folder: Path, submissions: list[Any], course: str | Path, *,
+                       student_folder: Callable[[str], str]) -> list[Path]:
     """Rewrite, in its language, the feedback file of each submission released in another
-    language; return the files rewritten. ``course``: the solutions folder (or one notebook)."""
-    from jerimun.course.grading.results import student_folder
+    language; return the files rewritten. ``course``: the solutions folder (or one notebook);
+    ``student_folder``: a student's folder in ``folder`` (the grader's own naming, handed in:
+    translation imports nothing of the grader)."""
     from jerimun.course.i18n.notebooks import catalogue_for, read_catalogue
 
     course = Path(course)
