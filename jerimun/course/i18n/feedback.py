@@ -22,8 +22,8 @@ import io
 import json
 import re
 import tokenize
-from pathlib import Path
 from collections.abc import Callable
+from pathlib import Path
 from typing import Any
 
 from jerimun.i18n import Template, normalize, translate
