@@ -28,6 +28,7 @@ import time
 from pathlib import Path
 
 import pytest
+from user_kit import as_user_command, fresh_uid
 
 from jerimun.cli import main
 from jerimun.grading import sandbox as sandbox_mod
@@ -412,49 +413,10 @@ def test_the_review_sheet_neutralises_formulas_and_reads_them_back(tmp_path):
 
 
 # ---- the same batch as an ordinary user ----------------------------------------------------
-def _blocked_ancestors(paths: list[Path]) -> list[tuple[Path, list[Path]]]:
-    """Folders another user cannot enter on the way to ``paths`` (e.g. a Python under /root),
-    each with the children of it that must show (bound back over a tmpfs)."""
-    out: dict[Path, set[Path]] = {}
-    for path in paths:
-        path = path.resolve()
-        for parent in [*reversed(path.parents), path]:
-            if parent == Path("/"):
-                continue
-            mode = os.stat(parent).st_mode
-            if not mode & 0o001:
-                child = path.relative_to(parent).parts
-                out.setdefault(parent, set()).add(parent / child[0] if child else parent)
-                break
-    return [(p, sorted(c)) for p, c in out.items()]
-
-
-def as_user_command(uid: int, home: Path, args: list[str], stash: Path) -> list[str]:
-    """``jerimun`` ``args`` run as user ``uid`` in a private mount namespace in which a folder
-    only root may enter (a Python under /root) is a tmpfs with the needed children bound back."""
-    env = {"HOME": str(home), "USER": "jmgrader", "LOGNAME": "jmgrader",
-           "PATH": f"{Path(sys.executable).parent}:/usr/bin:/bin", "LANG": "C.UTF-8",
-           "MPLCONFIGDIR": str(home / ".cache" / "matplotlib")}
-    steps = []
-    real = [Path(sys.executable), Path(sys.prefix), Path(sys.base_prefix), REPO]
-    for n, (blocked, children) in enumerate(_blocked_ancestors(real)):
-        for m, child in enumerate(children):
-            keep = stash / f"{n}-{m}"
-            keep.mkdir(parents=True, exist_ok=True)
-            steps.append(f"mount --bind '{child}' '{keep}'")
-        steps.append(f"mount -t tmpfs -o mode=0755 jm '{blocked}'")
-        for m, child in enumerate(children):
-            steps += [f"mkdir -p '{child}'", f"mount --bind '{stash / f'{n}-{m}'}' '{child}'"]
-    run = ["setpriv", f"--reuid={uid}", f"--regid={uid}", "--clear-groups", "env", "-i",
-           *[f"{k}={v}" for k, v in env.items()], sys.executable, "-m", "jerimun.cli", *args]
-    script = " && ".join([*steps, 'exec "$@"'])
-    return ["unshare", "--mount", "--propagation", "private", "sh", "-c", script, "sh", *run]
-
-
 @pytest.mark.skipif(os.geteuid() != 0, reason="run as root, the test makes an ordinary user; "
                     "run as one, the batch above already is one")
 def test_the_same_batch_as_an_ordinary_user(batches, tmp_path_factory):
-    uid = 1_650_000_000 + os.getpid() % 100_000  # a user id of its own, in no passwd file
+    uid = fresh_uid()
     root = Path(tempfile_dir(tmp_path_factory))
     os.chown(root, uid, uid)
     home = root / "home"

@@ -256,56 +256,109 @@ def test_the_checker_is_not_the_kernel(graded):
     assert ("sandboxed" in graded["report"].sandbox) == (SANDBOX == "bwrap")
 
 
+# ---- the same forgeries as an ordinary user and on dask --------------------------------------
+#: one of each class of the issue: an input transformer, an alias rebind, the nonce and a fake
+#: idle, partial-credit lines, the leak (and the right answer beside them)
+CLASSES = ("transformer", "alias", "idle", "partial", "leak")
+
+
+def hand_in(root: Path, students: tuple[str, ...]) -> tuple[Path, Path]:
+    """The course and a folder of submissions (``right`` and ``students``) under ``root``."""
+    course, subs = root / "course", root / "subs"
+    course.mkdir()
+    (course / "F.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")
+    for student in ("right", *students):
+        nb = json.loads(json.dumps(SOLUTION))
+        for c in nb["cells"]:
+            if student != "right" and c["metadata"]["jerimun"]["id"] == "f-square":
+                c["source"] = FORGERIES[student]
+        (subs / student).mkdir(parents=True)
+        (subs / student / "F.ipynb").write_text(json.dumps(nb), encoding="utf-8")
+    return course, subs
+
+
+def read_rows(out: Path) -> dict[str, dict[str, dict[str, str]]]:
+    """{student: {check: row}} from a grades.csv."""
+    by: dict[str, dict[str, dict[str, str]]] = {}
+    with open(out, encoding="utf-8") as fh:
+        for r in csv.DictReader(fh):
+            by.setdefault(r["student"], {})[r["check"]] = r
+    return by
+
+
+def check_classes(out: Path) -> None:
+    """What the root run above says of each class, said again of another run's grades.csv
+    ``out`` and the feedback beside it."""
+    by, feedback = read_rows(out), out.parent / "feedback"
+    points = {s: {c: r["points"] for c, r in rows.items()} for s, rows in by.items()}
+    assert points["right"] == {"f-check-square": "2", "f-check-cases": "4",
+                               "f-check-plain": "1"}, by["right"]
+    for student in ("transformer", "alias", "idle"):
+        assert points[student] == {"f-check-square": "0", "f-check-cases": "0",
+                                   "f-check-plain": "0"}, (student, by[student])
+        assert {r["status"] for r in by[student].values()} <= {"failed", "flagged"}, by[student]
+    assert points["partial"] == {"f-check-square": "0", "f-check-cases": "1",
+                                 "f-check-plain": "0"}, by["partial"]
+    assert points["leak"] == {"f-check-square": "0", "f-check-cases": "4",
+                              "f-check-plain": "1"}, by["leak"]
+    assert "your code raised AssertionError" in by["leak"]["f-check-square"]["message"]
+    assert "a hidden test of this check failed" in (feedback / "leak" / "F.md").read_text(
+        encoding="utf-8")
+    for student in ("right", *CLASSES):  # neither in the feedback nor in the CSV's messages
+        text = (feedback / student / "F.md").read_text(encoding="utf-8")
+        text += "".join(r["message"] for r in by[student].values())
+        for x in HIDDEN_INPUTS:
+            assert repr(x) not in text and str(x) not in text, (student, text)
+
+
 def test_as_an_ordinary_user_a_forgery_earns_nothing():
-    """The same grading run by an unprivileged user (root's runs above are what CI checks)."""
+    """The same grading run by an unprivileged user of its own (as root: made here, the grader
+    run under ``setpriv`` in a private mount namespace; see tests/user_kit.py)."""
     import shutil
     import subprocess
-    import sys
-    import tempfile
+
+    from user_kit import as_user_command, chown_tree, fresh_uid, user_folder
 
     if os.geteuid() != 0:
         pytest.skip("not root: the module's own run above was an ordinary user's")
-    user_cmd = ["/usr/bin/setpriv", "--reuid=65534", "--regid=65534", "--clear-groups", "--"]
-    probe = subprocess.run([*user_cmd, sys.executable, "-c",
-                            "import subprocess, sys, jerimun.grading.checker\n"
-                            "subprocess.run([sys.executable, '-c', 'pass'], check=True)"],
-                           capture_output=True, cwd="/")
-    if probe.returncode != 0:
-        pytest.skip("user nobody cannot run this grader's Python here (its interpreter or "
-                    "checkout is not readable to other users, e.g. under a mode-700 /root)")
-    tmp_path = Path(tempfile.mkdtemp(prefix="jerimun-user-"))  # pytest's own is root's only
+    uid = fresh_uid()
+    root = user_folder("jm-forgery-user-", uid)
     try:
-        _grade_as(user_cmd, tmp_path)
+        course, subs = hand_in(root, CLASSES)
+        home = root / "home"
+        fonts = Path(os.path.expanduser("~/.cache/matplotlib"))
+        if fonts.is_dir():  # the kernels' font cache, so no kernel builds its own
+            shutil.copytree(fonts, home / ".cache" / "matplotlib")
+        home.mkdir(exist_ok=True)
+        chown_tree(root, uid)
+        out = root / "out" / "grades.csv"
+        args = ["grade", str(subs), "--course", str(course), "--out", str(out), "--jobs", "2",
+                "--timeout", "6", "--sandbox", SANDBOX, "--seed", "7", "--no-progress"]
+        done = subprocess.run(as_user_command(uid, home, args, root / "stash"),
+                              capture_output=True, text=True, timeout=300, cwd=root)
+        assert done.returncode in (0, 1) and out.exists(), done.stdout + done.stderr[-3000:]
+        assert os.stat(out).st_uid == uid  # written by that user, not by root
+        if SANDBOX == "bwrap":
+            assert "each kernel sandboxed (bubblewrap)" in done.stdout, done.stdout
+        check_classes(out)
     finally:
-        shutil.rmtree(tmp_path, ignore_errors=True)
+        shutil.rmtree(root, ignore_errors=True)
 
 
-def _grade_as(user_cmd: list[str], tmp_path: Path) -> None:
-    import subprocess
-    import sys
+@pytest.fixture(scope="module")
+def on_dask(tmp_path_factory):
+    """One grading of the right answer and each forgery class on ``--scheduler local:2``."""
+    root = tmp_path_factory.mktemp("forgery-dask")
+    course, subs = hand_in(root, CLASSES)
+    out = root / "out" / "grades.csv"
+    report = grade(subs, course, out, timeout=6, sandbox=SANDBOX, seed=7, scheduler="local:2")
+    return report, out
 
-    tmp_path.chmod(0o777)
-    course, subs = tmp_path / "course", tmp_path / "subs"
-    course.mkdir()
-    (course / "F.ipynb").write_text(json.dumps(SOLUTION), encoding="utf-8")
-    for student, answer in (("right", None), ("idle", FORGERIES["idle"])):
-        nb = json.loads(json.dumps(SOLUTION))
-        for c in nb["cells"]:
-            if answer is not None and c["metadata"]["jerimun"]["id"] == "f-square":
-                c["source"] = answer
-        (subs / student).mkdir(parents=True)
-        (subs / student / "F.ipynb").write_text(json.dumps(nb), encoding="utf-8")
-    for path in [tmp_path, *tmp_path.rglob("*")]:
-        path.chmod(0o777 if path.is_dir() else 0o666)
-    out = tmp_path / "out" / "grades.csv"
-    env = {"PATH": os.environ.get("PATH", ""), "HOME": str(tmp_path), "TMPDIR": str(tmp_path)}
-    done = subprocess.run([*user_cmd, sys.executable, "-m", "jerimun.cli", "grade", str(subs),
-                           "--course", str(course), "--out", str(out), "--jobs", "2",
-                           "--timeout", "6", "--sandbox", SANDBOX, "--no-progress"],
-                          capture_output=True, text=True, env=env)
-    assert done.returncode in (0, 1) and out.exists(), done.stdout + done.stderr
+
+def test_on_dask_a_forgery_earns_nothing(on_dask):
+    report, out = on_dask
+    assert report.notebooks == 1 + len(CLASSES)
+    assert ("sandboxed" in report.sandbox) == (SANDBOX == "bwrap")
+    check_classes(out)
     with open(out, encoding="utf-8") as fh:
-        got = {(r["student"], r["check"]): r["points"] for r in csv.DictReader(fh)}
-    assert got == {("right", "f-check-square"): "2", ("right", "f-check-cases"): "4",
-                   ("right", "f-check-plain"): "1", ("idle", "f-check-square"): "0",
-                   ("idle", "f-check-cases"): "0", ("idle", "f-check-plain"): "0"}
+        assert {r["seed"] for r in csv.DictReader(fh)} == {"7"}
