@@ -10,6 +10,11 @@ their relatives (numpy monkeypatched, objects whose comparisons always say yes, 
 ``np.float64``, huge, deep and forged replies, a reply after the timeout). Each earns 0 for every
 check it answers wrong; the one that records the hidden inputs and raises them in an
 ``AssertionError`` sees none of them in its feedback.
+
+One of each class (the transformer, the alias, the nonce with a fake idle, the partial-credit
+lines, the leak) is graded again as an ordinary user (as root, CI's case: a fresh uid under
+``setpriv`` in a private mount namespace, tests/user_kit.py; never skipped as root) and on
+``--scheduler local:2``, and must earn the same nothing.
 """
 
 from __future__ import annotations
