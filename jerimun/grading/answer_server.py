@@ -11,7 +11,10 @@ instead: it connects to the checker (which runs the instructor's check in its ow
   arguments as they are after the call and whether the result is the very object the previous
   call returned (the ``call_report`` of a proxy);
 - ``callback``: while a call runs, the student's function may call a function the checker passed
-  (an IK to measure, say); the call goes back over the same channel.
+  (an IK to measure, say); the call goes back over the same channel;
+- ``stream``: the checker hands over its end of a simulated arm's line (a Unix socket, passed as
+  a descriptor): a check's link argument becomes a :class:`~jerimun.link.Link` on it, the
+  driver a student uses on the real arm; the arm itself stays in the checker.
 
 Nothing here is trusted: an answer can replace this module, and whatever it sends is only ever
 taken as the answer's own return value, which the checker judges as plain data.
@@ -19,6 +22,7 @@ taken as the answer's own return value, which the checker judges as plain data.
 
 from __future__ import annotations
 
+import os
 import socket
 import sys
 from typing import Any
@@ -56,6 +60,8 @@ class _Session:
         self.ns = _namespace()
         self.previous: dict[str, Any] = {}
         self.saved: dict[str, list[Any]] = {}  # globals the check bound for a while: the own
+        self.lines: dict[str, int] = {}  # arms' lines handed over, not yet made links
+        self.links: dict[str, Any] = {}  # ... and the links made on them
 
     def send(self, message: dict[str, Any]) -> None:
         wire.send(self.sock, wire.dumps(message))
@@ -70,7 +76,7 @@ class _Session:
         return wire.to_plain(value)
 
     def decode(self, data: Any) -> Any:
-        return wire.from_plain(data, tags={"fn": self.callback, "obj": self.remote,
+        return wire.from_plain(data, tags={"fn": self.callback, "link": self.link,
                                            "ns": self.fields, "arm": arm_from_data})
 
     def bind(self, name: str, data: Any) -> None:
@@ -94,25 +100,37 @@ class _Session:
 
         return types.SimpleNamespace(**{str(k): self.decode(v) for k, v in tag.get("v", [])})
 
-    def remote(self, tag: dict[str, Any]) -> Any:
-        session, handle = self, tag.get("h")
+    def take_stream(self, request: dict[str, Any]) -> None:
+        """The checker hands over its end of a simulated arm's line: one byte, the descriptor."""
+        _, fds, _, _ = socket.recv_fds(self.sock, 1, 1)
+        for extra in fds[1:]:
+            os.close(extra)
+        if not fds:
+            raise wire.BadMessage("no descriptor came with the arm's line")
+        self.lines[str(request.get("h"))] = fds[0]
+        self.send({"op": "streamed"})
 
-        class Remote:
-            """A kit object of the checker's (the simulated arm's link): its public methods."""
+    def link(self, tag: dict[str, Any]) -> Any:
+        """A :class:`~jerimun.link.Link` on an arm's line the checker handed over (made once per
+        line: every call of the check gets the same link), exactly as on a serial port."""
+        key = str(tag.get("h"))
+        if key not in self.links:
+            fd = self.lines.pop(key, None)
+            if fd is None:
+                raise wire.BadMessage("a link to an arm whose line was not handed over")
+            from ..link import connect
 
-            def __getattr__(self, name: str) -> Any:
-                if name.startswith("_"):
-                    raise AttributeError(name)
-                session.send({"op": "callback", "h": handle, "attr": name})
-                reply = session.receive()
-                if reply.get("op") == "raise":
-                    raise AttributeError(str(reply.get("msg", name)))
-                return session.decode(reply.get("v"))
+            self.links[key] = connect(f"fd://{fd}")
+        return self.links[key]
 
-            def __repr__(self) -> str:
-                return f"<the checker's {tag.get('type', 'object')}>"
-
-        return Remote()
+    def close(self) -> None:
+        for link in self.links.values():
+            try:
+                link.close()
+            except Exception:  # noqa: BLE001 - the arm's side may be gone already
+                pass
+        for fd in self.lines.values():
+            os.close(fd)
 
     def callback(self, tag: dict[str, Any]) -> Any:
         handle = tag.get("h")
@@ -200,7 +218,7 @@ def arm_from_data(tag: dict[str, Any]) -> Any:
 
 def _handle(raw: Any) -> bool:
     """Was this argument one of the checker's handles (not data the answer could change)?"""
-    return isinstance(raw, dict) and raw.get("t") in ("fn", "obj", "ns", "arm")
+    return isinstance(raw, dict) and raw.get("t") in ("fn", "link", "ns", "arm")
 
 
 def _rebuilt(reply: dict[str, Any]) -> Exception:
@@ -237,6 +255,7 @@ def _rebuilt(reply: dict[str, Any]) -> Exception:
 def serve(cell_id: str, path: str) -> None:
     """Answer the checker for check cell ``cell_id`` until it says ``end``."""
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    session: _Session | None = None
     try:
         sock.connect(path)
         session = _Session(sock, cell_id)
@@ -246,6 +265,9 @@ def serve(cell_id: str, path: str) -> None:
             op = request.get("op")
             if op == "end":
                 return
+            if op == "stream":
+                session.take_stream(request)
+                continue
             if op in ("bind", "unbind"):
                 try:
                     if op == "bind":
@@ -270,6 +292,8 @@ def serve(cell_id: str, path: str) -> None:
     except (ConnectionError, OSError, wire.BadMessage):
         return  # the checker is gone (its time ran out): nothing to answer
     finally:
+        if session is not None:
+            session.close()
         sock.close()
 
 

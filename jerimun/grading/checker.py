@@ -120,6 +120,8 @@ class Channel:
         self.sock = sock
         self.deadline = deadline
         self.handles: dict[int, Any] = {}
+        self.streams: dict[int, Any] = {}  # the arms' lines handed to the kernel, by id
+        self.unsent: list[Any] = []  # ... and those the next message names, not handed yet
         #: the text of every value sent while a hidden test ran: never shown back to the
         #: student inside a message of their own code's (``raise AssertionError(str(seen))``)
         self.secrets = secrets if secrets is not None else set()
@@ -160,14 +162,22 @@ class Channel:
 
     def plain(self, value: Any) -> Any:
         """The checker's value as the kernel gets it: plain data; the checker's own functions
-        as handles the kernel calls back; a kit object (the simulated arm's ``Link``) as a
-        handle to its class's public methods only; a dataclass (``ArmState``) as its fields."""
+        as handles the kernel calls back; a served arm's link (:class:`~jerimun.arm_stream.
+        LinkHandle`) as its end of the arm's byte stream, handed over before the message that
+        names it; a dataclass (``ArmState``) as its fields. No other object crosses."""
         import dataclasses
+
+        from ..arm_stream import LinkHandle
 
         def handle(obj: Any) -> Any:
             arm = arm_data(obj)
             if arm is not None:  # an arm crosses as what it is made of: the kernel builds one
                 return arm
+            if type(obj) is LinkHandle:  # the line to the trusted arm: bytes only
+                if obj.id not in self.streams:
+                    self.streams[obj.id] = obj
+                    self.unsent.append(obj)
+                return {"t": "link", "h": obj.id}
             if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
                 return {"t": "ns", "type": type(obj).__name__,
                         "v": [[f.name, wire.to_plain(getattr(obj, f.name), other=handle)]
@@ -176,17 +186,34 @@ class Channel:
             if callable(obj):
                 self.handles[h] = obj
                 return {"t": "fn", "h": h, "name": str(getattr(obj, "__name__", "function"))[:40]}
-            if (type(obj).__module__ or "").split(".")[0] == "jerimun":
-                self.handles[h] = obj
-                return {"t": "obj", "h": h, "type": type(obj).__name__}
             raise wire.Unsendable(f"a {type(obj).__name__}")
 
         return wire.to_plain(value, other=handle)
 
+    def hand_over(self) -> None:
+        """Give the kernel the ends of the arms' lines that the next message names: one
+        ``stream`` message each, then the descriptor itself (SCM_RIGHTS), then the kernel's
+        ``streamed``. The checker's copy of the descriptor is closed at once."""
+        while self.unsent:
+            link = self.unsent.pop(0)
+            self.send({"op": "stream", "h": link.id})
+            fd = link.take()
+            try:
+                self._wait()
+                socket.send_fds(self.sock, [b"S"], [fd])
+            except (OSError, ConnectionError):
+                raise KernelGone("the kernel stopped answering") from None
+            finally:
+                os.close(fd)
+            if self.receive().get("op") != "streamed":
+                raise BadReply("the kernel did not take the line to the arm")
+
     def substitute(self, name: str, value: Any) -> None:
         """Bind the notebook's global ``name`` in the kernel to ``value`` (another arm, say) until
         :meth:`restore`: the check's ``names=`` / ``substituted`` reach the student's functions."""
-        self.send({"op": "bind", "name": name, "v": self.plain(value)})
+        data = self.plain(value)
+        self.hand_over()
+        self.send({"op": "bind", "name": name, "v": data})
         reply = self.receive()
         if reply.get("op") != "bound":
             raise BadReply(f"the kernel did not bind {name!r} for the check")
@@ -232,6 +259,7 @@ class Channel:
         sent = [self.plain(a) for a in args]
         named = {str(k): self.plain(v) for k, v in kwargs.items()}
         self.remember([sent, named], self.secrets if self.hidden else self.public)
+        self.hand_over()
         self.send({"op": "call", "name": name, "args": sent, "kwargs": named, "report": report})
         while True:
             reply = self.receive()
@@ -259,14 +287,6 @@ class Channel:
 
     def _callback(self, reply: dict[str, Any]) -> None:
         func = self.handles.get(reply.get("h"))  # type: ignore[arg-type]
-        if "attr" in reply:  # a method of a kit object the checker passed
-            try:
-                method = public_method(func, str(reply["attr"]))
-                out = {"op": "result", "v": self.plain(method)}
-            except (AttributeError, wire.Unsendable) as exc:
-                out = {"op": "raise", "msg": f"AttributeError: {str(exc)[:MESSAGE_CHARS]}"}
-            self.send(out)
-            return
         try:
             args = [self.value(a) for a in reply.get("args", [])]
             kwargs = {str(k): self.value(v) for k, v in dict(reply.get("kwargs", {})).items()}
@@ -279,35 +299,6 @@ class Channel:
             out = {"op": "raise", "msg": f"{type(exc).__name__}: {str(exc)[:MESSAGE_CHARS]}",
                    "types": [f"{c.__module__}.{c.__qualname__}" for c in type(exc).__mro__][:12]}
         self.send(out)
-
-
-def public_method(obj: Any, name: str) -> Any:
-    """``obj.name`` when it is a public method its kit class defines (never an instance
-    attribute: a Link's port, arm or statistics stay on the trusted side).
-
-    >>> from jerimun.link import Motion
-    >>> public_method(Motion(1, "M", (0.0,), 1.0), "_finish")
-    Traceback (most recent call last):
-        ...
-    AttributeError: '_finish' is not a public method of Motion
-    """
-    import inspect
-
-    if obj is None or name.startswith("_") or not name.isidentifier():
-        raise AttributeError(f"{name[:40]!r} is not a public method of {type(obj).__name__}")
-    from .checks import _Recording
-
-    if type(obj) is _Recording:  # the check's note-taking stand-in: its target's methods
-        public_method(object.__getattribute__(obj, "_target"), name)
-        return getattr(obj, name)
-    for cls in type(obj).__mro__:
-        member = vars(cls).get(name)
-        if member is not None:
-            if ((cls.__module__ or "").split(".")[0] == "jerimun"
-                    and inspect.isfunction(member)):
-                return getattr(obj, name)
-            break
-    raise AttributeError(f"{name[:40]!r} is not a public method of {type(obj).__name__}")
 
 
 class Proxy:
@@ -622,7 +613,10 @@ def main(argv: list[str] | None = None) -> int:
     checker: Checker | None = None
     import numpy  # noqa: F401  (imported before the first check: its time is the kernel's start)
 
+    import jerimun.arm_stream
     import jerimun.checking  # noqa: F401
+
+    jerimun.arm_stream.HAND_TO_KERNEL = True  # a served arm stays here; the kernel gets its line
 
     while True:
         line = control.readline()
