@@ -183,7 +183,7 @@ class _Session:
         self.previous[name] = result
         try:
             reply: dict[str, Any] = {"op": "result", "v": self.plain(result)}
-            if request.get("report"):  # a checker's handle (a function, a kit object) as sent
+            if request.get("report"):  # a checker's handle (a function, an arm's line) as sent
                 raw = list(request.get("args", []))
                 reply["after"] = [{"t": "kept"} if _handle(r) else self.plain(a)
                                   for r, a in zip(raw, args, strict=True)]
