@@ -125,20 +125,17 @@ class ServedArm:
                 self._partial = bytearray(rest)
 
     def enable(self) -> None:
-        """Enable the arm on its own side (its soft start, run to the end), as a bench that was
-        switched on before the student's code connects."""
+        """Enable the arm on its own side, as a bench switched on before the student's code
+        connects: its soft start, begun a moment ago on the arm's clock, is over now."""
         with self._lock:
             now = time.monotonic()
-            self.sim.receive(P.encode_command(0, "ENABLE"), now)
+            begun = now - (P.N_JOINTS * 0.2 / self.sim.time_scale + 0.01)
+            self.sim.receive(P.encode_command(0, "ENABLE"), begun)
+            self.sim.tick(now)
             self.sim.receive(P.encode_command(0, "HELLO"), now)  # the next session starts afresh
-        end = time.monotonic() + 1.0 / self.sim.time_scale + 0.01
-        while self.sim.state != "IDLE":
-            time.sleep(max(0.0, min(0.01, end - time.monotonic())) or 0.002)
-            with self._lock:
-                self.sim.tick(time.monotonic())
-            if time.monotonic() > end + 1.0:
-                raise RuntimeError(f"the simulated arm did not finish its soft start: "
-                                   f"{self.sim.state}")
+            if self.sim.state != "IDLE":
+                raise RuntimeError(f"the simulated arm did not enable: {self.sim.state} "
+                                   f"{self.sim.errors[-1:]}")
 
     def pose(self) -> tuple[float, ...]:
         """Where the arm is now (deg), to the tenth its PING reports."""
@@ -194,6 +191,10 @@ class ServedArm:
         if self._link is not None:
             self._link.close()
         self._stop = True
+        try:  # wakes the serving thread at once: its line reads as closed
+            self._mine.shutdown(socket.SHUT_RDWR)
+        except OSError:
+            pass
         self._thread.join(timeout=1.0)
         self._mine.close()
         if self._theirs is not None:
