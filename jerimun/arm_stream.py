@@ -35,6 +35,8 @@ from . import protocol as P
 
 #: True in the grader's checker: ``robot.link`` is then a :class:`LinkHandle` for the kernel
 HAND_TO_KERNEL = False
+#: lines of the arm's record kept (a line flooded with newlines must not fill the checker)
+MAX_LINES = 20_000
 _IDS = itertools.count(1)
 
 
@@ -121,8 +123,10 @@ class ServedArm:
             self._partial += data
             while b"\n" in self._partial:
                 line, _, rest = bytes(self._partial).partition(b"\n")
-                self.received.append(line + b"\n")
+                if len(self.received) < MAX_LINES:
+                    self.received.append(line[: 2 * P.MAX_FRAME] + b"\n")
                 self._partial = bytearray(rest)
+            del self._partial[2 * P.MAX_FRAME:]  # an endless line: the arm drops it too (LONG)
 
     def enable(self) -> None:
         """Enable the arm on its own side, as a bench switched on before the student's code
