@@ -1,4 +1,5 @@
-"""pyserial URL handlers of the kit: ``sim://`` (an in-process simulated arm).
+"""pyserial URL handlers of the kit: ``sim://`` (an in-process simulated arm) and ``fd://N``
+(a line that is an open stream socket, :mod:`jerimun.transports.protocol_fd`).
 
 pyserial finds a handler for ``<scheme>://`` by importing ``<package>.protocol_<scheme>`` for
 each package in ``serial.protocol_handler_packages``; :func:`register` adds this one.
@@ -13,7 +14,7 @@ from __future__ import annotations
 
 
 def register() -> None:
-    """Make ``serial.serial_for_url("sim://...")`` work (idempotent)."""
+    """Make ``serial.serial_for_url("sim://...")`` and ``"fd://N"`` work (idempotent)."""
     import serial
 
     if "jerimun.transports" not in serial.protocol_handler_packages:
