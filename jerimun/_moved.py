@@ -46,6 +46,7 @@ MOVED: dict[str, str] = {
     "jerimun.transports": "jerimun.link.transports",
     "jerimun.recording": "jerimun.link.recording",
     "jerimun.replay": "jerimun.link.replay",
+    "jerimun.arm_stream": "jerimun.link.arm_stream",
     # the views (jerimun.views)
     "jerimun.plot": "jerimun.views.plot",
     "jerimun.figures": "jerimun.views.figures",

@@ -434,8 +434,8 @@ def translate(text: str, lang: str | None = None, extra: tuple[Template, ...] = 
     """``text``, a finished English message of the kit, in ``lang`` (default: the current one).
 
     ``extra``: more entries to use beside the kit's catalogue (a lab's own check titles and
-    hints, :mod:`jerimun.i18n_feedback`). Parts no entry matches are kept in English, so nothing
-    is ever lost.
+    hints, :mod:`jerimun.course.i18n.feedback`). Parts no entry matches are kept in English, so
+    nothing is ever lost.
     """
     lang = get_language() if lang is None else normalize(lang)
     if lang == "en" or not isinstance(text, str):

@@ -1,7 +1,7 @@
 """``Arm``: one physical Jeri-Mun (its geometry and calibration) over the pure kinematics.
 
 A thin class, as in spatialmath: every method hands its arrays to the functions in
-:mod:`jerimun.kinematics` (the paper's equations) or :mod:`jerimun.safety` (the validator).
+:mod:`jerimun.arm.kinematics` (the paper's equations) or :mod:`jerimun.arm.safety` (the validator).
 
 >>> arm = Arm()
 >>> arm.fk([0, 0, 0, 0, 0])[:3, 3].tolist()
@@ -117,7 +117,7 @@ class Arm:
         Up to eight solutions: ``reach`` ``"front"`` (default) or ``"back"`` (the base half a
         turn round), ``elbow`` ``"up"`` (the paper's, the default) or ``"down"``, ``tool``
         ``"forward"`` (the paper's, the default) or ``"backward"`` (a4 points back along the
-        arm's plane).  See :func:`jerimun.kinematics.ik`.
+        arm's plane).  See :func:`jerimun.arm.kinematics.ik`.
 
         With ``valid_only=True`` (or ``near=`` given) the validator chooses: among every
         branch allowed by ``elbow``/``reach``/``tool`` (None = any: all eight), the valid
@@ -153,7 +153,7 @@ class Arm:
     ) -> list[np.ndarray]:
         """Every IK solution for one point with a4 level (up to eight): a list of (5,) arrays.
 
-        See :func:`jerimun.kinematics.ik_branches` for the branches and their order;
+        See :func:`jerimun.arm.kinematics.ik_branches` for the branches and their order;
         ``pitch`` tips a4 that many degrees below the bench.
         """
         return kin.ik_all(p, self.lengths, theta5=theta5, near=near, pitch=pitch)
@@ -166,12 +166,12 @@ class Arm:
 
     def jacobian(self, q: Any) -> np.ndarray:
         """The geometric Jacobian (6, 5) at pose ``q``: mm/° over °/°.  See
-        :func:`jerimun.kinematics.jacobian`."""
+        :func:`jerimun.arm.kinematics.jacobian`."""
         return kin.jacobian(q, self.lengths)
 
     def manipulability(self, q: Any) -> Any:
         """Yoshikawa's manipulability with a4's pitch held (0 at a singularity).  See
-        :func:`jerimun.kinematics.manipulability`."""
+        :func:`jerimun.arm.kinematics.manipulability`."""
         return kin.manipulability(q, self.lengths)
 
     def round_trip(self, q: Any) -> kin.RoundTrip:

@@ -3,10 +3,10 @@
 A pose is valid when
 
 * every joint's servo angle is within its limits (from the arm's calibration),
-* every capsule of the arm (links and gripper; :mod:`jerimun.collision`) stays above the bench
+* every capsule of the arm (links and gripper; :mod:`jerimun.arm.collision`) stays above the bench
   with its whole radius plus the clearance,
 * no two capsules that share no joint come closer than the clearance (self-collision), and
-* no servo must hold more gravity torque than its rating (:mod:`jerimun.statics`).
+* no servo must hold more gravity torque than its rating (:mod:`jerimun.arm.statics`).
 
 >>> from jerimun import Arm
 >>> arm = Arm()
@@ -199,7 +199,7 @@ def validate_q(q: Any, name: str = "q") -> tuple[list[float] | None, np.ndarray 
 def planar(xp: Any, m: SafetyModel, q: Sequence[Any]) -> tuple[list[Any], list[Any]]:
     """Reach r and height z (mm) of the five joint origins in the arm's plane, one pose.
 
-    The same chain as :func:`jerimun.kinematics.joint_positions` seen in the arm's plane
+    The same chain as :func:`jerimun.arm.kinematics.joint_positions` seen in the arm's plane
     (r = the horizontal distance along the arm's azimuth), with its exact degree sine and
     cosine; a test holds them equal.  It exists only because one numpy call costs more than
     the whole check of one pose.  ``xp.sincosd`` is the kinematics' ``_sincosd``.
@@ -705,7 +705,7 @@ def choose_ik(
     """The valid IK solution for point ``p`` (mm) nearest the pose ``near`` (default: rest).
 
     Every branch (up to eight: reach front/back × elbow up/down × tool forward/backward, see
-    :func:`jerimun.kinematics.ik`) allowed by ``elbow``, ``reach`` and ``tool`` (None = any) is
+    :func:`jerimun.arm.kinematics.ik`) allowed by ``elbow``, ``reach`` and ``tool`` (None = any) is
     solved and checked; among the valid ones the one the servos reach soonest from ``near``
     (at the calibrated max speeds) wins, ties broken by joint-space distance.  On the base
     axis θ1 is ``near``'s.  θ5 (the gripper) is ``theta5``, else kept from ``near``, else 0.

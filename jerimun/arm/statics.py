@@ -22,7 +22,7 @@ stall, six held continuously.  Where the arm can hold 1 kg at all is worked out 
 ``docs/safety.md``.
 
 This module depends on the kinematics and the geometry only; the validator
-(:mod:`jerimun.safety`) builds its torque rule on it, never the other way round.
+(:mod:`jerimun.arm.safety`) builds its torque rule on it, never the other way round.
 """
 
 from __future__ import annotations
@@ -179,5 +179,5 @@ def max_payload(arm: Any, q: Any) -> Any:
 
 def arm_geometry(arm: Any) -> Geometry:
     """The arm's collision and statics data: its ``geometry_source`` (an arm.json), else the
-    kit's (read once and kept by :func:`jerimun.collision.load_geometry`)."""
+    kit's (read once and kept by :func:`jerimun.arm.collision.load_geometry`)."""
     return load_geometry(getattr(arm, "geometry_source", None))

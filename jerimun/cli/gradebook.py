@@ -5,7 +5,7 @@
 
 Reads ``GRADES_DIR/grades.csv`` (as ``jerimun grade`` wrote it) and the roster that the course
 file names, and writes ``GRADES_DIR/gradebook-<format>.csv`` (or ``--out``): the columns and rows
-the LMS's import takes as they are (:mod:`jerimun.grading.gradebook`).
+the LMS's import takes as they are (:mod:`jerimun.course.grading.gradebook`).
 """
 
 from __future__ import annotations

@@ -10,8 +10,8 @@
     jerimun release solutions/ --student-repo ../course-student
                                                 # the students' copy: labs, start-here, the kit
 
-The rules (markers, cell metadata) are in :mod:`jerimun.release`; languages, catalogues and stale
-translations in :mod:`jerimun.i18n_notebooks`.
+The rules (markers, cell metadata) are in :mod:`jerimun.course.release`; languages, catalogues and
+stale translations in :mod:`jerimun.course.i18n.notebooks`.
 """
 
 from __future__ import annotations

@@ -281,7 +281,7 @@ def _solution_lines(source: str) -> str:
 
 def released_source(lines: list[str], nb: Mapping[str, Any], where: str = "") -> list[str]:
     """The student version of a given cell: a hints block is checked and written encoded; any
-    other cell comes back unchanged. For :func:`jerimun.release.release_notebook`."""
+    other cell comes back unchanged. For :func:`jerimun.course.release.release_notebook`."""
     source = "".join(lines)
     try:
         spec = _block_spec(source)

@@ -1,8 +1,8 @@
 """Lab 7's recorded session on the arm: the repeatability run, the pick-and-place, and their poses.
 
 The notebook (``solutions/lab7-real-arm.ipynb``) drives the arm with these, recording the session
-(:class:`jerimun.recording.Recorder`); the grader (:mod:`jerimun.grading.recording`) checks the
-recording against the same poses. Angles in degrees, lengths in mm.
+(:class:`jerimun.link.recording.Recorder`); the grader (:mod:`jerimun.course.grading.recording`)
+checks the recording against the same poses. Angles in degrees, lengths in mm.
 
 >>> import jerimun
 >>> from jerimun.recording import Recorder

@@ -35,12 +35,12 @@ def connect(
 
     ``target``: a serial port (``/dev/rfcomm0``, ``COM5``, ``/dev/cu.HC-05``, ``/dev/pts/3``),
     any pyserial URL (``socket://host:port``, ``rfc2217://...``) or ``sim://`` (an in-process
-    simulated arm; see :mod:`jerimun.transports.protocol_sim` for its options).
+    simulated arm; see :mod:`jerimun.link.transports.protocol_sim` for its options).
     ``name``: the arm you mean (``"arm-3"``, the name on your bench's label). An arm that
     answers HELLO with another name, or with none (protocol 1 firmware), is refused with
     :class:`~jerimun.errors.WrongArm` saying which arm answered, before anything but HELLO is
     sent to it (not even the STOP below). Without ``target``, the serial ports that may lead to
-    an arm (:func:`jerimun.ports.find_arm`) are greeted one by one for the arm of that name.
+    an arm (:func:`jerimun.link.ports.find_arm`) are greeted one by one for the arm of that name.
     Without ``name`` any arm is taken; one with no name is taken with a :class:`NoNameWarning`.
     ``arm``: the :class:`~jerimun.Arm` (geometry and calibration) whose validator checks every
     motion; default ``Arm()``. ``baud``: the serial speed, also used to pace the stream.

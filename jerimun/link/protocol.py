@@ -1,7 +1,8 @@
 """The Jeri-Mun wire protocol, version 2: build and parse the text frames of ``docs/protocol.md``.
 
 Pure functions and small dataclasses, no I/O and no pyserial: the driver (:mod:`jerimun.link`)
-and the simulated arm (:mod:`jerimun.sim`) both use them; the firmware implements the same rules.
+and the simulated arm (:mod:`jerimun.link.sim`) both use them; the firmware implements the same
+rules.
 
 Every line, in either direction, is ``<body>*<crc>\\n`` where ``<crc>`` is the CRC-8 (polynomial
 0x07, initial value 0x00, no reflection, no final xor) of the body's bytes, as two hex digits.

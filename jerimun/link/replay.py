@@ -1,4 +1,4 @@
-"""Play a recording (:mod:`jerimun.recording`) on the simulated or the real arm.
+"""Play a recording (:mod:`jerimun.link.recording`) on the simulated or the real arm.
 
 The motions the arm accepted in the recording (``M``, ``HOME``, stream targets ``S``, ``STOP``)
 are sent again at their recorded times, each one on a deadline of the monotonic clock counted

@@ -8,8 +8,8 @@ validator (defence in depth: the driver checks first, the arm checks again).
 
 :class:`Wire` is one direction of a serial line: it paces bytes at a baud rate and can drop,
 corrupt or delay them. :class:`Endpoint` joins a :class:`SimArm` to two wires; the ``sim://``
-pyserial handler (:mod:`jerimun.transports.protocol_sim`) and :func:`serve_pty` (``jerimun sim``)
-are thin shells around it.
+pyserial handler (:mod:`jerimun.link.transports.protocol_sim`) and :func:`serve_pty` (``jerimun
+sim``) are thin shells around it.
 
 >>> from jerimun.protocol import encode_command, parse_line
 >>> sim = SimArm(validate=False, name="arm-3")

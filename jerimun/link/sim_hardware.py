@@ -1,7 +1,7 @@
 """The simulated arm's physical side: servos that are not where the calibration file says, the
 joints' printed angle scales, and the master bench's potentiometers (lab 7).
 
-:class:`~jerimun.sim.SimArm` is the firmware: it turns the joint angles it receives into servo
+:class:`~jerimun.link.sim.SimArm` is the firmware: it turns the joint angles it receives into servo
 angles with *its* calibration file. :class:`Hardware` is the metal and plastic: each servo's horn
 sits ``zero_error_deg`` off the file's zero, some servos are mounted the other way round
 (``flipped``), gears have ``backlash_deg`` of play, and the potentiometers of the master bench
@@ -40,7 +40,8 @@ SCALE_STEP_DEG = 0.5  # the printed scale on each joint is read to the nearest h
 
 
 def sim_of(thing: Any) -> Any:
-    """The :class:`~jerimun.sim.SimArm` behind a Link, a ``sim://`` port, or the SimArm itself."""
+    """The :class:`~jerimun.link.sim.SimArm` behind a Link, a ``sim://`` port, or the SimArm
+    itself."""
     from jerimun.link.sim import SimArm
 
     obj = getattr(thing, "port", thing)

@@ -1,7 +1,7 @@
 """The labs' figures, from the kit's own geometry: frames, IK triangles, round trips, paths.
 
 Every figure is computed from an :class:`~jerimun.Arm` (the paper's lengths by default) through
-:mod:`jerimun.kinematics`, so it stays true when an arm's lengths change, and every figure keeps
+:mod:`jerimun.arm.kinematics`, so it stays true when an arm's lengths change, and every figure keeps
 the numbers it drew (``.frames``, ``.values``, ``.chains``...) so a test, or a student, can hold
 the picture against the calculation. Each has ``update(...)``, which moves the same artists
 (for a slider) and asks the canvas for ``draw_idle``.

@@ -1,4 +1,5 @@
-"""Something to move in every lab: the figures of :mod:`jerimun.figures` under sliders and players.
+"""Something to move in every lab: the figures of :mod:`jerimun.views.figures` under sliders and
+players.
 
 * :func:`turn_frame` (lab 1): a frame turning about x, y or z under a slider, with its matrix;
 * :func:`chain_sliders` (lab 2): the chain with five joint sliders, every link's frame drawn;
@@ -13,7 +14,7 @@ figure rendered to a PNG in an ``ipywidgets.Image`` after each change (no ``Outp
 under nbval, where no browser moves anything, the cell runs, shows a text and checks nothing).
 ``set(name=value)`` moves a control from code, for a lesson or a test.
 
-Beside the figure, each also draws its scene in 3D in the browser (:class:`jerimun.view3d.
+Beside the figure, each also draws its scene in 3D in the browser (:class:`jerimun.views.view3d.
 ArmView`, when anywidget is installed; ``view3d=False`` leaves it out): the turning frame, the
 chain with its frames, every IK branch around a target the mouse can drag, the pose on the
 path with the first refused one.  Orbit and zoom it with the mouse; it follows the controls.
@@ -56,8 +57,8 @@ def _png(fig: Any) -> bytes:
 class Interactive:
     """A figure, its controls and a caption, redrawn on every change of a control.
 
-    ``view``: the figure object (:class:`~jerimun.figures.IKViews`, ...); ``controls``: name ->
-    widget; ``image``: the picture; ``caption``: an HTML line under it; ``widget``: the whole
+    ``view``: the figure object (:class:`~jerimun.views.figures.IKViews`, ...); ``controls``: name
+    -> widget; ``image``: the picture; ``caption``: an HTML line under it; ``widget``: the whole
     box; ``redraws``: how many times the picture was rendered.
     """
 
@@ -120,7 +121,7 @@ class Interactive:
 
 
 def _view3d(arm: Any, wanted: bool | None, **kwargs: Any) -> Any:
-    """An :class:`~jerimun.view3d.ArmView` of ``arm``: always with ``wanted=True`` (anywidget
+    """An :class:`~jerimun.views.view3d.ArmView` of ``arm``: always with ``wanted=True`` (anywidget
     must be installed), never with False, and with None when anywidget is installed."""
     if wanted is False:
         return None
@@ -404,7 +405,8 @@ def played_path(view: Any, controls: dict[str, Any], draw: Callable[[], str], pl
                 arm: Any, view3d: bool | None) -> Interactive:
     """The :class:`Interactive` of a path played pose by pose (``view.poses``, ``.first_refused``
     and a ``"pose"`` slider linked to ``play``), with the pose in 3D and the first refused pose as
-    a red ghost; :func:`path_player` and :func:`jerimun.motion_views.trajectory_player` share it.
+    a red ghost; :func:`path_player` and :func:`jerimun.views.motion_views.trajectory_player` share
+    it.
     """
     v3 = _view3d(arm, view3d,
                  title=translate("the pose on the path; red ghost: the first refused one"))

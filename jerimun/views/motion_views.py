@@ -2,12 +2,12 @@
 played pose by pose.
 
 * :func:`ellipsoid_sliders` (lab 8): the arm under four joint sliders with its tool's velocity
-  ellipsoid (a4's pitch held, :func:`jerimun.kinematics.velocity_ellipsoid`) drawn at the tool,
+  ellipsoid (a4's pitch held, :func:`jerimun.arm.kinematics.velocity_ellipsoid`) drawn at the tool,
   in the figure and in 3D in the browser; it flattens to a disc at a singularity;
 * :func:`trajectory_player` (lab 9): a trajectory (N poses) played pose by pose, every pose
   checked, the first refused one marked (a red ghost in 3D).
 
-Both return a :class:`jerimun.interactive.Interactive` (show it as a cell's last expression;
+Both return a :class:`jerimun.views.interactive.Interactive` (show it as a cell's last expression;
 ``set(...)`` moves a control from code).
 
 >>> view = ellipsoid_sliders(view3d=False)
@@ -59,7 +59,7 @@ def ellipsoid_points(q: Sequence[float], arm: Any = None, scale: float = SCALE_D
 
 
 class EllipsoidFigure:
-    """The arm (:class:`jerimun.plot.ArmPlot`) and its velocity ellipsoid as a wireframe."""
+    """The arm (:class:`jerimun.views.plot.ArmPlot`) and its velocity ellipsoid as a wireframe."""
 
     def __init__(self, q: Sequence[float], arm: Any = None) -> None:
         from jerimun.views.plot import ArmPlot

@@ -1,5 +1,5 @@
-"""The panel's record button (:class:`jerimun.widgets.ArmPanel`): a toggle that records the
-panel's link (:class:`jerimun.recording.Recorder`) to a file, and a line saying where it went.
+"""The panel's record button (:class:`jerimun.views.widgets.ArmPanel`): a toggle that records the
+panel's link (:class:`jerimun.link.recording.Recorder`) to a file, and a line saying where it went.
 
 >>> import os, tempfile
 >>> from jerimun.widgets import ArmPanel

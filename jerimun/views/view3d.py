@@ -124,7 +124,7 @@ def arm_state(
     (row-major, gripper channel at zero so the fingers do not spin), ``g`` the gripper
     opening 0..1, ``q`` the angles (deg), ``ok`` and ``reasons``.
 
-    The points are the validator's own (:func:`jerimun.safety.planar_one`, the arm's plane
+    The points are the validator's own (:func:`jerimun.arm.safety.planar_one`, the arm's plane
     turned by θ1), in plain floats: a slider event cannot afford a numpy call per pose.
 
     >>> s = arm_state(_default_arm(), [0, 0, 0, 0, 45])
@@ -284,7 +284,7 @@ class ArmView(anywidget.AnyWidget):
         reasons: Sequence[str] = (),
     ) -> None:
         """Draw ``q`` with the validity given (no check here): the panel's fast path, the same
-        call as :meth:`jerimun.plot.ArmPlot.update`.  ``redraw`` is accepted for that
+        call as :meth:`jerimun.views.plot.ArmPlot.update`.  ``redraw`` is accepted for that
         likeness: the browser draws on its next frame anyway."""
         qa = np.asarray(q, dtype=float)
         state = arm_state(self.arm, qa, ok, reasons if not ok else (), self.gripper_range)
@@ -459,7 +459,8 @@ class ArmView(anywidget.AnyWidget):
         return len(a)
 
     def show_workspace(self, n: int = 6000, seed: int | None = 0, **kwargs: Any) -> int:
-        """The valid, reachable workspace (:func:`jerimun.workspace.sample`) as a point cloud."""
+        """The valid, reachable workspace (:func:`jerimun.views.workspace_map.sample`) as a point
+        cloud."""
         from jerimun.arm.workspace import sample
 
         return self.show_cloud(sample(self.arm, n, seed=seed).points, **kwargs)

@@ -13,7 +13,7 @@ What it holds:
   sliders in mm solved through IK with a choice of elbow (up/down);
 - a validity light with the validator's reasons: a pose :meth:`Arm.check` refuses is
   drawn in red and never sent; the last valid pose stays commanded;
-- the live 3D arm, drawn in the browser (:class:`jerimun.view3d.ArmView`: the kernel sends
+- the live 3D arm, drawn in the browser (:class:`jerimun.views.view3d.ArmView`: the kernel sends
   a few hundred bytes a change, the browser draws the validator's capsules; orbit, zoom and
   pan with the mouse).  ``view="matplotlib"`` keeps the ipympl plot (only the artists' data
   change, then ``draw_idle``), ``view="inline"`` a PNG picture redrawn on each change (for
@@ -198,7 +198,7 @@ class ArmPanel:
 
     Attributes for lessons and tests: ``q`` (the pose shown), ``commanded`` (the last valid
     pose, the one sent), ``result`` (the validator's answer for ``q``), ``link``, ``plot``
-    (the :class:`~jerimun.view3d.ArmView`, or the :class:`~jerimun.plot.ArmPlot` of the
+    (the :class:`~jerimun.views.view3d.ArmView`, or the :class:`~jerimun.views.plot.ArmPlot` of the
     matplotlib views), ``joint_sliders``, ``xyz_sliders``, ``light``,
     ``status``, ``reported`` (the arm's last reported angles, or None), ``widget``.
     """

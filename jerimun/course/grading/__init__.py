@@ -3,49 +3,61 @@
 
 The run, in order:
 
-- :mod:`jerimun.grading.batch`: :func:`~jerimun.grading.batch.grade`, one class's batch from
+- :mod:`jerimun.course.grading.batch`: :func:`~jerimun.course.grading.batch.grade`, one class's
+batch from
   the submissions folder to the written files.
-- :mod:`jerimun.grading.course`: the instructor's solution notebooks, their answer and check cells.
-- :mod:`jerimun.grading.submissions`: finding, reading and splicing the students' notebooks;
-  :mod:`jerimun.grading.reading` reads each file defensively (no link, no FIFO, a size cap);
-  :mod:`jerimun.grading.lms`: whose each file is (Canvas's and Moodle's download names).
-- :mod:`jerimun.grading.scan`: a static look at answer code for reaches into the grader or kernel;
-  :mod:`jerimun.grading.allow`: the allow-list of what of the kit each answer may use.
-- :mod:`jerimun.grading.outside`: the splice for the verdict given outside the kernel (what the
+- :mod:`jerimun.course.grading.course`: the instructor's solution notebooks, their answer and check
+cells.
+- :mod:`jerimun.course.grading.submissions`: finding, reading and splicing the students' notebooks;
+  :mod:`jerimun.course.grading.reading` reads each file defensively (no link, no FIFO, a size cap);
+  :mod:`jerimun.course.grading.lms`: whose each file is (Canvas's and Moodle's download names).
+- :mod:`jerimun.course.grading.scan`: a static look at answer code for reaches into the grader or
+kernel;
+  :mod:`jerimun.course.grading.allow`: the allow-list of what of the kit each answer may use.
+- :mod:`jerimun.course.grading.outside`: the splice for the verdict given outside the kernel (what
+the
   kernel runs, what the checker runs, which checks a flag costs).
-- :mod:`jerimun.grading.checker`: the trusted checker process that runs the check cells and
+- :mod:`jerimun.course.grading.checker`: the trusted checker process that runs the check cells and
   gives the verdict, with the student's names bound to proxies;
-  :mod:`jerimun.grading.checker_client` starts it beside each kernel;
-  :mod:`jerimun.grading.answer_server` serves its calls in the kernel;
-  :mod:`jerimun.grading.wire` is the channel between them (plain data only).
-- :mod:`jerimun.grading.runner`: runs a batch of spliced notebooks with pytest + nbval.
-- :mod:`jerimun.grading.nbval_plugin`: a pytest plugin beside nbval; records each cell's result
+  :mod:`jerimun.course.grading.checker_client` starts it beside each kernel;
+  :mod:`jerimun.course.grading.answer_server` serves its calls in the kernel;
+  :mod:`jerimun.course.grading.wire` is the channel between them (plain data only).
+- :mod:`jerimun.course.grading.runner`: runs a batch of spliced notebooks with pytest + nbval.
+- :mod:`jerimun.course.grading.nbval_plugin`: a pytest plugin beside nbval; records each cell's
+result
   under the course's stable cell id and notices a kernel that died.
-- :mod:`jerimun.grading.sandbox`: each kernel in a bubblewrap sandbox, with limits (a seccomp
-  filter; a cgroup per kernel where the machine allows it); :mod:`jerimun.grading.cell_limits`:
-  the grader's side of a cell's limits (an output cap, hard deadlines per cell and notebook).
-- :mod:`jerimun.grading.kernel_guard`: the previous grader's (``--verdict kernel``): runs inside
+- :mod:`jerimun.course.grading.sandbox`: each kernel in a bubblewrap sandbox, with limits (a seccomp
+  filter; a cgroup per kernel where the machine allows it);
+  :mod:`jerimun.course.grading.cell_limits`: the grader's side of a cell's limits (an output cap,
+  hard deadlines per cell and notebook).
+- :mod:`jerimun.course.grading.kernel_guard`: the previous grader's (``--verdict kernel``): runs
+inside
   the grading kernel, restores trusted state before every instructor cell and certifies that a
   check cell ran to its end.
-- :mod:`jerimun.grading.distributed`: the same runs on dask.distributed workers.
-- :mod:`jerimun.grading.journal`, :mod:`jerimun.grading.progress`: results kept as they arrive
-  (``--resume``), and a progress bar or log lines; :mod:`jerimun.grading.scratch`: the run's
+- :mod:`jerimun.course.grading.distributed`: the same runs on dask.distributed workers.
+- :mod:`jerimun.course.grading.journal`, :mod:`jerimun.course.grading.progress`: results kept as
+they arrive
+  (``--resume``), and a progress bar or log lines; :mod:`jerimun.course.grading.scratch`: the run's
   locked scratch folder, and the sweep of one a killed run left.
-- :mod:`jerimun.grading.results`: records to rows, and rows to grades.csv, totals.csv, feedback.
+- :mod:`jerimun.course.grading.results`: records to rows, and rows to grades.csv, totals.csv,
+feedback.
 
 The course around it (issue 25):
 
-- :mod:`jerimun.grading.lms`: Canvas's and Moodle's download names and zips, one student per
-  person, which copy is graded (:mod:`jerimun.grading.student_notes` lists the notes it writes,
-  for translation).
-- :mod:`jerimun.grading.course_file`: ``course.toml``: due dates, extensions, the late rule and
-  its rows, hand-grading precision; :mod:`jerimun.grading.roster`: the LMS's own class export.
-- :mod:`jerimun.grading.gradebook`: the CSV Canvas's or Moodle's grade import takes as it is.
-- :mod:`jerimun.grading.regrade`: one student or lab regraded into the class's files in place.
-- :mod:`jerimun.grading.manual`: written answers graded by hand (model answer, rubric), and
-  :mod:`jerimun.grading.similar`: answers alike across students, for a look.
+- :mod:`jerimun.course.grading.lms`: Canvas's and Moodle's download names and zips, one student per
+  person, which copy is graded (:mod:`jerimun.course.grading.student_notes` lists the notes it
+  writes, for translation).
+- :mod:`jerimun.course.grading.course_file`: ``course.toml``: due dates, extensions, the late rule
+and
+  its rows, hand-grading precision; :mod:`jerimun.course.grading.roster`: the LMS's own class
+  export.
+- :mod:`jerimun.course.grading.gradebook`: the CSV Canvas's or Moodle's grade import takes as it is.
+- :mod:`jerimun.course.grading.regrade`: one student or lab regraded into the class's files in
+place.
+- :mod:`jerimun.course.grading.manual`: written answers graded by hand (model answer, rubric), and
+  :mod:`jerimun.course.grading.similar`: answers alike across students, for a look.
 
-- :mod:`jerimun.grading.checks`: the check helpers a lab's check cells call (``check``,
+- :mod:`jerimun.course.grading.checks`: the check helpers a lab's check cells call (``check``,
   ``Cases``, ``expect_close``, ...), in Jupyter and in the grading kernel alike. Released labs
   import them by their public path, ``from jerimun.checking import ...`` (a re-export).
 """

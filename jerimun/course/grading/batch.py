@@ -9,17 +9,18 @@ of its answer cells, found by the stable ids the release wrote:
    check cells of the submission are never read);
 2. the spliced notebooks run under ``pytest --nbval-lax --nbval-current-env`` with a per-cell
    timeout, each in its own kernel, several at a time;
-3. in the kernel, :mod:`jerimun.grading.kernel_guard` restores trusted state before every
+3. in the kernel, :mod:`jerimun.course.grading.kernel_guard` restores trusted state before every
    instructor cell and certifies each check that ran to its end with a fresh nonce, which nbval
    compares with the reference the grader stored; a check earns its points only then;
 4. results are mapped back through the course's cell ids (never nbval's "Cell N" names) into
    ``grades.csv`` (one row per student x lab x check), ``totals.csv`` (one row per student, one
    column per lab) and one feedback file per student and lab.
 
-The parts: :mod:`~jerimun.grading.submissions` (1), :mod:`~jerimun.grading.runner` and
-:mod:`~jerimun.grading.sandbox` (2, or :mod:`~jerimun.grading.distributed` on dask workers),
-:mod:`~jerimun.grading.kernel_guard` (3), :mod:`~jerimun.grading.results` (4), with
-:mod:`~jerimun.grading.journal` and :mod:`~jerimun.grading.progress` for long runs.
+The parts: :mod:`~jerimun.course.grading.submissions` (1), :mod:`~jerimun.course.grading.runner` and
+:mod:`~jerimun.course.grading.sandbox` (2, or :mod:`~jerimun.course.grading.distributed` on dask
+workers), :mod:`~jerimun.course.grading.kernel_guard` (3), :mod:`~jerimun.course.grading.results`
+(4), with :mod:`~jerimun.course.grading.journal` and :mod:`~jerimun.course.grading.progress` for
+long runs.
 
 >>> from jerimun.grading.batch import grade
 >>> grade("no-such-folder", "solutions/")
@@ -219,7 +220,7 @@ def _run(jobs_list: list[_Job], journal: Journal, workdir: Path, *, resume: bool
 def write_alike(review: Path, labs: list[Lab], answers: dict[tuple[str, str], dict[str, str]]
                 ) -> list[Path]:
     """``review/<lab>-alike.md``: per answer cell, students whose code is the same or nearly
-    (:mod:`jerimun.grading.similar`), the released stub and the solution itself set aside."""
+    (:mod:`jerimun.course.grading.similar`), the released stub and the solution itself set aside."""
     from jerimun.course.grading.course import cell_source
     from jerimun.course.grading.similar import normal_code, similar_groups
 
@@ -285,31 +286,31 @@ def grade(submissions: str | Path, course: str | Path, out: str | Path = "grades
     Writes ``out`` (grades.csv), ``totals`` (default: ``totals.csv`` beside it) and ``feedback``
     (default: ``feedback/`` beside it, ``<student>/<lab>.md``). ``keep``: a folder to keep the
     spliced notebooks in (they are otherwise deleted). ``sandbox``: ``"bwrap"`` (each kernel in
-    a :mod:`~jerimun.grading.sandbox`, with ``limits``; refused with advice where it cannot run)
-    or ``"none"``. ``scheduler``: a dask scheduler's address or ``local:N`` to grade on dask
-    workers (:mod:`~jerimun.grading.distributed`) instead of ``jobs`` local processes.
+    a :mod:`~jerimun.course.grading.sandbox`, with ``limits``; refused with advice where it cannot
+    run) or ``"none"``. ``scheduler``: a dask scheduler's address or ``local:N`` to grade on dask
+    workers (:mod:`~jerimun.course.grading.distributed`) instead of ``jobs`` local processes.
     ``resume``: reuse the results a stopped run wrote to ``<out>.journal.jsonl``.
     ``progress``: a stream for progress (a bar on a terminal, lines otherwise), or None.
     ``manual``: score CSV(s) for the written answers, ``review``: where their review files go
-    (default: ``review/`` beside ``out``); see :mod:`jerimun.grading.manual`.
+    (default: ``review/`` beside ``out``); see :mod:`jerimun.course.grading.manual`.
     ``gradebook``: ``"canvas"`` or ``"moodle"``: also write ``gradebook-<format>.csv`` beside
-    ``out``, for the LMS's grade import (:mod:`jerimun.grading.gradebook`).
+    ``out``, for the LMS's grade import (:mod:`jerimun.course.grading.gradebook`).
     ``student``, ``lab``: regrade only that student (name in any case, or LMS user id) and/or
-    lab, and update the class's files beside ``out`` in place (:mod:`jerimun.grading.regrade`);
-    a ``submissions`` folder that is one student's own (it holds the lab notebooks) does the same.
-    ``course_file``: the course's ``course.toml`` (default: beside the solutions, if there):
-    due dates and the late rule, the roster, hand-grading precision
-    (:mod:`jerimun.grading.course_file`).
+    lab, and update the class's files beside ``out`` in place
+    (:mod:`jerimun.course.grading.regrade`); a ``submissions`` folder that is one student's own (it
+    holds the lab notebooks) does the same. ``course_file``: the course's ``course.toml`` (default:
+    beside the solutions, if there): due dates and the late rule, the roster, hand-grading precision
+    (:mod:`jerimun.course.grading.course_file`).
     ``output_cap``: bytes of output one cell may keep on the grader's side (default
-    :data:`~jerimun.grading.cell_limits.OUTPUT_CAP`, 2 MB; past it the cell's output is cut).
+    :data:`~jerimun.course.grading.cell_limits.OUTPUT_CAP`, 2 MB; past it the cell's output is cut).
     ``verdict``: ``"checker"`` (each check runs in a trusted process outside the kernel, which
-    gives the verdict: :mod:`~jerimun.grading.checker`) or ``"kernel"`` (the previous grader:
+    gives the verdict: :mod:`~jerimun.course.grading.checker`) or ``"kernel"`` (the previous grader:
     the check runs in the kernel and certifies itself with a nonce; kept as the benchmark's
     baseline). ``seed``: what the checks' random draws start from (``JERIMUN_CHECK_SEED``;
     None: one drawn from the course's notebooks, so the same course grades the same way),
     written in every row so a regrade with it is identical.
 
-    Every submission is read defensively (:mod:`~jerimun.grading.reading`): whatever one file
+    Every submission is read defensively (:mod:`~jerimun.course.grading.reading`): whatever one file
     is or holds, it becomes that student's ``corrupt`` rows with the reason, never a stopped run.
     A lab that fewer than half of the students handed in is graded for those who did; the others
     get no row for it (an empty cell in totals.csv), and ``report.scope`` says so.

@@ -3,7 +3,7 @@
 nbval reads every message a kernel sends and keeps a cell's outputs in memory, and it waits for
 the kernel to go idle for as long as output keeps coming. A kernel that floods output, or that
 swallows the timeout's interrupt while a thread prints, would hold the grader's pytest process
-(memory) or its whole batch (time). :mod:`~jerimun.grading.nbval_plugin` runs every message
+(memory) or its whole batch (time). :mod:`~jerimun.course.grading.nbval_plugin` runs every message
 through a :class:`CellLimits`:
 
 - **output**: once a cell's outputs pass ``cap`` bytes (default :data:`OUTPUT_CAP`), later

@@ -1,5 +1,5 @@
 """The pytest plugin's side of the trusted checker: start it beside a notebook's kernel, ask it
-for each check's verdict (:mod:`jerimun.grading.checker` is the other side).
+for each check's verdict (:mod:`jerimun.course.grading.checker` is the other side).
 
 Per notebook: a listening Unix socket in the kernel's socket folder (the one host folder the
 sandboxed kernel reaches), whose file the kernel may connect to, and a checker process that

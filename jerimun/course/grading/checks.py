@@ -1,8 +1,8 @@
 """Check helpers for the labs' graded check cells (labs import them as ``jerimun.checking``).
 
 This is the runtime side of the grader: the same code runs when a student runs a check cell in
-Jupyter and inside the grading kernel, where :mod:`~jerimun.grading.kernel_guard` trusts it and
-certifies what it decides. Released labs keep ``from jerimun.checking import ...`` (answers may
+Jupyter and inside the grading kernel, where :mod:`~jerimun.course.grading.kernel_guard` trusts it
+and certifies what it decides. Released labs keep ``from jerimun.checking import ...`` (answers may
 import neither module: the scan flags ``jerimun.grading`` and ``jerimun.checking``), and the
 classes are named ``jerimun.checking.CheckFailed`` and ``jerimun.checking.Cases``, their public
 path.
@@ -1066,7 +1066,8 @@ def _hidden_failure(name: str, kind: str, examples: dict[str, Sequence[Any]]) ->
 
 def _tell_substitute(ns: Any, names: dict[str, Any]) -> list[str]:
     """Where the check runs on the grader's trusted side, its namespace binds the same names in
-    the student's kernel too (:mod:`jerimun.grading.checker`); in Jupyter, nothing to tell."""
+    the student's kernel too (:mod:`jerimun.course.grading.checker`); in Jupyter, nothing to
+    tell."""
     tell = getattr(ns, "substitute", None)
     done: list[str] = []
     if tell is not None:

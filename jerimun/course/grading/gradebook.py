@@ -2,7 +2,7 @@
 
 ``jerimun grade ... --gradebook canvas`` (or ``jerimun gradebook GRADES_DIR --format canvas``)
 writes ``gradebook-canvas.csv`` beside ``grades.csv``; the students' ids come from the roster
-that ``course.toml`` names (the LMS's own export, :mod:`jerimun.grading.roster`).
+that ``course.toml`` names (the LMS's own export, :mod:`jerimun.course.grading.roster`).
 
 Canvas (Grades > Import): the columns ``Student, ID, SIS User ID, SIS Login ID, Section`` as
 its export has them (Canvas finds a student by one of the first three and reads the others), a

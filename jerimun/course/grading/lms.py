@@ -1,6 +1,6 @@
 """Who handed in what: the names Canvas and Moodle give their downloads, and one student per person.
 
-:mod:`~jerimun.grading.submissions` walks the submissions folder and reads the files; this
+:mod:`~jerimun.course.grading.submissions` walks the submissions folder and reads the files; this
 module says, for each name it meets, whose notebook it is and for which lab, and merges the
 copies of one person into one student.
 
@@ -18,8 +18,8 @@ Moodle's participant id), otherwise the name compared without regard to case. Of
 notebooks for one lab the grader keeps Canvas's newest submission id, else the LMS's latest
 copy (``-2`` over ``-1`` over none); a file's modification time is never used (a download resets
 it). The LMS's late marker and, where the download carries it, the time of the submission are
-kept for the late rule (:mod:`jerimun.grading.course_file`). Names that differ only in case or
-accents are reported (:func:`clashes`).
+kept for the late rule (:mod:`jerimun.course.grading.course_file`). Names that differ only in case
+or accents are reported (:func:`clashes`).
 
 >>> n = parse_name("smithbob_LATE_12345_67999_lab1-rotations-1.ipynb", ["lab1-rotations"])
 >>> (n.student, n.lab, n.system, n.user_id, n.submission_id, n.late, n.copy)

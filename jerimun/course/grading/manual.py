@@ -139,7 +139,8 @@ def read_written(path: Path, written: Sequence[Written], *, root: str | Path | N
                  ) -> dict[str, str]:
     """The student's text of each written answer (by id) in notebook ``path``; an answer whose
     cell is missing, or is no longer markdown, is left out. Text is cut to 20,000 characters.
-    The file is read as :func:`~jerimun.grading.reading.load_notebook` reads it (``root``: the
+    The file is read as :func:`~jerimun.course.grading.reading.load_notebook` reads it (``root``:
+    the
     submissions folder); one it refuses gives no answers."""
     from jerimun.course.grading.reading import Unreadable, load_notebook
 
@@ -187,7 +188,7 @@ def read_scores(paths: str | Path | Iterable[str | Path] | None, labs: Sequence[
 
     Each needs the columns student, lab, question and points (comment optional; other columns,
     such as the review sheet's answer, are ignored). A row with empty points is not scored yet.
-    Labs and questions are checked against the course ``labs`` (:class:`~jerimun.grading.
+    Labs and questions are checked against the course ``labs`` (:class:`~jerimun.course.grading.
     course.Lab`), points against 0..max at the course file's ``precision`` ("whole", "half":
     1.5, "hundredths": 1.25; a decimal comma is read too), here, before any grading starts.
     """
@@ -254,8 +255,9 @@ def add_manual_rows(rows: list[Any], labs: Sequence[Any], subs: Sequence[Any],
     """``rows`` (grades.csv's, sorted) with one ``manual`` row per student and written answer
     merged in at the answer's place in the notebook; and the review files written.
 
-    ``subs``: the :class:`~jerimun.grading.submissions.Submission` list of this run; ``scores``
-    from :func:`read_scores`. A score for a student this run does not know raises InvalidInput.
+    ``subs``: the :class:`~jerimun.course.grading.submissions.Submission` list of this run;
+    ``scores`` from :func:`read_scores`. A score for a student this run does not know raises
+    InvalidInput.
     """
     from jerimun.course.grading.results import Row
 

@@ -212,7 +212,7 @@ def _drain(kernel: Any, original: Any, limits: Any, pending: Any, step: float) -
 
 
 def _limits_of(kernel: Any) -> Any:
-    """The kernel's :class:`~jerimun.grading.cell_limits.CellLimits` (made at first use: the
+    """The kernel's :class:`~jerimun.course.grading.cell_limits.CellLimits` (made at first use: the
     notebook's hard deadline counts from then)."""
     from jerimun.course.grading.cell_limits import OUTPUT_CAP, CellLimits
 

@@ -2,8 +2,8 @@
 
 The kernel gets the instructor's given cells and the student's answers, run as in Jupyter (no
 state restored, no name changed), and, where each check cell was, a call that serves the
-checker (:func:`jerimun.grading.answer_server.serve`). The checker
-(:mod:`jerimun.grading.checker`) gets the check cells and the given cells they need, in the
+checker (:func:`jerimun.course.grading.answer_server.serve`). The checker
+(:mod:`jerimun.course.grading.checker`) gets the check cells and the given cells they need, in the
 notebook's ``metadata.jerimun_checker`` (moved to the secret side file before anything runs),
 and binds the student's names as proxies.
 
@@ -94,7 +94,8 @@ def checker_spec(lab: Lab) -> dict[str, Any]:
 
 
 def allow_rules(lab: Lab, cid: str) -> Any:
-    """The allow-list of answer cell ``cid`` (:mod:`jerimun.grading.allow`): what the solution's
+    """The allow-list of answer cell ``cid`` (:mod:`jerimun.course.grading.allow`): what the
+    solution's
     cell uses of the kit, what its metadata's ``allow`` adds, what the checks forbid it."""
     from jerimun.course.grading.allow import Context, forbid_of
 

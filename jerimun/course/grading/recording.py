@@ -9,7 +9,7 @@ gives four rows:
 - ``lab7-recording-replay`` (2): replayed on the simulated arm with the calibration in its
   header, every step is accepted by the validator and done; nothing was refused when recorded;
 - ``lab7-recording-targets`` (2): it reached the targets: the repeatability pose at least
-  :data:`~jerimun.lab7.MIN_ARRIVALS` times, the object taken at PICK and left at PLACE;
+  :data:`~jerimun.course.lab7.MIN_ARRIVALS` times, the object taken at PICK and left at PLACE;
 - ``lab7-recording-repeatability`` (1): ISO 9283 RP computed from its arrivals.
 
 Every message says whether the session ran on the simulated arm or on a real one.
@@ -159,7 +159,7 @@ def grade_recording(notebook: Path | None, *, expect_arm: str | None = None,
 
 
 def kept_copy(notebook: Path) -> Path | None:
-    """The recording the notebook keeps in its outputs (:func:`jerimun.recording.kept`),
+    """The recording the notebook keeps in its outputs (:func:`jerimun.link.recording.kept`),
     written to a scratch file; None when it keeps none. The last one kept wins."""
     from jerimun.course.grading.reading import Unreadable, load_notebook
     from jerimun.link.recording import MIME

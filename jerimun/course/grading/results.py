@@ -325,7 +325,7 @@ def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],
                  students: list[str] | None = None) -> None:
     """``totals.csv`` for a gradebook: one row per student, one column of points per lab.
 
-    A student with no row for a lab (a lab only a few handed in: see :func:`~jerimun.grading.
+    A student with no row for a lab (a lab only a few handed in: see :func:`~jerimun.course.grading.
     batch.grade`) gets an empty cell there, never a 0.
     """
     rows = list(rows)

@@ -6,8 +6,8 @@ file); the chunks run at once. Within a chunk the notebooks run one after anothe
 fresh kernel, the next one's kernel started while the current one runs. The kernels are started
 from this environment's Python, never from the kernelspec a notebook names, with a private
 IPython profile directory and the non-interactive matplotlib backend. With a
-:class:`~jerimun.grading.sandbox.Sandbox`, each kernel runs in it (the pytest processes, which
-hold the hidden checks, stay outside).
+:class:`~jerimun.course.grading.sandbox.Sandbox`, each kernel runs in it (the pytest processes,
+which hold the hidden checks, stay outside).
 """
 
 from __future__ import annotations
@@ -91,7 +91,7 @@ def run_batch(notebooks: list[Path], *, jobs: int, timeout: float, workdir: Path
     notebook, or ended normally), from this thread. ``die_with_parent``: the pytest processes
     are killed if this thread's process dies (a dask worker lost mid-run). ``output_cap``:
     bytes of output one cell may keep in the pytest process (default
-    :data:`~jerimun.grading.cell_limits.OUTPUT_CAP`).
+    :data:`~jerimun.course.grading.cell_limits.OUTPUT_CAP`).
     """
     jobs = max(1, min(jobs, len(notebooks)))
     env = kernel_env(workdir)

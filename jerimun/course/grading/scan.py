@@ -2,9 +2,9 @@
 
 Answer code runs in the same kernel as the checks, so code that is *written to* defeat the grader
 (hooking IPython, reading the running cell, swapping a check's helpers) can in principle succeed
-where the run-time guard (:mod:`jerimun.grading.kernel_guard`) cannot see it. This scan names such
-code before it runs; a lab with a finding is graded 0 and marked ``flagged`` for the instructor to
-read (``jerimun grade --allow-flagged`` keeps the run-time result instead).
+where the run-time guard (:mod:`jerimun.course.grading.kernel_guard`) cannot see it. This scan
+names such code before it runs; a lab with a finding is graded 0 and marked ``flagged`` for the
+instructor to read (``jerimun grade --allow-flagged`` keeps the run-time result instead).
 
 Robot-arm answers need none of this: plain functions, numpy, math and the kit's public API.
 

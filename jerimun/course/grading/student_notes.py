@@ -1,10 +1,10 @@
 """The notes a student's feedback file may carry about their notebook, listed for translation.
 
-The grader appends notes about a submission to its rows (:mod:`~jerimun.grading.submissions`
-reads the notebook, :mod:`~jerimun.grading.lms` picks between copies); the feedback file shows
-them in the student's language. They are written where they arise; this function repeats their
-templates so that :mod:`jerimun.i18n_extract` finds them and ``jerimun/locale/<lang>.po`` has an
-entry for each (a note whose wording changes there and not here is shown in English).
+The grader appends notes about a submission to its rows (:mod:`~jerimun.course.grading.submissions`
+reads the notebook, :mod:`~jerimun.course.grading.lms` picks between copies); the feedback file
+shows them in the student's language. They are written where they arise; this function repeats their
+templates so that :mod:`jerimun.course.i18n.extract` finds them and ``jerimun/locale/<lang>.po``
+has an entry for each (a note whose wording changes there and not here is shown in English).
 
 >>> len(notes()) > 5
 True

@@ -138,7 +138,7 @@ def discover(root: str | Path, labs: list[str], exclude: Iterable[str | Path] = 
 
     ``exclude``: the grader's own outputs (a feedback folder inside ``root`` is no student).
     ``times``: the LMS's submission time of files unpacked from its zip (:func:`lms.unpack`).
-    Whose each file is, and which copy is graded: :mod:`~jerimun.grading.lms`.
+    Whose each file is, and which copy is graded: :mod:`~jerimun.course.grading.lms`.
     A warning that ends in ``skipped`` names a notebook that was not graded. No symbolic link is
     followed: a student folder or notebook that is one, or a notebook that is no regular file
     (a FIFO, a device), is a :class:`Submission` whose ``refused`` says so.
@@ -235,7 +235,7 @@ def read_answers(path: Path, lab: Lab, *, root: str | Path | None = None,
                  limit: int | None = None) -> tuple[dict[str, str], list[str]]:
     """The student's answer cells of ``lab`` by id, plus notes on what was odd about the file.
 
-    The file is read by :func:`~jerimun.grading.reading.load_notebook` (``root``: the
+    The file is read by :func:`~jerimun.course.grading.reading.load_notebook` (``root``: the
     submissions folder it must be inside of, with no symbolic link on the way); anything wrong
     with it raises :class:`Unreadable` with the reason.
     """
@@ -316,8 +316,9 @@ def write_spliced(nb: dict[str, Any], path: Path) -> None:
     """Write a spliced notebook as two files: the notebook without its check cells' code and
     nonces, and ``<path>.secret.json`` with them.
 
-    :mod:`~jerimun.grading.nbval_plugin` reads the secrets back at collection and deletes both
-    files before the kernel starts, so answer code finds neither hidden tests nor nonces on disk.
+    :mod:`~jerimun.course.grading.nbval_plugin` reads the secrets back at collection and deletes
+    both files before the kernel starts, so answer code finds neither hidden tests nor nonces on
+    disk.
     """
     public = copy.deepcopy(nb)
     secrets_: dict[str, Any] = {}
@@ -346,8 +347,8 @@ def splice(lab: Lab, answers: dict[str, str], *,
            output_limit: int = 1_000_000) -> tuple[dict, list[str]]:
     """The instructor's notebook with the student's answers in it, and the scan's findings.
 
-    Every cell becomes one call into :mod:`~jerimun.grading.kernel_guard`; check cells carry a
-    fresh nonce as their reference output, so nbval passes a check only if it printed it.
+    Every cell becomes one call into :mod:`~jerimun.course.grading.kernel_guard`; check cells carry
+    a fresh nonce as their reference output, so nbval passes a check only if it printed it.
     """
     config = dict(lab.guard_config, output_limit=output_limit)
     cells = [_code_cell(_IMPORT + f"_jerimun_kg.install({json.dumps(config, sort_keys=True)!r})",

@@ -55,7 +55,8 @@ def _literals(source: str) -> list[str]:
 
 def string_pairs(english: str, translated: str) -> list[tuple[str, str]]:
     """(English template, translated template) for each string literal that differs between two
-    versions of one code cell (the same program: :func:`jerimun.i18n_notebooks.code_skeleton`)."""
+    versions of one code cell (the same program:
+    :func:`jerimun.course.i18n.notebooks.code_skeleton`)."""
     from jerimun.course.i18n.extract import template_of
 
     en, pt = _literals(english), _literals(translated)

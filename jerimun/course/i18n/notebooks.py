@@ -421,7 +421,8 @@ def _hints_note(lines: list[str], lang: str) -> list[str]:
 
 def released_text(path: Path, lang: str) -> tuple[str, list[Problem]]:
     """The released file for ``path`` in ``lang``: a student lab for a solution notebook (stubs,
-    no hidden tests, by :func:`jerimun.release.release_notebook`), a stripped copy otherwise."""
+    no hidden tests, by :func:`jerimun.course.release.release_notebook`), a stripped copy
+    otherwise."""
     from jerimun.course.release import dumps, release_notebook
 
     nb, problems = translated_notebook(path, lang)

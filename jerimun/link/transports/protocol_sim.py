@@ -1,4 +1,4 @@
-"""``sim://``: a pyserial port with the simulated arm (:class:`jerimun.sim.SimArm`) behind it.
+"""``sim://``: a pyserial port with the simulated arm (:class:`jerimun.link.sim.SimArm`) behind it.
 
     sim://[?baud=N][&drop=P][&corrupt=P][&delay_ms=MS][&seed=S][&time_scale=K][&validate=0]
           [&name=arm-3][&protocol=1][&miscal=SEED][&pot_noise=N]
@@ -10,7 +10,7 @@ pacing). ``drop``/``corrupt``: the probability that a byte is lost or altered, e
 joint limits only. ``name``: the arm's name (default: a new board's, ``jerimun-`` and 4 random
 hex digits). ``protocol=1``: an arm with the old firmware (no name, no NAME). ``miscal=SEED``:
 the servos are miscalibrated (repeatably, from SEED) and ``pot_noise=N``: the master bench's pots
-read N counts of noise; ``port.hardware`` (:class:`jerimun.sim_hardware.Hardware`) reads the
+read N counts of noise; ``port.hardware`` (:class:`jerimun.link.sim_hardware.Hardware`) reads the
 joints' real angles. The simulated arm is ``port.sim``; ``port.unplug()`` makes the port fail as
 a pulled cable does.
 
