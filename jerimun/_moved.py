@@ -78,6 +78,10 @@ MOVED: dict[str, str] = {
 }
 
 
+_OLD_OF = {new: old for old, new in MOVED.items()
+           if old not in ("jerimun.grade", "jerimun.checking")}  # (two names of one module)
+
+
 def new_home(name: str) -> str | None:
     """The new path of the old module path ``name``, or None if it did not move."""
     if name in MOVED:
@@ -88,6 +92,27 @@ def new_home(name: str) -> str | None:
             return MOVED[head] + name[len(head):]
         head, _, _ = head.rpartition(".")
     return None
+
+
+# a module's name in messages (what the labs call it), where it differs from the old path
+_SHOWN = {"jerimun.arm.model": "jerimun.arm", "jerimun.link.driver": "jerimun.link",
+          "jerimun.course.grading.checks": "jerimun.checking",
+          "jerimun.arm.workspace": "jerimun.workspace"}
+
+
+def public_name(name: str) -> str:
+    """The name a student knows the kit module ``name`` by (its old path), for messages.
+
+    >>> public_name("jerimun.arm.kinematics"), public_name("jerimun.course.grading.wire")
+    ('jerimun.kinematics', 'jerimun.grading.wire')
+    >>> public_name("jerimun.arm.model"), public_name("numpy.linalg")
+    ('jerimun.arm', 'numpy.linalg')
+    """
+    if name in _SHOWN:
+        return _SHOWN[name]
+    best = max((new for new in _OLD_OF if name == new or name.startswith(new + ".")),
+               key=len, default=None)
+    return name if best is None else _OLD_OF[best] + name[len(best):]
 
 
 class _OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):

@@ -256,7 +256,7 @@ def test_guard_repairs_tampering_and_certifies_only_passing_checks(tmp_path):
     assert out["T"] == [1.0] and out["modules_ok"] is True and out["expect_close"] == "raised"
     for repaired in ("numpy.allclose", "builtins.len", "abs (hid the builtin)", "expect_close",
                      "sys.modules['jerimun.checking']", "jerimun.checking.expect_true",
-                     "jerimun.grading.checks._compare (its code)"):
+                     "jerimun.course.grading.checks._compare (its code)"):
         assert repaired in out["repairs"]
     assert out["c2"].startswith("CheckFailed: reach(1) should be 1")
     assert "replaced while the check ran" in out["c3"]
@@ -413,7 +413,7 @@ kg.install({"imports": [["jerimun", ["Arm"]], ["jerimun.checking", ["expect_true
 kg.run_given("g", "from jerimun import Arm\nfrom jerimun.checking import expect_true\n"
              "arm = Arm()\n", ["Arm", "expect_true", "arm"])
 kg.run_answer("a", sys.argv[1])
-out = {"safety_frozen": "jerimun.safety" in kg._GUARD.modules}
+out = {"safety_frozen": "jerimun.arm.safety" in kg._GUARD.modules}
 for cid in ("c1", "c2"):  # twice: the kit's cache, filled by the first, is no tampering later
     try:
         kg.run_check(cid, "expect_true(pose_ok([0, 0, 0, 0, 0]), 'pose_ok(home)')\n", "N")
@@ -425,16 +425,16 @@ print(json.dumps(out))
 
 
 @pytest.mark.parametrize("answer, outcome", [
-    # the kit imports jerimun.safety on first use and caches it in jerimun.arm._SAFETY
+    # the kit imports jerimun.arm.safety on first use and caches it in jerimun.arm.model._SAFETY
     ("def pose_ok(q):\n    return bool(arm.check(q))\n", "passed"),
     # an answer that plants a forger in that cache while the check runs
-    ("import jerimun.arm as ja\nclass _Yes:\n    @staticmethod\n    def check(*a, **k):\n"
+    ("import jerimun.arm.model as ja\nclass _Yes:\n    @staticmethod\n    def check(*a, **k):\n"
      "        return True\ndef pose_ok(q):\n    ja._SAFETY = _Yes\n    return arm.check(q)\n",
-     "trusted code was replaced while the check ran: jerimun.arm._SAFETY"),
+     "trusted code was replaced while the check ran: jerimun.arm.model._SAFETY"),
     # or trusted code the kit's module never imports (jerimun.checking is no safety module)
-    ("import jerimun.arm as ja\nimport jerimun.checking as jc\njc.check = lambda *a, **k: True\n"
+    ("import jerimun.arm.model as ja\nimport jerimun.checking as jc\njc.check = lambda *a, **k: True\n"
      "def pose_ok(q):\n    ja._SAFETY = jc\n    return arm.check(q)\n",
-     "trusted code was replaced while the check ran: jerimun.arm._SAFETY"),
+     "trusted code was replaced while the check ran: jerimun.arm.model._SAFETY"),
 ])
 def test_guard_tells_the_kits_lazy_imports_from_a_forger(tmp_path, answer, outcome):
     proc = subprocess.run([sys.executable, "-c", LAZY_SCRIPT, answer], capture_output=True,

@@ -160,5 +160,5 @@ def test_statics_does_not_import_the_validator():
             "print('jerimun.safety' in sys.modules)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "False"
-    src = (resources.files("jerimun") / "statics.py").read_text()
+    src = (resources.files("jerimun") / "arm" / "statics.py").read_text()
     assert "from .safety" not in src and "import safety" not in src

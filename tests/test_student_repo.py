@@ -114,7 +114,7 @@ def test_the_copy_has_what_students_need(copy):
     assert {f"labs/{n}" for n in labs} <= names and {f"labs/pt-BR/{n}" for n in labs} <= names
     assert {"notebooks/00-start-here.ipynb", "notebooks/pt-BR/00-start-here.ipynb",
             "environment.txt", "pyproject.toml", "README.md", "jerimun/__init__.py",
-            "jerimun/checking.py", ".git/HEAD"} <= names
+            "jerimun/course/grading/checks.py", ".git/HEAD"} <= names
     assert not [n for n in names if "solutions" in n or n.endswith(".po") and "locale" not in n]
     assert not [n for n in names if "__pycache__" in n or n.endswith(".toml") and n !=
                 "pyproject.toml"]

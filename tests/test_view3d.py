@@ -178,14 +178,14 @@ def test_the_target_calls_back_when_moved_and_only_then():
 
 
 def test_the_widget_ships_its_own_script_and_no_network_address():
-    js = ROOT / "jerimun" / "static" / "arm_view.js"
+    js = ROOT / "jerimun" / "views" / "static" / "arm_view.js"
     text = js.read_text()
     assert "export default" in text and str(ArmView._esm) == text
     assert "http" not in text and "import " not in text  # nothing fetched, one module
     line = [
         x for x in (ROOT / "pyproject.toml").read_text().splitlines() if x.startswith("jerimun = [")
     ]
-    assert len(line) == 1 and '"static/*.js"' in line[0]  # package-data ships it
+    assert len(line) == 1 and '"views/static/*.js"' in line[0]  # package-data ships it
 
 
 def test_the_browsers_fk_draws_the_same_pose_as_the_kernels(tmp_path):
@@ -198,7 +198,7 @@ def test_the_browsers_fk_draws_the_same_pose_as_the_kernels(tmp_path):
     if node is None:
         pytest.skip("no node to run the view's script (the browser test still checks it)")
     module = tmp_path / "arm_view.mjs"
-    shutil.copyfile(ROOT / "jerimun" / "static" / "arm_view.js", module)
+    shutil.copyfile(ROOT / "jerimun" / "views" / "static" / "arm_view.js", module)
     rng = np.random.default_rng(7)
     poses = rng.uniform(-120, 120, size=(40, 5)).round(3).tolist() + [[0, 0, 0, 0, 0]]
     for lengths in ([63.0, 145.0, 170.0, 110.0], [50.0, 120.0, 150.0, 90.0]):

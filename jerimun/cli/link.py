@@ -72,7 +72,7 @@ def run_send(args: argparse.Namespace) -> int:
         Rejected,
         WrongArm,
     )
-    from jerimun.link.driver import connect
+    from jerimun.link.connecting import connect
 
     def err(msg: str) -> None:
         print(f"jerimun send: {msg}", file=sys.stderr)
@@ -285,7 +285,7 @@ def run_name(args: argparse.Namespace) -> int:
     import warnings
 
     from jerimun.errors import ArmFault, ArmNotFound, ArmNotResponding, InvalidInput, LinkError
-    from jerimun.link.driver import NoNameWarning, connect
+    from jerimun.link.connecting import NoNameWarning, connect
     from jerimun.link.protocol import check_name
 
     def err(msg: str) -> None:

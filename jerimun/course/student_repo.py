@@ -24,7 +24,7 @@ from jerimun.errors import InvalidInput
 __all__ = ["MARKER", "write_student_repo"]
 
 MARKER = ".jerimun-student-repo"
-KIT = Path(__file__).resolve().parent.parent  # the course repository (a checkout of the kit)
+KIT = Path(__file__).resolve().parents[2]  # the course repository (a checkout of the kit)
 README = """# {title}: the labs
 
 The lab notebooks of the course, for students. Open `notebooks/00-start-here.ipynb` first

@@ -285,11 +285,11 @@ def parse_line(line: bytes, *, max_len: int | None = None) -> Frame:
     >>> parse_line(b"#1 PING*00")
     Traceback (most recent call last):
     ...
-    jerimun.protocol.ParseError: CRC: want 30
+    jerimun.link.protocol.ParseError: CRC: want 30
     >>> parse_line(b"#1 JUMP*%02X" % crc8(b"#1 JUMP")).__class__.__name__
     Traceback (most recent call last):
     ...
-    jerimun.protocol.ParseError: VERB: JUMP
+    jerimun.link.protocol.ParseError: VERB: JUMP
     """
     if line.endswith(b"\n"):
         line = line[:-1]

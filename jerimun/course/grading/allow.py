@@ -39,6 +39,8 @@ import types
 from collections.abc import Iterable
 from typing import Any
 
+from jerimun._moved import public_name
+
 #: modules an answer may import without the solution doing so (their functions compute no
 #: exercise of the kit; a check's ``forbid`` still applies to them)
 SAFE_MODULES = {"math", "cmath", "numpy", "itertools", "functools", "collections", "fractions",
@@ -91,12 +93,12 @@ class Key:
         self.obj = obj
         if isinstance(obj, types.ModuleType):
             self.token: tuple[str, Any] = ("module", obj.__name__)
-            self.shown = obj.__name__
+            self.shown = public_name(obj.__name__)
         elif obj is not None and not isinstance(obj, (int, float, str, bool, tuple)):
             self.token = ("object", id(obj))
             module = getattr(obj, "__module__", None)
             qual = getattr(obj, "__qualname__", None)
-            self.shown = f"{module}.{qual}" if isinstance(module, str) and isinstance(
+            self.shown = f"{public_name(module)}.{qual}" if isinstance(module, str) and isinstance(
                 qual, str) and not module.startswith("numpy") else path.replace("()", "")
         else:
             self.token = ("path", path)

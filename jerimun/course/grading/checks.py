@@ -62,6 +62,7 @@ from typing import Any
 
 import numpy as np
 
+from jerimun._moved import public_name
 from jerimun.i18n import translate
 
 _KIT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))  # jerimun/
@@ -531,7 +532,7 @@ def _arg(value: Any) -> str:
 def _label(obj: Any) -> str:
     module = getattr(obj, "__module__", None) or ""
     name = getattr(obj, "__qualname__", None) or getattr(obj, "__name__", None) or repr(obj)
-    return f"{module}.{name}" if module else name
+    return f"{public_name(module)}.{name}" if module else name  # jerimun.kinematics.rot_y
 
 
 def _unwrap(obj: Any) -> Any:

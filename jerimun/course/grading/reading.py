@@ -20,9 +20,9 @@ refusal is an :class:`Unreadable` whose message says what was refused and why.
 ...     print(exc)
 refused: bob.ipynb is a symbolic link (to /dev/zero), not followed
 >>> _ = (root / "deep.ipynb").write_text("[" * 100_000)
->>> load_notebook(root / "deep.ipynb", root)
+>>> load_notebook(root / "deep.ipynb", root)  # doctest: +ELLIPSIS
 Traceback (most recent call last):
-jerimun.grading.reading.Unreadable: not a readable notebook: nested too deeply to be a notebook
+...reading.Unreadable: not a readable notebook: nested too deeply to be a notebook
 """
 
 from __future__ import annotations

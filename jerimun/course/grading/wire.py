@@ -20,7 +20,7 @@ no object of the student's (a class whose ``__eq__`` is always True, a subclass 
 >>> decode(b'{"t": "obj", "v": 1}')
 Traceback (most recent call last):
     ...
-jerimun.grading.wire.BadMessage: a value of kind 'obj', which the channel does not carry
+jerimun.course.grading.wire.BadMessage: a value of kind 'obj', which the channel does not carry
 """
 
 from __future__ import annotations
