@@ -20,9 +20,11 @@ refusal is an :class:`Unreadable` whose message says what was refused and why.
 ...     print(exc)
 refused: bob.ipynb is a symbolic link (to /dev/zero), not followed
 >>> _ = (root / "deep.ipynb").write_text("[" * 100_000)
->>> load_notebook(root / "deep.ipynb", root)  # doctest: +ELLIPSIS
-Traceback (most recent call last):
-...reading.Unreadable: not a readable notebook: nested too deeply to be a notebook
+>>> try:
+...     load_notebook(root / "deep.ipynb", root)
+... except Unreadable as exc:
+...     print(exc)
+not a readable notebook: nested too deeply to be a notebook
 """
 
 from __future__ import annotations
