@@ -39,9 +39,15 @@ def _with_answer(course: Path, answers: dict[str, str]) -> dict:
     return nb
 
 
+# the labs also graded serially (jobs=1): the first, the one whose check drives the arm over a
+# byte stream, and the one with a recording beside it; test_grade_modes.py grades lab 1 serially,
+# in parallel and on dask in both languages
+SERIAL = ("lab1-", "lab6-", "lab7-")
+
+
 @pytest.fixture(scope="module")
 def graded(tmp_path_factory):
-    """One batched parallel run of every submission below, and a serial run of the solutions.
+    """One batched parallel run of every submission below, and a serial run of three solutions.
 
     Students: "solution" (the six solution notebooks), "blank" (the six released labs),
     "right" (per lab, every right variant of test_lab_checks.py at once) and one "shortcutNN"
@@ -57,8 +63,9 @@ def graded(tmp_path_factory):
 
     for course in SOLUTIONS:
         hand_in("solution", course.name, course.read_bytes())
-        (tmp / "alone" / "solution").mkdir(parents=True, exist_ok=True)
-        (tmp / "alone" / "solution" / course.name).write_bytes(course.read_bytes())
+        if course.name.startswith(SERIAL):  # the serial run: three labs (suite time)
+            (tmp / "alone" / "solution").mkdir(parents=True, exist_ok=True)
+            (tmp / "alone" / "solution" / course.name).write_bytes(course.read_bytes())
         # the released lab as a student gets it (labs/ is what they are handed)
         hand_in("blank", course.name, LABS[course.name].read_bytes())
     right: dict[str, dict[str, str]] = {course.name: {} for course in SOLUTIONS}
@@ -97,12 +104,15 @@ def test_every_solution_gets_full_marks_serial_and_in_parallel(graded):
 
     recording = {check for check, _ in CHECKS}
     maximum += sum(points for _, points in CHECKS)
-    for report in (parallel, serial):
-        assert report.total("solution") == maximum, [
+    serial_max = sum(c["metadata"]["jerimun"]["points"] for p in SOLUTIONS for c in _checks(p)
+                     if p.name.startswith(SERIAL)) + sum(points for _, points in CHECKS)
+    for report, most in ((parallel, maximum), (serial, serial_max)):
+        assert report.total("solution") == most, [
             (r.lab, r.check, r.message) for r in report.rows
             if r.student == "solution" and r.status not in ("passed", "manual")]
         graded_rows = [r for r in report.rows if r.student == "solution" and r.status != "manual"]
-        assert len(graded_rows) == sum(len(_checks(p)) for p in SOLUTIONS) + len(recording)
+        labs = [p for p in SOLUTIONS if report is parallel or p.name.startswith(SERIAL)]
+        assert len(graded_rows) == sum(len(_checks(p)) for p in labs) + len(recording)
 
 
 def test_every_released_blank_lab_gets_zero(graded):
@@ -120,7 +130,8 @@ def test_every_released_blank_lab_gets_zero(graded):
 
 def test_serial_and_parallel_runs_give_the_solutions_the_same_rows(graded):
     _, parallel, serial = graded
-    assert [r for r in parallel.rows if r.student == "solution"] == serial.rows
+    assert [r for r in parallel.rows if r.student == "solution"
+            and r.lab.startswith(SERIAL)] == serial.rows and serial.rows
 
 
 def test_the_released_labs_are_what_release_makes_of_the_solutions():

@@ -87,21 +87,22 @@ def test_a_blank_portuguese_lab_runs_and_every_check_fails_saying_so_in_portugue
 
 @pytest.fixture(scope="module")
 def graded(work, tmp_path_factory):
-    """The translated solutions (student "fortaleza") and the English ones ("english") graded
-    in one run by the same grader with the same course, solutions/."""
+    """The translated solutions (student "fortaleza") and the English lab 3 ("english") graded
+    in one run by the same grader with the same course, solutions/. (Every English solution's
+    full marks are test_grade_labs.py's; here the Portuguese ones get each check's points.)"""
     from jerimun.grade import grade
 
     tmp = tmp_path_factory.mktemp("graded")
     subs = tmp / "subs"
-    for student, folder in (("fortaleza", work / "solved"), ("english", ROOT / "solutions")):
-        (subs / student).mkdir(parents=True)
-        for name in NAMES:
-            (subs / student / name).write_bytes((folder / name).read_bytes())
+    (subs / "fortaleza").mkdir(parents=True)
+    for name in NAMES:
+        (subs / "fortaleza" / name).write_bytes((work / "solved" / name).read_bytes())
+    (subs / "english").mkdir()
+    (subs / "english" / "lab3-ik.ipynb").write_bytes((ROOT / "solutions" / "lab3-ik.ipynb")
+                                                     .read_bytes())
     from jerimun import lab7  # lab 7's recorded session, handed in beside its notebook
 
-    lab7.record_session(subs / "english" / "lab7-recording.jsonl")
-    (subs / "fortaleza" / "lab7-recording.jsonl").write_bytes(
-        (subs / "english" / "lab7-recording.jsonl").read_bytes())
+    lab7.record_session(subs / "fortaleza" / "lab7-recording.jsonl")
     # a Portuguese lab 3 with two answers written, one of them the paper's atan(y / x)
     nb = load(PT / "lab3-ik.ipynb")
     for cell in nb["cells"]:
@@ -140,39 +141,42 @@ def test_a_portuguese_submissions_feedback_is_in_portuguese_the_csv_in_english(g
     assert "theta1 in every quadrant" in row.message and "should be 135" in row.message  # CSV
 
 
+def _declared() -> dict[tuple[str, str], int]:
+    """(lab, check) -> points of every graded check of the course, lab 7's recording's too."""
+    from jerimun.grading.recording import CHECKS  # lab 7's recording adds its own rows
+
+    declared = {(p.stem, c["metadata"]["jerimun"]["id"]): c["metadata"]["jerimun"]["points"]
+                for p in SOLUTIONS for c in load(p)["cells"]
+                if c["metadata"]["jerimun"]["role"] == "check"}  # fmt: skip
+    lab7 = next(p.stem for p in SOLUTIONS if p.stem.startswith("lab7"))
+    return declared | {(lab7, check): points for check, points in CHECKS}
+
+
 def test_portuguese_submissions_get_the_english_solutions_marks_check_by_check(graded):
     graded, _ = graded
     rows = {(r.student, r.lab, r.check): (r.points, r.status) for r in graded.rows}
     portuguese = {k[1:]: v for k, v in rows.items() if k[0] == "fortaleza"}
-    english = {k[1:]: v for k, v in rows.items() if k[0] == "english"}
     assert {lab for lab, _ in portuguese} == {Path(n).stem for n in NAMES}
     assert rows["recife", "lab3-ik", "lab3-check-top-view"] == (1, "passed")
-    assert portuguese == english, {k: (v, english.get(k)) for k, v in portuguese.items()
-                                   if english.get(k) != v}  # fmt: skip
-    assert sum(points for points, _ in portuguese.values()) > 0
+    checked = {k: v for k, v in portuguese.items() if v[1] != "manual"}
+    expected = {k: (points, "passed") for k, points in _declared().items()}
+    assert checked == expected, {k: (v, expected.get(k)) for k, v in checked.items()
+                                 if expected.get(k) != v}  # fmt: skip
+    # lab 3, graded in English in the same run: the same rows, the written answer's included
+    english = {k[1:]: v for k, v in rows.items() if k[0] == "english"}
+    assert english and english == {k: v for k, v in portuguese.items() if k[0] == "lab3-ik"}
 
 
 def test_portuguese_submissions_solved_get_full_marks(graded):
     graded, _ = graded
-    maximum = sum(
-        c["metadata"]["jerimun"]["points"]
-        for p in SOLUTIONS for c in load(p)["cells"]
-        if c["metadata"]["jerimun"]["role"] == "check"
-    )  # fmt: skip
-    from jerimun.grading.recording import CHECKS  # lab 7's recording adds its own rows
-
-    maximum += sum(points for _, points in CHECKS)
+    maximum = sum(_declared().values())
     # a written answer is "manual" (0 points until the teacher scores it, not in the maximum)
-    english_lost = [r for r in graded.rows
-                    if r.student == "english" and r.status not in ("passed", "manual")]  # fmt: skip
     assert graded.total("recife") < graded.total("fortaleza", "lab3-ik")
     pending = {(r.lab, r.check) for r in graded.rows
                if r.student == "fortaleza" and r.status == "manual"}  # fmt: skip
-    assert pending == {(r.lab, r.check) for r in graded.rows
-                       if r.student == "english" and r.status == "manual"} and pending  # fmt: skip
-    if english_lost:  # not a translation matter: the English solution itself loses them
-        pytest.xfail(f"the grader takes points from the English solution too: {english_lost}")
-    assert graded.total("fortaleza") == maximum
+    assert {(lab, check) for lab, check in pending if lab == "lab3-ik"} == {
+        (r.lab, r.check) for r in graded.rows if r.student == "english" and r.status == "manual"}
+    assert pending and graded.total("fortaleza") == maximum
 
 
 # ---- a wrong answer gets its feedback in Portuguese ------------------------------------------
