@@ -27,8 +27,10 @@ import urllib.parse
 
 from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 
+from jerimun.link.transports.no_modem import NoModemLines
 
-class Serial(SerialBase):
+
+class Serial(NoModemLines, SerialBase):
     """A serial port whose line is a connected stream socket (``fd://<descriptor>``)."""
 
     BAUDRATES = (1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
@@ -134,28 +136,3 @@ class Serial(SerialBase):
 
     def cancel_read(self) -> None:
         self._cancel.set()
-
-    def _update_break_state(self) -> None:
-        pass
-
-    def _update_rts_state(self) -> None:
-        pass
-
-    def _update_dtr_state(self) -> None:
-        pass
-
-    @property
-    def cts(self) -> bool:
-        return True
-
-    @property
-    def dsr(self) -> bool:
-        return True
-
-    @property
-    def ri(self) -> bool:
-        return False
-
-    @property
-    def cd(self) -> bool:
-        return True

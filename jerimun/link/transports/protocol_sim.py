@@ -35,6 +35,7 @@ from serial.serialutil import PortNotOpenError, SerialBase, SerialException
 from jerimun.link.protocol import PROTOCOL_VERSION, name_error
 from jerimun.link.sim import Endpoint, SimArm
 from jerimun.link.sim_hardware import from_url_options
+from jerimun.link.transports.no_modem import NoModemLines
 
 _OPTIONS = (
     "baud", "drop", "corrupt", "delay_ms", "seed", "time_scale", "validate", "name", "protocol",
@@ -42,7 +43,7 @@ _OPTIONS = (
 )
 
 
-class Serial(SerialBase):
+class Serial(NoModemLines, SerialBase):
     """A serial port to a simulated arm (see the module docstring for the URL)."""
 
     BAUDRATES = (1200, 2400, 4800, 9600, 19200, 38400, 57600, 115200, 230400, 460800, 921600)
@@ -200,28 +201,3 @@ class Serial(SerialBase):
     def cancel_read(self) -> None:
         """Make a blocked :meth:`read` return now (what it has so far), as pyserial's do."""
         self._wake.set()
-
-    def _update_break_state(self) -> None:
-        pass
-
-    def _update_rts_state(self) -> None:
-        pass
-
-    def _update_dtr_state(self) -> None:
-        pass
-
-    @property
-    def cts(self) -> bool:
-        return True
-
-    @property
-    def dsr(self) -> bool:
-        return True
-
-    @property
-    def ri(self) -> bool:
-        return False
-
-    @property
-    def cd(self) -> bool:
-        return True
