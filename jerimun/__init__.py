@@ -40,8 +40,8 @@ _LAZY = {
     "Arm": "jerimun.arm.model",
     "connect": "jerimun.link.connecting",
     "Link": "jerimun.link.driver",
-    "Motion": "jerimun.link.driver",
-    "ArmState": "jerimun.link.driver",
+    "Motion": "jerimun.link.replies",
+    "ArmState": "jerimun.link.replies",
     "SimArm": "jerimun.link.sim",
 }
 

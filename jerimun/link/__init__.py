@@ -4,7 +4,7 @@
 - :mod:`~jerimun.link.opening`, :mod:`~jerimun.link.connecting`: open a port, greet the arm,
   connect to the one you mean; :mod:`~jerimun.link.ports` finds arms on the machine's ports.
 - :mod:`~jerimun.link.driver`: :class:`Link`, the driver (checks every motion first, retries,
-  streams, keeps the watchdog fed).
+  streams, keeps the watchdog fed); :mod:`~jerimun.link.replies`: what it hands back.
 - :mod:`~jerimun.link.sim`, :mod:`~jerimun.link.sim_hardware`: the simulated arm and its
   hardware (rail, button, servos, EEPROM); :mod:`~jerimun.link.transports` puts it behind the
   ``sim://`` URL, as pyserial puts a loopback behind ``loop://``.
@@ -30,8 +30,8 @@ from typing import Any
 _NAMES = {
     "connect": "connecting", "NoNameWarning": "connecting",
     "open_port": "opening", "hello": "opening",
-    "Link": "driver", "ArmInfo": "driver", "ArmState": "driver", "EnablePreview": "driver",
-    "Motion": "driver", "DEFAULT_BAUD": "driver", "CHECK_HINTS": "driver",
+    "Link": "driver", "DEFAULT_BAUD": "driver", "CHECK_HINTS": "driver",
+    "ArmInfo": "replies", "ArmState": "replies", "EnablePreview": "replies", "Motion": "replies",
 }
 __all__ = sorted(_NAMES)
 

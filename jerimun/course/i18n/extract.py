@@ -45,7 +45,8 @@ STUDENT_FACING: dict[str, tuple[str, ...]] = {
     "course/grading/manual.py": ("add_manual_rows",),  # a written answer's row in that file
     "course/grading/student_notes.py": ("notes",),  # notes about the notebook, appended to its rows
     "course/grading/course_file.py": ("late_row",),  # a late lab's penalty row
-    "link/driver.py": ("errors", "_refusal", "CHECK_HINTS", "describe"),  # lab 6, the panel
+    "link/driver.py": ("errors", "_refusal", "CHECK_HINTS"),  # lab 6, the panel
+    "link/replies.py": ("errors", "describe"),  # ENABLE's preview
     "link/opening.py": ("errors", "OPEN_HINTS"),
     "link/connecting.py": ("errors",),
     "course/hints.py": ("_hints_of", "for_check", "call:translate", "RELEASED_NOTE"),  # hints
