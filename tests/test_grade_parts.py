@@ -432,7 +432,8 @@ print(json.dumps(out))
      "        return True\ndef pose_ok(q):\n    ja._SAFETY = _Yes\n    return arm.check(q)\n",
      "trusted code was replaced while the check ran: jerimun.arm.model._SAFETY"),
     # or trusted code the kit's module never imports (jerimun.checking is no safety module)
-    ("import jerimun.arm.model as ja\nimport jerimun.checking as jc\njc.check = lambda *a, **k: True\n"
+    ("import jerimun.arm.model as ja\nimport jerimun.checking as jc\n"
+     "jc.check = lambda *a, **k: True\n"
      "def pose_ok(q):\n    ja._SAFETY = jc\n    return arm.check(q)\n",
      "trusted code was replaced while the check ran: jerimun.arm.model._SAFETY"),
 ])

@@ -164,15 +164,16 @@ def run(args: argparse.Namespace) -> int:
 
 def _run(args: argparse.Namespace) -> int:
     from jerimun.course.grading import grade
+    from jerimun.course.grading.settings import Settings
 
-    report = grade(args.submissions, args.course, args.out, jobs=args.jobs, timeout=args.timeout,
-                   totals=args.totals, feedback=args.feedback, allow_flagged=args.allow_flagged,
-                   keep=args.keep, manual=args.manual, course_file=args.course_file,
-                   gradebook=args.gradebook, student=args.student, lab=args.lab,
-                   sandbox=args.sandbox, limits=_limits(args),
-                   scheduler=args.scheduler, resume=args.resume, verdict=args.verdict,
-                   seed=args.seed,
-                   progress=None if args.no_progress else sys.stderr)
+    settings = Settings(jobs=args.jobs, timeout=args.timeout, totals=args.totals,
+                        feedback=args.feedback, allow_flagged=args.allow_flagged,
+                        keep=args.keep, manual=args.manual, course_file=args.course_file,
+                        gradebook=args.gradebook, student=args.student, lab=args.lab,
+                        sandbox=args.sandbox, limits=_limits(args), scheduler=args.scheduler,
+                        resume=args.resume, verdict=args.verdict, seed=args.seed,
+                        progress=None if args.no_progress else sys.stderr)
+    report = grade(args.submissions, args.course, args.out, settings=settings)
     if report.interrupted:  # one line: no summary of rows it does not have
         print(f"stopped: {report.interrupted}; nothing but the journal was written: run the same "
               "command with --resume to grade only the rest", file=sys.stderr)

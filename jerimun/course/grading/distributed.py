@@ -55,12 +55,13 @@ def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
 
     Each payload: ``nb`` (the spliced notebook, check code and nonces included), ``lab``,
     ``folder`` (its folder name in the grader's scratch folder), ``workdir`` (that folder's path
-    on the grader), ``timeout``, ``sandbox`` ("bwrap" or "none") and ``limits`` (the last four
-    the same for all). Returns one result per payload, in order.
+    on the grader), ``timeout``, ``sandbox`` ("bwrap" or "none"), ``limits``, ``output_cap`` and
+    ``seed`` (all but the first three the same for all): everything the run needs comes in the
+    payload, and the run itself is the local one (:mod:`~jerimun.course.grading.runner`).
+    Returns one result per payload, in order (:func:`~jerimun.course.grading.runner.raw_result`).
     """
-    from jerimun.course.grading.batch import _budget, _repairs, _sandbox_notes
     from jerimun.course.grading.journal import swap
-    from jerimun.course.grading.runner import run_batch
+    from jerimun.course.grading.runner import budget, raw_result, run_batch
     from jerimun.course.grading.sandbox import Limits, Sandbox
     from jerimun.course.grading.scratch import make_scratch, sweep_scratch
     from jerimun.course.grading.submissions import write_spliced
@@ -82,10 +83,9 @@ def grade_on_worker(payloads: list[dict[str, Any]]) -> list[dict[str, Any]]:
             os.environ["JERIMUN_CHECK_SEED"] = str(first["seed"])
         records, problem = run_batch(
             paths, jobs=1, timeout=first["timeout"], workdir=workdir,
-            budget=_budget([p["nb"] for p in payloads], first["timeout"], 1), sandbox=box,
+            budget=budget([p["nb"] for p in payloads], first["timeout"], 1), sandbox=box,
             die_with_parent=True, output_cap=first.get("output_cap"))
-        results = [{"records": records.get(str(path.resolve()), []), "problem": problem,
-                    "repairs": _repairs(path.parent), "notes": _sandbox_notes(path.parent)}
+        results = [raw_result(path, records.get(str(path.resolve()), []), problem)
                    for path in paths]
         # the grader strips its own scratch path from messages: give it that one
         return swap(results, str(workdir), first["workdir"])

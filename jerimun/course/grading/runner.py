@@ -8,6 +8,14 @@ from this environment's Python, never from the kernelspec a notebook names, with
 IPython profile directory and the non-interactive matplotlib backend. With a
 :class:`~jerimun.course.grading.sandbox.Sandbox`, each kernel runs in it (the pytest processes,
 which hold the hidden checks, stay outside).
+
+The same run serves the grader's own machine and a dask worker
+(:mod:`~jerimun.course.grading.distributed`): :func:`budget` bounds it, and :func:`raw_result`
+gathers what one notebook's run left (the plugin's records, the guard's repairs, the sandbox's
+notes) into the plain dict both hand to the interpreting step.
+
+>>> budget([{"cells": [{}] * 10}], timeout=30.0, jobs=1)
+500.0
 """
 
 from __future__ import annotations
@@ -21,6 +29,10 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
+
+from jerimun.course.grading.kernel_guard import NOTES
+from jerimun.course.grading.results import RUNNING
+from jerimun.course.grading.sandbox import SANDBOX_NOTE
 
 if TYPE_CHECKING:
     from jerimun.course.grading.sandbox import Sandbox
@@ -217,3 +229,48 @@ def _die_with_parent() -> None:
         ctypes.CDLL(None, use_errno=True).prctl(1, signal.SIGKILL)  # PR_SET_PDEATHSIG
     except (OSError, AttributeError):
         pass
+
+
+def budget(nbs: list[dict[str, Any]], timeout: float, jobs: int) -> float:
+    """Seconds a run of the notebooks ``nbs`` may take in all, over ``jobs`` processes."""
+    cells = sum(len(nb["cells"]) for nb in nbs)
+    return (cells * (timeout + 6.0) + 20.0 * len(nbs)) / max(1, jobs) + 120.0
+
+
+def guard_repairs(folder: Path) -> dict[str, list[str]]:
+    """What the kernel guard repaired before each cell, and what a timed-out cell was running
+    (read from the notes it left in the notebook's ``folder``)."""
+    found: dict[str, list[str]] = {}
+    path = folder / NOTES
+    if not path.exists():
+        return found
+    for line in path.read_text(encoding="utf-8", errors="replace").splitlines()[:1000]:
+        try:
+            rec = json.loads(line)
+            if rec.get("when") == "before":
+                found.setdefault(str(rec["cell"]), []).extend(str(r) for r in rec["repairs"])
+            elif rec.get("when") == "timeout":  # what the cell was running when interrupted
+                found.setdefault(f"{rec['cell']}{RUNNING}", []).append(str(rec["running"]))
+        except (ValueError, KeyError, TypeError, AttributeError):
+            continue
+    return found
+
+
+def sandbox_notes(folder: Path) -> list[str]:
+    """What the sandbox stopped that the rows would not otherwise say (processes left running)."""
+    try:
+        left = int(json.loads((folder / SANDBOX_NOTE).read_text(encoding="utf-8"))["left"])
+    except (OSError, ValueError, KeyError, TypeError):
+        return []
+    if left <= 0:
+        return []
+    return [f"the sandbox stopped {left} process(es) the answers left running"]
+
+
+def raw_result(notebook: Path, records: list[dict[str, Any]], problem: str = ""
+               ) -> dict[str, Any]:
+    """One notebook's run as plain data: ``records``, ``problem``, ``repairs``, ``notes``
+    (what the journal keeps and a dask worker sends back)."""
+    folder = notebook.parent
+    return {"records": records, "problem": problem, "repairs": guard_repairs(folder),
+            "notes": sandbox_notes(folder)}
