@@ -1,65 +1,61 @@
 """The autograder, in one package: ``jerimun grade`` is its command, :func:`grade` its one entry
 (``from jerimun.course.grading import grade``; the old path ``jerimun.grade`` is this package).
 
-The run, in order:
+:func:`~jerimun.course.grading.batch.grade` is a short function: it makes one
+:class:`~jerimun.course.grading.settings.Settings` (every option, checked once) and calls the
+steps of :mod:`jerimun.course.grading.steps` in order, each a module with one entry, each handing
+the next a plain object. Open the step a fault belongs to, then the module doing its work:
 
-- :mod:`jerimun.course.grading.batch`: :func:`~jerimun.course.grading.batch.grade`, one class's
-batch from
-  the submissions folder to the written files.
-- :mod:`jerimun.course.grading.course`: the instructor's solution notebooks, their answer and check
-cells.
-- :mod:`jerimun.course.grading.submissions`: finding, reading and splicing the students' notebooks;
-  :mod:`jerimun.course.grading.reading` reads each file defensively (no link, no FIFO, a size cap);
-  :mod:`jerimun.course.grading.lms`: whose each file is (Canvas's and Moodle's download names).
-- :mod:`jerimun.course.grading.scan`: a static look at answer code for reaches into the grader or
-kernel;
-  :mod:`jerimun.course.grading.allow`: the allow-list of what of the kit each answer may use.
-- :mod:`jerimun.course.grading.outside`: the splice for the verdict given outside the kernel (what
-the
-  kernel runs, what the checker runs, which checks a flag costs).
-- :mod:`jerimun.course.grading.checker`: the trusted checker process that runs the check cells and
-  gives the verdict, with the student's names bound to proxies;
-  :mod:`jerimun.course.grading.checker_client` starts it beside each kernel;
-  :mod:`jerimun.course.grading.answer_server` serves its calls in the kernel;
-  :mod:`jerimun.course.grading.wire` is the channel between them (plain data only).
-- :mod:`jerimun.course.grading.runner`: runs a batch of spliced notebooks with pytest + nbval.
-- :mod:`jerimun.course.grading.nbval_plugin`: a pytest plugin beside nbval; records each cell's
-result
-  under the course's stable cell id and notices a kernel that died.
-- :mod:`jerimun.course.grading.sandbox`: each kernel in a bubblewrap sandbox, with limits (a seccomp
-  filter; a cgroup per kernel where the machine allows it);
-  :mod:`jerimun.course.grading.cell_limits`: the grader's side of a cell's limits (an output cap,
-  hard deadlines per cell and notebook).
-- :mod:`jerimun.course.grading.kernel_guard`: the previous grader's (``--verdict kernel``): runs
-inside
-  the grading kernel, restores trusted state before every instructor cell and certifies that a
-  check cell ran to its end.
-- :mod:`jerimun.course.grading.distributed`: the same runs on dask.distributed workers.
-- :mod:`jerimun.course.grading.journal`, :mod:`jerimun.course.grading.progress`: results kept as
-they arrive
-  (``--resume``), and a progress bar or log lines; :mod:`jerimun.course.grading.scratch`: the run's
-  locked scratch folder, and the sweep of one a killed run left.
-- :mod:`jerimun.course.grading.results`: records to rows, and rows to grades.csv, totals.csv,
-feedback.
+1. **discover** what is to be graded: :mod:`~jerimun.course.grading.steps.discover`
+   (``find_work`` -> ``Work``). The work: :mod:`~jerimun.course.grading.course` (the instructor's
+   solution notebooks, their answer and check cells), :mod:`~jerimun.course.grading.course_file`
+   (``course.toml``: due dates, extensions, the late rule, hand-grading precision) and
+   :mod:`~jerimun.course.grading.roster` (the LMS's class export),
+   :mod:`~jerimun.course.grading.submissions` (finding the students' notebooks),
+   :mod:`~jerimun.course.grading.lms` (whose each file is: Canvas's and Moodle's download names
+   and zips; :mod:`~jerimun.course.grading.student_notes` lists the notes it writes),
+   :mod:`~jerimun.course.grading.regrade` (one student or lab), the sandbox's plan.
+2. **read** each submission's answer cells: :mod:`~jerimun.course.grading.steps.read`
+   (``read_all`` -> ``Reading``); :mod:`~jerimun.course.grading.reading` reads each file
+   defensively (no link, no FIFO, a size cap); an unreadable one is its ``corrupt`` rows.
+3. **scan and splice** the answers into the instructor's notebook:
+   :mod:`~jerimun.course.grading.steps.splice` (``splice_all`` -> ``Spliced``, one job per
+   notebook). The work: :mod:`~jerimun.course.grading.scan` (a static look at answer code for
+   reaches into the grader or kernel) and :mod:`~jerimun.course.grading.allow` (what of the kit
+   each answer may use); :mod:`~jerimun.course.grading.outside` (the splice for the verdict given
+   outside the kernel: what the kernel runs, what the checker runs, which checks a flag costs).
+4. **run** the spliced notebooks: :mod:`~jerimun.course.grading.steps.run` (``run_all`` ->
+   ``Ran``). The work: :mod:`~jerimun.course.grading.runner` (pytest + nbval, a kernel each,
+   several at a time; the raw result of each notebook),
+   :mod:`~jerimun.course.grading.nbval_plugin` (records each cell's result under the course's
+   stable cell id, notices a kernel that died), :mod:`~jerimun.course.grading.sandbox` (each
+   kernel in bubblewrap, with limits: seccomp, a cgroup where the machine allows it) and
+   :mod:`~jerimun.course.grading.cell_limits` (an output cap, hard deadlines per cell and
+   notebook), :mod:`~jerimun.course.grading.checker` (the trusted process that runs the check
+   cells and gives the verdict; :mod:`~jerimun.course.grading.checker_client` starts it beside
+   each kernel, :mod:`~jerimun.course.grading.answer_server` serves its calls in the kernel,
+   :mod:`~jerimun.course.grading.wire` is the channel between them),
+   :mod:`~jerimun.course.grading.kernel_guard` (the previous grader's, ``verdict="kernel"``:
+   restores trusted state in the kernel and certifies that a check ran to its end),
+   :mod:`~jerimun.course.grading.distributed` (the same run on dask workers: a task's payload
+   carries all it needs), :mod:`~jerimun.course.grading.journal` (results kept as they arrive,
+   ``--resume``), :mod:`~jerimun.course.grading.progress`, :mod:`~jerimun.course.grading.scratch`
+   (the run's locked scratch folder, and the sweep of one a killed run left).
+5. **interpret** records to rows: :mod:`~jerimun.course.grading.steps.interpret`
+   (``interpret_all`` -> rows); the work: :mod:`~jerimun.course.grading.results`.
+6. **write** the files: :mod:`~jerimun.course.grading.steps.write` (``write_all`` ->
+   ``GradeReport``): grades.csv, totals.csv and feedback (:mod:`~jerimun.course.grading.results`),
+   the rows the course adds (:mod:`~jerimun.course.grading.recording`: lab 7's recording;
+   :mod:`~jerimun.course.grading.manual`: written answers graded by hand; the late rows of
+   :mod:`~jerimun.course.grading.course_file`), answers alike across students for a look
+   (:mod:`~jerimun.course.grading.similar`), the CSV Canvas's or Moodle's grade import takes
+   (:mod:`~jerimun.course.grading.gradebook`), a Portuguese lab's feedback in Portuguese
+   (:mod:`jerimun.course.i18n.feedback`).
 
-The course around it (issue 25):
-
-- :mod:`jerimun.course.grading.lms`: Canvas's and Moodle's download names and zips, one student per
-  person, which copy is graded (:mod:`jerimun.course.grading.student_notes` lists the notes it
-  writes, for translation).
-- :mod:`jerimun.course.grading.course_file`: ``course.toml``: due dates, extensions, the late rule
-and
-  its rows, hand-grading precision; :mod:`jerimun.course.grading.roster`: the LMS's own class
-  export.
-- :mod:`jerimun.course.grading.gradebook`: the CSV Canvas's or Moodle's grade import takes as it is.
-- :mod:`jerimun.course.grading.regrade`: one student or lab regraded into the class's files in
-place.
-- :mod:`jerimun.course.grading.manual`: written answers graded by hand (model answer, rubric), and
-  :mod:`jerimun.course.grading.similar`: answers alike across students, for a look.
-
-- :mod:`jerimun.course.grading.checks`: the check helpers a lab's check cells call (``check``,
-  ``Cases``, ``expect_close``, ...), in Jupyter and in the grading kernel alike. Released labs
-  import them by their public path, ``from jerimun.checking import ...`` (a re-export).
+Beside the pipeline: :mod:`~jerimun.course.grading.checks`, the check helpers a lab's check
+cells call (``check``, ``Cases``, ``expect_close``, ...), in Jupyter and in the grading kernel
+alike. Released labs import them by their public path, ``from jerimun.checking import ...`` (a
+re-export).
 """
 
 from __future__ import annotations
@@ -71,6 +67,7 @@ from typing import Any
 # ``jerimun.checking`` imports this package, and must not load the whole grader
 _NAMES = {
     "grade": "batch",
+    "Settings": "settings",
     **{name: "results" for name in ("COLUMNS", "STATUSES", "GradeReport", "Row", "interpret",
                                     "write_feedback", "write_grades", "write_outputs",
                                     "write_totals")},
