@@ -13,7 +13,8 @@ gives four rows:
 - ``lab7-recording-repeatability`` (1): ISO 9283 RP computed from its arrivals.
 
 Every message says whether the session ran on the simulated arm or on a real one.
-:func:`recording_rows` makes the rows of a whole batch (the one hook in ``batch.grade``).
+:func:`recording_rows` makes the rows of a whole batch (the one hook in the write step,
+:mod:`~jerimun.course.grading.steps.write`).
 """
 
 from __future__ import annotations
@@ -232,7 +233,7 @@ def _grade(path: Path, notebook: Path | None, expect_arm: str | None
 
 def recording_rows(subs: Iterable[Any], labs: dict[str, Any]) -> list[Row]:
     """The recording's rows for every lab 7 submission in ``subs`` (none if lab 7 is not
-    graded): the hook ``batch.grade`` calls once, after the notebooks' rows are made."""
+    graded): the hook the write step calls once, after the notebooks' rows are made."""
     if LAB not in labs:
         return []
     out = []

@@ -325,8 +325,8 @@ def write_totals(fh: IO[str], rows: Iterable[Row], labs: list[str],
                  students: list[str] | None = None) -> None:
     """``totals.csv`` for a gradebook: one row per student, one column of points per lab.
 
-    A student with no row for a lab (a lab only a few handed in: see :func:`~jerimun.course.grading.
-    batch.grade`) gets an empty cell there, never a 0.
+    A student with no row for a lab (a lab only a few handed in: see
+    :mod:`~jerimun.course.grading.steps.discover`) gets an empty cell there, never a 0.
     """
     rows = list(rows)
     students = students or sorted({r.student for r in rows})

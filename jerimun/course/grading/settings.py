@@ -52,8 +52,9 @@ class Settings:
     review files go (None: beside ``out``). ``allow_flagged``: keep the run-time result of
     answers the static scan flags. ``output_limit``: bytes of an answer's stored output kept in
     the spliced notebook. ``keep``: a folder to keep the spliced notebooks in. ``sandbox``:
-    ``"bwrap"`` or ``"none"``; ``limits``: the sandbox's :class:`~jerimun.course.grading.
-    sandbox.Limits` (None: the defaults, with a CPU limit from the course). ``scheduler``: a
+    ``"bwrap"`` or ``"none"``; ``limits``: the sandbox's
+    :class:`~jerimun.course.grading.sandbox.Limits` (None: the defaults, with a CPU limit from
+    the course). ``scheduler``: a
     dask scheduler's address or ``local:N``. ``resume``: reuse the journal of a stopped run.
     ``progress``: a stream for progress, or None. ``manual``: score CSV(s) for written answers.
     ``course_file``: the course's ``course.toml`` (None: beside the solutions, if there).
