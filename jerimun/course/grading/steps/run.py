@@ -22,7 +22,7 @@ from __future__ import annotations
 
 import os
 import shutil
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass
 from pathlib import Path
@@ -33,6 +33,7 @@ from jerimun.course.grading.journal import Journal
 from jerimun.course.grading.progress import Progress
 from jerimun.course.grading.runner import PEAK_SUFFIX, budget, raw_result, run_batch
 from jerimun.course.grading.scratch import make_scratch, sweep_scratch
+from jerimun.course.grading.settings import Settings
 from jerimun.course.grading.steps.discover import Work
 from jerimun.course.grading.submissions import Submission, write_spliced
 
@@ -59,6 +60,10 @@ class Ran:
     interrupted: str
     resumed: int
     peak: float = 0.0
+
+
+#: called with a job and its raw result as each arrives
+Arrived = Callable[["Job", dict[str, Any]], None]
 
 
 @contextmanager
@@ -141,7 +146,7 @@ def _run(work: Work, jobs_list: list[Job], journal: Journal, workdir: Path,
     return Ran(outcome, interrupted, resumed)
 
 
-def _on_dask(todo: list[Job], settings: Any, workdir: Path, arrived: Any,
+def _on_dask(todo: list[Job], settings: Settings, workdir: Path, arrived: Arrived,
              events: list[str]) -> str:
     """Every job on the dask workers; why the run stopped early, or ""."""
     limits = settings.limits
@@ -162,7 +167,7 @@ def _on_dask(todo: list[Job], settings: Any, workdir: Path, arrived: Any,
     return interrupted
 
 
-def _here(todo: list[Job], work: Work, workdir: Path, arrived: Any,
+def _here(todo: list[Job], work: Work, workdir: Path, arrived: Arrived,
           outcome: dict[str, dict[str, Any]]) -> None:
     """Every job on this machine, ``settings.jobs`` pytest processes at once."""
     settings = work.settings
