@@ -86,3 +86,26 @@ def test_the_exit_codes_are_in_help(capsys):
     for code in EXIT_CODES:
         assert f"  {code}  " in text
     assert "the grader crashed" in text and "--resume" in text
+
+
+def test_relative_paths_from_the_working_folder_grade_as_absolute_ones(tmp_path):
+    """``jerimun grade subs --course course`` run in the class's folder, as the guide says: the
+    submissions and the course given relative to where the command runs (a run that read them
+    against the absolute path of each file marked every notebook corrupt)."""
+    import shutil
+    import subprocess
+    import sys
+
+    root = Path(__file__).resolve().parent.parent
+    (tmp_path / "course").mkdir()
+    shutil.copy(root / "solutions" / "lab1-rotations.ipynb", tmp_path / "course")
+    (tmp_path / "subs" / "ann").mkdir(parents=True)
+    shutil.copy(root / "solutions" / "lab1-rotations.ipynb", tmp_path / "subs" / "ann")
+    done = subprocess.run([sys.executable, "-m", "jerimun.cli", "grade", "subs", "--course",
+                           "course", "--out", "out/grades.csv", "--sandbox", "none"],
+                          cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert done.returncode in (0, 1), done.stderr[-2000:]
+    rows = (tmp_path / "out" / "grades.csv").read_text(encoding="utf-8").splitlines()[1:]
+    assert rows and not [r for r in rows if ",corrupt," in r], rows[:3]
+    totals = (tmp_path / "out" / "totals.csv").read_text(encoding="utf-8").splitlines()
+    assert totals[1].split(",")[:2] == ["ann", "10"], totals

@@ -77,14 +77,14 @@ def _check_path(path: Path, root: Path | None) -> os.stat_result:
     """``lstat`` of ``path`` once every part of it below ``root`` is a real folder (no link)."""
     full = Path(os.path.abspath(path))
     parts: list[Path] = [full]
-    if root is not None:
-        top = Path(os.path.abspath(root))
+    top = Path(os.path.abspath(root)) if root is not None else None  # (a relative root: cwd's)
+    if top is not None:
         if top != full and top not in full.parents:
             raise Unreadable(f"refused: {path} is outside the submissions folder")
         parts = [full, *[p for p in full.parents if p == top or top in p.parents]]
         parts = [p for p in parts if p != top]
     for part in reversed(parts):  # from the root down
-        shown = part.relative_to(root).as_posix() if root is not None else part.name
+        shown = part.relative_to(top).as_posix() if top is not None else part.name
         try:
             st = os.lstat(part)
         except OSError as exc:
