@@ -125,12 +125,13 @@ class _OldPaths(importlib.abc.MetaPathFinder, importlib.abc.Loader):
         real = importlib.util.find_spec(new)
         if real is None:
             return None
+        # origin: the new home's file (``python -m <old path>`` runs with it as ``__file__``)
         return importlib.machinery.ModuleSpec(
-            fullname, self, origin=new,
+            fullname, self, origin=real.origin, loader_state=new,
             is_package=real.submodule_search_locations is not None)
 
     def create_module(self, spec: importlib.machinery.ModuleSpec) -> ModuleType:
-        return importlib.import_module(spec.origin)
+        return importlib.import_module(spec.loader_state)
 
     def exec_module(self, module: ModuleType) -> None:
         """Nothing to run: the module ran once, under its new name."""

@@ -83,6 +83,13 @@ def test_python_m_still_runs_an_old_command_path(tmp_path):
     out = subprocess.run([sys.executable, "-m", "jerimun.cli", "fk", "0", "0", "0", "0", "0"],
                          capture_output=True, text=True, cwd=tmp_path, timeout=60)
     assert out.returncode == 0 and "280" in out.stdout, out.stderr
+    # last term's guide: `python -m jerimun.i18n_extract LANG` (its module reads the package
+    # beside its own file: it runs with the new home's __file__)
+    for path in ("jerimun.i18n_extract", "jerimun.course.i18n.extract"):
+        out = subprocess.run([sys.executable, "-m", path], capture_output=True, text=True,
+                             cwd="/", timeout=120)  # no language: its usage line, exit 2
+        assert out.returncode == 2 and out.stderr.startswith("usage: python -m"), (
+            path, out.stderr[-1500:])
 
 
 def _kit_imports(source: str) -> list[tuple[str, list[str]]]:
