@@ -19,9 +19,9 @@ LABS = {"lab1": "lab1-rotations.ipynb", "lab2": "lab2-chain.ipynb", "lab3": "lab
 
 
 @cache
-def cells(lab: str) -> tuple[tuple[str, str, str], ...]:
-    """(id, role, code) of every code cell of lab ``lab``'s solution, IPython magics dropped."""
-    nb = json.loads((ROOT / "solutions" / LABS[lab]).read_text(encoding="utf-8"))
+def notebook_cells(name: str) -> tuple[tuple[str, str, str], ...]:
+    """(id, role, code) of every code cell of the solution notebook ``name``, magics dropped."""
+    nb = json.loads((ROOT / "solutions" / name).read_text(encoding="utf-8"))
     out = []
     for c in nb["cells"]:
         if c["cell_type"] != "code":
@@ -30,6 +30,11 @@ def cells(lab: str) -> tuple[tuple[str, str, str], ...]:
         code = "\n".join(ln for ln in "".join(c["source"]).splitlines() if not ln.startswith("%"))
         out.append((meta["id"], meta["role"], code))
     return tuple(out)
+
+
+def cells(lab: str) -> tuple[tuple[str, str, str], ...]:
+    """(id, role, code) of every code cell of lab ``lab``'s solution (``lab1`` ...)."""
+    return notebook_cells(LABS[lab])
 
 
 def graded_answers(lab: str) -> list[str]:
@@ -61,17 +66,19 @@ def solution_source(lab: str, answer_id: str) -> str:
 
 
 @cache
-def _before(lab: str, answer_id: str) -> dict:
+def namespace_before(name: str, answer_id: str) -> dict:
+    """The namespace of the solution notebook ``name`` just before answer cell ``answer_id``
+    (every cell above it run, check cells left out)."""
     import matplotlib
 
     matplotlib.use("Agg")
     ns: dict = {"__name__": "__lab__"}
-    for cid, role, code in cells(lab):
+    for cid, role, code in notebook_cells(name):
         if cid == answer_id:
             return ns
         if role != "check":
             exec(compile(code, cid, "exec"), ns)
-    raise AssertionError(f"{lab} has no answer {answer_id}")
+    raise AssertionError(f"{name} has no answer {answer_id}")
 
 
 def copy_namespace(cached: dict) -> dict:
@@ -95,7 +102,7 @@ def verdicts(lab: str, answer_id: str, answer: str, seed: int | None = None) -> 
     import matplotlib.pyplot as plt
 
     wanted = set(checks_of(lab, answer_id))
-    ns = copy_namespace(_before(lab, answer_id))
+    ns = copy_namespace(namespace_before(LABS[lab], answer_id))
     out: dict[str, object] = {}
     old = os.environ.get("JERIMUN_CHECK_SEED")
     if seed is not None:

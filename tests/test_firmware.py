@@ -254,6 +254,13 @@ class Raw:
                 return r
         raise AssertionError("the firmware never answered HELLO")
 
+    def enable(self, timeout: float = 5.0) -> bytes:
+        """Greet the arm (HELLO), ENABLE it and wait for its ``@DONE`` (the soft start over):
+        where most tests of a moving arm begin."""
+        self.hello()
+        self.cmd("ENABLE")
+        return self.wait_event(b"DONE", timeout=timeout)
+
     def wait_event(self, name: bytes, timeout: float = 5.0, ping_every: float | None = 0.1
                    ) -> bytes:
         """Wait for ``@<name>``, pinging every 0.1 s of wall time so the watchdog (500 ms of the
@@ -635,9 +642,7 @@ def test_watchdog_slows_to_a_hold_and_reports_wdt(board):
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE")
+        raw.enable()
         r = words(raw.cmd("M", 0, -600, 600, 0, 0, 1200))  # longer than the watchdog
         assert r[:2] == ("OK", "1200"), r
         raw.wait_event(b"WDT", timeout=5, ping_every=None)  # and now silence
@@ -688,9 +693,7 @@ def test_emergency_stop_freezes_at_once_even_inside_a_frame(board):
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE")
+        raw.enable()
         raw.cmd("M", 600, -400, -300, 0, 0, 2000)
         t_move = b.sim_time()
         while b.sim_time() < t_move + 0.9:  # into the middle of the move, at full speed

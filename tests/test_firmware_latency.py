@@ -193,9 +193,7 @@ def test_a_burst_of_stream_frames_is_taken_whole_and_the_newest_wins(board, baud
     b = board(elf=request.getfixturevalue("slave_38400")) if baud == 38400 else board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=30)
+        raw.enable(timeout=30)
         targets = [[0, -30 * k, 20 * k, 20 * k, 0] for k in range(1, 13)]
         burst = b"".join(encode_command(40 + k, "S", *t) for k, t in enumerate(targets))
         raw.send(burst + encode_command(60, "PING"))

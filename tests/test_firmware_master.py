@@ -146,9 +146,7 @@ def test_after_a_link_drop_the_arm_never_follows_a_stream_again_by_itself(board)
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=20)
+        raw.enable(timeout=20)
         for k in range(3):
             raw.send(encode_command(30 + k, "S", 800, -400, 0, 0, 0))  # 0.7 s away
         raw.wait_event(b"WDT", timeout=10, ping_every=None)  # the link drops

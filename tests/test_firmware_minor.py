@@ -34,9 +34,7 @@ def test_the_repeat_memory_is_forgotten_at_the_next_valid_frame(board):
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=20)
+        raw.enable(timeout=20)
         ping = encode_command(20, "PING")
         assert words(raw.reply(ping))[1] == "IDLE"
         raw.send(b"!")
@@ -116,9 +114,7 @@ def test_a_stuck_loop_resets_the_board_and_every_servo_goes_limp(board, hang_fir
     b = board(elf=hang_firmware)
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=20)
+        raw.enable(timeout=20)
         raw.send(encode_command(30, "NAME", "hang"))
         raw.wait_event(b"BOOT", timeout=20, ping_every=None)
         t = b.sim_time()

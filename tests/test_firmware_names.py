@@ -106,9 +106,7 @@ def test_name_is_refused_while_moving_and_kept_as_it_was(board, tmp_path):
     b = board("moving", eeprom)
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=30)
+        raw.enable(timeout=30)
         assert words(raw.cmd("M", 300, 0, 0, 0, 0, 3000))[0] == "OK"
         r = raw.reply(P.encode_command(50, "NAME", "arm-9"))
         assert words(r) == ("ERR", "BUSY", "MOVING")

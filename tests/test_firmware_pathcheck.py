@@ -67,9 +67,7 @@ def test_long_moves_are_checked_within_the_bound_and_complete(board):
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=20)
+        raw.enable(timeout=20)
         at = [0.0] * 5
         for start, end in LONG_MOVES:
             assert arm.check_path(start, end), "a valid path, as the PC's validator says"
@@ -109,9 +107,7 @@ def test_a_path_refused_halfway_stops_on_the_proven_stretch_and_says_halt(board)
     b = board()
     raw = Raw(b.pty)
     try:
-        raw.hello()
-        raw.cmd("ENABLE")
-        raw.wait_event(b"DONE", timeout=20)
+        raw.enable(timeout=20)
         move(raw, q0, 1500)
         raw.wait_event(b"DONE", timeout=30)
         t_move = b.sim_time()

@@ -16,24 +16,13 @@ import math
 
 import numpy as np
 import pytest
+from test_ik_every_branch import distinct, wrap
 
 from jerimun import Arm, NoSafeSolution, Unreachable
 from jerimun import kinematics as kin
 
 A1, A2, A3, A4 = 63.0, 145.0, 170.0, 110.0
 ARM = Arm()
-
-
-def wrap(deg):
-    return 180.0 - (180.0 - np.asarray(deg, dtype=float)) % 360.0
-
-
-def distinct(qs, tol):
-    kept = []
-    for q in qs:
-        if not any(np.all(np.abs(wrap(q - k)) < tol) for k in kept):
-            kept.append(np.asarray(q, dtype=float))
-    return kept
 
 
 def matched(a, b, tol):

@@ -10,53 +10,22 @@ test_grade_labs.py.
 
 from __future__ import annotations
 
-import json
-from functools import cache
 from pathlib import Path
 
 import pytest
-from answer_kit import copy_namespace
+from answer_kit import copy_namespace, namespace_before, notebook_cells
 
 from jerimun.checking import CheckFailed
 
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@cache
-def _cells(name: str) -> tuple[tuple[str, str, str], ...]:
-    nb = json.loads((ROOT / "solutions" / name).read_text(encoding="utf-8"))
-    out = []
-    for c in nb["cells"]:
-        if c["cell_type"] != "code":
-            continue
-        meta = c["metadata"]["jerimun"]
-        source = "".join(c["source"])
-        code = "\n".join(ln for ln in source.splitlines() if not ln.startswith("%"))
-        out.append((meta["id"], meta["role"], code))
-    return tuple(out)
-
-
-@cache
-def _before(name: str, answer_id: str) -> dict:
-    """The namespace of lab ``name``'s solution just before answer cell ``answer_id``."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    ns: dict = {"__name__": "__lab__"}
-    for cid, role, code in _cells(name):
-        if cid == answer_id:
-            return ns
-        if role != "check":
-            exec(compile(code, cid, "exec"), ns)
-    raise AssertionError(f"{name} has no answer {answer_id}")
-
-
 def verdict(name: str, answer_id: str, check_id: str, answer: str | None) -> BaseException | None:
     """What check ``check_id`` raises when answer ``answer_id`` is ``answer`` (None: the
     solution's own); None when it passes."""
-    ns = copy_namespace(_before(name, answer_id))  # one namespace, as in a notebook
+    ns = copy_namespace(namespace_before(name, answer_id))  # one namespace, as in a notebook
     started = False
-    for cid, role, code in _cells(name):
+    for cid, role, code in notebook_cells(name):
         if cid == answer_id:
             started = True
             code = answer if answer is not None else code

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import argparse
 import sys
+from typing import Any
 
 EXIT_OK, EXIT_REFUSED, EXIT_BAD_INPUT, EXIT_NO_ARM, EXIT_LOST = 0, 1, 2, 3, 4
 EXIT_WRONG_ARM = 5  # --name: another arm (or one with no name) answered
@@ -61,18 +62,33 @@ def _ask(preview) -> bool:
     return answer.strip().lower() in ("y", "yes")
 
 
+def _connect(command: str, port: str | None, **options: Any) -> Any:
+    """``connect(port, **options)``, or the exit code that says why not (the reason printed on
+    stderr, after ``jerimun <command>:``)."""
+    from jerimun.errors import ArmNotFound, ArmNotResponding, InvalidInput, WrongArm
+    from jerimun.link.connecting import connect
+
+    try:
+        return connect(port, **options)
+    except WrongArm as e:
+        code, said = EXIT_WRONG_ARM, str(e)
+    except (ArmNotFound, ArmNotResponding) as e:
+        code, said = EXIT_NO_ARM, str(e)
+    except InvalidInput as e:
+        code, said = EXIT_BAD_INPUT, str(e)
+    print(f"jerimun {command}: {said}", file=sys.stderr)
+    return code
+
+
 def run_send(args: argparse.Namespace) -> int:
     from jerimun.errors import (
         ArmFault,
-        ArmNotFound,
         ArmNotResponding,
         InvalidInput,
         LinkLost,
         NotConfirmed,
         Rejected,
-        WrongArm,
     )
-    from jerimun.link.connecting import connect
 
     def err(msg: str) -> None:
         print(f"jerimun send: {msg}", file=sys.stderr)
@@ -81,18 +97,10 @@ def run_send(args: argparse.Namespace) -> int:
     if args.port is None and arm_name is None:
         err("give the arm's port (--port /dev/rfcomm0), its name (--name arm-3), or both")
         return EXIT_BAD_INPUT
-    try:
-        link = connect(args.port, name=arm_name, baud=args.baud, timeout=args.timeout,
-                       retries=args.retries)
-    except WrongArm as e:
-        err(str(e))
-        return EXIT_WRONG_ARM
-    except (ArmNotFound, ArmNotResponding) as e:
-        err(str(e))
-        return EXIT_NO_ARM
-    except InvalidInput as e:
-        err(str(e))
-        return EXIT_BAD_INPUT
+    link = _connect("send", args.port, name=arm_name, baud=args.baud, timeout=args.timeout,
+                    retries=args.retries)
+    if isinstance(link, int):
+        return link
     try:
         with link:
             if args.enable and not link.state().enabled:
@@ -284,8 +292,8 @@ def run_name(args: argparse.Namespace) -> int:
     import secrets
     import warnings
 
-    from jerimun.errors import ArmFault, ArmNotFound, ArmNotResponding, InvalidInput, LinkError
-    from jerimun.link.connecting import NoNameWarning, connect
+    from jerimun.errors import ArmFault, InvalidInput, LinkError
+    from jerimun.link.connecting import NoNameWarning
     from jerimun.link.protocol import check_name
 
     def err(msg: str) -> None:
@@ -298,16 +306,11 @@ def run_name(args: argparse.Namespace) -> int:
     except InvalidInput as e:
         err(str(e))
         return EXIT_BAD_INPUT
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", NoNameWarning)  # said below, plainly
-            link = connect(args.port, baud=args.baud, timeout=args.timeout)
-    except (ArmNotFound, ArmNotResponding) as e:
-        err(str(e))
-        return EXIT_NO_ARM
-    except InvalidInput as e:
-        err(str(e))
-        return EXIT_BAD_INPUT
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NoNameWarning)  # said below, plainly
+        link = _connect("name", args.port, baud=args.baud, timeout=args.timeout)
+    if isinstance(link, int):
+        return link
     with link:
         old = link.arm_name
         if args.new_name is None:
